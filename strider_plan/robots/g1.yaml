@@ -1,0 +1,151 @@
+# Unitree G1, 29 DoF (rev 1.0), as shipped by the `example-robot-data` package.
+# Schema: strider_plan/robots/config.py (RobotConfig). Lengths in m, angles in rad.
+name: g1
+
+urdf: {package: example-robot-data, path: robots/g1_description/urdf/g1_29dof_rev_1_0.urdf}
+
+# URDF root link; it gets the free joint in MuJoCo / the free flyer in Pinocchio.
+base: {link: pelvis, free_joint: floating_base}
+torso: {link: torso_link}
+# Pelvis IMU (the base angular velocity / projected gravity of the observation).
+imu: {link: imu_in_pelvis}
+
+groups:
+  legs:
+    - left_hip_pitch_joint
+    - left_hip_roll_joint
+    - left_hip_yaw_joint
+    - left_knee_joint
+    - left_ankle_pitch_joint
+    - left_ankle_roll_joint
+    - right_hip_pitch_joint
+    - right_hip_roll_joint
+    - right_hip_yaw_joint
+    - right_knee_joint
+    - right_ankle_pitch_joint
+    - right_ankle_roll_joint
+  waist: [waist_yaw_joint, waist_roll_joint, waist_pitch_joint]
+  arms:
+    - left_shoulder_pitch_joint
+    - left_shoulder_roll_joint
+    - left_shoulder_yaw_joint
+    - left_elbow_joint
+    - left_wrist_roll_joint
+    - left_wrist_pitch_joint
+    - left_wrist_yaw_joint
+    - right_shoulder_pitch_joint
+    - right_shoulder_roll_joint
+    - right_shoulder_yaw_joint
+    - right_elbow_joint
+    - right_wrist_roll_joint
+    - right_wrist_pitch_joint
+    - right_wrist_yaw_joint
+
+# Foot frame = ankle-roll origin projected onto the sole plane: the URDF's four contact spheres
+# sit at z = -0.03 with radius 0.005, so the sole plane is 0.035 below the ankle-roll origin.
+feet:
+  left: {link: left_ankle_roll_link, sole_offset: [0.0, 0.0, -0.035]}
+  right: {link: right_ankle_roll_link, sole_offset: [0.0, 0.0, -0.035]}
+  sole:
+    # Sole rectangle in the foot frame: x in [-l_r, l_f], y in [-w, w] (sphere centres + radius).
+    l_r: 0.055
+    l_f: 0.125
+    w: 0.035
+    # The URDF contact-sphere centres, moved down onto the sole plane (foot frame).
+    contact_points:
+      - [-0.05, 0.025, 0.0]
+      - [-0.05, -0.025, 0.0]
+      - [0.12, 0.03, 0.0]
+      - [0.12, -0.03, 0.0]
+    # MuJoCo foot collision: one box spanning the sole rectangle (4 corner contacts on flat
+    # ground, a full sole edge on steps) instead of the URDF's 0.005 m spheres.
+    collision: {shape: box, thickness: 0.02, sphere_radius: 0.005}
+
+# Tracked "wrist" frames: the hand mounting flange (URDF left/right_rubber_hand, fixed to
+# wrist_yaw_link 0.0415 m past the wrist-yaw axis). It is where any hand or gripper attaches,
+# so targets stay valid if the rubber hand is replaced; it exists as a frame in Pinocchio/placo
+# and is placed as a site on wrist_yaw_link in MuJoCo (which fuses the fixed link).
+hands:
+  left: {link: left_rubber_hand}
+  right: {link: right_rubber_hand}
+
+# Nominal standing posture (Unitree's G1 default knee bend; ankle pitch set to
+# -(hip_pitch + knee) = -0.357 so that the soles are exactly flat with a level pelvis).
+q0:
+  left_hip_pitch_joint: -0.312
+  left_hip_roll_joint: 0.0
+  left_hip_yaw_joint: 0.0
+  left_knee_joint: 0.669
+  left_ankle_pitch_joint: -0.357
+  left_ankle_roll_joint: 0.0
+  right_hip_pitch_joint: -0.312
+  right_hip_roll_joint: 0.0
+  right_hip_yaw_joint: 0.0
+  right_knee_joint: 0.669
+  right_ankle_pitch_joint: -0.357
+  right_ankle_roll_joint: 0.0
+  waist_yaw_joint: 0.0
+  waist_roll_joint: 0.0
+  waist_pitch_joint: 0.0
+  left_shoulder_pitch_joint: 0.2
+  left_shoulder_roll_joint: 0.2
+  left_shoulder_yaw_joint: 0.0
+  left_elbow_joint: 0.6
+  left_wrist_roll_joint: 0.0
+  left_wrist_pitch_joint: 0.0
+  left_wrist_yaw_joint: 0.0
+  right_shoulder_pitch_joint: 0.2
+  right_shoulder_roll_joint: -0.2
+  right_shoulder_yaw_joint: 0.0
+  right_elbow_joint: 0.6
+  right_wrist_roll_joint: 0.0
+  right_wrist_pitch_joint: 0.0
+  right_wrist_yaw_joint: 0.0
+
+# Pelvis-origin height above the (flat) soles at q0 with a level pelvis; FK-checked in tests.
+pelvis_height: 0.7567
+
+# PD gains (placeholders to be tuned). Keys: a group (legs, waist, arms), a joint name or a
+# glob over joint names; later entries override earlier ones.
+pd:
+  legs: {kp: 300.0, kd: 6.0}
+  "*_ankle_*": {kp: 150.0, kd: 3.0}
+  waist: {kp: 300.0, kd: 6.0}
+  arms: {kp: 60.0, kd: 1.5}
+
+# Reflected rotor inertia (kg m^2) of Unitree's actuators (7520-14, 7520-22, 5020, 4010;
+# ankles and waist roll/pitch are driven by two 5020s). Same key rules as pd.
+armature:
+  "*_hip_pitch_joint": 0.010177520
+  "*_hip_yaw_joint": 0.010177520
+  waist_yaw_joint: 0.010177520
+  "*_hip_roll_joint": 0.025101925
+  "*_knee_joint": 0.025101925
+  "*_ankle_*": 0.00721945
+  waist_roll_joint: 0.00721945
+  waist_pitch_joint: 0.00721945
+  arms: 0.003609725
+  "*_wrist_pitch_joint": 0.00425
+  "*_wrist_yaw_joint": 0.00425
+
+# q_target = q0 + action_scale * a
+action_scale: 0.25
+
+filter: {eps: 0.02, z_max: 0.25, kappa: 1.2, c2: strict, samples: 3}
+
+step_model:
+  max_forward: 0.40
+  max_backward: 0.15
+  lateral_min: 0.16
+  lateral_max: 0.40
+  max_yaw: 0.4
+  step_up: 0.25
+  step_down: 0.25
+  swing_clearance: 0.08
+
+mujoco:
+  timestep: 0.002
+  integrator: implicitfast
+  collision: {contype: 2, conaffinity: 1}
+  friction: [1.0, 0.005, 0.0001]
+  floor_size: 50.0
