@@ -1,0 +1,21 @@
+# Paper Fig. 1 (top): adjust footholds, pick up a box, climb stairs carrying it, cross a gap.
+name: stairs_box
+robot: g1
+terrain:
+  resolution: 0.02
+  size: [7.0, 3.0]
+  origin: [-1.0, -1.5]
+  features:
+    - {type: stairs, start: [1.8, 0.0], yaw: 0.0, width: 1.4, steps: 3, tread: 0.30, riser: 0.12}
+    - {type: box, center: [3.1, 0.0], size: [0.4, 1.4], height: 0.36, yaw: 0.0}   # landing
+    - {type: gap, center: [3.45, 0.0], length: 0.30, width: 3.0, yaw: 0.0, floor: -0.6}
+    - {type: box, center: [4.2, 0.0], size: [1.2, 1.4], height: 0.36, yaw: 0.0}   # far platform
+objects:
+  - {name: box, size: [0.30, 0.30, 0.25], mass: 1.5, pose: [0.75, 0.0, 0.125, 0.0]}
+start: [0.0, 0.0, 0.0]
+tasks:
+  - {type: walk, to: [0.25, 0.0, 0.0], speed: 0.3}
+  - {type: reach, object: box, grasp: both, posture: {height: 0.62, pitch: 0.35}}
+  - {type: carry, object: box}
+  - {type: footsteps, goal: [4.3, 0.0, 0.0]}
+  - {type: stand, duration: 1.0}

@@ -1,0 +1,246 @@
+"""The terrain's features as MuJoCo geoms, added to an `MjSpec`.
+
+Exact solids where a feature has one (boxes for stairs, boxes, the ground; cylinders for stones;
+a convex wedge mesh for slopes) and height fields where the surface is sampled (rough,
+heightfield). Every solid reaches down to a common bottom below the lowest surface, so the scene
+is the union of solids over a ground at z = 0 that gaps cut out.
+
+MuJoCo cannot subtract geometry. Gaps are the one lowering feature built in: they remove their
+rectangle from the ground, and they must be axis-aligned (yaw a multiple of 90°) for that. Any
+other case where a later feature lowers an earlier one is refused by `check_union`, which compares
+the union of solids with the terrain's own height at every map cell away from edges.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import mujoco
+import numpy as np
+
+from ..scenario import (
+    BoxFeature,
+    GapFeature,
+    HeightfieldFeature,
+    RoughFeature,
+    SlopeFeature,
+    StairsFeature,
+    StonesFeature,
+)
+from .features import footprint, heightfield_extent
+from .heightmap import HeightMap
+from .terrain import Terrain
+
+
+class TerrainSceneError(ValueError):
+    """The terrain cannot be built as MuJoCo solids; the message names the feature."""
+
+
+@dataclass(frozen=True)
+class TerrainStyle:
+    """Contact and look of terrain geoms."""
+
+    friction: float = 1.0
+    rgba: tuple[float, float, float, float] = (0.62, 0.6, 0.55, 1.0)
+    feature_rgba: tuple[float, float, float, float] = (0.45, 0.55, 0.7, 1.0)
+    contype: int = 1
+    conaffinity: int = 1
+    #: Metres of solid below the lowest surface of the scene.
+    depth: float = 0.1
+    #: Margin (m) the ground extends past the mapped rectangle.
+    ground_margin: float = 2.0
+
+
+def _quat_yaw(yaw: float) -> list[float]:
+    return [float(np.cos(yaw / 2)), 0.0, 0.0, float(np.sin(yaw / 2))]
+
+
+def _yaw_is_axis_aligned(yaw: float) -> bool:
+    r = np.mod(yaw, np.pi / 2)
+    return bool(min(r, np.pi / 2 - r) < 1e-9)
+
+
+def _gap_rect(f: GapFeature) -> tuple[float, float, float, float]:
+    swap = abs(np.sin(f.yaw)) > 0.5
+    hx, hy = (f.width / 2, f.length / 2) if swap else (f.length / 2, f.width / 2)
+    return f.center[0] - hx, f.center[1] - hy, f.center[0] + hx, f.center[1] + hy
+
+
+def ground_rectangles(
+    extent: tuple[float, float, float, float], holes: list[tuple[float, float, float, float]]
+) -> list[tuple[float, float, float, float]]:
+    """Cover `extent` minus the `holes` with axis-aligned rectangles (x0, y0, x1, y1).
+
+    The breakpoints of all rectangles cut the extent into cells; cells outside every hole are kept
+    and merged along x into strips.
+    """
+    x0, y0, x1, y1 = extent
+    xs = sorted({x0, x1, *(np.clip(h[0], x0, x1) for h in holes), *(np.clip(h[2], x0, x1) for h in holes)})
+    ys = sorted({y0, y1, *(np.clip(h[1], y0, y1) for h in holes), *(np.clip(h[3], y0, y1) for h in holes)})
+    out: list[tuple[float, float, float, float]] = []
+    for ya, yb in zip(ys[:-1], ys[1:]):
+        run: list[float] | None = None
+        for xa, xb in zip(xs[:-1], xs[1:]):
+            cx, cy = (xa + xb) / 2, (ya + yb) / 2
+            solid = not any(h[0] <= cx <= h[2] and h[1] <= cy <= h[3] for h in holes)
+            if solid and run is None:
+                run = [xa, xb]
+            elif solid:
+                run[1] = xb  # type: ignore[index]
+            elif run is not None:
+                out.append((run[0], ya, run[1], yb))
+                run = None
+        if run is not None:
+            out.append((run[0], ya, run[1], yb))
+    return [r for r in out if r[2] - r[0] > 1e-9 and r[3] - r[1] > 1e-9]
+
+
+def _add_box(spec: mujoco.MjSpec, name: str, cx: float, cy: float, hx: float, hy: float, top: float, bottom: float, yaw: float, rgba, style: TerrainStyle) -> None:
+    spec.worldbody.add_geom(
+        name=name,
+        type=mujoco.mjtGeom.mjGEOM_BOX,
+        size=[hx, hy, (top - bottom) / 2],
+        pos=[cx, cy, (top + bottom) / 2],
+        quat=_quat_yaw(yaw),
+        rgba=list(rgba),
+        friction=[style.friction, 0.005, 0.0001],
+        contype=style.contype,
+        conaffinity=style.conaffinity,
+    )
+
+
+def _add_hfield(spec: mujoco.MjSpec, name: str, terrain: Terrain, rect: tuple[float, float, float, float], res: float, bottom: float, rgba, style: TerrainStyle) -> None:
+    x0, y0, x1, y1 = rect
+    ncol = max(2, int(round((x1 - x0) / res)) + 1)
+    nrow = max(2, int(round((y1 - y0) / res)) + 1)
+    gx, gy = np.meshgrid(np.linspace(x0, x1, ncol), np.linspace(y0, y1, nrow))
+    z = terrain.height(gx, gy)
+    zmin, zmax = float(z.min()), float(z.max())
+    span = max(zmax - zmin, 1e-6)
+    spec.add_hfield(
+        name=name,
+        size=[(x1 - x0) / 2, (y1 - y0) / 2, span, max(zmin - bottom, 1e-3)],
+        nrow=nrow,
+        ncol=ncol,
+        userdata=((z - zmin) / span).ravel().tolist(),  # row 0 is the lowest y
+    )
+    spec.worldbody.add_geom(
+        name=name,
+        type=mujoco.mjtGeom.mjGEOM_HFIELD,
+        hfieldname=name,
+        pos=[(x0 + x1) / 2, (y0 + y1) / 2, zmin],
+        rgba=list(rgba),
+        friction=[style.friction, 0.005, 0.0001],
+        contype=style.contype,
+        conaffinity=style.conaffinity,
+    )
+
+
+def union_height(terrain: Terrain, x: np.ndarray, y: np.ndarray) -> np.ndarray:
+    """Height of the union of the solids `add_terrain` builds (ground minus gaps, then solids)."""
+    x, y = np.broadcast_arrays(np.asarray(x, float), np.asarray(y, float))
+    z = np.zeros(x.shape)
+    for f in terrain.features:
+        if isinstance(f, GapFeature):
+            # The gap removes ground only; its floor is a solid of its own.
+            fp = footprint(f, x, y, terrain.heightfields)
+            z = np.where(fp.mask & (z == 0.0), f.floor, z)
+    for f in terrain.features:
+        if isinstance(f, (GapFeature, RoughFeature, HeightfieldFeature)):
+            continue
+        fp = footprint(f, x, y, terrain.heightfields)
+        z = np.where(fp.mask, np.maximum(z, fp.values), z)
+    return z
+
+
+def _sampled_mask(terrain: Terrain, x: np.ndarray, y: np.ndarray) -> np.ndarray:
+    m = np.zeros(np.shape(x), bool)
+    for f in terrain.features:
+        if isinstance(f, (RoughFeature, HeightfieldFeature)):
+            m |= footprint(f, x, y, terrain.heightfields).mask
+    return m
+
+
+def check_union(terrain: Terrain, hm: HeightMap, tol: float = 1e-6) -> None:
+    """Refuse a terrain whose MuJoCo solids would not reproduce its surface away from edges."""
+    gx, gy = hm.cell_centres()
+    bad = (np.abs(union_height(terrain, gx, gy) - hm.grid) > tol) & ~hm.edge & ~_sampled_mask(terrain, gx, gy)
+    if bad.any():
+        j, i = np.argwhere(bad)[0]
+        px, py = float(gx[j, i]), float(gy[j, i])
+        culprits = [
+            k for k, f in enumerate(terrain.features) if footprint(f, np.array(px), np.array(py), terrain.heightfields).mask
+        ]
+        raise TerrainSceneError(
+            f"terrain at ({px:.3f}, {py:.3f}): features {culprits} lower an earlier surface, which MuJoCo "
+            f"solids cannot carve (only axis-aligned gaps cut the ground); reorder or use a heightfield"
+        )
+
+
+def add_terrain(spec: mujoco.MjSpec, terrain: Terrain, hm: HeightMap | None = None, style: TerrainStyle = TerrainStyle()) -> None:
+    """Add the terrain's geoms (named `terrain/...`) to the world body of `spec`."""
+    hm = hm or terrain.heightmap()
+    check_union(terrain, hm)
+    bottom = min(0.0, float(np.min(hm.grid)), *(f.floor for f in terrain.features if isinstance(f, GapFeature))) - style.depth
+    x0, y0, x1, y1 = hm.extent
+    m = style.ground_margin
+    holes = []
+    for k, f in enumerate(terrain.features):
+        if isinstance(f, GapFeature):
+            if not _yaw_is_axis_aligned(f.yaw):
+                raise TerrainSceneError(f"terrain.features.{k}: a gap's yaw must be a multiple of 90° for MuJoCo ({f.yaw})")
+            holes.append(_gap_rect(f))
+    for n, (ax, ay, bx, by) in enumerate(ground_rectangles((x0 - m, y0 - m, x1 + m, y1 + m), holes)):
+        _add_box(spec, f"terrain/ground_{n}", (ax + bx) / 2, (ay + by) / 2, (bx - ax) / 2, (by - ay) / 2, 0.0, bottom, 0.0, style.rgba, style)
+    for k, f in enumerate(terrain.features):
+        name = f"terrain/f{k}_{f.type}"
+        if isinstance(f, GapFeature):
+            _add_box(spec, name, f.center[0], f.center[1], f.length / 2, f.width / 2, f.floor, bottom, f.yaw, style.rgba, style)
+        elif isinstance(f, BoxFeature):
+            _add_box(spec, name, f.center[0], f.center[1], f.size[0] / 2, f.size[1] / 2, f.height, bottom, f.yaw, style.feature_rgba, style)
+        elif isinstance(f, StairsFeature):
+            c, s = np.cos(f.yaw), np.sin(f.yaw)
+            for n in range(1, f.steps + 1):
+                u = (n - 0.5) * f.tread
+                _add_box(spec, f"{name}_{n}", f.start[0] + c * u, f.start[1] + s * u, f.tread / 2, f.width / 2, n * f.riser, bottom, f.yaw, style.feature_rgba, style)
+        elif isinstance(f, StonesFeature):
+            for n, (cx, cy, top) in enumerate(f.centers):
+                spec.worldbody.add_geom(
+                    name=f"{name}_{n}",
+                    type=mujoco.mjtGeom.mjGEOM_CYLINDER,
+                    size=[f.radius, (top - bottom) / 2, 0],
+                    pos=[cx, cy, (top + bottom) / 2],
+                    rgba=list(style.feature_rgba),
+                    friction=[style.friction, 0.005, 0.0001],
+                    contype=style.contype,
+                    conaffinity=style.conaffinity,
+                )
+        elif isinstance(f, SlopeFeature):
+            top = f.length * np.tan(np.radians(f.angle_deg))
+            w = f.width / 2
+            verts = [(0, -w, bottom), (0, w, bottom), (0, -w, 0), (0, w, 0),
+                     (f.length, -w, bottom), (f.length, w, bottom), (f.length, -w, top), (f.length, w, top)]
+            spec.add_mesh(name=name, uservert=np.asarray(verts, float).ravel().tolist())
+            spec.worldbody.add_geom(
+                name=name,
+                type=mujoco.mjtGeom.mjGEOM_MESH,
+                meshname=name,
+                pos=[f.start[0], f.start[1], 0.0],
+                quat=_quat_yaw(f.yaw),
+                rgba=list(style.feature_rgba),
+                friction=[style.friction, 0.005, 0.0001],
+                contype=style.contype,
+                conaffinity=style.conaffinity,
+            )
+        elif isinstance(f, RoughFeature):
+            _add_hfield(spec, name, terrain, (*f.min, *f.max), hm.resolution / 2, bottom, style.rgba, style)
+        elif isinstance(f, HeightfieldFeature):
+            ext = heightfield_extent(f, terrain.heightfields[id(f)])
+            _add_hfield(spec, name, terrain, ext, f.resolution, bottom, style.feature_rgba, style)
+
+
+def terrain_spec(terrain: Terrain, hm: HeightMap | None = None) -> mujoco.MjSpec:
+    """A spec holding only the terrain (tests, previews)."""
+    spec = mujoco.MjSpec()
+    add_terrain(spec, terrain, hm)
+    return spec

@@ -1,0 +1,25 @@
+import numpy as np
+import pytest
+
+from strider_plan.footholds.filter import FilterParams, FootholdFilter, SoleExtents
+from strider_plan.scenario import parse_scenario
+from strider_plan.terrain.terrain import Terrain
+
+G1_SOLE = SoleExtents(l_r=0.055, l_f=0.125, w=0.035)
+
+
+def make_terrain(features, size=(4.0, 3.0), origin=(-1.0, -1.5), resolution=0.01):
+    scen = parse_scenario(
+        {"name": "t", "terrain": {"resolution": resolution, "size": list(size), "origin": list(origin), "features": features}}
+    )
+    return Terrain.from_scenario(scen)
+
+
+def make_filter(features, **params):
+    terrain = make_terrain(features)
+    return FootholdFilter(terrain.heightmap(), FilterParams(sole=G1_SOLE, **params)), terrain
+
+
+@pytest.fixture
+def rng():
+    return np.random.default_rng(0)

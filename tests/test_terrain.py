@@ -1,0 +1,126 @@
+import mujoco
+import numpy as np
+import pytest
+
+from strider_plan.scenario import ScenarioError, load_scenario
+from strider_plan.terrain.mujoco_scene import TerrainSceneError, ground_rectangles, terrain_spec
+from strider_plan.terrain.terrain import Terrain
+
+from .conftest import make_terrain
+
+
+def test_feature_semantics():
+    t = make_terrain(
+        [
+            {"type": "stairs", "start": [0.0, 0.0], "width": 1.0, "steps": 3, "tread": 0.3, "riser": 0.1},
+            {"type": "box", "center": [1.2, 0.0], "size": [0.4, 1.0], "height": 0.3},
+            {"type": "gap", "center": [1.6, 0.0], "length": 0.2, "width": 3.0, "floor": -0.5},
+        ]
+    )
+    x = np.array([-0.1, 0.05, 0.35, 0.65, 0.95, 1.2, 1.6, 2.0])
+    np.testing.assert_allclose(t.height(x, np.zeros_like(x)), [0, 0.1, 0.2, 0.3, 0.0, 0.3, -0.5, 0.0])  # nothing past the last tread
+    assert t.height(0.45, 0.6) == 0.0  # outside the stairs' width
+
+
+def test_yawed_stairs_climb_along_yaw():
+    t = make_terrain([{"type": "stairs", "start": [0.0, 0.0], "yaw": np.pi / 2, "width": 1.0, "steps": 2, "tread": 0.3, "riser": 0.1}])
+    assert t.height(0.0, 0.45) == pytest.approx(0.2)
+    assert t.height(0.6, 0.1) == 0.0  # beside the flight (|v| > width / 2)
+
+
+def test_slope_and_rough():
+    t = make_terrain(
+        [
+            {"type": "slope", "start": [0.0, 0.0], "length": 1.0, "width": 1.0, "angle_deg": 10},
+            {"type": "rough", "min": [-1.0, 0.8], "max": [1.0, 1.4], "amplitude": 0.02, "seed": 1},
+        ]
+    )
+    assert t.height(0.5, 0.0) == pytest.approx(0.5 * np.tan(np.radians(10)))
+    z = t.height(np.linspace(-1, 1, 200), np.full(200, 1.0))
+    assert 0.0 <= z.min() and z.max() <= 0.02 and z.std() > 0.001
+
+
+def test_conservative_lookup_never_above_support():
+    t = make_terrain([{"type": "box", "center": [0.5, 0.0], "size": [0.4, 0.4], "height": 0.2}])
+    hm = t.heightmap()
+    gx, gy = hm.cell_centres()
+    # Near the box rim the conservative height takes the lower neighbour ...
+    assert hm.lookup(0.305, 0.0) == pytest.approx(0.0)
+    # ... and it is never above the exact surface anywhere.
+    assert np.all(hm.conservative <= hm.grid + 1e-12)
+    # Off the map reads NaN.
+    assert np.isnan(hm.lookup(100.0, 0.0))
+
+
+def test_slope_is_not_an_edge():
+    t = make_terrain([{"type": "slope", "start": [0.0, 0.0], "length": 1.5, "width": 1.0, "angle_deg": 20}])
+    hm = t.heightmap()
+    assert hm.lookup(0.75, 0.0) == pytest.approx(hm.lookup_exact(0.75, 0.0))
+
+
+def test_ground_rectangles_cover_extent_minus_holes():
+    rects = ground_rectangles((0, 0, 4, 2), [(1, -1, 1.5, 3), (3, 0.5, 3.5, 1.0)])
+    area = sum((r[2] - r[0]) * (r[3] - r[1]) for r in rects)
+    assert area == pytest.approx(8 - 0.5 * 2 - 0.25)
+
+
+def _ray_heights(model, data, xs, ys):
+    out = []
+    gid = np.zeros(1, np.int32)
+    for x, y in zip(xs, ys):
+        d = mujoco.mj_ray(model, data, np.array([x, y, 5.0]), np.array([0.0, 0.0, -1.0]), None, 1, -1, gid)
+        out.append(5.0 - d if d >= 0 else np.nan)
+    return np.array(out)
+
+
+@pytest.mark.parametrize("name", ["stairs_box", "stepping_stones", "slope", "rough", "gap", "trash_pedal"])
+def test_mujoco_scene_matches_heightmap(name, rng):
+    scen = load_scenario(f"scenarios/{name}.yaml")
+    terrain = Terrain.from_scenario(scen)
+    hm = terrain.heightmap()
+    model = terrain_spec(terrain, hm).compile()
+    data = mujoco.MjData(model)
+    mujoco.mj_forward(model, data)
+    x0, y0, x1, y1 = hm.extent
+    xs, ys = rng.uniform(x0, x1, 400), rng.uniform(y0, y1, 400)
+    # Away from edges: the cell and its neighbours are not edge cells.
+    flat = hm.flat_index(xs, ys)
+    far = ~np.asarray(np.lib.stride_tricks.sliding_window_view(np.pad(hm.edge, 3), (7, 7)).any(axis=(-2, -1)).ravel()[flat])
+    assert far.sum() > 100
+    z_ray = _ray_heights(model, data, xs[far], ys[far])
+    np.testing.assert_allclose(z_ray, terrain.height(xs[far], ys[far]), atol=2e-3)
+
+
+def test_lowering_a_raised_feature_is_refused():
+    t = make_terrain(
+        [
+            {"type": "box", "center": [0.5, 0.0], "size": [1.0, 1.0], "height": 0.3},
+            {"type": "box", "center": [0.5, 0.0], "size": [0.4, 0.4], "height": 0.1},
+        ]
+    )
+    with pytest.raises(TerrainSceneError, match="lower an earlier surface"):
+        terrain_spec(t)
+
+
+def test_bad_heightfield_file(tmp_path):
+    np.save(tmp_path / "h.npy", np.zeros(5))
+    (tmp_path / "s.yaml").write_text(
+        "name: s\nterrain: {size: [2, 2], origin: [-1, -1], features: [{type: heightfield, file: h.npy, origin: [0, 0], resolution: 0.1}]}\n"
+    )
+    with pytest.raises(ScenarioError, match=r"terrain.features.0.file: .*2-D"):
+        Terrain.from_scenario(load_scenario(tmp_path / "s.yaml"))
+
+
+def test_heightfield_feature(tmp_path):
+    grid = np.add.outer(np.linspace(0, 0.1, 11), np.zeros(21))  # rises along y
+    np.save(tmp_path / "h.npy", grid)
+    (tmp_path / "s.yaml").write_text(
+        "name: s\nterrain: {size: [3, 3], origin: [-1, -1], features: [{type: heightfield, file: h.npy, origin: [0, 0], resolution: 0.1}]}\n"
+    )
+    t = Terrain.from_scenario(load_scenario(tmp_path / "s.yaml"))
+    assert t.height(1.0, 0.5) == pytest.approx(0.05)
+    assert t.height(-0.5, 0.5) == 0.0
+    model = terrain_spec(t).compile()
+    data = mujoco.MjData(model)
+    mujoco.mj_forward(model, data)
+    assert _ray_heights(model, data, [1.0], [0.55])[0] == pytest.approx(0.055, abs=1e-3)
