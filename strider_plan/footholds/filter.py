@@ -1,0 +1,233 @@
+"""The paper's three-criterion foothold filter (§III-B.3, eqs. 1-6), vectorised over candidates.
+
+Pipeline for M candidates at once, no Python loop per candidate:
+1. Envelope (eq. 1): half-extents a (rear), b (front), c (lateral) of the inflated sole turned by
+   the candidate's yaw ψ relative to the stance foot.
+2. Patch (eq. 2): heights h_ik = H(x + Δx_i, y + Δy_k) from the conservative height map, with
+   Δx ∈ {−a, 0, b}, Δy ∈ {−c, 0, c} along the stance-foot frame's axes (an odd N×N patch when
+   `patch` > 3: N/2 evenly spaced offsets each side of 0).
+3. Criteria: C1 level band (eq. 3), C2 steady incline (eq. 4, planar form by default), C3
+   reachability (eq. 5).
+4. Acceptance (eq. 6): (C1 ∨ C2) ∧ C3, with a reason bit for every failed criterion.
+
+C2 "planar" (default): along every row and column each interior sample deviates from the straight
+line through that line's two end samples by ≤ ε (the ends sit at unequal offsets −a and b along x,
+so plain second differences would reject a plain slope), and every 2×2 twist
+h_{i+1,k+1} − h_{i+1,k} − h_{i,k+1} + h_{i,k} is ≤ ε. C2 "paper": eq. 4 read literally, which
+bounds only the twist. The twist is zero for any edge parallel to a patch axis, so the literal form
+admits a sole straddling a stair nosing; it is kept for reproducing the paper, never the default.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field, replace
+from typing import Literal
+
+import numpy as np
+
+from ..terrain.heightmap import HeightMap
+
+#: Reason bits of a rejected candidate.
+REASON_C1 = 1
+REASON_C2 = 2
+REASON_C3 = 4
+REASON_OFF_MAP = 8
+REASON_NAMES = {REASON_C1: "c1", REASON_C2: "c2", REASON_C3: "c3", REASON_OFF_MAP: "off_map"}
+
+
+@dataclass(frozen=True)
+class SoleExtents:
+    """Sole of the foot measured from the foot frame: rear, front and lateral half-width (m)."""
+
+    l_r: float
+    l_f: float
+    w: float
+
+
+@dataclass(frozen=True)
+class FilterParams:
+    """Thresholds of the filter. Robot configs carry the defaults (see `from_robot`)."""
+
+    sole: SoleExtents
+    #: C1 band height and C2 planarity tolerance ε (m).
+    eps: float = 0.02
+    #: C3 largest reachable height change |mean h − h_stance| (m).
+    z_max: float = 0.25
+    #: Inflation κ of the sole envelope (dimensionless, ≥ 1 keeps a margin round the sole).
+    kappa: float = 1.2
+    #: C2 form: "planar" (default) or "paper" (eq. 4 literally: twist only).
+    c2: Literal["planar", "paper"] = "planar"
+    #: Samples per patch side: 3 is the paper's 3×3; 5 or 7 see smaller risers.
+    patch: int = 3
+
+    def __post_init__(self) -> None:
+        if self.patch < 3 or self.patch % 2 == 0:
+            raise ValueError(f"patch must be an odd number ≥ 3, got {self.patch}")
+        if self.c2 not in ("planar", "paper"):
+            raise ValueError(f"c2 must be 'planar' or 'paper', got {self.c2!r}")
+        if self.eps <= 0 or self.z_max <= 0 or self.kappa <= 0:
+            raise ValueError("eps, z_max and kappa must be > 0")
+
+    def with_(self, **changes: object) -> "FilterParams":
+        return replace(self, **{k: v for k, v in changes.items() if v is not None})
+
+    @classmethod
+    def from_robot(cls, cfg: object, **overrides: object) -> "FilterParams":
+        """Defaults from a robot config (`cfg.sole` and `cfg.filter`), then `overrides`."""
+        sole = SoleExtents(cfg.sole.l_r, cfg.sole.l_f, cfg.sole.w)  # type: ignore[attr-defined]
+        f = cfg.filter  # type: ignore[attr-defined]
+        return cls(sole=sole, eps=f.eps, z_max=f.z_max, kappa=f.kappa).with_(**overrides)
+
+
+@dataclass
+class FilterResult:
+    """Per-candidate verdicts; every array has the candidates' broadcast shape."""
+
+    accepted: np.ndarray
+    c1: np.ndarray
+    c2: np.ndarray
+    c3: np.ndarray
+    z: np.ndarray  # conservative target height H(x, y) (NaN off the map)
+    dz: np.ndarray  # mean patch height − stance height
+    reasons: np.ndarray  # uint8 bitmask of REASON_* for rejected candidates, 0 when accepted
+    heights: np.ndarray | None = field(default=None, repr=False)  # (..., N, N) samples, on request
+
+    def reason_names(self, index: int | tuple[int, ...] = ()) -> list[str]:
+        """Names of the failed criteria of one candidate (empty when accepted)."""
+        bits = int(np.asarray(self.reasons)[index])
+        return [name for bit, name in REASON_NAMES.items() if bits & bit]
+
+    def record(self, index: int | tuple[int, ...] = ()) -> dict:
+        """One candidate as the CLI's JSON record."""
+        z = float(np.asarray(self.z)[index])
+        return {
+            "accepted": bool(np.asarray(self.accepted)[index]),
+            "c1": bool(np.asarray(self.c1)[index]),
+            "c2": bool(np.asarray(self.c2)[index]),
+            "c3": bool(np.asarray(self.c3)[index]),
+            "z": None if np.isnan(z) else z,
+            "reasons": self.reason_names(index),
+        }
+
+
+def envelope(yaw_rel: np.ndarray, p: FilterParams) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Eq. 1: rear a, front b and lateral c half-extents for a foot turned by `yaw_rel`."""
+    ay = np.abs(yaw_rel)
+    cs, sn = np.cos(ay), np.sin(ay)
+    s = p.sole
+    a = p.kappa * (s.l_r * cs + s.w * sn)
+    b = p.kappa * (s.l_f * cs + s.w * sn)
+    c = p.kappa * (max(s.l_f, s.l_r) * sn + s.w * cs)
+    return a, b, c
+
+
+def _unit_offsets(n: int) -> tuple[np.ndarray, np.ndarray]:
+    """Offsets of an odd n-point side as (negative-side weights, positive-side weights).
+
+    Offset_i = neg_i · (−a) + pos_i · b; 0 sits in the middle.
+    """
+    h = n // 2
+    neg = np.concatenate([np.linspace(1.0, 0.0, h + 1), np.zeros(h)])
+    pos = np.concatenate([np.zeros(h), np.linspace(0.0, 1.0, h + 1)])
+    return neg, pos
+
+
+class FootholdFilter:
+    """(C1 ∨ C2) ∧ C3 on a height map, for arrays of candidates.
+
+    Internally candidates are flattened and processed in chunks of `chunk`; each of the N×N samples
+    is a vector over the chunk, so every reduction is an elementwise operation over candidates.
+    """
+
+    chunk: int = 32768
+
+    def __init__(self, heightmap: HeightMap, params: FilterParams) -> None:
+        self.hm = heightmap
+        self.params = params
+        self._neg, self._pos = _unit_offsets(params.patch)
+
+    def evaluate(
+        self,
+        x: np.ndarray | float,
+        y: np.ndarray | float,
+        yaw_rel: np.ndarray | float = 0.0,
+        stance_yaw: np.ndarray | float = 0.0,
+        stance_height: np.ndarray | float = 0.0,
+        *,
+        keep_heights: bool = False,
+    ) -> FilterResult:
+        """Verdicts for candidates at world (x, y), yaw relative to the stance foot, whose stance
+        frame has world yaw `stance_yaw` and stands on terrain at `stance_height`."""
+        arrays = np.broadcast_arrays(*(np.asarray(v, dtype=float) for v in (x, y, yaw_rel, stance_yaw, stance_height)))
+        shape = arrays[0].shape
+        flat = [a.ravel() for a in arrays]
+        m = flat[0].size
+        n = self.params.patch
+        out = {k: np.empty(m, dtype) for k, dtype in
+               (("accepted", bool), ("c1", bool), ("c2", bool), ("c3", bool), ("z", float), ("dz", float), ("reasons", np.uint8))}
+        heights = np.empty((m, n, n)) if keep_heights else None
+        for s0 in range(0, m, self.chunk):
+            sl = slice(s0, min(m, s0 + self.chunk))
+            res = self._evaluate_chunk(*(a[sl] for a in flat))
+            for k in out:
+                out[k][sl] = res[k]
+            if heights is not None:
+                heights[sl] = np.stack([np.stack(row, axis=-1) for row in res["h"]], axis=-2)
+        fields = {k: v.reshape(shape) for k, v in out.items()}
+        return FilterResult(**fields, heights=None if heights is None else heights.reshape(shape + (n, n)))
+
+    def _evaluate_chunk(self, x: np.ndarray, y: np.ndarray, yaw_rel: np.ndarray, stance_yaw: np.ndarray, stance_height: np.ndarray) -> dict:
+        p, hm, n = self.params, self.hm, self.params.patch
+        a, b, c = envelope(yaw_rel, p)
+        cs, sn = np.cos(stance_yaw), np.sin(stance_yaw)
+        inv = 1.0 / hm.resolution
+        ny, nx = hm.shape
+        # Candidate centre and the stance-frame axes in cell units.
+        gx, gy = (x - hm.origin[0]) * inv, (y - hm.origin[1]) * inv
+        ux, uy, vx, vy = cs * inv, sn * inv, -sn * inv, cs * inv
+        dxs = [-a * self._neg[i] + b * self._pos[i] for i in range(n)]
+        dys = [c * (self._pos[k] - self._neg[k]) for k in range(n)]
+        table = hm._flat  # conservative heights, NaN at index ny·nx
+        h: list[list[np.ndarray]] = []
+        for i in range(n):
+            row_x, row_y = gx + ux * dxs[i], gy + uy * dxs[i]
+            row = []
+            for k in range(n):
+                ci = np.floor(row_x + vx * dys[k]).astype(np.int64)
+                cj = np.floor(row_y + vy * dys[k]).astype(np.int64)
+                idx = cj * nx + ci
+                idx[(ci < 0) | (ci >= nx) | (cj < 0) | (cj >= ny)] = ny * nx
+                row.append(table[idx])
+            h.append(row)
+        samples = [v for row in h for v in row]
+        hmax = np.maximum.reduce(samples)
+        hmin = np.minimum.reduce(samples)
+        off_map = np.isnan(hmax)
+        c1 = (hmax - hmin) <= p.eps
+        twist = np.maximum.reduce([
+            np.abs(h[i + 1][k + 1] - h[i + 1][k] - h[i][k + 1] + h[i][k]) for i in range(n - 1) for k in range(n - 1)
+        ])
+        c2 = twist <= p.eps
+        if p.c2 == "planar":
+            tol = p.eps
+            ab = a + b
+            for i in range(1, n - 1):  # columns: interior x offsets, a fraction of the way from −a to b
+                fx = (a * (1 - self._neg[i]) + b * self._pos[i]) / ab
+                for k in range(n):
+                    c2 &= np.abs(h[i][k] - h[0][k] - (h[n - 1][k] - h[0][k]) * fx) <= tol
+            for k in range(1, n - 1):  # rows: interior y offsets, evenly spaced from −c to c
+                fy = k / (n - 1)
+                for i in range(n):
+                    c2 &= np.abs(h[i][k] - h[i][0] - (h[i][n - 1] - h[i][0]) * fy) <= tol
+        dz = np.add.reduce(samples) / len(samples) - stance_height
+        c3 = np.abs(dz) <= p.z_max
+        c1 &= ~off_map
+        c2 &= ~off_map
+        c3 &= ~off_map
+        shape_ok = c1 | c2
+        accepted = shape_ok & c3
+        reasons = np.where(shape_ok, 0, REASON_C1 | REASON_C2) | np.where(c3, 0, REASON_C3)
+        reasons = np.where(off_map, reasons | REASON_OFF_MAP, reasons)
+        reasons = np.where(accepted, 0, reasons)
+        z = h[n // 2][n // 2]  # the centre sample: H(x, y)
+        return {"accepted": accepted, "c1": c1, "c2": c2, "c3": c3, "z": z, "dz": dz, "reasons": reasons, "h": h}
