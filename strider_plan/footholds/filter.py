@@ -74,9 +74,9 @@ class FilterParams:
     @classmethod
     def from_robot(cls, cfg: object, **overrides: object) -> "FilterParams":
         """Defaults from a robot config (`cfg.sole` and `cfg.filter`), then `overrides`."""
-        sole = SoleExtents(cfg.sole.l_r, cfg.sole.l_f, cfg.sole.w)  # type: ignore[attr-defined]
+        s = cfg.feet.sole  # type: ignore[attr-defined]
         f = cfg.filter  # type: ignore[attr-defined]
-        return cls(sole=sole, eps=f.eps, z_max=f.z_max, kappa=f.kappa).with_(**overrides)
+        return cls(sole=SoleExtents(s.l_r, s.l_f, s.w), eps=f.eps, z_max=f.z_max, kappa=f.kappa, c2=f.c2, patch=f.samples).with_(**overrides)
 
 
 @dataclass

@@ -205,7 +205,7 @@ class FilterConfig(_Model):
     eps: float = Field(gt=0.0, description="C1/C2 height tolerance (m)")
     z_max: float = Field(gt=0.0, description="C3 reachability bound |mean h - h_stance| (m)")
     kappa: float = Field(ge=1.0, description="sole-envelope inflation")
-    c2: Literal["strict", "paper"] = Field("strict", description="C2 variant; 'paper' = twist-only eq. 4")
+    c2: Literal["planar", "paper"] = Field("planar", description="C2 variant: planar (default) or paper (twist-only eq. 4)")
     samples: Literal[3, 5, 7] = Field(3, description="patch samples per axis (3 = the paper's 3x3)")
 
 
@@ -311,7 +311,10 @@ class RobotConfig(_Model):
         groups = {"legs": self.groups.legs, "waist": self.groups.waist, "arms": self.groups.arms}
         out: dict[str, Any] = {}
         for key, val in table.items():
-            names = groups.get(key) or ([key] if key in self.joints else fnmatch.filter(self.joints, key))
+            if key in groups:
+                names = groups[key]
+            else:
+                names = [key] if key in self.joints else fnmatch.filter(self.joints, key)
             if not names:
                 raise ValueError(f"{what} key {key!r} is neither a group ({', '.join(groups)}) nor matches a joint")
             for n in names:

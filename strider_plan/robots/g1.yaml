@@ -131,7 +131,7 @@ armature:
 # q_target = q0 + action_scale * a
 action_scale: 0.25
 
-filter: {eps: 0.02, z_max: 0.25, kappa: 1.2, c2: strict, samples: 3}
+filter: {eps: 0.02, z_max: 0.25, kappa: 1.2, c2: planar, samples: 3}
 
 step_model:
   max_forward: 0.40
