@@ -26,6 +26,7 @@ __all__ = [
     "pin_q0",
     "pin_joint_vector",
     "standing_pelvis_height",
+    "static_stance_torques",
 ]
 
 ROOT_JOINT = "root_joint"
@@ -117,3 +118,26 @@ def standing_pelvis_height(cfg: RobotConfig, model: pin.Model | None = None) -> 
     pin.framesForwardKinematics(model, data, q)
     zs = [data.oMf[model.getFrameId(f"{s}_foot")].translation[2] for s in SIDES]
     return float(-np.mean(zs))
+
+
+def static_stance_torques(
+    cfg: RobotConfig, model: pin.Model, q: ArrayLike, contact_frames: Sequence[str] = ("left_foot", "right_foot")
+) -> np.ndarray:
+    """Joint torques (``cfg.joints`` order) holding ``q`` statically with the given frames in contact.
+
+    Solves ``g(q) = S^T tau + sum_i J_i^T w_i`` with minimum-norm 6-D contact wrenches ``w_i`` at
+    ``contact_frames`` (no friction-cone or CoP check). A PD feed-forward for standing:
+    ``q_target = q + tau / kp``. (MuJoCo's ``qfrc_bias`` at the joints is the swing-leg, base-fixed
+    gravity torque and does not carry the body weight.)
+    """
+    q = np.asarray(q, dtype=float)
+    data = model.createData()
+    g = pin.computeGeneralizedGravity(model, data, q)
+    pin.computeJointJacobians(model, data, q)
+    pin.updateFramePlacements(model, data)
+    J = np.vstack(
+        [pin.getFrameJacobian(model, data, model.getFrameId(f), pin.LOCAL_WORLD_ALIGNED) for f in contact_frames]
+    )
+    base = model.joints[1].nv if model.joints[1].shortname() == "JointModelFreeFlyer" else 0
+    w = np.linalg.lstsq(J[:, :base].T, g[:base], rcond=None)[0]
+    return (g - J.T @ w)[pin_joint_v_idx(cfg, model)]
