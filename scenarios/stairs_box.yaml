@@ -7,7 +7,7 @@ terrain:
   origin: [-1.0, -1.5]
   features:
     - {type: stairs, start: [1.8, 0.0], yaw: 0.0, width: 1.4, steps: 3, tread: 0.30, riser: 0.12}
-    - {type: box, center: [3.1, 0.0], size: [0.4, 1.4], height: 0.36, yaw: 0.0}   # landing
+    - {type: box, center: [3.0, 0.0], size: [0.6, 1.4], height: 0.36, yaw: 0.0}   # landing after the third tread
     - {type: gap, center: [3.45, 0.0], length: 0.30, width: 3.0, yaw: 0.0, floor: -0.6}
     - {type: box, center: [4.2, 0.0], size: [1.2, 1.4], height: 0.36, yaw: 0.0}   # far platform
 objects:
