@@ -79,24 +79,30 @@ def _footholds(args: argparse.Namespace) -> int:
     return 0
 
 
-def render_filter_map(scen: Scenario, filt: FootholdFilter, out: Path, foot_yaw: float = 0.0, stance_yaw: float = 0.0) -> Path:
-    """Top view: heights, with cells where a foot (C1 ∨ C2) fits painted green, red elsewhere."""
+def render_filter_map(scen: Scenario, filt: FootholdFilter, out: Path, foot_yaw: float = 0.0, stance_height: float | None = None) -> Path:
+    """Top view: the verdict for a foot placed at every cell, stance frame aligned with the world.
+
+    C3 is taken against one stance height for the whole map (default: the terrain under the
+    scenario's start), so the map shows where a step from start level could land.
+    """
     from ..viz.topview import draw_heightmap, draw_mask, figure_for, save
 
     hm = filt.hm
     gx, gy = hm.cell_centres()
-    # No stance is given for a map, so C3 is not applied: shape criteria only.
-    res = filt.evaluate(gx, gy, foot_yaw, stance_yaw, hm.lookup(gx, gy))
+    sx, sy, _ = scen.start
+    h0 = float(hm.lookup(sx, sy)) if stance_height is None else stance_height
+    res = filt.evaluate(gx, gy, foot_yaw, 0.0, h0)
     fig, ax = figure_for(hm)
+    ax.title.set_fontsize(10)
     draw_heightmap(ax, hm, cmap="gray")
-    draw_mask(ax, hm, res.c1 | res.c2, (0.1, 0.8, 0.2, 0.35))
-    draw_mask(ax, hm, ~(res.c1 | res.c2), (0.9, 0.1, 0.1, 0.45))
-    sx, sy, syaw = scen.start
+    draw_mask(ax, hm, res.accepted, (0.1, 0.8, 0.2, 0.45))
+    draw_mask(ax, hm, ~(res.c1 | res.c2), (0.9, 0.1, 0.1, 0.5))
+    draw_mask(ax, hm, (res.c1 | res.c2) & ~res.c3, (0.95, 0.6, 0.0, 0.5))
     ax.plot([sx], [sy], "k^", ms=9, label="start (pelvis)")
     p = filt.params
     ax.set_title(
-        f"{scen.name}: foothold shape filter (C1 ∨ C2, {p.c2} C2, ε={p.eps} m, κ={p.kappa}), foot yaw {foot_yaw:+.2f} rad\n"
-        f"green: a sole fits, red: rejected; accepted {np.mean(res.c1 | res.c2):.0%} of cells"
+        f"{scen.name}: green accepted ({np.mean(res.accepted):.0%} of cells), red C1 and C2 fail, orange C3 fails\n"
+        f"{p.c2} C2, ε={p.eps} m, z_max={p.z_max} m, κ={p.kappa}; foot yaw {foot_yaw:+.2f} rad; stance at z={h0:+.2f} m"
     )
     ax.legend(loc="upper right", fontsize=8)
     return save(fig, out)
@@ -104,7 +110,7 @@ def render_filter_map(scen: Scenario, filt: FootholdFilter, out: Path, foot_yaw:
 
 def _show(args: argparse.Namespace) -> int:
     scen = load_scenario(args.scenario)
-    path = render_filter_map(scen, filter_for(scen, args), Path(args.png), args.foot_yaw)
+    path = render_filter_map(scen, filter_for(scen, args), Path(args.png), args.foot_yaw, args.stance_height)
     print(f"wrote {path}")
     return 0
 
@@ -171,6 +177,7 @@ def register(commands: argparse._SubParsersAction, bench: argparse._SubParsersAc
     p.add_argument("scenario")
     p.add_argument("--png", required=True)
     p.add_argument("--foot-yaw", type=float, default=0.0, help="foot yaw relative to the stance frame (rad)")
+    p.add_argument("--stance-height", type=float, help="stance height for C3 (default: terrain under the start)")
     add_filter_args(p)
     p.set_defaults(func=_show)
 
