@@ -16,6 +16,8 @@ from typing import Annotated, Literal, Union
 import yaml
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator, model_validator
 
+from .validation import format_validation_error
+
 Vec2 = tuple[float, float]
 Vec3 = tuple[float, float, float]
 Pose4 = tuple[float, float, float, float]
@@ -23,6 +25,12 @@ Pose4 = tuple[float, float, float, float]
 
 class ScenarioError(ValueError):
     """A scenario file that cannot be used; the message names file, field and expectation."""
+
+
+def _positive_sides(v: tuple[float, ...]) -> tuple[float, ...]:
+    if min(v) <= 0:
+        raise ValueError("every side must be > 0")
+    return v
 
 
 class _Strict(BaseModel):
@@ -61,12 +69,7 @@ class BoxFeature(_Strict):
     height: float
     yaw: float = 0.0
 
-    @field_validator("size")
-    @classmethod
-    def _positive(cls, v: Vec2) -> Vec2:
-        if min(v) <= 0:
-            raise ValueError("both sides must be > 0")
-        return v
+    _positive = field_validator("size")(_positive_sides)
 
 
 class GapFeature(_Strict):
@@ -149,12 +152,7 @@ class TerrainSpec(_Strict):
     origin: Vec2
     features: tuple[Feature, ...] = ()
 
-    @field_validator("size")
-    @classmethod
-    def _positive(cls, v: Vec2) -> Vec2:
-        if min(v) <= 0:
-            raise ValueError("both sides must be > 0")
-        return v
+    _positive = field_validator("size")(_positive_sides)
 
 
 # ---------------------------------------------------------------- objects and tasks
@@ -313,21 +311,6 @@ class Scenario(_Strict):
         return p if p.is_absolute() else self.base_dir / p
 
 
-def _format_error(path: Path, err: ValidationError) -> str:
-    lines = [f"{path}: invalid scenario ({err.error_count()} error(s))"]
-    for e in err.errors():
-        loc = ".".join(str(p) for p in e["loc"]) or "<root>"
-        msg = e["msg"]
-        if e["type"] == "extra_forbidden":
-            msg = "unknown key (not part of the schema)"
-        elif e["type"] == "union_tag_invalid":
-            msg = f"unknown type {e['input'].get('type')!r}; expected one of {e['ctx']['expected_tags']}"
-        got = e.get("input")
-        got_s = "" if isinstance(got, dict) else f" (got {got!r})"
-        lines.append(f"  {loc}: {msg}{got_s}")
-    return "\n".join(lines)
-
-
 def parse_scenario(data: object, *, source: Path = Path("<memory>")) -> Scenario:
     """Validate a decoded YAML document; raises ScenarioError naming `source`."""
     if not isinstance(data, dict):
@@ -335,7 +318,7 @@ def parse_scenario(data: object, *, source: Path = Path("<memory>")) -> Scenario
     try:
         scen = Scenario.model_validate({**data, "base_dir": source.parent})
     except ValidationError as e:
-        raise ScenarioError(_format_error(source, e)) from None
+        raise ScenarioError(format_validation_error(str(source), "scenario", e)) from None
     for i, f in enumerate(scen.terrain.features):
         if isinstance(f, HeightfieldFeature) and not scen.resolve(f.file).is_file():
             raise ScenarioError(

@@ -125,7 +125,7 @@ def test_bad_yaml_names_file_and_field(tmp_path: Path) -> None:
     assert str(p) in msg and "feet.sole.l_f" in msg and "number" in msg
 
     p = _write_bad(tmp_path, lambda d: d["step_model"].__setitem__("max_fwd", 0.3))
-    with pytest.raises(RobotConfigError, match=r"step_model\.max_fwd: unknown field"):
+    with pytest.raises(RobotConfigError, match=r"step_model\.max_fwd: unknown key"):
         load_robot_config(p)
 
     p = _write_bad(tmp_path, lambda d: d["q0"].pop("left_knee_joint"))

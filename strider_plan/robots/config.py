@@ -24,6 +24,8 @@ import numpy as np
 import yaml
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator, model_validator
 
+from ..validation import format_validation_error
+
 __all__ = [
     "RobotConfigError",
     "PackageFile",
@@ -398,19 +400,6 @@ def packaged_robot_names() -> list[str]:
     return sorted(p.stem for p in ROBOTS_DIR.glob("*.yaml"))
 
 
-def _format_validation_error(source: str, err: ValidationError) -> str:
-    lines = [f"{source}: invalid robot config ({err.error_count()} problem(s))"]
-    for e in err.errors():
-        loc = ".".join(str(x) for x in e["loc"]) or "<root>"
-        msg = e["msg"]
-        if e["type"] == "extra_forbidden":
-            msg = "unknown field (not part of the robot config schema)"
-        inp = e.get("input")
-        got = "" if isinstance(inp, (dict, list)) or inp is None else f" (got {inp!r})"
-        lines.append(f"  {loc}: {msg}{got}")
-    return "\n".join(lines)
-
-
 def load_robot_config(name_or_path: str | Path = "g1") -> RobotConfig:
     """Load a robot config by packaged name (``"g1"``) or from a YAML file path.
 
@@ -436,4 +425,4 @@ def load_robot_config(name_or_path: str | Path = "g1") -> RobotConfig:
     try:
         return RobotConfig.model_validate(data)
     except ValidationError as exc:
-        raise RobotConfigError(_format_validation_error(str(path), exc)) from None
+        raise RobotConfigError(format_validation_error(str(path), "robot config", exc)) from None
