@@ -1,0 +1,76 @@
+"""Parameters of the model-based experts: every gain, weight and threshold, documented where set."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+__all__ = ["PD", "WbcWeights", "WbcParams", "GaitParams", "ExpertParams"]
+
+
+@dataclass(frozen=True)
+class PD:
+    """Task-space PD: a_des = a_ref + kp (x_ref - x) + kd (v_ref - v)."""
+
+    kp: float
+    kd: float
+
+
+@dataclass(frozen=True)
+class WbcWeights:
+    """Weights of the QP's least-squares tasks (rows are in m/s^2 or rad/s^2 units)."""
+
+    com_xy: float = 10.0  #: horizontal CoM acceleration (through the contact forces)
+    pelvis_z: float = 10.0  #: pelvis height
+    pelvis_rot: float = 5.0  #: pelvis orientation (level, heading)
+    torso_rot: float = 5.0  #: torso orientation (roll, pitch, yaw commands)
+    swing: float = 50.0  #: swing foot 6-D pose
+    hand: float = 3.0  #: hand 6-D pose (upper expert)
+    posture_legs: float = 0.05  #: legs toward the nominal posture
+    posture_waist: float = 0.2  #: waist toward the nominal posture
+    posture_arms: float = 0.5  #: arms toward their (IK or nominal) posture
+    ang_momentum: float = 0.0  #: centroidal moment of the contact forces toward zero
+    reg_qdd: float = 1e-5  #: q̈ regulariser
+    reg_force: float = 1e-7  #: contact-force regulariser (N^-2)
+    reg_tau: float = 1e-6  #: torque regulariser (Nm^-2)
+
+
+@dataclass(frozen=True)
+class WbcParams:
+    """Inverse-dynamics QP: contact model, task gains and weights."""
+
+    mu: float = 0.7  #: friction coefficient of the 4-sided pyramids (below the sim's 1.0)
+    fz_min: float = 2.0  #: minimum normal force per contact point in contact (N)
+    contact_kd: float = 20.0  #: contact constraint J q̈ + J̇ q̇ = -contact_kd J q̇ (1/s), removes drift
+    torque_margin: float = 0.95  #: fraction of the URDF effort the QP may use
+    com: PD = PD(0.0, 0.0)  #: unused: horizontal CoM follows the DCM law a = ω²(c − p_cmd)
+    pelvis_z: PD = PD(150.0, 25.0)
+    pelvis_rot: PD = PD(150.0, 25.0)
+    torso_rot: PD = PD(150.0, 25.0)
+    swing: PD = PD(600.0, 50.0)
+    hand: PD = PD(200.0, 28.0)
+    posture: PD = PD(40.0, 12.0)
+    weights: WbcWeights = field(default_factory=WbcWeights)
+
+
+@dataclass(frozen=True)
+class GaitParams:
+    """Timing and geometry of stepping and walking (times in s, lengths in m)."""
+
+    step_duration: float = 1.0  #: discrete step duration when the phase rate is unknown
+    gait_period: float = 0.8  #: walking period (a left and a right swing) when unknown
+    stance_width: float = 0.24  #: nominal lateral distance between the foot frames while walking
+    dcm_gain: float = 3.0  #: k of p_cmd = p_ref + (1 + k/ω)(ξ − ξ_ref)
+    zmp_forward: float = 0.035  #: ZMP reference ahead of the foot frame (sole centre: (l_f − l_r)/2)
+    lookahead_steps: int = 4  #: walking footsteps planned ahead for the DCM reference
+    touchdown_force: float = 40.0  #: vertical sole force (N) that counts as contact
+    early_contact_s: float = 0.8  #: swing progress after which a detected contact ends the swing
+    descend_speed: float = 0.3  #: m/s the swing target keeps descending when no contact at φ = 0.7
+    max_leg_height: float = 0.80  #: cap of the pelvis height above the lower foot (leg reach)
+    apex_min: float = 0.05  #: swing apex above the higher of start/target (walking) (m)
+
+
+@dataclass(frozen=True)
+class ExpertParams:
+    wbc: WbcParams = field(default_factory=WbcParams)
+    gait: GaitParams = field(default_factory=GaitParams)
+    policy_dt: float = 0.02  #: 50 Hz action period Δ of the predictive PD target

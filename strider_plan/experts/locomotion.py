@@ -1,0 +1,413 @@
+"""Model-based whole-body expert: stand, walk (velocity mode) and discrete steps (foothold mode).
+
+Each 50 Hz tick: read the privileged state (``MjData``), decide contacts and the swing from the
+phases, plan the ZMP over the next steps and its DCM reference, solve the inverse-dynamics QP
+(:mod:`.wbc`) and emit the predictive PD position target (:mod:`.predictive_pd`).
+
+Timing: a swing begins only at its lift-off crossing (φ passing 0.3) and, once begun, keeps its
+own clock (phase rate at lift-off), so a stop command mid-swing finishes the step. Touch-down
+needs a detected contact; the swing target keeps descending past φ = 0.7 until it comes.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import mujoco
+import numpy as np
+
+from strider_plan.frames import (
+    frame_to_world_xy,
+    mat_from_rpy,
+    mat_to_quat_wxyz,
+    rot_z,
+    wrap_angle,
+    yaw_of_mat,
+)
+from strider_plan.planning.swing import LIFT_OFF, TOUCH_DOWN
+from strider_plan.robots.config import SIDES, RobotConfig
+
+from .command import FOOT, PITCH, ROLL, VEL, YAW, ExpertInput, H, Mode, infer_mode
+from .config import ExpertParams
+from .dcm import ZmpSegment, dcm_reference, lipm_omega, zmp_command
+from .predictive_pd import predictive_pd_target
+from .swing import SwingPlan, SwingRef
+from .wbc import Task, WbcSolution, WholeBodyQP
+
+__all__ = ["FootState", "ActiveSwing", "LocomotionExpert", "ExpertDebug", "rotation_error"]
+
+OTHER = {"left": "right", "right": "left"}
+_LAT_SIGN = {"left": 1.0, "right": -1.0}
+
+
+def rotation_error(R_des: np.ndarray, R: np.ndarray) -> np.ndarray:
+    """World-frame rotation vector taking ``R`` to ``R_des``."""
+    res = np.zeros(3)
+    mujoco.mju_subQuat(res, mat_to_quat_wxyz(R_des), mat_to_quat_wxyz(R))
+    return R @ res
+
+
+@dataclass
+class FootState:
+    """A foot frame (sole) in the world: position and yaw."""
+
+    pos: np.ndarray
+    yaw: float
+
+
+@dataclass
+class ActiveSwing:
+    plan: SwingPlan
+    t_lift: float  #: world time of lift-off
+    duration: float  #: planned swing duration (s)
+    mode: Mode
+
+    def progress(self, t: float) -> float:
+        return (t - self.t_lift) / self.duration
+
+
+@dataclass
+class ExpertDebug:
+    """Per-tick internals, for plots and tests."""
+
+    mode: Mode
+    stance: dict[str, bool]
+    p_ref: np.ndarray
+    p_cmd: np.ndarray
+    xi: np.ndarray
+    xi_ref: np.ndarray
+    com: np.ndarray
+    swing_ref: SwingRef | None
+    solution: WbcSolution
+
+
+class LocomotionExpert:
+    """The lower-body expert (also drives the arms toward the posture the upper expert gives).
+
+    ``act(inp, data)`` returns the 29 joint-position targets (``cfg.joints`` order) for the next
+    ``params.policy_dt``. ``data`` is the simulator's ``MjData`` (read only).
+    """
+
+    def __init__(self, cfg: RobotConfig, model: mujoco.MjModel, params: ExpertParams = ExpertParams()) -> None:
+        self.cfg, self.model, self.p = cfg, model, params
+        self.qp = WholeBodyQP(cfg, model, params.wbc)
+        self.kp, self.kd = cfg.kp, cfg.kd
+        j = cfg.joints
+        self.idx_legs = np.array([j.index(n) for n in cfg.groups.legs])
+        self.idx_waist = np.array([j.index(n) for n in cfg.groups.waist])
+        self.idx_arms = np.array([j.index(n) for n in cfg.groups.arms])
+        self.q_nominal = cfg.q0_vector.copy()
+        self.arm_target: np.ndarray | None = None  #: set by the upper expert (cfg.upper_joints order)
+        self.hand_tasks: list[Task] = []  #: extra tasks the upper expert adds each tick
+        self._sole_geoms = {
+            s: [g for g in range(model.ngeom) if model.geom(g).name.startswith(f"{s}_sole")] for s in SIDES
+        }
+        self._sole_body = {s: int(model.geom_bodyid[self._sole_geoms[s][0]]) for s in SIDES}
+        # CoM below the pelvis at q0 (m): turns the pelvis-height command into ω.
+        self._pelvis_com_offset = self._nominal_pelvis_com_offset()
+        self.reset()
+
+    # ---------------------------------------------------------------- state
+
+    def reset(self) -> None:
+        """Forget contacts, swings and timing (call at an episode start)."""
+        self.feet: dict[str, FootState] | None = None
+        self.swing: ActiveSwing | None = None
+        self.prev_phase: np.ndarray | None = None
+        self.prev_time: float | None = None
+        self.phase_rate_est: float | None = None
+        self.ds_start_time: float | None = None
+        self.ds_start_zmp: np.ndarray | None = None
+        self.last_mode: Mode = "stand"
+        self.debug: ExpertDebug | None = None
+
+    def _nominal_pelvis_com_offset(self) -> float:
+        from strider_plan.robots.mujoco_model import mj_qpos_from_q0
+
+        d = mujoco.MjData(self.model)
+        d.qpos[:] = mj_qpos_from_q0(self.cfg, self.model)
+        mujoco.mj_forward(self.model, d)
+        return float(d.xpos[1][2] - d.subtree_com[1][2])
+
+    def foot_contact_force(self, data: mujoco.MjData) -> dict[str, float]:
+        """Vertical contact force (N) on each sole, from the caller's contacts."""
+        out = {s: 0.0 for s in SIDES}
+        f6 = np.zeros(6)
+        for i in range(data.ncon):
+            c = data.contact[i]
+            for s in SIDES:
+                if c.geom1 in self._sole_geoms[s] or c.geom2 in self._sole_geoms[s]:
+                    mujoco.mj_contactForce(self.model, data, i, f6)
+                    n = c.frame[:3]
+                    out[s] += abs(f6[0] * n[2])
+        return out
+
+    def measured_feet(self) -> dict[str, FootState]:
+        out = {}
+        for s in SIDES:
+            fs = self.qp.site(f"{s}_foot")
+            out[s] = FootState(fs.pos.copy(), float(yaw_of_mat(fs.rot)))
+        return out
+
+    # ---------------------------------------------------------------- planning helpers
+
+    def foot_centre(self, f: FootState) -> np.ndarray:
+        """ZMP reference point of a foot (xy): the sole centre ahead of the foot frame."""
+        return f.pos[:2] + self.p.gait.zmp_forward * np.array([np.cos(f.yaw), np.sin(f.yaw)])
+
+    def _phase_rate(self, inp: ExpertInput, t: float, default: float) -> float:
+        if inp.phase_rate is not None:
+            return float(inp.phase_rate)
+        if self.prev_phase is not None and self.prev_time is not None and t > self.prev_time:
+            dphi = np.max((inp.phase - self.prev_phase) % 1.0)
+            if 0.0 < dphi < 0.5:
+                self.phase_rate_est = float(dphi / (t - self.prev_time))
+        return self.phase_rate_est if self.phase_rate_est else default
+
+    def walk_target(self, side: str, stance: FootState, v: np.ndarray, t_half: float) -> FootState:
+        """Walking foothold of ``side`` relative to the stance foot for velocity command ``v``."""
+        g, sm = self.p.gait, self.cfg.step_model
+        dyaw = float(np.clip(v[2] * t_half, -sm.max_yaw, sm.max_yaw))
+        sgn = _LAT_SIGN[side]
+        dx = float(np.clip(v[0] * t_half, -sm.max_backward, sm.max_forward))
+        dy = sgn * g.stance_width + v[1] * t_half
+        dy = sgn * float(np.clip(sgn * dy, sm.lateral_min, sm.lateral_max))
+        xy = frame_to_world_xy(np.array([dx, dy]), stance.pos[:2], stance.yaw + 0.5 * dyaw)
+        return FootState(np.array([xy[0], xy[1], stance.pos[2]]), float(wrap_angle(stance.yaw + dyaw)))
+
+    def step_target(self, side: str, stance: FootState, inp: ExpertInput) -> FootState:
+        """Commanded foothold (x, y, z, ψ in the stance-foot frame) in the world."""
+        x, y, z, yaw = inp.foot_target(side)
+        xy = frame_to_world_xy(np.array([x, y]), stance.pos[:2], stance.yaw)
+        return FootState(np.array([xy[0], xy[1], stance.pos[2] + z]), float(wrap_angle(stance.yaw + yaw)))
+
+    # ---------------------------------------------------------------- the tick
+
+    def act(self, inp: ExpertInput, data: mujoco.MjData) -> np.ndarray:
+        """Joint-position targets (29, ``cfg.joints`` order) for the next policy period."""
+        g = self.p.gait
+        t = float(data.time)
+        qp = self.qp
+        qp.update(data.qpos, data.qvel)
+        mode = infer_mode(inp)
+        measured = self.measured_feet()
+        if self.feet is None:
+            self.feet = measured
+            self.ds_start_time, self.ds_start_zmp = t, 0.5 * (self.foot_centre(measured["left"]) + self.foot_centre(measured["right"]))
+        contact_f = self.foot_contact_force(data)
+        in_contact = {s: contact_f[s] > g.touchdown_force for s in SIDES}
+
+        default_rate = 1.0 / (g.gait_period if mode == "walk" else g.step_duration)
+        rate = self._phase_rate(inp, t, default_rate)
+        period = 1.0 / rate
+
+        # ---- swing start (lift-off crossing) and end (touch-down)
+        phase_now = dict(zip(SIDES, inp.phase))
+        phase_prev = dict(zip(SIDES, self.prev_phase)) if self.prev_phase is not None else phase_now
+        if self.swing is None and mode in ("walk", "step"):
+            for side in SIDES:
+                if mode == "step" and side != inp.swing_side():
+                    continue
+                crossed = phase_prev[side] < LIFT_OFF <= phase_now[side] < TOUCH_DOWN
+                if crossed and self.last_mode in ("walk", "step"):
+                    stance = self.feet[OTHER[side]]
+                    if mode == "walk":
+                        tgt = self.walk_target(side, stance, inp.command[VEL], 0.5 * period)
+                        clearance = self.cfg.step_model.swing_clearance
+                    else:
+                        tgt = self.step_target(side, stance, inp)
+                        clearance = self.cfg.step_model.swing_clearance
+                    start = measured[side]
+                    plan = SwingPlan(side, start.pos.copy(), start.yaw, tgt.pos, tgt.yaw, clearance)
+                    lift = t - (phase_now[side] - LIFT_OFF) * period
+                    self.swing = ActiveSwing(plan, lift, (TOUCH_DOWN - LIFT_OFF) * period, mode)
+                    break
+        swing_ref = None
+        if self.swing is not None:
+            sw = self.swing
+            s = sw.progress(t)
+            if in_contact[sw.plan.side] and s >= g.early_contact_s:
+                self._touchdown(sw.plan.side, t, measured)
+            else:
+                swing_ref = sw.plan.ref(s, 1.0 / sw.duration)
+                if s > 1.0:  # late: keep descending until contact
+                    swing_ref.pos[2] -= g.descend_speed * (s - 1.0) * sw.duration
+                    swing_ref.vel[2] = -g.descend_speed
+        self.last_mode = mode
+        stance = {s: True for s in SIDES}
+        if self.swing is not None:
+            stance[self.swing.plan.side] = False
+        for s in SIDES:
+            if stance[s] and self.swing is None:
+                pass
+        # stance feet track their measured pose (they do not slide in the model)
+        for s in SIDES:
+            if stance[s]:
+                self.feet[s] = measured[s]
+
+        # ---- ZMP plan and DCM
+        segments = self._zmp_plan(mode, inp, t, period)
+        com, comv = qp.com()
+        z_sup, z_low = self._support_height(segments[0].p0)
+        h_cmd = float(inp.command[H])
+        omega = lipm_omega(max(h_cmd - self._pelvis_com_offset, 0.3))
+        xi = com[:2] + comv[:2] / omega
+        xi_ref, _, p_ref = dcm_reference(segments, omega)
+        p_cmd = zmp_command(xi, xi_ref, p_ref, omega, g.dcm_gain)
+        a_xy = omega**2 * (com[:2] - p_cmd)
+
+        tasks = self._tasks(inp, a_xy, z_sup, z_low, swing_ref, com)
+        sol = qp.solve(stance, tasks)
+        q_target = predictive_pd_target(qp.q, qp.qd, sol.qdd_joints, sol.tau, self.kp, self.kd, self.p.policy_dt)
+        self.debug = ExpertDebug(mode, stance, p_ref, p_cmd, xi, xi_ref, com, swing_ref, sol)
+        self.prev_phase = inp.phase.copy()
+        self.prev_time = t
+        return q_target
+
+    def _touchdown(self, side: str, t: float, measured: dict[str, FootState]) -> None:
+        self.feet[side] = measured[side]
+        self.ds_start_time = t
+        self.ds_start_zmp = self.foot_centre(self.feet[OTHER[side]])
+        self.swing = None
+
+    # ---------------------------------------------------------------- ZMP plan
+
+    def _future_swings(self, mode: Mode, inp: ExpertInput, t: float, period: float) -> list[tuple[str, float, float, FootState]]:
+        """Upcoming swings (side, start time from now, end time from now, target), current first."""
+        out: list[tuple[str, float, float, FootState]] = []
+        feet = dict(self.feet)
+        sw_T = (TOUCH_DOWN - LIFT_OFF) * period
+        if self.swing is not None:
+            sw = self.swing
+            t0 = sw.t_lift - t
+            out.append((sw.plan.side, t0, t0 + sw.duration, FootState(sw.plan.target, sw.plan.target_yaw)))
+            feet[sw.plan.side] = out[-1][3]
+        if mode == "step":
+            side = inp.swing_side()
+            if self.swing is None and side is not None:
+                phi = float(inp.phase[SIDES.index(side)])
+                if phi < LIFT_OFF:
+                    t0 = (LIFT_OFF - phi) * period
+                    out.append((side, t0, t0 + sw_T, self.step_target(side, feet[OTHER[side]], inp)))
+        elif mode == "walk":
+            v = inp.command[VEL]
+            # lift-off times of each leg after now (or after the current swing)
+            lifts = []
+            for i, side in enumerate(SIDES):
+                phi = float(inp.phase[i])
+                dt0 = ((LIFT_OFF - phi) % 1.0) * period
+                if self.swing is not None and self.swing.plan.side == side:
+                    dt0 = (1.0 + LIFT_OFF - phi) * period if phi >= LIFT_OFF else dt0
+                for k in range(self.p.gait.lookahead_steps):
+                    lifts.append((dt0 + k * period, side))
+            lifts.sort()
+            for t0, side in lifts[: self.p.gait.lookahead_steps]:
+                if out and t0 < out[-1][2] - 1e-9:
+                    continue
+                tgt = self.walk_target(side, feet[OTHER[side]], v, 0.5 * period)
+                out.append((side, t0, t0 + sw_T, tgt))
+                feet[side] = tgt
+        return out
+
+    def _zmp_plan(self, mode: Mode, inp: ExpertInput, t: float, period: float) -> list[ZmpSegment]:
+        swings = self._future_swings(mode, inp, t, period)
+        feet = dict(self.feet)
+        segs: list[ZmpSegment] = []
+        now = 0.0
+        if not swings or swings[0][1] > 0.0:
+            # double support now: from the DS start's ZMP toward the next stance foot (or the middle)
+            if swings:
+                goal = self.foot_centre(feet[OTHER[swings[0][0]]])
+                t_end = swings[0][1]
+            else:
+                goal = 0.5 * (self.foot_centre(feet["left"]) + self.foot_centre(feet["right"]))
+                t_end = 0.3 * period if mode == "step" else 0.1 * period
+            t_ds0 = self.ds_start_time - t
+            total = t_end - t_ds0
+            frac = np.clip(-t_ds0 / total, 0.0, 1.0) if total > 1e-6 else 1.0
+            p_now = self.ds_start_zmp + frac * (goal - self.ds_start_zmp)
+            segs.append(ZmpSegment(max(t_end, 1e-3), p_now, goal))
+            now = max(t_end, 0.0)
+        for k, (side, t0, t1, tgt) in enumerate(swings):
+            c_st = self.foot_centre(feet[OTHER[side]])
+            t0 = max(t0, now)
+            if k > 0 or segs:
+                pass
+            segs.append(ZmpSegment(max(t1 - max(t0, 0.0), 1e-3), c_st, c_st))
+            feet[side] = tgt
+            now = max(t1, 0.0)
+            if k + 1 < len(swings):
+                nxt = swings[k + 1]
+                c_next = self.foot_centre(feet[OTHER[nxt[0]]])
+                segs.append(ZmpSegment(max(nxt[1] - t1, 1e-3), c_st, c_next))
+                now = nxt[1]
+            else:
+                mid = 0.5 * (self.foot_centre(feet["left"]) + self.foot_centre(feet["right"]))
+                land = (1.0 - TOUCH_DOWN) * period if mode == "step" else 0.1 * period
+                segs.append(ZmpSegment(land, c_st, mid))
+        last = segs[-1].p1
+        segs.append(ZmpSegment(1.0, last, last))
+        return segs
+
+    def _support_height(self, p_ref: np.ndarray) -> tuple[float, float]:
+        """Sole height under the ZMP reference (blend of the stance feet) and the lower foot's."""
+        f = self.feet
+        if self.swing is not None:
+            st = f[OTHER[self.swing.plan.side]]
+            return float(st.pos[2]), float(st.pos[2])
+        cl, cr = self.foot_centre(f["left"]), self.foot_centre(f["right"])
+        d = cr - cl
+        lam = float(np.clip(np.dot(p_ref - cl, d) / max(np.dot(d, d), 1e-9), 0.0, 1.0))
+        z = (1.0 - lam) * f["left"].pos[2] + lam * f["right"].pos[2]
+        return float(z), float(min(f["left"].pos[2], f["right"].pos[2]))
+
+    # ---------------------------------------------------------------- QP tasks
+
+    def _tasks(self, inp: ExpertInput, a_xy: np.ndarray, z_sup: float, z_low: float, swing_ref: SwingRef | None, com: np.ndarray) -> list[Task]:
+        qp, wp = self.qp, self.p.wbc
+        w = wp.weights
+        tasks = [qp.com_xy_task(a_xy, w.com_xy)]
+        # pelvis height above the support, capped by leg reach from the lower foot
+        pel = qp.body_frame(self.cfg.base.link)
+        z_des = min(z_sup + float(inp.command[H]), z_low + self.p.gait.max_leg_height)
+        az = wp.pelvis_z.kp * (z_des - pel.pos[2]) - wp.pelvis_z.kd * pel.vel[2]
+        tasks.append(qp.qdd_task("pelvis_z", pel.J[2:3], pel.dJqd[2:3], np.array([az]), w.pelvis_z))
+        # pelvis level, heading = mean foot yaw
+        yl, yr = self.feet["left"].yaw, self.feet["right"].yaw
+        if self.swing is not None:
+            ysw = yl if self.swing.plan.side == "left" else yr
+            yst = yr if self.swing.plan.side == "left" else yl
+            ysw = self.swing.plan.target_yaw
+            heading = yst + 0.5 * float(wrap_angle(ysw - yst))
+        else:
+            heading = yl + 0.5 * float(wrap_angle(yr - yl))
+        R_pel = rot_z(heading)
+        e = rotation_error(R_pel, pel.rot)
+        a = wp.pelvis_rot.kp * e - wp.pelvis_rot.kd * pel.vel[3:]
+        tasks.append(qp.qdd_task("pelvis_rot", pel.J[3:], pel.dJqd[3:], a, w.pelvis_rot))
+        # torso: roll, pitch in the heading frame, yaw relative to the pelvis
+        tor = qp.site("trunk")
+        R_tor = rot_z(heading + float(inp.command[YAW])) @ mat_from_rpy(np.array([inp.command[ROLL], inp.command[PITCH], 0.0]))
+        e = rotation_error(R_tor, tor.rot)
+        a = wp.torso_rot.kp * e - wp.torso_rot.kd * tor.vel[3:]
+        tasks.append(qp.qdd_task("torso_rot", tor.J[3:], tor.dJqd[3:], a, w.torso_rot))
+        # swing foot
+        if swing_ref is not None:
+            side = self.swing.plan.side
+            fs = qp.site(f"{side}_foot")
+            a_lin = swing_ref.acc + wp.swing.kp * (swing_ref.pos - fs.pos) + wp.swing.kd * (swing_ref.vel - fs.vel[:3])
+            e = rotation_error(rot_z(swing_ref.yaw), fs.rot)
+            a_ang = wp.swing.kp * e + wp.swing.kd * (np.array([0.0, 0.0, swing_ref.yaw_rate]) - fs.vel[3:])
+            tasks.append(qp.qdd_task("swing", fs.J, fs.dJqd, np.concatenate([a_lin, a_ang]), w.swing))
+        # posture
+        q, qd = qp.q, qp.qd
+        q_ref = self.q_nominal.copy()
+        if self.arm_target is not None:
+            q_ref[self.idx_arms] = self.arm_target
+        qdd_ref = wp.posture.kp * (q_ref - q) - wp.posture.kd * qd
+        for idx, wt, name in ((self.idx_legs, w.posture_legs, "posture_legs"), (self.idx_waist, w.posture_waist, "posture_waist"), (self.idx_arms, w.posture_arms, "posture_arms")):
+            tasks.append(qp.joint_task(name, idx, qdd_ref[idx], wt))
+        if w.ang_momentum > 0.0:
+            tasks.append(qp.ang_momentum_task(com, w.ang_momentum))
+        tasks.extend(self.hand_tasks)
+        return tasks

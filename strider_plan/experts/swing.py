@@ -1,0 +1,52 @@
+"""Swing-foot reference of one step: eq. 11 height profile along a smoothstep-timed path."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from strider_plan.frames import wrap_angle
+from strider_plan.planning.swing import swing_height, swing_horizontal
+
+__all__ = ["SwingPlan", "SwingRef"]
+
+
+@dataclass
+class SwingRef:
+    pos: np.ndarray
+    vel: np.ndarray
+    acc: np.ndarray
+    yaw: float
+    yaw_rate: float
+
+
+@dataclass
+class SwingPlan:
+    """A swing from ``start`` to ``target`` (foot-frame positions, world) and yaws, apex ``clearance``."""
+
+    side: str
+    start: np.ndarray
+    start_yaw: float
+    target: np.ndarray
+    target_yaw: float
+    clearance: float
+
+    def ref(self, s: float, s_rate: float) -> SwingRef:
+        """Reference at progress ``s`` ∈ [0, 1] moving at ``s_rate`` = ds/dt (1/s)."""
+        s = float(np.clip(s, 0.0, 1.0))
+        w = float(swing_horizontal(s))
+        dw = 6.0 * s * (1.0 - s)
+        ddw = 6.0 - 12.0 * s
+        d = self.target - self.start
+        pos = self.start + w * d
+        vel = dw * s_rate * d
+        acc = ddw * s_rate**2 * d
+        # Eq. 11 evaluated at the horizontal weight w(s): the foot follows the paper's height
+        # profile along its path, with zero vertical velocity at lift-off and touch-down.
+        pos[2] = float(swing_height(w, self.start[2], self.target[2], self.clearance))
+        dzdw = (self.target[2] - self.start[2]) + 4.0 * self.clearance * (1.0 - 2.0 * w)
+        vel[2] = dzdw * dw * s_rate
+        acc[2] = (-8.0 * self.clearance * dw**2 + dzdw * ddw) * s_rate**2
+        dyaw = float(wrap_angle(self.target_yaw - self.start_yaw))
+        return SwingRef(pos, vel, acc, self.start_yaw + w * dyaw, dw * s_rate * dyaw)

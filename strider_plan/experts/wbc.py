@@ -1,0 +1,263 @@
+"""Whole-body inverse-dynamics QP on MuJoCo's own dynamics (``mj_fullM``, ``qfrc_bias``, Jacobians).
+
+Variables ``x = [q̈ (nv), f (3 per sole contact point, 4 per foot), τ (nj)]``:
+
+* equality: ``M q̈ + h = Sᵀ τ + Σ J_iᵀ f_i`` and, for each stance foot, ``J q̈ + J̇ q̇ = −k J q̇``
+  (6-D, foot site);
+* inequality: 4-sided friction pyramids of coefficient μ in the foot frame, a minimum normal force,
+  torque bounds; forces of feet not in contact are bounded to zero;
+* cost: weighted least-squares tasks (:class:`Task`) plus small regularisers.
+
+Solved with qpsolvers' DAQP backend. The state comes from a private ``MjData`` (``mj_forward`` on
+the copied ``qpos``/``qvel``), so the caller's data is never modified.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import mujoco
+import numpy as np
+import qpsolvers
+
+from strider_plan.robots.config import SIDES, RobotConfig
+from strider_plan.robots.mujoco_model import mj_actuator_ids, mj_dof_adr, mj_joint_qpos_adr
+
+from .config import WbcParams
+
+__all__ = ["Task", "FrameState", "WbcSolution", "WholeBodyQP", "QPFailure", "skew"]
+
+
+class QPFailure(RuntimeError):
+    """The QP had no solution (infeasible or numerical failure)."""
+
+
+def skew(v: np.ndarray) -> np.ndarray:
+    """Cross-product matrices ``(..., 3, 3)`` of vectors ``(..., 3)``."""
+    v = np.asarray(v, dtype=float)
+    z = np.zeros(v.shape[:-1])
+    x, y, w = v[..., 0], v[..., 1], v[..., 2]
+    return np.stack([np.stack([z, -w, y], -1), np.stack([w, z, -x], -1), np.stack([-y, x, z], -1)], -2)
+
+
+@dataclass
+class Task:
+    """``w ‖A x − b‖²`` over the QP variables (A has the full variable width)."""
+
+    name: str
+    A: np.ndarray
+    b: np.ndarray
+    weight: float
+
+
+@dataclass
+class FrameState:
+    """A site's pose, 6-D velocity (linear, angular; world) and Jacobian/drift (``J̇ q̇``)."""
+
+    pos: np.ndarray
+    rot: np.ndarray
+    vel: np.ndarray
+    J: np.ndarray
+    dJqd: np.ndarray
+
+
+@dataclass
+class WbcSolution:
+    qdd: np.ndarray  #: generalized accelerations (nv)
+    forces: np.ndarray  #: (2, 4, 3) contact forces, world frame, [left, right]
+    tau: np.ndarray  #: joint torques in ``cfg.joints`` order
+    qdd_joints: np.ndarray  #: q̈ of the joints in ``cfg.joints`` order
+
+
+class WholeBodyQP:
+    """The QP and the per-tick model quantities it needs."""
+
+    def __init__(self, cfg: RobotConfig, model: mujoco.MjModel, params: WbcParams = WbcParams()) -> None:
+        self.cfg, self.model, self.p = cfg, model, params
+        self.data = mujoco.MjData(model)
+        self.nv, self.nj = model.nv, cfg.nj
+        self.dof = mj_dof_adr(cfg, model)
+        self.qadr = mj_joint_qpos_adr(cfg, model)
+        act = mj_actuator_ids(cfg, model)
+        fr = model.actuator_forcerange[act, 1].copy()
+        fr[~(model.actuator_forcelimited[act] > 0)] = 1e4
+        self.tau_max = params.torque_margin * fr
+        self.foot_site = {s: model.site(f"{s}_foot").id for s in SIDES}
+        self.contact_pts = np.asarray(cfg.feet.sole.contact_points, dtype=float)  # (4, 3) foot frame
+        self.npts = len(self.contact_pts)
+        self.nf = 2 * self.npts * 3
+        self.nx = self.nv + self.nf + self.nj
+        self.S = np.zeros((self.nj, self.nv))
+        self.S[np.arange(self.nj), self.dof] = 1.0
+        self.mass = float(model.body_subtreemass[1])
+        self._M = np.zeros((self.nv, self.nv))
+        self._jp = np.zeros((3, self.nv))
+        self._jr = np.zeros((3, self.nv))
+        self._jcom = np.zeros((3, self.nv))
+        self.frames: dict[str, FrameState] = {}
+
+    # ---------------------------------------------------------------- state
+
+    def update(self, qpos: np.ndarray, qvel: np.ndarray) -> None:
+        """Recompute dynamics and frame quantities at (qpos, qvel)."""
+        d = self.data
+        d.qpos[:] = qpos
+        d.qvel[:] = qvel
+        d.qacc[:] = 0.0
+        mujoco.mj_forward(self.model, d)
+        mujoco.mj_fullM(self.model, d, self._M)
+        self.h = d.qfrc_bias.copy()
+        self.frames = {}
+
+    @property
+    def q(self) -> np.ndarray:
+        return self.data.qpos[self.qadr].copy()
+
+    @property
+    def qd(self) -> np.ndarray:
+        return self.data.qvel[self.dof].copy()
+
+    def com(self) -> tuple[np.ndarray, np.ndarray]:
+        """Whole-body CoM position and velocity (world)."""
+        mujoco.mj_jacSubtreeCom(self.model, self.data, self._jcom, 1)
+        return self.data.subtree_com[1].copy(), self._jcom @ self.data.qvel
+
+    def site(self, name: str) -> FrameState:
+        """Cached :class:`FrameState` of a site."""
+        fs = self.frames.get(name)
+        if fs is None:
+            m, d = self.model, self.data
+            sid = m.site(name).id
+            body = int(m.site_bodyid[sid])
+            pos = d.site_xpos[sid].copy()
+            mujoco.mj_jac(m, d, self._jp, self._jr, pos, body)
+            J = np.vstack([self._jp, self._jr])
+            mujoco.mj_jacDot(m, d, self._jp, self._jr, pos, body)
+            dJ = np.vstack([self._jp, self._jr])
+            fs = FrameState(pos, d.site_xmat[sid].reshape(3, 3).copy(), J @ d.qvel, J, dJ @ d.qvel)
+            self.frames[name] = fs
+        return fs
+
+    def body_frame(self, name: str) -> FrameState:
+        """:class:`FrameState` of a body's origin (e.g. the pelvis)."""
+        key = "body:" + name
+        fs = self.frames.get(key)
+        if fs is None:
+            m, d = self.model, self.data
+            b = m.body(name).id
+            pos = d.xpos[b].copy()
+            mujoco.mj_jac(m, d, self._jp, self._jr, pos, b)
+            J = np.vstack([self._jp, self._jr])
+            mujoco.mj_jacDot(m, d, self._jp, self._jr, pos, b)
+            dJ = np.vstack([self._jp, self._jr])
+            fs = FrameState(pos, d.xmat[b].reshape(3, 3).copy(), J @ d.qvel, J, dJ @ d.qvel)
+            self.frames[key] = fs
+        return fs
+
+    def contact_points_world(self, side: str) -> np.ndarray:
+        fs = self.site(f"{side}_foot")
+        return fs.pos + self.contact_pts @ fs.rot.T
+
+    # ---------------------------------------------------------------- task helpers
+
+    def qdd_task(self, name: str, J: np.ndarray, dJqd: np.ndarray, a_des: np.ndarray, weight: float) -> Task:
+        """``J q̈ + J̇ q̇ = a_des``."""
+        A = np.zeros((J.shape[0], self.nx))
+        A[:, : self.nv] = J
+        return Task(name, A, np.asarray(a_des, float) - dJqd, weight)
+
+    def com_xy_task(self, a_des_xy: np.ndarray, weight: float) -> Task:
+        """Horizontal CoM acceleration through Newton's law: Σ f_xy / m = a_des (exact)."""
+        A = np.zeros((2, self.nx))
+        for k in range(2 * self.npts):
+            A[0, self.nv + 3 * k] = 1.0 / self.mass
+            A[1, self.nv + 3 * k + 1] = 1.0 / self.mass
+        return Task("com_xy", A, np.asarray(a_des_xy, float), weight)
+
+    def ang_momentum_task(self, com: np.ndarray, weight: float) -> Task:
+        """Moment of the contact forces about the CoM toward zero (rows scaled by 1/m)."""
+        A = np.zeros((3, self.nx))
+        for i, side in enumerate(SIDES):
+            pts = self.contact_points_world(side)
+            for j in range(self.npts):
+                k = self.nv + 3 * (i * self.npts + j)
+                A[:, k : k + 3] = skew(pts[j] - com) / self.mass
+        return Task("ang_momentum", A, np.zeros(3), weight)
+
+    def joint_task(self, name: str, idx: np.ndarray, qdd_des: np.ndarray, weight: float) -> Task:
+        """Joint accelerations (``cfg.joints`` indices ``idx``) toward ``qdd_des``."""
+        A = np.zeros((len(idx), self.nx))
+        A[np.arange(len(idx)), self.dof[idx]] = 1.0
+        return Task(name, A, np.asarray(qdd_des, float), weight)
+
+    # ---------------------------------------------------------------- solve
+
+    def solve(self, stance: dict[str, bool], tasks: list[Task]) -> WbcSolution:
+        """Solve the QP for the given stance feet and tasks; :class:`QPFailure` if it fails."""
+        p, w = self.p, self.p.weights
+        nv, nf, nj, nx, npts = self.nv, self.nf, self.nj, self.nx, self.npts
+        iF = slice(nv, nv + nf)
+        iT = slice(nv + nf, nx)
+
+        # Dynamics: M q̈ − Σ Jᵢᵀ fᵢ − Sᵀ τ = −h
+        Jc = np.zeros((nf, nv))
+        normals = np.zeros((2, 3))
+        tangents = np.zeros((2, 2, 3))
+        for i, side in enumerate(SIDES):
+            fs = self.site(f"{side}_foot")
+            r = self.contact_pts @ fs.rot.T  # (4, 3) point offsets from the foot site, world
+            Jp = fs.J[None, :3, :] - skew(r) @ fs.J[None, 3:, :]  # (4, 3, nv)
+            Jc[3 * npts * i : 3 * npts * (i + 1)] = Jp.reshape(3 * npts, nv)
+            normals[i] = fs.rot[:, 2]
+            tangents[i] = fs.rot[:, :2].T
+        A_eq = [np.hstack([self._M, -Jc.T, -self.S.T])]
+        b_eq = [-self.h]
+        for side in SIDES:
+            if stance[side]:
+                fs = self.site(f"{side}_foot")
+                A = np.zeros((6, nx))
+                A[:, :nv] = fs.J
+                A_eq.append(A)
+                b_eq.append(-fs.dJqd - p.contact_kd * fs.vel)
+        A_eq = np.vstack(A_eq)
+        b_eq = np.concatenate(b_eq)
+
+        # Friction pyramids and minimum normal force, per contact point of stance feet.
+        G_rows, h_rows = [], []
+        for i, side in enumerate(SIDES):
+            if not stance[side]:
+                continue
+            n = normals[i]
+            rows = np.vstack([t * s - p.mu * n for t in tangents[i] for s in (1.0, -1.0)] + [-n])
+            for j in range(npts):
+                G = np.zeros((5, nx))
+                k = nv + 3 * (i * npts + j)
+                G[:, k : k + 3] = rows
+                G_rows.append(G)
+                h_rows.append(np.array([0.0, 0.0, 0.0, 0.0, -p.fz_min]))
+        G = np.vstack(G_rows) if G_rows else None
+        h = np.concatenate(h_rows) if h_rows else None
+
+        lb = np.full(nx, -1e6)
+        ub = np.full(nx, 1e6)
+        lb[iT], ub[iT] = -self.tau_max, self.tau_max
+        for i, side in enumerate(SIDES):
+            if not stance[side]:
+                sl = slice(nv + 3 * npts * i, nv + 3 * npts * (i + 1))
+                lb[sl] = ub[sl] = 0.0
+
+        # Cost.
+        P = np.zeros((nx, nx))
+        q = np.zeros(nx)
+        for t in tasks:
+            P += t.weight * (t.A.T @ t.A)
+            q -= t.weight * (t.A.T @ t.b)
+        P[np.arange(nv), np.arange(nv)] += w.reg_qdd
+        P[np.arange(nv, nv + nf), np.arange(nv, nv + nf)] += w.reg_force
+        P[np.arange(nv + nf, nx), np.arange(nv + nf, nx)] += w.reg_tau
+
+        x = qpsolvers.solve_qp(P, q, G, h, A_eq, b_eq, lb, ub, solver="daqp")
+        if x is None or not np.all(np.isfinite(x)):
+            raise QPFailure(f"whole-body QP failed (stance={stance}, tasks={[t.name for t in tasks]})")
+        qdd = x[:nv]
+        return WbcSolution(qdd, x[iF].reshape(2, npts, 3), x[iT], qdd[self.dof])
