@@ -1,0 +1,79 @@
+"""What the runner hands the policies each policy step: the 15-D command and its context.
+
+``CommandFrame`` is the sim layer's view of the command stream (DESIGN "15-D command"); the
+command generator's output is adapted to it in ``strider_plan.sim.sources``.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from strider_plan.planning.plan import FootPose, Side
+
+__all__ = ["CHANNELS", "channel_index", "Posture", "CommandFrame", "CommandedStep"]
+
+#: Names of the 15 command channels, in order (DESIGN "15-D command").
+CHANNELS: tuple[str, ...] = (
+    "vx", "vy", "vyaw", "h", "roll", "pitch", "yaw",
+    "left_x", "left_y", "left_z", "left_yaw",
+    "right_x", "right_y", "right_z", "right_yaw",
+)  # fmt: skip
+
+
+def channel_index(names: list[str] | tuple[str, ...]) -> np.ndarray:
+    """Indices of command channels by name; a clear error for an unknown one."""
+    bad = [n for n in names if n not in CHANNELS]
+    if bad:
+        raise KeyError(f"unknown command channels {bad}; channels are {list(CHANNELS)}")
+    return np.array([CHANNELS.index(n) for n in names], dtype=int)
+
+
+@dataclass
+class Posture:
+    """A whole-body posture (the IK's output): pelvis pose and joints in ``cfg.joints`` order."""
+
+    base_pos: np.ndarray
+    base_R: np.ndarray
+    q: np.ndarray
+
+
+@dataclass
+class CommandFrame:
+    """The command at one policy step.
+
+    ``hand_pos``/``hand_R``: world targets of the hands (None: no target, hold q0);
+    ``posture``: the IK posture behind the command (read by the ``replay`` policy);
+    ``step``: index into the source's ``commanded_steps`` of the step being executed.
+    """
+
+    t: float
+    command: np.ndarray  # (15,)
+    phase: np.ndarray  # (2,) left, right in [0, 1)
+    mode: str  # stand | walk | step
+    hand_pos: np.ndarray | None = None  # (2, 3)
+    hand_R: np.ndarray | None = None  # (2, 3, 3)
+    posture: Posture | None = None
+    step: int | None = None
+    attach: dict[str, list[str]] = field(default_factory=dict)  # object -> hands holding it
+
+    @staticmethod
+    def standing(t: float, height: float) -> "CommandFrame":
+        c = np.zeros(15)
+        c[3] = height
+        return CommandFrame(t=t, command=c, phase=np.zeros(2), mode="stand")
+
+
+@dataclass(frozen=True)
+class CommandedStep:
+    """One commanded discrete step, for the metrics: the swing side, its world target, the
+    stance foot's pose when it was commanded (its yaw-flattened frame is the command frame),
+    and the time window of the step."""
+
+    index: int
+    side: Side
+    target: FootPose
+    stance: FootPose
+    t_start: float
+    t_end: float
