@@ -1,0 +1,134 @@
+"""The viewer's actions (`/api/<action>`): session state, verdicts and what they draw in meshcat.
+
+`ViewApp` is used from one worker thread only (it owns the meshcat client, whose ZMQ socket must
+not be shared); `strider_plan.viz.server` runs every request through that thread.
+"""
+
+from __future__ import annotations
+
+from dataclasses import asdict
+from pathlib import Path
+from typing import Callable
+
+from ..planning.plan import FootPose
+from .capabilities import Unavailable
+from .requests import RequestError, empty_request, foothold_request, goal_request
+from .robot import RobotView
+from .scene import SceneDrawer, SceneStyle, quiet_visualizer
+from .session import FootstepSession, Verdict
+
+
+class ViewApp:
+    """Clicking session + meshcat drawing; `handle(action, body)` answers one API request."""
+
+    def __init__(self, session: FootstepSession, zmq_url: str, *, robot: bool = True, style: SceneStyle = SceneStyle()) -> None:
+        self.session = session
+        self.style = style
+        self.vis = quiet_visualizer(zmq_url)
+        self.draw = SceneDrawer(self.vis, session.cfg, style)
+        self.with_robot = robot
+        self.robot: RobotView | None = None
+        self.ghost: RobotView | None = None
+        self.last: Verdict | None = None
+        self.messages: dict[str, str] = {}
+        self._actions: dict[str, Callable[[dict], dict]] = {
+            "state": self.state,
+            "foothold": self.foothold,
+            "undo": self.undo,
+            "clear": self.clear,
+            "plan": self.plan,
+            "execute": self.execute,
+            "save": self.save,
+        }
+
+    # ---------------------------------------------------------------- setup
+
+    def setup(self) -> None:
+        """Draw the static scene: terrain, objects, start stance and the robot standing at the start."""
+        s = self.session
+        self.vis[f"{'strider'}"].delete()
+        self.draw.draw_terrain(s.hm)
+        self.draw.draw_objects(s.scen.objects)
+        self.draw.draw_stance(s.start.left, s.start.right)
+        if self.with_robot:
+            self.robot = RobotView(s.cfg, self.vis, "strider/robot")
+            x, y, yaw = s.scen.start
+            self.robot.stand(x, y, yaw, z=0.5 * (s.start.left.z + s.start.right.z))
+
+    @property
+    def actions(self) -> tuple[str, ...]:
+        return tuple(self._actions)
+
+    def handle(self, action: str, body: dict) -> dict:
+        if action not in self._actions:
+            raise RequestError(f"unknown action {action!r}; expected one of {list(self._actions)}")
+        return self._actions[action](body)
+
+    # ---------------------------------------------------------------- actions
+
+    def state(self, body: dict) -> dict:
+        empty_request(body, "state")
+        out = self.session.state_json()
+        out["capabilities"] = self.capabilities()
+        out["style"] = {k: v for k, v in asdict(self.style).items() if isinstance(v, int)}
+        out["last"] = None if self.last is None else self.last.to_json()
+        return out
+
+    def capabilities(self) -> dict:
+        return {
+            "plan": {"available": False, "message": "the footstep planner (strider_plan.planning, issue 3) is not available yet"},
+            "ik": {"available": False, "message": "the whole-body IK (strider_plan.wbik, issue 4) is not available yet: no ghost posture"},
+            "execute": {"available": False, "message": "the MuJoCo runner (strider_plan.sim, issue 5) is not available yet"},
+        }
+
+    def foothold(self, body: dict) -> dict:
+        req = foothold_request(body, self.session.hm.extent)
+        v = self.session.evaluate(req.x, req.y, req.yaw, req.side)
+        self.last = v
+        pose = None if v.z is None else FootPose(v.x, v.y, v.z, v.yaw)
+        swing = None if v.swing is None else v.swing.points
+        index = None
+        if v.accepted:
+            self.session.add(v)
+            index = len(self.session.steps) - 1
+            self.draw.draw_step(index, pose, swing)
+        self.draw.draw_candidate(pose, v.accepted, swing)
+        out = v.to_json()
+        out["index"] = index
+        out["sequence_length"] = len(self.session.steps)
+        out["next_side"] = self.session.next_side()
+        out["ghost"] = self.capabilities()["ik"]["message"]
+        return out
+
+    def undo(self, body: dict) -> dict:
+        empty_request(body, "undo")
+        st = self.session.undo()
+        if st is not None:
+            self.draw.delete_step(len(self.session.steps))
+        self.draw.draw_candidate(None, True, None)
+        return {"removed": None if st is None else asdict(st), "sequence_length": len(self.session.steps), "next_side": self.session.next_side()}
+
+    def clear(self, body: dict) -> dict:
+        empty_request(body, "clear")
+        n = self.session.clear()
+        self.draw.clear_sequence()
+        self.draw.draw_candidate(None, True, None)
+        self.draw.clear_plan()
+        return {"removed": n, "sequence_length": 0, "next_side": self.session.next_side()}
+
+    def plan(self, body: dict) -> dict:
+        goal_request(body, self.session.hm.extent)
+        raise Unavailable(self.capabilities()["plan"]["message"])
+
+    def execute(self, body: dict) -> dict:
+        empty_request(body, "execute")
+        raise Unavailable(self.capabilities()["execute"]["message"])
+
+    def save(self, body: dict) -> dict:
+        empty_request(body, "save")
+        if self.session.save_path is None:
+            raise RequestError("no save path: start the viewer with --save OUT.yaml")
+        if not self.session.steps:
+            raise RequestError("the sequence is empty: click at least one accepted foothold before saving")
+        path: Path = self.session.save()
+        return {"path": str(path), "steps": len(self.session.steps)}

@@ -1,0 +1,57 @@
+"""Command: `view` — the interactive foothold-clicking page (meshcat + JSON API on one origin)."""
+
+from __future__ import annotations
+
+import argparse
+import signal
+import threading
+from pathlib import Path
+
+from ..scenario import load_scenario
+
+
+def make_server(scenario: str | Path, *, host: str = "127.0.0.1", port: int = 0, save: Path | None = None, robot: bool = True):
+    """A started-on-demand `ViewServer` for a scenario file (validated before anything starts)."""
+    from .app import ViewApp
+    from .server import ViewServer
+    from .session import FootstepSession
+
+    scen = load_scenario(scenario)
+    session = FootstepSession(scen, save_path=save)
+    return ViewServer(lambda zmq_url: ViewApp(session, zmq_url, robot=robot), host=host, port=port)
+
+
+def _view(args: argparse.Namespace) -> int:
+    from ..cli import UserError
+
+    if args.port is not None and not (0 <= args.port < 65536):
+        raise UserError(f"--port must be in [0, 65535], got {args.port}")
+    if args.save is not None and args.save.suffix not in (".yaml", ".yml"):
+        raise UserError(f"--save must name a .yaml file, got {args.save}")
+    server = make_server(args.scenario, host=args.host, port=args.port or 0, save=args.save, robot=not args.no_robot)
+    try:
+        server.start()
+    except OSError as e:
+        raise UserError(f"cannot listen on {args.host}:{args.port}: {e.strerror or e}") from None
+    print(f"strider-plan view: {server.url}", flush=True)
+    if args.save is not None:
+        print(f"save writes {args.save}", flush=True)
+    done = threading.Event()
+    signal.signal(signal.SIGTERM, lambda *_: done.set())
+    try:
+        done.wait()
+    except KeyboardInterrupt:
+        pass
+    finally:
+        server.stop()
+    return 0
+
+
+def register(commands: argparse._SubParsersAction, bench: argparse._SubParsersAction) -> None:
+    p = commands.add_parser("view", help="serve the foothold-clicking page (meshcat) on 127.0.0.1 and print its URL")
+    p.add_argument("scenario")
+    p.add_argument("--port", type=int, default=None, help="HTTP port (default: a free one)")
+    p.add_argument("--host", default="127.0.0.1", help="interface to bind (default 127.0.0.1; anything else exposes the page)")
+    p.add_argument("--save", type=Path, default=None, help="scenario YAML that the page's Save button writes")
+    p.add_argument("--no-robot", action="store_true", help="do not load the robot meshes (faster start)")
+    p.set_defaults(func=_view)
