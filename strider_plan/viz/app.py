@@ -46,7 +46,7 @@ class ViewApp:
     def setup(self) -> None:
         """Draw the static scene: terrain, objects, start stance and the robot standing at the start."""
         s = self.session
-        self.vis[f"{'strider'}"].delete()
+        self.vis["strider"].delete()
         self.draw.draw_terrain(s.hm)
         self.draw.draw_objects(s.scen.objects)
         self.draw.draw_stance(s.start.left, s.start.right)
@@ -54,6 +54,10 @@ class ViewApp:
             self.robot = RobotView(s.cfg, self.vis, "strider/robot")
             x, y, yaw = s.scen.start
             self.robot.stand(x, y, yaw, z=0.5 * (s.start.left.z + s.start.right.z))
+
+    def close(self) -> None:
+        """Close the meshcat client's socket (the server thread owns the other end)."""
+        self.vis.window.zmq_socket.close(linger=0)
 
     @property
     def actions(self) -> tuple[str, ...]:

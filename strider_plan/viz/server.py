@@ -219,6 +219,9 @@ class ViewServer:
         return self
 
     def stop(self) -> None:
+        if self.app is not None and hasattr(self.app, "close"):
+            self.worker.submit(self.app.close).result()
+            self.app = None
         if self.loop is not None and self._thread is not None and self._thread.is_alive():
             self.loop.add_callback(self.loop.stop)
             self._thread.join(timeout=10)

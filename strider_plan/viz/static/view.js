@@ -82,13 +82,15 @@
     $("message").textContent = text || "";
     $("message").dataset.kind = kind || "info";
   }
+  const REASON_LABEL = { c1: "C1", c2: "C2", c3: "C3", off_map: "off map", reach: "reach", crossing: "legs crossing", swing_collision: "swing collision" };
+  const label = (r) => REASON_LABEL[r] || r;
   const fmt = (v, d) => (v === null || v === undefined ? "–" : Number(v).toFixed(d === undefined ? 3 : d));
 
   function showVerdict(v) {
     const box = $("verdict");
     box.dataset.state = v.accepted ? "accepted" : "rejected";
     const flags = `C1 ${v.c1 ? "✓" : "✗"}  C2 ${v.c2 ? "✓" : "✗"}  C3 ${v.c3 ? "✓" : "✗"}`;
-    let text = v.accepted ? `${v.side} foothold #${v.index + 1} accepted` : `${v.side} foothold rejected: ${v.reasons.join(", ")}`;
+    let text = v.accepted ? `${v.side} foothold #${v.index + 1} accepted` : `${v.side} foothold rejected: ${v.reasons.map(label).join(", ")}`;
     text += `\nat (${fmt(v.x)}, ${fmt(v.y)}) z=${fmt(v.z)} yaw=${fmt(v.yaw * 180 / Math.PI, 0)}°   ${flags}`;
     if (v.stance_relative) {
       const s = v.stance_relative;

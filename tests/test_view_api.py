@@ -1,0 +1,190 @@
+"""`strider-plan view` without a browser: the session's checks and the HTTP API of the real server."""
+
+from __future__ import annotations
+
+import http.client
+import json
+import math
+from pathlib import Path
+
+import numpy as np
+import pytest
+import umsgpack
+from meshcat.servers.tree import find_node
+
+from strider_plan.planning.plan import FootPose
+from strider_plan.scenario import FootstepsTask, load_scenario
+from strider_plan.viz.cli import make_server
+from strider_plan.viz.scene import SceneStyle
+from strider_plan.viz.session import FootstepSession, ViewParams, sole_points, swing_preview
+
+ROOT = Path(__file__).resolve().parents[1]
+STAIRS = ROOT / "scenarios" / "stairs_box.yaml"
+
+# stairs_box: first riser at x = 1.8, treads 0.30 deep, risers 0.12. The foot frame sits 0.035 m
+# behind the sole's centre (l_r 0.055, l_f 0.125), so a sole centred on tread 1 has x = 1.915.
+APPROACH = [(0.30, 0.12), (0.60, -0.12), (0.90, 0.12), (1.20, -0.12), (1.50, 0.12), (1.60, -0.12)]
+TREAD1 = (1.915, 0.12)
+NOSING2 = (2.10, -0.12)  # the edge between tread 1 (0.12) and tread 2 (0.24)
+
+
+# ---------------------------------------------------------------- session (no server)
+
+
+@pytest.fixture(scope="module")
+def session() -> FootstepSession:
+    return FootstepSession(load_scenario(STAIRS))
+
+
+def test_start_stance_stands_on_the_start(session: FootstepSession) -> None:
+    st = session.start
+    assert st.left.y > 0.05 and st.right.y < -0.05  # FK at q0: left foot on the left
+    assert abs(st.left.x) < 0.05 and st.left.z == 0.0
+
+
+def test_flat_swing_needs_no_extra_clearance(session: FootstepSession) -> None:
+    sole = sole_points(session.filter.params, 5)
+    p = ViewParams()
+    s = swing_preview(session.hm, FootPose(0, 0.12, 0, 0), FootPose(0.3, 0.12, 0, 0), 0.08, sole, p)
+    assert s.needed == 0.0 and s.clearance == pytest.approx(0.08) and not s.collision
+    assert s.points[:, 2].max() == pytest.approx(0.08, abs=1e-3)  # eq. 11 apex 4·½·½·h at s = ½
+    # Up one riser: the toe meets the riser before the chord reaches 0.12, so more apex is needed.
+    up = swing_preview(session.hm, FootPose(1.6, 0.12, 0, 0), FootPose(1.915, 0.12, 0.12, 0), 0.0, sole, p)
+    assert up.needed > p.swing_margin
+    assert np.all(up.points[1:-1, 2] > 0.0)
+
+
+def test_step_model_reasons(session: FootstepSession) -> None:
+    from strider_plan.planning.plan import StanceRelative
+
+    m = session.cfg.step_model
+    assert session.step_model_reasons("left", StanceRelative(0.2, 0.25, 0.0, 0.0))[0] == []
+    assert session.step_model_reasons("left", StanceRelative(m.max_forward + 0.05, 0.25, 0, 0))[0] == ["reach"]
+    assert session.step_model_reasons("left", StanceRelative(0.1, -0.05, 0, 0))[0] == ["crossing"]  # left foot right of the right foot
+    assert session.step_model_reasons("right", StanceRelative(0.1, -0.25, m.step_up + 0.01, 0))[0] == ["reach"]
+
+
+# ---------------------------------------------------------------- HTTP API
+
+
+class Client:
+    def __init__(self, url: str) -> None:
+        self.host, port = url.split("//")[1].split("/")[0].split(":")
+        self.port = int(port)
+
+    def request(self, method: str, path: str, body: object = None, raw: bytes | None = None, ctype: str = "application/json") -> tuple[int, dict]:
+        conn = http.client.HTTPConnection(self.host, self.port, timeout=30)
+        data = raw if raw is not None else (None if body is None else json.dumps(body).encode())
+        conn.request(method, path, body=data, headers={"Content-Type": ctype} if data is not None else {})
+        r = conn.getresponse()
+        payload = r.read()
+        conn.close()
+        return r.status, (json.loads(payload) if r.getheader("Content-Type", "").startswith("application/json") else {"_raw": payload})
+
+    def post(self, action: str, body: object = None, **kw: object) -> tuple[int, dict]:
+        return self.request("POST", f"/api/{action}", {} if body is None else body, **kw)
+
+
+@pytest.fixture(scope="module")
+def server(tmp_path_factory: pytest.TempPathFactory):
+    out = tmp_path_factory.mktemp("view") / "clicked.yaml"
+    srv = make_server(STAIRS, save=out, robot=False).start()
+    yield srv, Client(srv.url), out
+    srv.stop()
+
+
+def _scene_object(srv, *path: str) -> dict | None:
+    node = find_node(srv.bridge.tree, ["meshcat", "strider", *path])
+    return None if node.object is None else umsgpack.unpackb(node.object)
+
+
+def test_binds_loopback_and_serves_page(server) -> None:
+    srv, c, _ = server
+    assert srv.bridge.sockets[0].getsockname()[0] == "127.0.0.1"
+    status, body = c.request("GET", "/strider")
+    assert status == 200 and b"/static/main.min.js" in body["_raw"] and b"/strider/static/view.js" in body["_raw"]
+    status, body = c.request("GET", "/static/main.min.js")
+    assert status == 200 and len(body["_raw"]) > 100_000  # meshcat's viewer bundle, same origin
+    status, st = c.request("GET", "/api/state")
+    assert status == 200 and st["scenario"] == "stairs_box" and st["steps"] == []
+    assert _scene_object(srv, "terrain") is not None  # the terrain mesh reached the bridge
+
+
+def test_foothold_sequence_filter_and_errors(server) -> None:
+    srv, c, out = server
+    c.post("clear")
+    for x, y in APPROACH:
+        status, v = c.post("foothold", {"x": x, "y": y, "yaw": 0.0})
+        assert status == 200 and v["accepted"], v
+    assert v["side"] == "right" and v["next_side"] == "left"  # sides alternate
+
+    status, v = c.post("foothold", {"x": TREAD1[0], "y": TREAD1[1], "yaw": 0.0, "side": "left"})
+    assert status == 200
+    assert set(v) >= {"accepted", "c1", "c2", "c3", "z", "reasons", "stance_relative"}
+    assert v["accepted"] and v["reasons"] == [] and v["z"] == pytest.approx(0.12)
+    rel = v["stance_relative"]  # in the right (stance) foot's frame at (1.60, -0.12, 0)
+    assert rel["x"] == pytest.approx(TREAD1[0] - 1.60) and rel["y"] == pytest.approx(0.24) and rel["z"] == pytest.approx(0.12)
+    assert v["swing"]["clearance"] >= srv.app.session.cfg.step_model.swing_clearance
+    green = _scene_object(srv, "sequence", str(v["index"]), "foot")
+    assert green["object"]["materials"][0]["color"] == SceneStyle().accepted
+
+    status, v = c.post("foothold", {"x": NOSING2[0], "y": NOSING2[1], "yaw": 0.0})
+    assert status == 200 and not v["accepted"] and {"c1", "c2"} <= set(v["reasons"])
+    assert not v["c1"] and not v["c2"]
+    red = _scene_object(srv, "candidate", "foot")
+    assert red["object"]["materials"][0]["color"] == SceneStyle().rejected
+    n_steps = v["sequence_length"]
+
+    bad = [
+        ({"x": "1.0", "y": 0.0}, "must be a number"),
+        ({"x": True, "y": 0.0}, "must be a number"),
+        ({"y": 0.0}, "'x' is required"),
+        ({"x": 1e9, "y": 0.0}, "outside the map"),
+        ({"x": 1.0, "y": 0.0, "yaw": 90.0}, "radians"),
+        ({"x": 1.0, "y": 0.0, "side": "middle"}, "'side'"),
+        ({"x": 1.0, "y": 0.0, "path": "/etc/passwd"}, "unknown field"),
+        ([1, 2], "expected a JSON object"),
+    ]
+    for body, why in bad:
+        status, r = c.post("foothold", body)
+        assert status == 400 and why in r["error"], (body, r)
+    for raw, why in [(b'{"x": NaN, "y": 0}', "not a finite number"), (b'{"x": 1,', "not valid JSON"), (b"\xff\xfe", "UTF-8")]:
+        status, r = c.post("foothold", raw=raw)
+        assert status == 400 and why in r["error"], (raw, r)
+    status, r = c.post("foothold", {"x": 1.0, "y": 0.0}, ctype="text/plain")
+    assert status == 415
+    status, r = c.request("POST", "/api/nonsense", {})
+    assert status == 400 and "unknown action" in r["error"]
+    status, r = c.post("save", {"path": "/tmp/elsewhere.yaml"})
+    assert status == 400 and "command line" in r["error"]
+
+    # The server survived all of that: the next click still works and nothing was added by the bad ones.
+    status, v = c.post("foothold", {"x": TREAD1[0], "y": -0.12, "yaw": 0.0})
+    assert status == 200 and v["accepted"] and v["index"] == n_steps
+
+    status, r = c.post("undo")
+    assert status == 200 and r["sequence_length"] == n_steps and _scene_object(srv, "sequence", str(n_steps), "foot") is None
+    status, r = c.post("save")
+    assert status == 200 and r["steps"] == n_steps and Path(r["path"]) == out
+    saved = load_scenario(out)
+    task = saved.tasks[0]
+    assert isinstance(task, FootstepsTask) and len(task.steps) == n_steps
+    assert [s.side for s in task.steps] == ["left", "right"] * (n_steps // 2) + ["left"] * (n_steps % 2)
+    assert task.steps[-1].xy == pytest.approx(TREAD1) and task.steps[-1].z == pytest.approx(0.12)
+    assert saved.terrain == load_scenario(STAIRS).terrain
+
+    status, r = c.post("clear")
+    assert status == 200 and r["removed"] == n_steps
+    status, r = c.post("save")
+    assert status == 400 and "empty" in r["error"]
+
+
+def test_yaw_is_judged_relative_to_the_stance_foot(server) -> None:
+    _, c, _ = server
+    c.post("clear")
+    status, v = c.post("foothold", {"x": 0.25, "y": 0.12, "yaw": 0.3})
+    assert status == 200 and v["accepted"] and v["stance_relative"]["yaw"] == pytest.approx(0.3)
+    status, v = c.post("foothold", {"x": 0.45, "y": -0.12, "yaw": -0.3})  # 0.6 rad from the left foot
+    assert not v["accepted"] and "reach" in v["reasons"]
+    assert math.isclose(v["stance_relative"]["yaw"], -0.6, abs_tol=1e-9)
+    c.post("clear")
