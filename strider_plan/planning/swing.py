@@ -28,3 +28,79 @@ def swing_horizontal(s: np.ndarray | float) -> np.ndarray:
     """Horizontal interpolation weight: smoothstep 3s² − 2s³ (zero velocity at lift-off and touch-down)."""
     s = np.asarray(s, dtype=float)
     return s * s * (3.0 - 2.0 * s)
+
+
+# --------------------------------------------------------------------------- clearance over the map
+
+#: Swing samples (interior values of s) and sole points per sample used by the collision check.
+SWING_SAMPLES = 14
+#: Terrain under a sole point counts as an obstacle when it rises above the straight blend of
+#: the heights under that point at lift-off and touch-down by more than this (m): 1 cm, half the
+#: filter's ε, so a plain slope or an accepted foothold's own unevenness is not an obstacle.
+OBSTACLE_TOLERANCE = 0.01
+
+
+def _sole_points(sole: object) -> np.ndarray:
+    """3×3 points spanning the sole rectangle in the foot frame (rear, middle, front × right, centre, left)."""
+    xs = np.array([-sole.l_r, 0.5 * (sole.l_f - sole.l_r), sole.l_f])  # type: ignore[attr-defined]
+    ys = np.array([-sole.w, 0.0, sole.w])  # type: ignore[attr-defined]
+    gx, gy = np.meshgrid(xs, ys, indexing="ij")
+    return np.stack([gx.ravel(), gy.ravel()], axis=1)
+
+
+def swing_poses(start: np.ndarray, target: np.ndarray, s: np.ndarray) -> np.ndarray:
+    """Horizontal foot pose (x, y, yaw) along the swing at progress `s`: (M, S, 3) for (M, 4) ends."""
+    w = swing_horizontal(s)[None, :]
+    dyaw = (target[:, 3] - start[:, 3] + np.pi) % (2 * np.pi) - np.pi
+    x = start[:, 0:1] + w * (target[:, 0:1] - start[:, 0:1])
+    y = start[:, 1:2] + w * (target[:, 1:2] - start[:, 1:2])
+    yaw = start[:, 3:4] + w * dyaw[:, None]
+    return np.stack([x, y, yaw], axis=-1)
+
+
+def _terrain_under_sole(hm: object, poses: np.ndarray, pts: np.ndarray) -> np.ndarray:
+    """Highest sampled map height (no edge minimum) under the sole points: (..., P)."""
+    c, s = np.cos(poses[..., 2:3]), np.sin(poses[..., 2:3])
+    px = poses[..., 0:1] + c * pts[:, 0] - s * pts[:, 1]
+    py = poses[..., 1:2] + s * pts[:, 0] + c * pts[:, 1]
+    return hm.lookup_exact(px, py)  # type: ignore[attr-defined]
+
+
+def _obstacles(hm: object, start: np.ndarray, target: np.ndarray, sole: object, samples: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Swing progress s (S,), straight line of the foot heights (M, S) and obstacle heights (M, S)
+    (−inf where the terrain does not rise above the lift-off/touch-down blend)."""
+    s = np.linspace(0.0, 1.0, samples + 2)
+    pts = _sole_points(sole)
+    terrain = _terrain_under_sole(hm, swing_poses(start, target, s), pts)  # (M, S+2, P)
+    terrain = np.nan_to_num(terrain, nan=-np.inf)
+    blend = (1 - s)[None, :, None] * terrain[:, :1, :] + s[None, :, None] * terrain[:, -1:, :]
+    blend = np.where(np.isfinite(blend), blend, np.inf)
+    obstacle = np.where(terrain > blend + OBSTACLE_TOLERANCE, terrain, -np.inf).max(axis=2)
+    line = (1 - s)[None, :] * start[:, 2:3] + s[None, :] * target[:, 2:3]
+    return s[1:-1], line[:, 1:-1], obstacle[:, 1:-1]
+
+
+def required_clearance(hm: object, start: np.ndarray, target: np.ndarray, sole: object, base: float, margin: float,
+                       samples: int = SWING_SAMPLES) -> np.ndarray:
+    """Eq. 11's h for each swing from `start` to `target` ((M, 4) arrays of x, y, z, yaw): the
+    base clearance, raised until z_ref(s) clears every obstacle under the sole by `margin`.
+
+    An obstacle is terrain under a sole point that rises above the straight blend of the heights
+    under that point at lift-off and touch-down (a riser nosing, a bump, a stone rim); a slope or
+    a drop is none. At such a sample z_ref(s) ≥ obstacle + margin needs
+    h ≥ (obstacle + margin − line(s)) / (4 s (1 − s)).
+    """
+    start, target = np.atleast_2d(start), np.atleast_2d(target)
+    s, line, obstacle = _obstacles(hm, start, target, sole, samples)
+    need = (obstacle + margin - line) / (4.0 * s * (1.0 - s))[None, :]
+    return np.maximum(base, need.max(axis=1, initial=-np.inf))
+
+
+def swing_min_clearance(hm: object, start: np.ndarray, target: np.ndarray, sole: object, h: np.ndarray,
+                        samples: int = 4 * SWING_SAMPLES) -> np.ndarray:
+    """Smallest z_ref(s) − obstacle over the swing (+inf with no obstacle), on a denser sampling
+    than the planner's: the collision check of a planned swing."""
+    start, target = np.atleast_2d(start), np.atleast_2d(target)
+    s, line, obstacle = _obstacles(hm, start, target, sole, samples)
+    z = line + 4.0 * s[None, :] * (1.0 - s[None, :]) * np.asarray(h, dtype=float).reshape(-1, 1)
+    return np.min(z - obstacle, axis=1)

@@ -1,0 +1,249 @@
+"""The footstep planner: `FootstepPlanner(...).plan(start, goal)` → `FootstepPlan`.
+
+Planners (`PlannerParams.planner`):
+* an OMPL name (`rrtconnect`, `rrtstar`, `bitstar`, `prmstar`, ...): OMPL plans the pelvis path
+  in SE(2) over the precomputed body-validity map, then the vectorised step search lays feet along
+  it (guided heuristic, corridor). If OMPL finds no body path, or the feet cannot be laid inside
+  the corridor, the same search runs unguided (the lattice heuristic) in the time left; the plan's
+  `message` says which happened.
+* `astar`: the footstep-lattice A* (IHMC / ViGIR style) with the same step model, filter and cost.
+
+Every planned step went through `StepChecker.check` (step model ∧ (C1 ∨ C2) ∧ C3 ∧ swing
+clearance) against its stance foot. Before searching, the planner certifies `no_plan` where it
+can: goal footholds that the filter rejects, or a goal outside the start's component of the
+reachability relaxation (`TerrainModel.connected`).
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass, field, replace
+from typing import Sequence
+
+import numpy as np
+
+from ..footholds.filter import FilterParams
+from ..frames import relative_yaw, world_to_frame_xy
+from ..terrain.heightmap import HeightMap
+from .ompl_body import PLANNERS as OMPL_PLANNERS
+from .ompl_body import BodyPlanParams, plan_body_path
+from .plan import FootPose, FootstepPlan, Side, Stance, StanceRelative, Step
+from .search import BodyPath, GoalSpec, SearchParams, SearchResult, astar_heuristic, footstep_search, guided_heuristic
+from .step_model import REASON_NAMES, StepChecker, StepModel, reason_names, side_sign
+from .terrain_model import TerrainModel, TerrainModelParams
+
+#: Every selectable planner name.
+PLANNER_NAMES: tuple[str, ...] = (*OMPL_PLANNERS, "astar")
+
+Pose2 = tuple[float, float, float]
+
+
+class GoalError(ValueError):
+    """A goal the planner cannot use at all (off the map, footholds inside an obstacle)."""
+
+
+@dataclass(frozen=True)
+class Waypoint:
+    """An explicit foothold the plan must place: side, world x, y and yaw."""
+
+    side: Side
+    x: float
+    y: float
+    yaw: float = 0.0
+
+
+@dataclass(frozen=True)
+class PlannerParams:
+    #: Planner name, one of PLANNER_NAMES.
+    planner: str = "rrtconnect"
+    #: Wall-clock limit of one plan (s): past it the result is `timeout`.
+    time_limit: float = 2.0
+    body: BodyPlanParams = BodyPlanParams()
+    search: SearchParams = SearchParams()
+    terrain: TerrainModelParams = TerrainModelParams()
+
+    def __post_init__(self) -> None:
+        if self.planner not in PLANNER_NAMES:
+            raise ValueError(f"unknown planner {self.planner!r}; choose from {', '.join(PLANNER_NAMES)}")
+        if self.time_limit <= 0:
+            raise ValueError(f"time_limit must be > 0, got {self.time_limit}")
+
+
+class FootstepPlanner:
+    """Plans on one height map; build once, then `plan` / `replan` as often as needed."""
+
+    def __init__(self, hm: HeightMap, filter_params: FilterParams, model: StepModel, params: PlannerParams = PlannerParams()) -> None:
+        self.hm = hm
+        self.model = model
+        self.params = params
+        self.checker = StepChecker(hm, filter_params, model)
+        self.terrain = TerrainModel(self.checker.filter, model, params.terrain)
+
+    @classmethod
+    def from_scenario(cls, scen: object, params: PlannerParams = PlannerParams(), **model_overrides: float) -> "FootstepPlanner":
+        """The scenario's height map and its robot's filter and step-model defaults."""
+        from ..robots import load_robot_config
+        from ..terrain.terrain import Terrain
+
+        cfg = load_robot_config(scen.robot)  # type: ignore[attr-defined]
+        hm = Terrain.from_scenario(scen).heightmap()  # type: ignore[arg-type]
+        return cls(hm, FilterParams.from_robot(cfg), StepModel.from_robot(cfg, **model_overrides), params)
+
+    # ------------------------------------------------------------------ stances
+
+    def foot_at(self, x: float, y: float, yaw: float) -> FootPose:
+        """A foot frame at (x, y, yaw) standing on the map (conservative height)."""
+        z = float(self.hm.lookup(np.array(x), np.array(y)))
+        if not np.isfinite(z):
+            raise GoalError(f"foot at ({x:.3f}, {y:.3f}) lies off the height map {tuple(round(v, 2) for v in self.hm.extent)}")
+        return FootPose(float(x), float(y), z, float(yaw))
+
+    def stance_at(self, pose: Pose2) -> Stance:
+        """Nominal stance under a pelvis pose (x, y, yaw): feet at ± half the nominal width."""
+        x, y, yaw = (float(v) for v in pose)
+        w2 = 0.5 * self.model.nominal_width
+        nx, ny = -np.sin(yaw), np.cos(yaw)
+        return Stance(self.foot_at(x + w2 * nx, y + w2 * ny, yaw), self.foot_at(x - w2 * nx, y - w2 * ny, yaw))
+
+    def check_goal(self, goal: Pose2) -> Stance:
+        """The goal stance, or GoalError when it is off the map or a goal foot fails the filter's shape test."""
+        x0, y0, x1, y1 = self.hm.extent
+        if not (x0 <= goal[0] < x1 and y0 <= goal[1] < y1):
+            raise GoalError(f"goal ({goal[0]:.3f}, {goal[1]:.3f}) lies off the height map x∈[{x0:.2f}, {x1:.2f}), y∈[{y0:.2f}, {y1:.2f})")
+        st = self.stance_at(goal)
+        for side in ("left", "right"):
+            f = st.foot(side)
+            res = self.checker.filter.evaluate(f.x, f.y, 0.0, f.yaw, f.z)
+            if not (res.c1 | res.c2):
+                raise GoalError(f"goal {side} foothold ({f.x:.3f}, {f.y:.3f}) is not steppable (fails C1 and C2: "
+                                f"inside an obstacle, on an edge or too rough)")
+        return st
+
+    # ------------------------------------------------------------------ planning
+
+    def plan(self, start: Stance | Pose2, goal: Pose2 | None = None, *, waypoints: Sequence[Waypoint] = (),
+             first_side: Side | None = None, planner: str | None = None, time_limit: float | None = None) -> FootstepPlan:
+        """Plan from `start` (a stance, or a pelvis pose → nominal stance) through the explicit
+        `waypoints` (in order) to the nominal stance at pelvis pose `goal` (omit to end at the
+        last waypoint). `first_side` forces the first swing foot (default: whichever is better)."""
+        t0 = time.perf_counter()
+        p = replace(self.params, **{k: v for k, v in (("planner", planner), ("time_limit", time_limit)) if v is not None})
+        deadline = t0 + p.time_limit
+        stance = start if isinstance(start, Stance) else self.stance_at(start)
+        rej = {name: 0 for name in REASON_NAMES.values()}
+        if goal is None and not waypoints:
+            raise ValueError("give a goal, waypoints, or both")
+        try:
+            goal_stance = self.check_goal(goal) if goal is not None else None
+        except GoalError as e:
+            return FootstepPlan(stance, [], "no_plan", time.perf_counter() - t0, p.planner, rej, f"bad goal: {e}")
+        segments: list[tuple[GoalSpec, Pose2]] = []
+        for w in waypoints:
+            foot = self.foot_at(w.x, w.y, w.yaw)
+            w2 = side_sign(w.side) * 0.5 * self.model.nominal_width
+            body = (w.x + w2 * np.sin(w.yaw), w.y - w2 * np.cos(w.yaw), w.yaw)
+            segments.append((GoalSpec({w.side: foot}), body))
+        if goal_stance is not None:
+            segments.append((GoalSpec({"left": goal_stance.left, "right": goal_stance.right}), tuple(float(v) for v in goal)))  # type: ignore[arg-type]
+        steps: list[Step] = []
+        messages: list[str] = []
+        sides: tuple[Side, ...] = (first_side,) if first_side else ("left", "right")
+        for k, (spec, body_goal) in enumerate(segments):
+            why = self._certify(stance, spec)
+            if why:
+                return FootstepPlan(self._start_of(start, stance, steps), steps, "no_plan", time.perf_counter() - t0, p.planner, rej,
+                                    f"segment {k}: {why}")
+            res, msg = self._segment(stance, spec, body_goal, sides, p, deadline, rej)
+            messages.append(msg)
+            if res.status != "solved":
+                return FootstepPlan(self._start_of(start, stance, steps), steps, res.status, time.perf_counter() - t0, p.planner, rej,
+                                    f"segment {k}: {res.message}; {msg}")
+            steps += [self._step(side, placed, st, h) for side, placed, st, h in res.nodes]
+            stance = res.final or stance
+            last = res.nodes[-1][0] if res.nodes else None
+            sides = (("right",) if last == "left" else ("left",)) if last else sides
+        plan = FootstepPlan(self._start_of(start, stance, steps), steps, "solved", time.perf_counter() - t0, p.planner, rej, "; ".join(messages))
+        return plan
+
+    def replan(self, stance: Stance, goal: Pose2 | None = None, *, next_side: Side | None = None,
+               waypoints: Sequence[Waypoint] = (), planner: str | None = None, time_limit: float | None = None) -> FootstepPlan:
+        """Plan again from the robot's current stance (measured footholds) mid-course; the terrain
+        model is reused, so this costs one query. `next_side` fixes the foot that swings first
+        (the one not bearing weight); by default either."""
+        return self.plan(stance, goal, waypoints=waypoints, first_side=next_side, planner=planner, time_limit=time_limit)
+
+    # ------------------------------------------------------------------ internals
+
+    def _start_of(self, start: Stance | Pose2, stance: Stance, steps: list[Step]) -> Stance:
+        return start if isinstance(start, Stance) else self.stance_at(start)
+
+    def _certify(self, stance: Stance, spec: GoalSpec) -> str:
+        """Why no plan can exist (empty when the relaxation cannot tell)."""
+        starts = [(f.x, f.y, f.z) for f in (stance.left, stance.right)]
+        feet = list(spec.feet.items())
+        if len(feet) == 2:
+            (_, a), (_, b) = feet
+            for (sa, fa), (_, fb) in ((feet[0], feet[1]), (feet[1], feet[0])):
+                r = self.checker.filter.evaluate(fa.x, fa.y, relative_yaw(fa.yaw, fb.yaw), fb.yaw, fb.z)
+                if not bool(r.accepted):
+                    return f"the goal's {sa} foothold fails {'/'.join(r.reason_names())} against the other goal foot"
+        for side, f in feet:
+            if not self.terrain.connected(starts, (f.x, f.y, f.z), with_c3=False):
+                return (f"no steppable route reaches the {side} goal foothold ({f.x:.2f}, {f.y:.2f}): "
+                        "a gap or unsteppable region wider than a step separates it from the start")
+            if not self.terrain.connected(starts, (f.x, f.y, f.z), with_c3=True):
+                return (f"every route to the {side} goal foothold ({f.x:.2f}, {f.y:.2f}) needs a height change "
+                        f"above z_max = {self.checker.filter.params.z_max} m (C3)")
+        return ""
+
+    def _segment(self, stance: Stance, spec: GoalSpec, body_goal: Pose2, sides: tuple[Side, ...], p: PlannerParams,
+                 deadline: float, rej: dict[str, int]) -> tuple[SearchResult, str]:
+        sp = p.search
+        lattice_h = astar_heuristic(spec, self.model, sp)
+        if p.planner == "astar":
+            return footstep_search(self.checker, stance, spec, lattice_h, sp, deadline, sides, rejections=rej), "A* footstep lattice"
+        body_start = _body_of(stance)
+        path, msg = plan_body_path(self.terrain, body_start, body_goal, p.planner,
+                                   replace(p.body, time_budget=min(p.body.time_budget, max(0.0, deadline - time.perf_counter()))))
+        if path is not None:
+            res = footstep_search(self.checker, stance, spec, guided_heuristic(path, spec, self.model, sp), sp, deadline, sides,
+                                  corridor=True, rejections=rej)
+            if res.status == "solved":
+                self.last_body_path = path
+                return res, f"{msg}; steps laid along it ({res.expansions} expansions)"
+            msg = f"{msg}; steps could not be laid in its corridor ({res.message})"
+        res = footstep_search(self.checker, stance, spec, lattice_h, sp, deadline, sides, rejections=rej)
+        return res, f"{msg}; lattice search fallback ({res.expansions} expansions)"
+
+    def _step(self, side: str, placed: np.ndarray, stance: np.ndarray, h: float) -> Step:
+        x, y, z, yaw = (float(v) for v in placed)
+        rel = world_to_frame_xy(np.array([x, y]), stance[:2], stance[3])
+        return Step(side, x, y, z, yaw, StanceRelative(float(rel[0]), float(rel[1]), z - float(stance[2]), float(relative_yaw(yaw, stance[3]))),
+                    float(h), self.model.step_duration)  # type: ignore[arg-type]
+
+
+def _body_of(stance: Stance) -> Pose2:
+    """Pelvis pose over a stance: the feet's midpoint, their mean heading."""
+    l, r = stance.left, stance.right
+    yaw = float(np.arctan2(np.sin(l.yaw) + np.sin(r.yaw), np.cos(l.yaw) + np.cos(r.yaw)))
+    return (0.5 * (l.x + r.x), 0.5 * (l.y + r.y), yaw)
+
+
+def verify_plan(plan: FootstepPlan, checker: StepChecker) -> list[str]:
+    """Re-check every step of a plan against its stance foot with the step model, the filter and
+    the swing check; the problems found (empty when every foothold is valid)."""
+    problems = []
+    feet = {"left": plan.start.left, "right": plan.start.right}
+    for i, st in enumerate(plan.steps):
+        other = "right" if st.side == "left" else "left"
+        s, f = feet[other], feet[st.side]
+        chk = checker.check(np.array([s.x, s.y, s.z, s.yaw]), np.array([f.x, f.y, f.z, f.yaw]), side_sign(st.side),
+                            np.array([st.x]), np.array([st.y]), np.array([st.yaw]))
+        if not chk.accepted[0]:
+            problems.append(f"step {i} ({st.side} to {st.x:.3f}, {st.y:.3f}): {', '.join(reason_names(int(chk.reasons[0])))}")
+        elif abs(float(chk.z[0]) - st.z) > 1e-9:
+            problems.append(f"step {i}: z {st.z:.4f} differs from the map's {float(chk.z[0]):.4f}")
+        elif st.swing_height + 1e-9 < float(chk.swing_height[0]):
+            problems.append(f"step {i}: swing height {st.swing_height:.3f} below the needed {float(chk.swing_height[0]):.3f}")
+        feet[st.side] = st.pose
+    return problems

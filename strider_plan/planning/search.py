@@ -1,0 +1,301 @@
+"""Best-first footstep search over a lattice of step candidates: the engine of both planners.
+
+A node is a stance (both feet) plus the side that swings next. Expanding a node evaluates every
+lattice candidate of the swing foot (forward × lateral × yaw offsets in the stance-foot frame,
+plus the goal's foothold for that side when present) in one `StepChecker.check` call, scores the
+accepted ones by step cost + heuristic, runs the swing-clearance check on the best
+`keep_per_expansion` and pushes the survivors.
+
+* A* lattice planner (IHMC / ViGIR style): heuristic = a lower bound on the remaining steps from
+  the feet's distances to their goal footholds, weighted (`astar_weight`) for speed.
+* OMPL-guided step laying: heuristic = remaining arc length along OMPL's body path, weighted
+  greedily (`guided_weight`), with a penalty on the feet's deviation from their lanes (± w/2
+  beside the path) and candidates confined to a corridor around it. Where the corridor is easy
+  the search is nearly greedy (≈ one expansion per step); where it is tight it backtracks locally.
+
+Both share the step model, filter, swing check and cost: only the heuristic differs.
+"""
+
+from __future__ import annotations
+
+import heapq
+import time
+from dataclasses import dataclass, field
+from typing import Callable, Protocol
+
+import numpy as np
+from scipy.spatial import cKDTree
+
+from .plan import FootPose, Side, Stance
+from .step_model import REASON_NAMES, StepChecker, side_sign
+
+
+@dataclass(frozen=True)
+class SearchParams:
+    #: Lattice spacing of candidate offsets in the stance-foot frame (m): forward and lateral.
+    dx_step: float = 0.025
+    dy_step: float = 0.03
+    #: Candidate yaw changes as fractions of the step model's max_yaw.
+    yaw_fractions: tuple[float, ...] = (-1.0, -0.5, 0.0, 0.5, 1.0)
+    #: Step cost: w_step per step, plus per metre of |dz|, per radian of |dyaw|, per metre of
+    #: lateral distance from the nominal stance width, per metre stepped backward.
+    w_step: float = 1.0
+    w_height: float = 1.0
+    w_yaw: float = 0.2
+    w_width: float = 1.0
+    w_backward: float = 1.0
+    #: Weighted-A* inflation of the lattice planner's heuristic (1 = optimal step cost).
+    astar_weight: float = 1.5
+    #: Greedy weight of the guided search's path-progress heuristic.
+    guided_weight: float = 3.0
+    #: Penalty per metre of a foot's deviation from its lane beside the body path (guided only).
+    w_lane: float = 2.0
+    #: Guided candidates farther than this from their lane are dropped (m).
+    corridor_halfwidth: float = 0.35
+    #: Candidates pushed per expansion (best by f), after the swing check.
+    keep_per_expansion: int = 24
+    #: Duplicate detection grid for placed feet (m, rad).
+    dedupe_xy: float = 0.02
+    dedupe_yaw: float = 0.05
+    #: Hard cap on expansions per search (a search that hits it reports `timeout`).
+    max_expansions: int = 20000
+
+
+@dataclass(frozen=True)
+class GoalSpec:
+    """Footholds that must hold at the end: both feet (a goal stance) or one (a waypoint)."""
+
+    feet: dict[str, FootPose]
+
+    def matches(self, side: str, x: float, y: float, yaw: float) -> bool:
+        g = self.feet.get(side)
+        return g is not None and abs(g.x - x) < 1e-9 and abs(g.y - y) < 1e-9 and abs(g.yaw - yaw) < 1e-9
+
+
+class Heuristic(Protocol):
+    def __call__(self, side: str, x: np.ndarray, y: np.ndarray, yaw: np.ndarray, other: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """(h, extra cost) for candidates of `side` placed beside the other foot `other` (x, y, z, yaw)."""
+        ...
+
+
+@dataclass
+class SearchResult:
+    status: str  # solved / no_plan / timeout
+    nodes: list[tuple[str, np.ndarray, np.ndarray, float]]  # (side, placed pose, stance pose, swing h)
+    rejections: dict[str, int]
+    expansions: int
+    message: str = ""
+    final: Stance | None = None
+
+
+@dataclass
+class _Node:
+    left: np.ndarray
+    right: np.ndarray
+    next_side: str
+    parent: int
+    g: float
+    placed: str | None = None
+    swing_h: float = 0.0
+
+    def foot(self, side: str) -> np.ndarray:
+        return self.left if side == "left" else self.right
+
+
+def _other(side: str) -> str:
+    return "right" if side == "left" else "left"
+
+
+def lattice(model: object, params: SearchParams) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Candidate offsets (dx, |dy| toward the swing side, dyaw) in the stance-foot frame, inside the step model."""
+    dx = np.arange(-model.max_backward, model.max_forward + 1e-9, params.dx_step)  # type: ignore[attr-defined]
+    dy = np.arange(model.lateral_min, model.lateral_max + 1e-9, params.dy_step)  # type: ignore[attr-defined]
+    dyaw = np.array(params.yaw_fractions) * model.max_yaw  # type: ignore[attr-defined]
+    a, b, c = np.meshgrid(dx, dy, dyaw, indexing="ij")
+    return a.ravel(), b.ravel(), c.ravel()
+
+
+def step_cost(chk: object, sign: float, model: object, params: SearchParams) -> np.ndarray:
+    """Cost of each candidate step (vector), from its stance-frame offsets."""
+    return (params.w_step + params.w_height * np.abs(np.nan_to_num(chk.dz)) + params.w_yaw * np.abs(chk.dyaw)  # type: ignore[attr-defined]
+            + params.w_width * np.abs(sign * chk.dy - model.nominal_width)  # type: ignore[attr-defined]
+            + params.w_backward * np.maximum(0.0, -chk.dx))  # type: ignore[attr-defined]
+
+
+def footstep_search(
+    checker: StepChecker,
+    start: Stance,
+    goal: GoalSpec,
+    heuristic: Heuristic,
+    params: SearchParams,
+    deadline: float,
+    first_sides: tuple[Side, ...] = ("left", "right"),
+    corridor: bool = False,
+    rejections: dict[str, int] | None = None,
+) -> SearchResult:
+    """Best-first search from `start` until `goal` holds; `deadline` is a `time.perf_counter()` time."""
+    model = checker.model
+    ldx, ldy, ldyaw = lattice(model, params)
+    rej = rejections if rejections is not None else {}
+    for name in REASON_NAMES.values():
+        rej.setdefault(name, 0)
+    s0l = np.array([start.left.x, start.left.y, start.left.z, start.left.yaw])
+    s0r = np.array([start.right.x, start.right.y, start.right.z, start.right.yaw])
+    nodes: list[_Node] = []
+    open_: list[tuple[float, int, int]] = []
+    best_g: dict[tuple, float] = {}
+    counter = 0
+    for side in first_sides:
+        nodes.append(_Node(s0l, s0r, side, -1, 0.0))
+        heapq.heappush(open_, (0.0, counter, len(nodes) - 1))
+        counter += 1
+
+    def at_goal(n: _Node) -> bool:
+        return all(np.allclose(n.foot(s)[[0, 1, 3]], [g.x, g.y, g.yaw], atol=1e-9) for s, g in goal.feet.items())
+
+    if at_goal(nodes[0]):
+        return SearchResult("solved", [], rej, 0, final=start)
+    expansions = 0
+    while open_:
+        if time.perf_counter() > deadline or expansions >= params.max_expansions:
+            return SearchResult("timeout", [], rej, expansions, f"search stopped after {expansions} expansions")
+        _, _, ni = heapq.heappop(open_)
+        node = nodes[ni]
+        expansions += 1
+        side = node.next_side
+        sign = side_sign(side)
+        stance, swing_from = node.foot(_other(side)), node.foot(side)
+        sx, sy, _, syaw = stance
+        c, s = np.cos(syaw), np.sin(syaw)
+        dy = sign * ldy
+        x = sx + c * ldx - s * dy
+        y = sy + s * ldx + c * dy
+        yaw = syaw + ldyaw
+        g_target = goal.feet.get(side)
+        n_lat = x.size
+        if g_target is not None and np.hypot(g_target.x - sx, g_target.y - sy) <= model.reach + 1e-9:
+            x, y, yaw = np.append(x, g_target.x), np.append(y, g_target.y), np.append(yaw, g_target.yaw)
+        chk = checker.check(stance, swing_from, sign, x, y, yaw, with_swing=False)
+        _count(rej, chk.reasons)
+        acc = np.flatnonzero(chk.accepted)
+        if acc.size == 0:
+            continue
+        cost = step_cost(chk, sign, model, params)[acc]
+        h, extra = heuristic(side, x[acc], y[acc], yaw[acc], stance)
+        if corridor:
+            keep = np.isfinite(extra)
+            acc, cost, h, extra = acc[keep], cost[keep], h[keep], extra[keep]
+        f = node.g + cost + extra + h
+        order = np.argsort(f, kind="stable")[: params.keep_per_expansion]
+        pick = acc[order]
+        goal_idx = [i for i in acc if i >= n_lat]  # the goal foothold, if accepted, always kept
+        if goal_idx and goal_idx[0] not in pick:
+            pick = np.append(pick, goal_idx[0])
+        before = chk.reasons[pick].copy()
+        checker.swing(chk, swing_from, x, y, yaw, pick)
+        _count(rej, chk.reasons[pick] & ~before)
+        pos = np.empty(x.size, np.int64)
+        pos[acc] = np.arange(acc.size)
+        for i in pick:
+            if not chk.accepted[i]:
+                continue
+            k = int(pos[i])
+            placed = np.array([x[i], y[i], chk.z[i], yaw[i]])
+            g = node.g + float(cost[k] + extra[k])
+            key = (side, round(placed[0] / params.dedupe_xy), round(placed[1] / params.dedupe_xy), round(placed[3] / params.dedupe_yaw))
+            if best_g.get(key, np.inf) <= g:
+                continue
+            best_g[key] = g
+            left, right = (placed, node.right) if side == "left" else (node.left, placed)
+            child = _Node(left, right, _other(side), ni, g, side, float(chk.swing_height[i]))
+            nodes.append(child)
+            if i >= n_lat and at_goal(child):
+                return _reconstruct(nodes, len(nodes) - 1, rej, expansions)
+            heapq.heappush(open_, (g + float(h[k]), counter, len(nodes) - 1))
+            counter += 1
+    return SearchResult("no_plan", [], rej, expansions, f"search exhausted after {expansions} expansions")
+
+
+def _count(rej: dict[str, int], reasons: np.ndarray) -> None:
+    for bit, name in REASON_NAMES.items():
+        rej[name] += int(np.count_nonzero(reasons & bit))
+
+
+def _reconstruct(nodes: list[_Node], i: int, rej: dict[str, int], expansions: int) -> SearchResult:
+    chain = []
+    final = nodes[i]
+    while i >= 0 and nodes[i].placed is not None:
+        n = nodes[i]
+        chain.append((n.placed, n.foot(n.placed), n.foot(_other(n.placed)), n.swing_h))
+        i = n.parent
+    chain.reverse()
+    fp = lambda a: FootPose(*(float(v) for v in a))  # noqa: E731
+    return SearchResult("solved", chain, rej, expansions, final=Stance(fp(final.left), fp(final.right)))
+
+
+# ---------------------------------------------------------------------------- heuristics
+
+
+def astar_heuristic(goal: GoalSpec, model: object, params: SearchParams) -> Heuristic:
+    """Remaining steps ≥ (sum of each foot's distance to its goal foothold) / (2 · max_forward):
+    a walking step moves one foot at most one stride, 2 · max_forward."""
+    stride = 2.0 * model.max_forward  # type: ignore[attr-defined]
+    scale = params.astar_weight * params.w_step / stride
+
+    def h(side: str, x: np.ndarray, y: np.ndarray, yaw: np.ndarray, other: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        d = np.zeros(x.shape)
+        g = goal.feet.get(side)
+        if g is not None:
+            d = d + np.hypot(x - g.x, y - g.y)
+        go = goal.feet.get(_other(side))
+        if go is not None:
+            d = d + np.hypot(other[0] - go.x, other[1] - go.y)
+        return scale * d, np.zeros(x.shape)
+
+    return h
+
+
+@dataclass
+class BodyPath:
+    """A dense polyline of pelvis poses (x, y, yaw) with cumulative arc length."""
+
+    xy: np.ndarray  # (P, 2)
+    yaw: np.ndarray  # (P,)
+    s: np.ndarray = field(init=False)
+
+    def __post_init__(self) -> None:
+        seg = np.hypot(*np.diff(self.xy, axis=0).T) if len(self.xy) > 1 else np.zeros(0)
+        self.s = np.concatenate([[0.0], np.cumsum(seg)])
+
+    @property
+    def length(self) -> float:
+        return float(self.s[-1])
+
+
+def guided_heuristic(path: BodyPath, goal: GoalSpec, model: object, params: SearchParams) -> Heuristic:
+    """Greedy progress along the body path plus a lane-deviation penalty; corridor via +inf."""
+    stride = 2.0 * model.max_forward  # type: ignore[attr-defined]
+    w2 = 0.5 * model.nominal_width  # type: ignore[attr-defined]
+    scale = params.guided_weight * params.w_step / stride
+    nl = np.stack([-np.sin(path.yaw), np.cos(path.yaw)], axis=1)  # left normal at each path point
+    lanes = {side: cKDTree(path.xy + sgn * w2 * nl) for side, sgn in (("left", 1.0), ("right", -1.0))}
+    length = path.length
+    astar = astar_heuristic(goal, model, SearchParams(astar_weight=1.0, w_step=params.w_step))
+
+    def remaining(side: str, x: np.ndarray, y: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        dev, k = lanes[side].query(np.stack([x, y], axis=1))
+        return (length - path.s[k]) + dev, dev
+
+    def h(side: str, x: np.ndarray, y: np.ndarray, yaw: np.ndarray, other: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        rem_c, dev = remaining(side, x, y)
+        rem_o, _ = remaining(_other(side), np.array([other[0]]), np.array([other[1]]))
+        h_goal, _ = astar(side, x, y, yaw, other)
+        hv = scale * (rem_c + rem_o[0]) + h_goal
+        extra = params.w_lane * dev
+        extra = np.where(dev <= params.corridor_halfwidth, extra, np.inf)
+        return hv, extra
+
+    return h
+
+
+HeuristicFactory = Callable[[GoalSpec], Heuristic]

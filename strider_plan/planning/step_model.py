@@ -1,0 +1,179 @@
+"""The step model: kinematic limits of one step, and the one check every planned foothold passes.
+
+`StepChecker.check` is the only gate through which the planners place a foot: a candidate is
+accepted when (1) it respects the step model in the stance-foot frame (reach box, legs never
+cross, yaw change, step up/down), (2) the three-criterion filter accepts it against the stance
+foot ((C1 ∨ C2) ∧ C3, `strider_plan.footholds.filter`), and (3) its swing, with eq. 11's clearance
+raised to clear the height map (`swing.required_clearance`), stays below the highest allowed
+apex. Every rejection names its reasons as bits, the filter's plus `REASON_REACH` and
+`REASON_SWING`.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, fields, replace
+
+import numpy as np
+
+from ..footholds.filter import REASON_NAMES as FILTER_REASON_NAMES
+from ..footholds.filter import FilterParams, FootholdFilter
+from ..frames import wrap_angle
+from ..terrain.heightmap import HeightMap
+from .swing import required_clearance
+
+#: Reason bits beyond the filter's (c1 = 1, c2 = 2, c3 = 4, off_map = 8).
+REASON_REACH = 16
+REASON_SWING = 32
+REASON_NAMES: dict[int, str] = {**FILTER_REASON_NAMES, REASON_REACH: "reach", REASON_SWING: "swing_collision"}
+
+_NOMINAL_WIDTH_CACHE: dict[str, float] = {}
+
+
+def nominal_stance_width(cfg: object) -> float:
+    """Lateral distance between the two foot frames at q0 (Pinocchio FK, cached per robot name).
+
+    The robot config's step model has no stance width; the robot's own nominal posture defines it
+    (G1: 0.237 m), so no second number can disagree with the URDF.
+    """
+    name = cfg.name  # type: ignore[attr-defined]
+    if name not in _NOMINAL_WIDTH_CACHE:
+        import pinocchio as pin
+
+        from ..robots import build_pinocchio, pin_q0
+
+        model = build_pinocchio(cfg)  # type: ignore[arg-type]
+        data = model.createData()
+        pin.framesForwardKinematics(model, data, pin_q0(cfg, model))  # type: ignore[arg-type]
+        yl = data.oMf[model.getFrameId("left_foot")].translation[1]
+        yr = data.oMf[model.getFrameId("right_foot")].translation[1]
+        _NOMINAL_WIDTH_CACHE[name] = float(abs(yl - yr))
+    return _NOMINAL_WIDTH_CACHE[name]
+
+
+@dataclass(frozen=True)
+class StepModel:
+    """Limits of one step in the stance-foot frame (defaults: the robot config's `step_model`)."""
+
+    #: Swing-foot advance ahead of / retreat behind the stance foot (m).
+    max_forward: float
+    max_backward: float
+    #: |y| of the swing foot in the stance-foot frame, toward the swing side (m): lateral_min > 0
+    #: keeps the legs from crossing.
+    lateral_min: float
+    lateral_max: float
+    #: Largest |yaw change| of the swing foot relative to the stance foot (rad).
+    max_yaw: float
+    #: Largest rise / drop of the swing foot's target relative to the stance foot (m).
+    step_up: float
+    step_down: float
+    #: Eq. 11's swing apex h on clear ground (m).
+    swing_clearance: float
+    #: Lateral distance between the foot frames at q0 (m): the nominal stance, from FK.
+    nominal_width: float
+    #: Duration of one discrete step, prepare + swing + land (s).
+    step_duration: float = 1.0
+    #: Vertical margin by which the swing sole clears the height map above an obstacle (m).
+    swing_margin: float = 0.03
+    #: Highest swing apex the step model allows; a step needing more is a swing collision (m).
+    max_swing_height: float = 0.30
+
+    def __post_init__(self) -> None:
+        for f in fields(self):
+            v = getattr(self, f.name)
+            if not np.isfinite(v) or v < 0:
+                raise ValueError(f"step model: {f.name} must be a finite number ≥ 0, got {v}")
+        if not self.lateral_min < self.nominal_width < self.lateral_max:
+            raise ValueError(f"step model: nominal_width {self.nominal_width} must lie in (lateral_min, lateral_max)")
+
+    @classmethod
+    def from_robot(cls, cfg: object, **overrides: float | None) -> "StepModel":
+        """The robot config's `step_model` block plus the FK stance width, then `overrides`."""
+        s = cfg.step_model  # type: ignore[attr-defined]
+        base = cls(s.max_forward, s.max_backward, s.lateral_min, s.lateral_max, s.max_yaw, s.step_up, s.step_down,
+                   s.swing_clearance, nominal_stance_width(cfg))
+        return replace(base, **{k: v for k, v in overrides.items() if v is not None})
+
+    @property
+    def reach(self) -> float:
+        """Largest horizontal distance between the stance foot and a swing target (m)."""
+        return float(np.hypot(max(self.max_forward, self.max_backward), self.lateral_max))
+
+    def reach_ok(self, dx: np.ndarray, dy_side: np.ndarray, dyaw: np.ndarray, dz: np.ndarray) -> np.ndarray:
+        """Step-model limits; `dy_side` is the lateral offset toward the swing side (> 0 = legs apart)."""
+        return ((dx <= self.max_forward + 1e-9) & (dx >= -self.max_backward - 1e-9)
+                & (dy_side >= self.lateral_min - 1e-9) & (dy_side <= self.lateral_max + 1e-9)
+                & (np.abs(dyaw) <= self.max_yaw + 1e-9) & (dz <= self.step_up) & (dz >= -self.step_down))
+
+
+def reason_names(bits: int) -> list[str]:
+    return [name for bit, name in REASON_NAMES.items() if bits & bit]
+
+
+@dataclass
+class StepCheck:
+    """Verdicts of M step candidates (arrays of shape (M,))."""
+
+    accepted: np.ndarray
+    reasons: np.ndarray  # uint8 bits of REASON_NAMES, 0 when accepted
+    z: np.ndarray  # conservative target height
+    dx: np.ndarray  # target in the stance-foot frame
+    dy: np.ndarray
+    dz: np.ndarray
+    dyaw: np.ndarray
+    swing_height: np.ndarray  # eq. 11's h, raised to clear the map (NaN where not evaluated)
+
+
+def side_sign(side: str) -> float:
+    """+1 for a left swing foot (it sits at +y of the right stance foot), −1 for a right one."""
+    if side not in ("left", "right"):
+        raise ValueError(f"side must be 'left' or 'right', got {side!r}")
+    return 1.0 if side == "left" else -1.0
+
+
+class StepChecker:
+    """Step model + foothold filter + swing clearance, vectorised over candidates."""
+
+    def __init__(self, hm: HeightMap, filter_params: FilterParams, model: StepModel) -> None:
+        self.hm = hm
+        self.filter = FootholdFilter(hm, filter_params)
+        self.model = model
+
+    def check(self, stance: np.ndarray, swing_from: np.ndarray, sign: float, x: np.ndarray, y: np.ndarray,
+              yaw: np.ndarray, *, with_swing: bool = True) -> StepCheck:
+        """Candidates (x, y, yaw) (world) for the swing foot now at `swing_from` = (x, y, z, yaw),
+        beside the stance foot `stance` = (x, y, z, yaw); `sign` = side_sign(swing side).
+
+        The swing clearance is computed only for candidates that pass the other checks; with
+        `with_swing=False` it is skipped (the caller runs `swing` on the few it keeps).
+        """
+        x, y, yaw = (np.asarray(v, dtype=float).ravel() for v in (x, y, yaw))
+        sx, sy, sz, syaw = (float(v) for v in stance)
+        c, s = np.cos(syaw), np.sin(syaw)
+        dxw, dyw = x - sx, y - sy
+        dx, dy = c * dxw + s * dyw, -s * dxw + c * dyw
+        dyaw = wrap_angle(yaw - syaw)
+        res = self.filter.evaluate(x, y, dyaw, syaw, sz)
+        dz = res.z - sz
+        reach = self.model.reach_ok(dx, sign * dy, dyaw, np.nan_to_num(dz, nan=0.0))
+        reasons = res.reasons.astype(np.uint8) | np.where(reach, 0, REASON_REACH).astype(np.uint8)
+        accepted = res.accepted & reach
+        h = np.full(x.shape, np.nan)
+        out = StepCheck(accepted, reasons, res.z, dx, dy, dz, dyaw, h)
+        if with_swing and accepted.any():
+            self.swing(out, swing_from, x, y, yaw, np.flatnonzero(accepted))
+        return out
+
+    def swing(self, chk: StepCheck, swing_from: np.ndarray, x: np.ndarray, y: np.ndarray, yaw: np.ndarray,
+              idx: np.ndarray) -> None:
+        """Fill `chk.swing_height[idx]`; reject (REASON_SWING) those needing more than the limit."""
+        if idx.size == 0:
+            return
+        m = self.model
+        fx, fy, fz, fyaw = (float(v) for v in swing_from)
+        start = np.array([fx, fy, fz, fyaw])[None, :].repeat(idx.size, axis=0)
+        target = np.stack([x[idx], y[idx], chk.z[idx], yaw[idx]], axis=1)
+        h = required_clearance(self.hm, start, target, self.filter.params.sole, m.swing_clearance, m.swing_margin)
+        chk.swing_height[idx] = h
+        bad = idx[h > m.max_swing_height]
+        chk.accepted[bad] = False
+        chk.reasons[bad] |= REASON_SWING

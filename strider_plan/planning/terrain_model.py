@@ -1,0 +1,190 @@
+"""What the planners precompute once per height map (reused by every plan and replan on it).
+
+1. Steppability (`shape_ok`): the filter's shape part C1 ∨ C2 run vectorised over a coarse grid of
+   foot positions × `yaw_bins` foot yaws (C3 is relative to a stance foot, so it is left to the
+   step search, which runs the full filter on every step).
+2. Body validity (`body_valid`) for OMPL's SE(2) body path: a pelvis pose (x, y, ψ) is valid when
+   each foot has a steppable foothold near its nominal place (x, y) ± R(ψ)(0, w/2): the
+   steppability map dilated by a rectangle of ± `foot_reach_along` along ψ and ± `foot_reach_across`
+   across it. So the body may pass over a pit where only stones are steppable, or over a strip
+   narrower than a step, while the feet land elsewhere — "the ground under the pelvis" never counts.
+3. A reachability relaxation (`components`) that certifies `no_plan` quickly: coarse blocks of
+   steppable cells joined when a step could link any foothold of one to any of the other (centres
+   within the step model's reach plus the block diagonal, height intervals within C3's z_max).
+   Every real plan is a path in this graph, so start and goal in different components means no
+   plan exists (up to the yaw sampling of the steppability map).
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass
+
+import numpy as np
+from scipy import ndimage
+from scipy.sparse import coo_matrix
+from scipy.sparse.csgraph import connected_components
+
+from ..footholds.filter import FootholdFilter
+from .step_model import StepModel
+
+
+@dataclass(frozen=True)
+class TerrainModelParams:
+    #: Cell of the steppability / body-validity grids (m): 2 map cells at the default 0.02 m.
+    resolution: float = 0.04
+    #: Foot yaws (world) at which steppability is evaluated, evenly over 2π; also the body-yaw bins.
+    yaw_bins: int = 8
+    #: How far along / across the body heading a foot may land from its nominal place for the body
+    #: pose to count as valid (m). Along: half a stride (feet alternate, so the pelvis is at most
+    #: about half a stride from each foot's nearest foothold); across: a narrow band that keeps the
+    #: body corridor honest in narrow passages.
+    foot_reach_along: float = 0.30
+    foot_reach_across: float = 0.06
+    #: Blocks of the reachability relaxation, in steppability cells per side.
+    block: int = 2
+
+
+class TerrainModel:
+    """Precomputed maps of one height map for one robot (see the module docstring)."""
+
+    def __init__(self, filt: FootholdFilter, model: StepModel, params: TerrainModelParams = TerrainModelParams()) -> None:
+        t0 = time.perf_counter()
+        self.filter, self.model, self.params = filt, model, params
+        hm = filt.hm
+        x0, y0, x1, y1 = hm.extent
+        r = params.resolution
+        self.origin = (x0, y0)
+        self.nx, self.ny = int(np.floor((x1 - x0) / r)), int(np.floor((y1 - y0) / r))
+        xs = x0 + (np.arange(self.nx) + 0.5) * r
+        ys = y0 + (np.arange(self.ny) + 0.5) * r
+        gx, gy = np.meshgrid(xs, ys)
+        self.yaws = np.arange(params.yaw_bins) * (2 * np.pi / params.yaw_bins)
+        k = params.yaw_bins
+        res = filt.evaluate(gx[None], gy[None], 0.0, self.yaws[:, None, None], 0.0)
+        self.shape_ok = (res.c1 | res.c2) & np.isfinite(res.z)  # (K, ny, nx)
+        self.mean_height = res.dz  # stance height 0: the patch mean
+        self.body_valid = np.stack([self._body_valid(i) for i in range(k)])
+        self._reach_graph()
+        self.build_time_s = time.perf_counter() - t0
+
+    # ------------------------------------------------------------------ body validity
+
+    def _body_valid(self, k: int) -> np.ndarray:
+        p, r = self.params, self.params.resolution
+        yaw = self.yaws[k]
+        # Rectangle kernel turned by yaw, in cells.
+        half = int(np.ceil(max(p.foot_reach_along, p.foot_reach_across) / r))
+        u, v = np.meshgrid(np.arange(-half, half + 1) * r, np.arange(-half, half + 1) * r)  # x, y offsets
+        along = np.cos(yaw) * u + np.sin(yaw) * v
+        across = -np.sin(yaw) * u + np.cos(yaw) * v
+        kernel = (np.abs(along) <= p.foot_reach_along) & (np.abs(across) <= p.foot_reach_across)
+        near = ndimage.binary_dilation(self.shape_ok[k], structure=kernel)
+        w2 = 0.5 * self.model.nominal_width
+        valid = np.ones_like(near)
+        for sgn in (1.0, -1.0):  # left foot at +w/2 across the heading, right at −w/2
+            di = int(np.round(-sgn * w2 * np.sin(yaw) / r))
+            dj = int(np.round(sgn * w2 * np.cos(yaw) / r))
+            shifted = np.zeros_like(near)
+            src = near[max(dj, 0): self.ny + min(dj, 0), max(di, 0): self.nx + min(di, 0)]
+            shifted[max(-dj, 0): self.ny + min(-dj, 0), max(-di, 0): self.nx + min(-di, 0)] = src
+            valid &= shifted
+        return valid
+
+    def yaw_bin(self, yaw: np.ndarray | float) -> np.ndarray:
+        k = self.params.yaw_bins
+        return np.round(np.asarray(yaw) / (2 * np.pi / k)).astype(np.int64) % k
+
+    def cell(self, x: np.ndarray | float, y: np.ndarray | float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """(i, j, inside) of the grid cell holding each point."""
+        r = self.params.resolution
+        i = np.floor((np.asarray(x) - self.origin[0]) / r).astype(np.int64)
+        j = np.floor((np.asarray(y) - self.origin[1]) / r).astype(np.int64)
+        inside = (i >= 0) & (i < self.nx) & (j >= 0) & (j < self.ny)
+        return np.clip(i, 0, self.nx - 1), np.clip(j, 0, self.ny - 1), inside
+
+    def body_ok(self, x: float, y: float, yaw: float) -> bool:
+        """Body-pose validity for OMPL (scalar, called per state)."""
+        r = self.params.resolution
+        i = int((x - self.origin[0]) / r)
+        j = int((y - self.origin[1]) / r)
+        if i < 0 or j < 0 or i >= self.nx or j >= self.ny:
+            return False
+        k = int(round(yaw / (2 * np.pi / self.params.yaw_bins))) % self.params.yaw_bins
+        return bool(self.body_valid[k, j, i])
+
+    # ------------------------------------------------------------------ reachability relaxation
+
+    @property
+    def _zmax_relaxed(self) -> float:
+        # C3 compares a target's patch mean with the stance foot's centre height; the graph uses
+        # patch means on both ends, which differ from a centre height by at most about ε.
+        return self.filter.params.z_max + self.filter.params.eps
+
+    def _reach_graph(self) -> None:
+        b, r = self.params.block, self.params.resolution
+        ny, nx = self.ny // b * b, self.nx // b * b
+        ok = self.shape_ok[:, :ny, :nx]
+        h = np.where(ok, self.mean_height[:, :ny, :nx], np.nan)
+        blocks = h.reshape(h.shape[0], ny // b, b, nx // b, b).transpose(1, 3, 0, 2, 4).reshape(ny // b, nx // b, -1)
+        with np.errstate(all="ignore"):
+            import warnings
+
+            with warnings.catch_warnings():
+                warnings.simplefilter("ignore", RuntimeWarning)
+                lo, hi = np.nanmin(blocks, axis=2), np.nanmax(blocks, axis=2)
+        steppable = np.isfinite(lo)
+        self.block_size = b * r
+        self.block_lo, self.block_hi, self.block_ok = lo, hi, steppable
+        jj, ii = np.nonzero(steppable)
+        ids = -np.ones(steppable.shape, np.int64)
+        ids[jj, ii] = np.arange(jj.size)
+        self.block_ids = ids
+        radius = self.model.reach + np.sqrt(2) * self.block_size
+        n = int(np.ceil(radius / self.block_size))
+        du, dv = np.meshgrid(np.arange(-n, n + 1), np.arange(-n, n + 1))
+        sel = (np.hypot(du, dv) * self.block_size <= radius) & ((dv > 0) | ((dv == 0) & (du > 0)))
+        du, dv = du[sel], dv[sel]
+        a_j, b_j = jj[:, None], jj[:, None] + dv[None, :]
+        a_i, b_i = ii[:, None], ii[:, None] + du[None, :]
+        inside = (b_j >= 0) & (b_j < steppable.shape[0]) & (b_i >= 0) & (b_i < steppable.shape[1])
+        b_jc, b_ic = np.clip(b_j, 0, steppable.shape[0] - 1), np.clip(b_i, 0, steppable.shape[1] - 1)
+        a_lo, a_hi = lo[a_j, a_i], hi[a_j, a_i]
+        b_lo, b_hi = lo[b_jc, b_ic], hi[b_jc, b_ic]
+        zmax = self._zmax_relaxed
+        base = inside & steppable[b_jc, b_ic]
+        for with_c3 in (False, True):
+            e = base & ((b_lo - a_hi <= zmax) & (a_lo - b_hi <= zmax) if with_c3 else True)
+            src = np.broadcast_to(ids[a_j, a_i], e.shape)[e]
+            dst = ids[b_jc, b_ic][e]
+            g = coo_matrix((np.ones(src.size), (src, dst)), shape=(jj.size, jj.size))
+            labels = connected_components(g, directed=False)[1]
+            if with_c3:
+                self.labels_c3 = labels
+            else:
+                self.labels_xy = labels
+        self._block_centres = np.stack([self.origin[0] + (ii + 0.5) * self.block_size,
+                                        self.origin[1] + (jj + 0.5) * self.block_size], axis=1)
+        self._block_lo_flat, self._block_hi_flat = lo[jj, ii], hi[jj, ii]
+
+    def near_components(self, x: float, y: float, z: float | None, with_c3: bool = True) -> set[int]:
+        """Components holding a steppable block one step from a foot at (x, y) and height z
+        (height ignored when `with_c3` is False or z is None)."""
+        d = np.hypot(self._block_centres[:, 0] - x, self._block_centres[:, 1] - y)
+        near = d <= self.model.reach + np.sqrt(0.5) * self.block_size
+        if with_c3 and z is not None:
+            zmax = self._zmax_relaxed
+            near &= (self._block_lo_flat - z <= zmax) & (z - self._block_hi_flat <= zmax)
+        labels = self.labels_c3 if with_c3 else self.labels_xy
+        return set(np.unique(labels[near]).tolist())
+
+    def connected(self, starts: list[tuple[float, float, float]], goal: tuple[float, float, float], with_c3: bool = True) -> bool:
+        """Whether the relaxation links any start foot to a foothold one step from `goal`, or a
+        start foot is itself one step from the goal."""
+        gx, gy, gz = goal
+        zmax = self._zmax_relaxed
+        for sx, sy, sz in starts:
+            if np.hypot(sx - gx, sy - gy) <= self.model.reach and (not with_c3 or abs(sz - gz) <= zmax):
+                return True
+        goal_c = self.near_components(gx, gy, gz, with_c3)
+        return any(self.near_components(sx, sy, sz, with_c3) & goal_c for sx, sy, sz in starts)
