@@ -1,0 +1,205 @@
+"""Reach-aware stance selection: where to stand so that the hands reach an object's grasp.
+
+Candidate stance pairs are laid out around the object (approach headings toward it from the
+robot, standing distances, lateral offsets); each pair's footholds go through the foothold filter
+(each foot judged with the other as its stance foot) and must keep the soles clear of the object.
+From every surviving pair the whole-body IK poses the robot with both feet fixed, the hands at
+the grasp frames and the task's posture as a soft preference. Among the reachable pairs (hands
+within the IK's tolerances, posture in the command range, CoM supported) the one of least effort
+wins:
+
+    effort = Σ ((posture − nominal) / scale)² + joint_weight · ‖q − q0‖²,
+
+nominal = standing (h = cfg.pelvis_height, r = p = ψ = 0). If no pair reaches, the result is
+"unreachable" and names the nearest miss (the pair of smallest hand residual) — never a silent
+bad posture.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from ..footholds.filter import FilterParams, FootholdFilter
+from ..frames import rot_z, wrap_angle
+from ..planning.plan import FootPose, Stance
+from ..robots import RobotConfig
+from ..scenario import ObjectSpec
+from ..terrain.heightmap import HeightMap
+from .grasp import Grasp, GraspParams, grasp_frames, object_pose
+from .solver import HandTarget, IKResult, IKTargets, Posture, WholeBodyIK, pose
+
+__all__ = ["ReachParams", "StanceCandidate", "ReachResult", "select_stance", "foot_T"]
+
+
+@dataclass(frozen=True)
+class ReachParams:
+    #: Distances (m) from the object's centre back to the stance centre, along the approach.
+    distances: tuple[float, ...] = (0.25, 0.30, 0.35, 0.40, 0.45, 0.50)
+    #: Lateral offsets (m) of the stance centre from the approach line (one-hand grasps: toward
+    #: the grasping hand's side, i.e. the object ends up on that side).
+    lateral: tuple[float, ...] = (0.0, 0.10, 0.20)
+    #: Approach headings relative to the bearing from the robot to the object (rad).
+    headings: tuple[float, ...] = (-0.3, 0.0, 0.3)
+    #: Half the distance between the feet (m); None: the q0 stance's.
+    half_width: float | None = None
+    #: Sole clearance from the object's footprint (m).
+    object_clearance: float = 0.03
+    #: Effort scales: height (m), angles (rad), and the joint-space weight.
+    height_scale: float = 0.10
+    angle_scale: float = 0.30
+    joint_weight: float = 0.05
+    grasp: GraspParams = GraspParams()
+
+
+@dataclass
+class StanceCandidate:
+    stance: Stance
+    heading: float
+    filter_ok: bool
+    clear_of_object: bool
+    ik: IKResult | None = None
+    effort: float = math.inf
+
+    @property
+    def reachable(self) -> bool:
+        return self.filter_ok and self.clear_of_object and self.ik is not None and self.ik.feasible
+
+    def hand_miss(self) -> float:
+        """Largest hand residual (m) of this candidate, inf when the IK was not run."""
+        if self.ik is None:
+            return math.inf
+        return max((r.position for r in self.ik.hand_residuals().values()), default=0.0)
+
+
+@dataclass
+class ReachResult:
+    reachable: bool
+    object: str
+    grasp: Grasp | None
+    best: StanceCandidate | None
+    #: The reachable choice, or the nearest miss when unreachable.
+    candidates: list[StanceCandidate] = field(default_factory=list)
+    message: str = ""
+
+    @property
+    def stance(self) -> Stance | None:
+        return self.best.stance if self.best is not None else None
+
+    @property
+    def posture(self) -> Posture | None:
+        return self.best.ik.posture if self.best is not None and self.best.ik is not None else None
+
+
+def foot_T(f: FootPose) -> np.ndarray:
+    """World 4x4 of a foot pose (yaw only)."""
+    return pose(rot_z(f.yaw), np.array([f.x, f.y, f.z]))
+
+
+def _sole_clear(cfg: RobotConfig, f: FootPose, obj_T: np.ndarray, obj_size: np.ndarray, clearance: float) -> bool:
+    """Whether the sole rectangle stays ``clearance`` away from the object's footprint (SAT test)."""
+    s = cfg.feet.sole
+    sole_c = np.array([f.x, f.y]) + rot_z(f.yaw)[:2, :2] @ np.array([(s.l_f - s.l_r) / 2, 0.0])
+    sole_h = np.array([(s.l_f + s.l_r) / 2, s.w])
+    ob_c = obj_T[:2, 3]
+    ob_h = obj_size[:2] / 2 + clearance
+    axes_a = rot_z(f.yaw)[:2, :2]
+    axes_b = obj_T[:2, :2]
+    d = ob_c - sole_c
+    for ax in (*axes_a.T, *axes_b.T):
+        ra = np.sum(np.abs(axes_a.T @ ax) * sole_h)
+        rb = np.sum(np.abs(axes_b.T @ ax) * ob_h)
+        if abs(d @ ax) > ra + rb:
+            return True
+    return False
+
+
+def select_stance(
+    ik: WholeBodyIK,
+    hm: HeightMap,
+    obj: ObjectSpec,
+    grasp: str,
+    robot_xy: np.ndarray,
+    posture: Posture | None = None,
+    params: ReachParams = ReachParams(),
+    filter_params: FilterParams | None = None,
+) -> ReachResult:
+    """Choose the stance pair from which ``grasp`` of ``obj`` is reached with least effort."""
+    cfg = ik.cfg
+    filt = FootholdFilter(hm, filter_params or FilterParams.from_robot(cfg))
+    T_o = object_pose(obj)
+    o_xy = T_o[:2, 3]
+    d = o_xy - np.asarray(robot_xy, dtype=float)[:2]
+    bearing = float(np.arctan2(d[1], d[0])) if np.linalg.norm(d) > 1e-6 else float(np.arctan2(T_o[1, 0], T_o[0, 0]))
+    q0_feet = {s: ik.frame(f"{s}_foot") for s in ("left", "right")}
+    ik.reset()
+    half_w = params.half_width
+    if half_w is None:
+        T_l, T_r = ik.frame("left_foot"), ik.frame("right_foot")
+        half_w = float(np.linalg.norm(T_l[:2, 3] - T_r[:2, 3]) / 2)
+    del q0_feet
+    # one-hand grasps put the object on the grasping hand's side of the stance centre
+    lat_sign = {"left": -1.0, "right": 1.0}.get(grasp, 0.0)
+    laterals = params.lateral if lat_sign != 0.0 else (0.0,)
+    nominal = np.array([cfg.pelvis_height, 0.0, 0.0, 0.0])
+    scale = np.array([params.height_scale, params.angle_scale, params.angle_scale, params.angle_scale])
+    request = posture or Posture(cfg.pelvis_height)
+
+    cands: list[StanceCandidate] = []
+    layout = []
+    for dh in params.headings:
+        yaw = float(wrap_angle(bearing + dh))
+        fwd, lat = rot_z(yaw)[:2, 0], rot_z(yaw)[:2, 1]
+        for dist in params.distances:
+            for e in laterals:
+                c = o_xy - dist * fwd + lat_sign * e * lat
+                layout.append((yaw, c + half_w * lat, c - half_w * lat))
+    L = np.array([l for _, l, _ in layout])
+    R = np.array([r for _, _, r in layout])
+    yaws = np.array([y for y, _, _ in layout])
+    zL, zR = hm.lookup(L[:, 0], L[:, 1]), hm.lookup(R[:, 0], R[:, 1])
+    fl = filt.evaluate(L[:, 0], L[:, 1], 0.0, yaws, zR)
+    fr = filt.evaluate(R[:, 0], R[:, 1], 0.0, yaws, zL)
+    size = np.asarray(obj.size, dtype=float)
+    for i, yaw in enumerate(yaws):
+        ok = bool(fl.accepted[i] and fr.accepted[i])
+        zl = float(fl.z[i]) if ok else float(np.nan_to_num(zL[i]))
+        zr = float(fr.z[i]) if ok else float(np.nan_to_num(zR[i]))
+        st = Stance(FootPose(float(L[i, 0]), float(L[i, 1]), zl, float(yaw)), FootPose(float(R[i, 0]), float(R[i, 1]), zr, float(yaw)))
+        clear = _sole_clear(cfg, st.left, T_o, size, params.object_clearance) and _sole_clear(cfg, st.right, T_o, size, params.object_clearance)
+        cands.append(StanceCandidate(st, float(yaw), ok, clear))
+
+    g_by_heading: dict[float, Grasp] = {}
+    for c in cands:
+        if not (c.filter_ok and c.clear_of_object):
+            continue
+        g = g_by_heading.setdefault(c.heading, grasp_frames(obj, grasp, c.heading, params.grasp))
+        mid = np.array([(c.stance.left.x + c.stance.right.x) / 2, (c.stance.left.y + c.stance.right.y) / 2])
+        ik.reset_standing(mid, c.heading, min(c.stance.left.z, c.stance.right.z))
+        tg = IKTargets(
+            foot_T(c.stance.left), foot_T(c.stance.right), support="both", posture=request, heading=c.heading,
+            hands={s: HandTarget(T) for s, T in g.hands.items()},
+        )
+        c.ik = ik.solve(tg)
+        dev = (c.ik.posture.as_array() - nominal) / scale
+        c.effort = float(dev @ dev + params.joint_weight * np.sum((c.ik.joints - cfg.q0_vector) ** 2))
+
+    reach = [c for c in cands if c.reachable]
+    if reach:
+        best = min(reach, key=lambda c: c.effort)
+        return ReachResult(True, obj.name, g_by_heading[best.heading], best, cands, f"reachable from stance effort {best.effort:.2f}")
+    tried = [c for c in cands if c.ik is not None]
+    if not tried:
+        n_f = sum(not c.filter_ok for c in cands)
+        n_o = sum(not c.clear_of_object for c in cands)
+        return ReachResult(False, obj.name, None, None, cands, f"unreachable: no stance around '{obj.name}' passes the foothold filter ({n_f} of {len(cands)} rejected) and clears the object ({n_o} overlap it)")
+    near = min(tried, key=lambda c: c.hand_miss())
+    s = near.stance
+    why = "; ".join(near.ik.reasons) if near.ik is not None else ""
+    return ReachResult(
+        False, obj.name, g_by_heading.get(near.heading), near, cands,
+        f"unreachable: '{obj.name}' ({grasp}) — nearest miss from stance left ({s.left.x:.2f}, {s.left.y:.2f}) "
+        f"right ({s.right.x:.2f}, {s.right.y:.2f}) yaw {near.heading:.2f}: {why}",
+    )

@@ -1,0 +1,509 @@
+"""Whole-body IK on placo: feet, CoM support, posture (h, r, p, ψ), hands, joint limits.
+
+One :class:`WholeBodyIK` wraps a ``placo.KinematicsSolver`` on the robot of a config
+(``strider_plan.robots.build_placo``). A call to :meth:`WholeBodyIK.solve` takes
+:class:`IKTargets` and iterates placo's QP step from the current configuration (warm start) until
+the step is below ``IKParams.step_tol`` or ``max_iterations``; it returns an :class:`IKResult`
+with the configuration, every task's residual measured by FK afterwards and a feasibility verdict.
+
+Posture conventions (DESIGN "15-D command"):
+
+* ``h``: pelvis origin height above the *support* foot's sole (``IKTargets.support``);
+* ``roll``, ``pitch``: torso (``trunk`` frame) roll/pitch in its gravity-aligned heading frame;
+* ``yaw``: torso yaw relative to the pelvis yaw.
+
+The targets are expressed to placo as: a pelvis z position task, a torso orientation task toward
+``Rz(heading + yaw) Ry(pitch) Rx(roll)`` and a soft level-pelvis task toward ``Rz(heading)``.
+
+Tasks and their roles (weights in :class:`IKWeights`):
+
+* feet: ``hard`` equality (the stance foot stays, the swing foot is at its target), or soft with
+  ``IKWeights.foot`` when ``IKParams.hard_feet`` is off;
+* CoM: inside the support polygon (convex hull of the supporting soles shrunk by
+  ``IKParams.com_margin``), a soft inequality so a warm start outside it does not make the QP
+  infeasible; the verdict checks it;
+* hands: a pose in the world or in the torso frame, or held near q0 by the joint regularisation;
+* joint limits: hard (placo), velocity limits as a per-iteration trust region (``IKParams.dt``);
+* regularisation to q0, a knee bias (``IKParams.knee_min``: the knees' lower limit is raised so
+  the legs stay off the straight-knee singularity) and a damping term on the step.
+
+The weights put hands and feet far above posture: posture is what gives way when a hand target
+is hard to reach, and the reached posture is the one to command (posture "clamped to reach").
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass, field, replace
+from typing import Literal
+
+import numpy as np
+import placo
+
+from ..frames import geodesic_angle, mat_from_rpy, rot_z, rpy_from_mat, wrap_angle, yaw_of_mat
+from ..robots import SIDES, RobotConfig, build_placo, pin_joint_q_idx, pin_q0
+
+Side = Literal["left", "right"]
+Support = Literal["left", "right", "both"]
+HandFrame = Literal["world", "torso"]
+
+__all__ = [
+    "Posture",
+    "PostureLimits",
+    "HandTarget",
+    "IKTargets",
+    "IKWeights",
+    "IKParams",
+    "Residual",
+    "IKResult",
+    "WholeBodyIK",
+    "pose",
+    "support_polygon",
+    "measure_posture",
+]
+
+
+def pose(R: np.ndarray, p: np.ndarray) -> np.ndarray:
+    """4x4 homogeneous transform from a rotation and a translation."""
+    T = np.eye(4)
+    T[:3, :3] = R
+    T[:3, 3] = p
+    return T
+
+
+@dataclass(frozen=True)
+class Posture:
+    """Posture command (h, r, p, ψ): channels 3-6 of the 15-D command."""
+
+    height: float
+    roll: float = 0.0
+    pitch: float = 0.0
+    yaw: float = 0.0
+
+    def as_array(self) -> np.ndarray:
+        return np.array([self.height, self.roll, self.pitch, self.yaw])
+
+    @classmethod
+    def from_array(cls, a: np.ndarray) -> "Posture":
+        return cls(*(float(v) for v in a))
+
+
+@dataclass(frozen=True)
+class PostureLimits:
+    """The posture command range the lower policy accepts; IK posture outside it is infeasible.
+
+    Defaults: height from the scenario schema's bounds (PostureSpec: 0.3 < h < 1.0) capped at the
+    standing height, torso roll ±0.4, pitch −0.3..0.9 (forward bend), relative yaw ±0.8 rad.
+    """
+
+    height: tuple[float, float] = (0.30, 0.80)
+    roll: tuple[float, float] = (-0.4, 0.4)
+    pitch: tuple[float, float] = (-0.3, 0.9)
+    yaw: tuple[float, float] = (-0.8, 0.8)
+    #: Slack before a reached posture counts as out of range (m / rad).
+    tol: float = 0.005
+
+    def bounds(self) -> tuple[np.ndarray, np.ndarray]:
+        lo, hi = zip(self.height, self.roll, self.pitch, self.yaw)
+        return np.array(lo), np.array(hi)
+
+    def clamp(self, p: Posture) -> Posture:
+        lo, hi = self.bounds()
+        return Posture.from_array(np.clip(p.as_array(), lo, hi))
+
+    def violation(self, p: Posture) -> np.ndarray:
+        """Per channel excess beyond the range (0 inside)."""
+        lo, hi = self.bounds()
+        a = p.as_array()
+        return np.maximum(0.0, np.maximum(lo - a, a - hi))
+
+
+@dataclass(frozen=True)
+class HandTarget:
+    """A hand (wrist flange) pose target ``T`` (4x4) in the world or in the torso (``trunk``) frame."""
+
+    T: np.ndarray
+    frame: HandFrame = "world"
+
+
+@dataclass
+class IKTargets:
+    """What one IK solve should reach. Foot poses are world 4x4 transforms of the foot (sole) frames."""
+
+    left_foot: np.ndarray
+    right_foot: np.ndarray
+    #: Feet in contact: the CoM polygon's soles. The height reference is ``height_ref``.
+    support: Support = "both"
+    posture: Posture | None = None
+    #: Foot whose sole the height ``posture.height`` is measured from (default: the lower support foot).
+    height_ref: Side | None = None
+    #: Pelvis heading (world yaw); default: the mean yaw of the two feet.
+    heading: float | None = None
+    hands: dict[str, HandTarget] = field(default_factory=dict)
+    #: Optional soft pelvis xy target (world), e.g. while walking.
+    pelvis_xy: np.ndarray | None = None
+
+    def foot(self, side: str) -> np.ndarray:
+        return self.left_foot if side == "left" else self.right_foot
+
+
+@dataclass(frozen=True)
+class IKWeights:
+    """Soft-task weights (placo weights the squared task error)."""
+
+    #: Feet, position and orientation (only when IKParams.hard_feet is False).
+    foot: float = 1000.0
+    #: Hand position (per m) and orientation (per rad).
+    hand_position: float = 1000.0
+    hand_orientation: float = 100.0
+    #: Pelvis height above the support sole.
+    height: float = 10.0
+    #: Torso orientation toward Rz(heading + yaw) Ry(pitch) Rx(roll).
+    torso: float = 3.0
+    #: Level pelvis at the heading.
+    pelvis_level: float = 1.0
+    #: Pelvis xy (walking).
+    pelvis_xy: float = 1.0
+    #: CoM inside the support polygon (soft inequality).
+    com_polygon: float = 1000.0
+    #: Regularisation of all joints toward q0.
+    posture_reg: float = 1e-2
+    #: Extra multiplier of the knee joints' regularisation toward q0.
+    knee_reg: float = 1.0
+    #: Damping of the step (Levenberg-Marquardt-like), relative to the task weights above.
+    damping: float = 0.3
+
+
+@dataclass(frozen=True)
+class IKParams:
+    weights: IKWeights = IKWeights()
+    hard_feet: bool = True
+    #: Iterations of placo's QP step per solve, at most.
+    max_iterations: int = 150
+    #: Convergence: largest |Δq| of one iteration (rad or m).
+    step_tol: float = 1e-3
+    #: Velocity limits × dt bound one iteration's step (trust region), s.
+    dt: float = 0.005
+    #: Knee bias: smallest knee bend the IK may use (rad), off the straight-leg singularity.
+    knee_min: float = 0.15
+    #: The support polygon is shrunk by this margin (m) for the CoM constraint.
+    com_margin: float = 0.02
+    #: Feasibility tolerances of the verdict.
+    foot_position_tol: float = 0.005
+    foot_orientation_tol: float = np.deg2rad(2.0)
+    hand_position_tol: float = 0.01
+    hand_orientation_tol: float = np.deg2rad(5.0)
+    #: Joint-limit slack counted as a violation (rad).
+    joint_limit_tol: float = 1e-3
+    #: Posture command range; a second pass clamps to it (see WholeBodyIK.solve).
+    posture_limits: PostureLimits = PostureLimits()
+    #: Posture weights are multiplied by this in the clamping pass, so posture wins over hands.
+    clamp_boost: float = 1000.0
+
+    def with_(self, **changes: object) -> "IKParams":
+        return replace(self, **changes)
+
+
+@dataclass(frozen=True)
+class Residual:
+    """Position (m) and orientation (rad) error of one pose task."""
+
+    position: float
+    orientation: float
+
+    def to_json(self) -> dict:
+        return {"position_m": self.position, "orientation_deg": float(np.rad2deg(self.orientation))}
+
+
+@dataclass
+class IKResult:
+    q: np.ndarray
+    #: Joint angles in ``cfg.joints`` order.
+    joints: np.ndarray
+    #: Pose residuals by task name: left_foot, right_foot, left_hand, right_hand.
+    residuals: dict[str, Residual]
+    #: Posture reached (h, r, p, ψ) and its error against the requested posture.
+    posture: Posture
+    posture_error: np.ndarray
+    #: Signed distance of the CoM xy inside the (unshrunk) support polygon (m; < 0 outside).
+    com_margin: float
+    feasible: bool
+    reasons: list[str]
+    iterations: int
+    solve_time_s: float
+
+    @property
+    def max_position_residual(self) -> float:
+        return max((r.position for r in self.residuals.values()), default=0.0)
+
+    @property
+    def max_orientation_residual(self) -> float:
+        return max((r.orientation for r in self.residuals.values()), default=0.0)
+
+    def hand_residuals(self) -> dict[str, Residual]:
+        return {k: v for k, v in self.residuals.items() if k.endswith("_hand")}
+
+
+# --------------------------------------------------------------------------- geometry helpers
+
+
+def _hull(points: np.ndarray) -> np.ndarray:
+    """Convex hull (counter-clockwise) of planar points, Andrew's monotone chain."""
+    pts = sorted(map(tuple, np.round(points, 12)))
+    if len(pts) <= 2:
+        return np.array(pts)
+
+    def cross(o, a, b):
+        return (a[0] - o[0]) * (b[1] - o[1]) - (a[1] - o[1]) * (b[0] - o[0])
+
+    lower: list = []
+    for p in pts:
+        while len(lower) >= 2 and cross(lower[-2], lower[-1], p) <= 0:
+            lower.pop()
+        lower.append(p)
+    upper: list = []
+    for p in reversed(pts):
+        while len(upper) >= 2 and cross(upper[-2], upper[-1], p) <= 0:
+            upper.pop()
+        upper.append(p)
+    return np.array(lower[:-1] + upper[:-1])
+
+
+def support_polygon(cfg: RobotConfig, feet: dict[str, np.ndarray], support: Support) -> np.ndarray:
+    """Counter-clockwise convex hull (k, 2) of the sole rectangles of the supporting feet."""
+    s = cfg.feet.sole
+    corners = np.array([[-s.l_r, -s.w, 0], [s.l_f, -s.w, 0], [s.l_f, s.w, 0], [-s.l_r, s.w, 0]])
+    sides = SIDES if support == "both" else (support,)
+    pts = np.concatenate([(feet[sd][:3, :3] @ corners.T).T[:, :2] + feet[sd][:2, 3] for sd in sides])
+    return _hull(pts)
+
+
+def polygon_margin(poly: np.ndarray, p: np.ndarray) -> float:
+    """Signed distance of ``p`` inside a counter-clockwise convex polygon (negative outside)."""
+    a = poly
+    b = np.roll(poly, -1, axis=0)
+    e = b - a
+    n = np.stack([-e[:, 1], e[:, 0]], axis=1) / np.linalg.norm(e, axis=1, keepdims=True)  # inward
+    return float(np.min(np.sum((p - a) * n, axis=1)))
+
+
+def measure_posture(T_pelvis: np.ndarray, T_trunk: np.ndarray, sole_z: float) -> Posture:
+    """(h, r, p, ψ) of a pelvis/torso pose pair above a sole height (DESIGN conventions)."""
+    rpy = rpy_from_mat(T_trunk[:3, :3])
+    yaw_rel = wrap_angle(rpy[2] - yaw_of_mat(T_pelvis[:3, :3]))
+    return Posture(float(T_pelvis[2, 3] - sole_z), float(rpy[0]), float(rpy[1]), float(yaw_rel))
+
+
+# --------------------------------------------------------------------------- solver
+
+
+class WholeBodyIK:
+    """placo whole-body IK of one robot; keeps its configuration between solves (warm start)."""
+
+    def __init__(self, cfg: RobotConfig, params: IKParams = IKParams()) -> None:
+        self.cfg = cfg
+        self.params = params
+        self.robot = build_placo(cfg, humanoid=False)
+        self.model = self.robot.model
+        self._jq = pin_joint_q_idx(cfg, self.model)
+        self.q0 = pin_q0(cfg, self.model)
+        lo, hi = self.model.lowerPositionLimit, self.model.upperPositionLimit
+        self._lo, self._hi = lo[self._jq], hi[self._jq]
+        self._build()
+        self.reset()
+
+    # ---- setup
+
+    def _build(self) -> None:
+        w, p = self.params.weights, self.params
+        s = placo.KinematicsSolver(self.robot)
+        s.mask_fbase(False)
+        s.enable_joint_limits(True)
+        s.enable_velocity_limits(True)
+        s.dt = p.dt
+        self.solver = s
+        eye = np.eye(4)
+        self._feet = {}
+        for side in SIDES:
+            t = s.add_frame_task(f"{side}_foot", eye)
+            self._feet[side] = t
+        self._hand_world = {sd: s.add_frame_task(f"{sd}_hand", eye) for sd in SIDES}
+        self._hand_torso = {sd: s.add_relative_frame_task("trunk", f"{sd}_hand", eye) for sd in SIDES}
+        self._height = s.add_position_task("pelvis", np.zeros(3))
+        self._height.mask.set_axises("z")
+        self._pelvis_xy = s.add_position_task("pelvis", np.zeros(3))
+        self._pelvis_xy.mask.set_axises("xy")
+        self._torso = s.add_orientation_task("trunk", np.eye(3))
+        self._pelvis_ori = s.add_orientation_task("pelvis", np.eye(3))
+        self._joints = s.add_joints_task()
+        self._joints.set_joints({j: float(self.cfg.q0[j]) for j in self.cfg.joints})
+        self._joints.configure("posture_reg", "soft", w.posture_reg)
+        knees = [j for j in self.cfg.joints if "knee" in j]
+        self._knees = s.add_joints_task()
+        self._knees.set_joints({j: float(self.cfg.q0[j]) for j in knees})
+        self._knees.configure("knee_reg", "soft", w.posture_reg * w.knee_reg)
+        for j in knees:  # knee bias: a minimum bend keeps the legs off the straight-knee singularity
+            lo, hi = self.robot.get_joint_limits(j)
+            self.robot.set_joint_limits(j, max(lo, p.knee_min), hi)
+        s.add_regularization_task(w.damping)
+        self._poly = s.add_com_polygon_constraint([np.zeros(2)] * 3, p.com_margin)
+        self._poly.configure("com_polygon", "soft", w.com_polygon)
+
+    def reset_standing(self, xy: np.ndarray, yaw: float, z: float = 0.0) -> None:
+        """Warm start from q0 standing at pelvis ``xy`` with heading ``yaw`` on soles at height ``z``."""
+        q = pin_q0(self.cfg, self.model, xy, yaw)
+        q[2] += z
+        self.reset(q)
+
+    def reset(self, q: np.ndarray | None = None) -> None:
+        """Set the warm-start configuration (default: standing q0 at the origin)."""
+        self.robot.state.q = (self.q0 if q is None else np.asarray(q, dtype=float)).copy()
+        self.robot.state.qd = np.zeros(self.model.nv)
+        self.robot.update_kinematics()
+
+    @property
+    def q(self) -> np.ndarray:
+        return self.robot.state.q.copy()
+
+    def frame(self, name: str) -> np.ndarray:
+        """World 4x4 pose of a frame at the current configuration."""
+        return self.robot.get_T_world_frame(name)
+
+    def joints_of(self, q: np.ndarray) -> np.ndarray:
+        return np.asarray(q)[self._jq]
+
+    # ---- solving
+
+    def _configure(self, tg: IKTargets, boost: float = 1.0) -> tuple[float, Posture | None]:
+        w, p = self.params.weights, self.params
+        mode = "hard" if p.hard_feet else "soft"
+        for side in SIDES:
+            t = self._feet[side]
+            t.T_world_frame = tg.foot(side)
+            t.configure(f"{side}_foot", mode, w.foot, w.foot)
+        sides = SIDES if tg.support == "both" else (tg.support,)
+        ref = tg.height_ref or min(sides, key=lambda sd: tg.foot(sd)[2, 3])
+        sole_z = float(tg.foot(ref)[2, 3])
+        heading = tg.heading
+        if heading is None:
+            yl, yr = yaw_of_mat(tg.left_foot[:3, :3]), yaw_of_mat(tg.right_foot[:3, :3])
+            heading = float(yr + 0.5 * wrap_angle(yl - yr))
+        post = tg.posture
+        if post is not None:
+            self._height.target_world = np.array([0.0, 0.0, sole_z + post.height])
+            self._height.configure("height", "soft", w.height * boost)
+            self._torso.R_world_frame = mat_from_rpy([post.roll, post.pitch, heading + post.yaw])
+            self._torso.configure("torso", "soft", w.torso * boost)
+        else:
+            self._height.configure("height", "soft", 0.0)
+            self._torso.configure("torso", "soft", 0.0)
+        self._pelvis_ori.R_world_frame = rot_z(heading)
+        self._pelvis_ori.configure("pelvis_level", "soft", w.pelvis_level)
+        if tg.pelvis_xy is not None:
+            self._pelvis_xy.target_world = np.array([tg.pelvis_xy[0], tg.pelvis_xy[1], 0.0])
+            self._pelvis_xy.configure("pelvis_xy", "soft", w.pelvis_xy)
+        else:
+            self._pelvis_xy.configure("pelvis_xy", "soft", 0.0)
+        for side in SIDES:
+            ht = tg.hands.get(side)
+            world, torso = self._hand_world[side], self._hand_torso[side]
+            if ht is not None and ht.frame == "world":
+                world.T_world_frame = ht.T
+                world.configure(f"{side}_hand", "soft", w.hand_position, w.hand_orientation)
+            else:
+                world.configure(f"{side}_hand", "soft", 0.0, 0.0)
+            if ht is not None and ht.frame == "torso":
+                torso.T_a_b = ht.T
+                torso.configure(f"{side}_hand_torso", "soft", w.hand_position, w.hand_orientation)
+            else:
+                torso.configure(f"{side}_hand_torso", "soft", 0.0, 0.0)
+        feet = {sd: tg.foot(sd) for sd in SIDES}
+        poly = support_polygon(self.cfg, feet, tg.support)
+        self._poly.polygon = [np.asarray(v) for v in poly[::-1]]  # placo expects clockwise order
+        self._poly_ccw = poly
+        return sole_z, post
+
+    def _iterate(self, n_max: int, reasons: list[str]) -> int:
+        it = 0
+        for it in range(1, n_max + 1):
+            try:
+                dq = self.solver.solve(True)
+            except RuntimeError as e:  # QPError: infeasible hard constraints
+                reasons.append(f"qp: {e}")
+                break
+            self.robot.update_kinematics()
+            if float(np.max(np.abs(dq))) < self.params.step_tol:
+                break
+        return it
+
+    def solve(self, targets: IKTargets, *, max_iterations: int | None = None, clamp_posture: bool = True) -> IKResult:
+        """Iterate the QP from the current configuration; measure residuals by FK.
+
+        Pass 1 lets posture give way to hands and feet. If the reached posture leaves the command
+        range (``IKParams.posture_limits``) and ``clamp_posture``, pass 2 targets the clamped
+        posture with boosted weight: the hands then show how far they are from reach.
+        """
+        p = self.params
+        t0 = time.perf_counter()
+        n_max = p.max_iterations if max_iterations is None else max_iterations
+        reasons: list[str] = []
+        sole_z, post = self._configure(targets)
+        it = self._iterate(n_max, reasons)
+        if clamp_posture and not reasons:
+            reached = measure_posture(self.frame("pelvis"), self.frame("trunk"), sole_z)
+            if np.any(p.posture_limits.violation(reached) > p.posture_limits.tol):
+                clamped = replace(targets, posture=p.posture_limits.clamp(reached))
+                self._configure(clamped, boost=p.clamp_boost)
+                it += self._iterate(n_max, reasons)
+        elapsed = time.perf_counter() - t0
+        return self._evaluate(targets, sole_z, post, it, elapsed, reasons)
+
+    def _evaluate(self, tg: IKTargets, sole_z: float, post: Posture | None, it: int, elapsed: float, reasons: list[str]) -> IKResult:
+        p = self.params
+        q = self.q
+        res: dict[str, Residual] = {}
+        for side in SIDES:
+            T = self.frame(f"{side}_foot")
+            Tt = tg.foot(side)
+            res[f"{side}_foot"] = Residual(float(np.linalg.norm(T[:3, 3] - Tt[:3, 3])), float(geodesic_angle(T[:3, :3], Tt[:3, :3])))
+        T_trunk = self.frame("trunk")
+        for side, ht in tg.hands.items():
+            T = self.frame(f"{side}_hand")
+            Tt = ht.T if ht.frame == "world" else T_trunk @ ht.T
+            res[f"{side}_hand"] = Residual(float(np.linalg.norm(T[:3, 3] - Tt[:3, 3])), float(geodesic_angle(T[:3, :3], Tt[:3, :3])))
+        reached = measure_posture(self.frame("pelvis"), T_trunk, sole_z)
+        perr = np.zeros(4) if post is None else reached.as_array() - post.as_array()
+        perr[1:] = wrap_angle(perr[1:])
+        com = self.robot.com_world()[:2]
+        margin = polygon_margin(self._poly_ccw, com)
+        for side in SIDES:
+            r = res[f"{side}_foot"]
+            if r.position > p.foot_position_tol or r.orientation > p.foot_orientation_tol:
+                reasons.append(f"{side}_foot residual {r.position * 100:.1f} cm / {np.rad2deg(r.orientation):.1f} deg")
+        for side in tg.hands:
+            r = res[f"{side}_hand"]
+            if r.position > p.hand_position_tol or r.orientation > p.hand_orientation_tol:
+                reasons.append(f"{side}_hand residual {r.position * 100:.1f} cm / {np.rad2deg(r.orientation):.1f} deg")
+        over = p.posture_limits.violation(reached)
+        if np.any(over > p.posture_limits.tol):
+            names = [n for n, o in zip(("height", "roll", "pitch", "yaw"), over) if o > p.posture_limits.tol]
+            reasons.append(f"posture out of the command range: {names} {np.round(reached.as_array(), 3).tolist()}")
+        if margin < 0.0:
+            reasons.append(f"CoM {-margin * 100:.1f} cm outside the support polygon")
+        j = q[self._jq]
+        viol = np.maximum(self._lo - j, j - self._hi)
+        if np.any(viol > p.joint_limit_tol):
+            bad = [self.cfg.joints[i] for i in np.flatnonzero(viol > p.joint_limit_tol)]
+            reasons.append(f"joint limits exceeded: {bad}")
+        return IKResult(
+            q=q,
+            joints=j.copy(),
+            residuals=res,
+            posture=reached,
+            posture_error=perr,
+            com_margin=margin,
+            feasible=not reasons,
+            reasons=reasons,
+            iterations=it,
+            solve_time_s=elapsed,
+        )
