@@ -65,7 +65,8 @@ class GaitParams:
     touchdown_force: float = 40.0  #: vertical sole force (N) that counts as contact
     early_contact_s: float = 0.8  #: swing progress after which a detected contact ends the swing
     descend_speed: float = 0.3  #: m/s the swing target keeps descending when no contact at φ = 0.7
-    max_leg_height: float = 0.80  #: cap of the pelvis height above the lower foot (leg reach)
+    reach_ratio: float = 0.975  #: stance hip-ankle distance ≤ this × straight-leg length (knee stays bent)
+    settle_time: float = 0.4  #: double support to the feet's middle when no step follows (s)
     apex_min: float = 0.05  #: swing apex above the higher of start/target (walking) (m)
 
 

@@ -32,7 +32,7 @@ from .config import ExpertParams
 from .dcm import ZmpSegment, dcm_reference, lipm_omega, zmp_command
 from .predictive_pd import predictive_pd_target
 from .swing import SwingPlan, SwingRef
-from .wbc import Task, WbcSolution, WholeBodyQP
+from .wbc import QPFailure, Task, WbcSolution, WholeBodyQP
 
 __all__ = ["FootState", "ActiveSwing", "LocomotionExpert", "ExpertDebug", "rotation_error"]
 
@@ -79,6 +79,7 @@ class ExpertDebug:
     com: np.ndarray
     swing_ref: SwingRef | None
     solution: WbcSolution
+    a_com_des: np.ndarray
 
 
 class LocomotionExpert:
@@ -105,6 +106,11 @@ class LocomotionExpert:
         self._sole_body = {s: int(model.geom_bodyid[self._sole_geoms[s][0]]) for s in SIDES}
         # CoM below the pelvis at q0 (m): turns the pelvis-height command into ω.
         self._pelvis_com_offset = self._nominal_pelvis_com_offset()
+        # Leg reach: hip = anchor of each leg's first joint, ankle = foot-link origin.
+        self._hip_joint = {s: model.joint(self._leg_joints(s)[0]).id for s in SIDES}
+        self._foot_body = {s: model.body(cfg.feet.side(s).link).id for s in SIDES}
+        self._foot_up = {s: -np.asarray(cfg.feet.side(s).sole_offset, float) for s in SIDES}
+        self.leg_reach = params.gait.reach_ratio * self._straight_leg_length()
         self.reset()
 
     # ---------------------------------------------------------------- state
@@ -116,10 +122,17 @@ class LocomotionExpert:
         self.prev_phase: np.ndarray | None = None
         self.prev_time: float | None = None
         self.phase_rate_est: float | None = None
-        self.ds_start_time: float | None = None
-        self.ds_start_zmp: np.ndarray | None = None
+        #: double-support DCM anchor: (time, ξ, ξ̇) where the current double support began
+        self.ds_anchor: tuple[float, np.ndarray, np.ndarray] | None = None
+        self.ds_next_side: str | None = None
+        self.prev_mode: Mode | None = None
+        self.prev_xid_ref = np.zeros(2)
+        self.pending_anchor = False
+        self._next_side: str | None = None
+        self._next_target: FootState | None = None
         self.last_mode: Mode = "stand"
         self.debug: ExpertDebug | None = None
+        self.qp_failures = 0  #: ticks whose QP failed (the posture was held instead)
 
     def _nominal_pelvis_com_offset(self) -> float:
         from strider_plan.robots.mujoco_model import mj_qpos_from_q0
@@ -128,6 +141,47 @@ class LocomotionExpert:
         d.qpos[:] = mj_qpos_from_q0(self.cfg, self.model)
         mujoco.mj_forward(self.model, d)
         return float(d.xpos[1][2] - d.subtree_com[1][2])
+
+    def _leg_joints(self, side: str) -> list[str]:
+        """Leg joints of one side: those whose body is an ancestor of the foot link."""
+        m = self.model
+        chain, b = set(), m.body(self.cfg.feet.side(side).link).id
+        while b > 0:
+            chain.add(b)
+            b = int(m.body_parentid[b])
+        out = [j for j in self.cfg.groups.legs if int(m.jnt_bodyid[m.joint(j).id]) in chain]
+        if not out:
+            raise ValueError(f"no leg joint of {self.cfg.name} moves the {side} foot link")
+        return out
+
+    def _straight_leg_length(self) -> float:
+        """Hip-to-ankle distance with all leg joints at zero (a straight leg), left side."""
+        from strider_plan.robots.mujoco_model import mj_qpos
+
+        d = mujoco.MjData(self.model)
+        d.qpos[:] = mj_qpos(self.cfg, self.model, np.zeros(self.cfg.nj), (0.0, 0.0, 1.0))
+        mujoco.mj_kinematics(self.model, d)
+        return float(np.linalg.norm(d.xanchor[self._hip_joint["left"]] - d.xpos[self._foot_body["left"]]))
+
+    def height_cap(self, pelvis_z: float, next_target: FootState | None) -> float:
+        """Highest pelvis z that keeps each leg within reach (hip-ankle ≤ leg_reach) of its
+        stance foot or, for the swinging / next swinging leg, of its target."""
+        d = self.qp.data
+        cap = np.inf
+        com_xy = d.subtree_com[1][:2]
+        for s in SIDES:
+            foot = self.feet[s]
+            hip = d.xanchor[self._hip_joint[s]].copy()
+            swinging = self.swing is not None and self.swing.plan.side == s
+            if swinging or (next_target is not None and self.swing is None and self._next_side == s):
+                foot = FootState(self.swing.plan.target, self.swing.plan.target_yaw) if swinging else next_target
+                # at touch-down the CoM sits over the stance foot: shift the hip there
+                hip[:2] += self.foot_centre(self.feet[OTHER[s]]) - com_xy
+            ankle = foot.pos + self._foot_up[s]
+            dxy = float(np.hypot(*(hip[:2] - ankle[:2])))
+            dz_max = np.sqrt(max(self.leg_reach**2 - dxy**2, 0.0))
+            cap = min(cap, pelvis_z + dz_max - (hip[2] - ankle[2]))
+        return float(cap)
 
     def foot_contact_force(self, data: mujoco.MjData) -> dict[str, float]:
         """Vertical contact force (N) on each sole, from the caller's contacts."""
@@ -193,7 +247,6 @@ class LocomotionExpert:
         measured = self.measured_feet()
         if self.feet is None:
             self.feet = measured
-            self.ds_start_time, self.ds_start_zmp = t, 0.5 * (self.foot_centre(measured["left"]) + self.foot_centre(measured["right"]))
         contact_f = self.foot_contact_force(data)
         in_contact = {s: contact_f[s] > g.touchdown_force for s in SIDES}
 
@@ -246,29 +299,39 @@ class LocomotionExpert:
                 self.feet[s] = measured[s]
 
         # ---- ZMP plan and DCM
-        segments = self._zmp_plan(mode, inp, t, period)
         com, comv = qp.com()
-        z_sup, z_low = self._support_height(segments[0].p0)
         h_cmd = float(inp.command[H])
         omega = lipm_omega(max(h_cmd - self._pelvis_com_offset, 0.3))
         xi = com[:2] + comv[:2] / omega
-        xi_ref, _, p_ref = dcm_reference(segments, omega)
+        if self.ds_anchor is None or mode != self.prev_mode:
+            self._anchor_ds(t, xi)
+        xi_ref, xid_ref, p_ref = self._dcm_plan(mode, inp, t, period, omega, xi)
+        self.prev_mode = mode
+        self.prev_xid_ref = xid_ref
+        z_sup, z_low = self._support_height(p_ref)
         p_cmd = zmp_command(xi, xi_ref, p_ref, omega, g.dcm_gain)
         a_xy = omega**2 * (com[:2] - p_cmd)
 
         tasks = self._tasks(inp, a_xy, z_sup, z_low, swing_ref, com)
-        sol = qp.solve(stance, tasks)
+        try:
+            sol = qp.solve(stance, tasks)
+        except QPFailure:
+            # No feasible solution (e.g. a fallen robot): hold the current posture, counted.
+            self.qp_failures += 1
+            z = np.zeros(self.cfg.nj)
+            sol = WbcSolution(np.zeros(qp.nv), np.zeros((2, qp.npts, 3)), z, z)
+            self.prev_phase, self.prev_time = inp.phase.copy(), t
+            return qp.q
         q_target = predictive_pd_target(qp.q, qp.qd, sol.qdd_joints, sol.tau, self.kp, self.kd, self.p.policy_dt)
-        self.debug = ExpertDebug(mode, stance, p_ref, p_cmd, xi, xi_ref, com, swing_ref, sol)
+        self.debug = ExpertDebug(mode, stance, p_ref, p_cmd, xi, xi_ref, com, swing_ref, sol, a_xy)
         self.prev_phase = inp.phase.copy()
         self.prev_time = t
         return q_target
 
     def _touchdown(self, side: str, t: float, measured: dict[str, FootState]) -> None:
         self.feet[side] = measured[side]
-        self.ds_start_time = t
-        self.ds_start_zmp = self.foot_centre(self.feet[OTHER[side]])
         self.swing = None
+        self.pending_anchor = True
 
     # ---------------------------------------------------------------- ZMP plan
 
@@ -309,45 +372,67 @@ class LocomotionExpert:
                 feet[side] = tgt
         return out
 
-    def _zmp_plan(self, mode: Mode, inp: ExpertInput, t: float, period: float) -> list[ZmpSegment]:
-        swings = self._future_swings(mode, inp, t, period)
+    def _anchor_ds(self, t: float, xi: np.ndarray) -> None:
+        """Start a double-support DCM interpolation at the measured ξ (re-centring)."""
+        self.ds_anchor = (t, xi.copy(), self.prev_xid_ref.copy())
+
+    def _ss_segments(self, swings: list[tuple[str, float, float, FootState]], mode: Mode, period: float, t_from: float) -> tuple[list[ZmpSegment], dict[str, FootState]]:
+        """ZMP segments from ``t_from`` (s from now) through the planned swings to rest."""
         feet = dict(self.feet)
         segs: list[ZmpSegment] = []
-        now = 0.0
-        if not swings or swings[0][1] > 0.0:
-            # double support now: from the DS start's ZMP toward the next stance foot (or the middle)
-            if swings:
-                goal = self.foot_centre(feet[OTHER[swings[0][0]]])
-                t_end = swings[0][1]
-            else:
-                goal = 0.5 * (self.foot_centre(feet["left"]) + self.foot_centre(feet["right"]))
-                t_end = 0.3 * period if mode == "step" else 0.1 * period
-            t_ds0 = self.ds_start_time - t
-            total = t_end - t_ds0
-            frac = np.clip(-t_ds0 / total, 0.0, 1.0) if total > 1e-6 else 1.0
-            p_now = self.ds_start_zmp + frac * (goal - self.ds_start_zmp)
-            segs.append(ZmpSegment(max(t_end, 1e-3), p_now, goal))
-            now = max(t_end, 0.0)
         for k, (side, t0, t1, tgt) in enumerate(swings):
             c_st = self.foot_centre(feet[OTHER[side]])
-            t0 = max(t0, now)
-            if k > 0 or segs:
-                pass
-            segs.append(ZmpSegment(max(t1 - max(t0, 0.0), 1e-3), c_st, c_st))
+            segs.append(ZmpSegment(max(t1 - max(t0, t_from), 1e-3), c_st, c_st))
             feet[side] = tgt
-            now = max(t1, 0.0)
             if k + 1 < len(swings):
                 nxt = swings[k + 1]
-                c_next = self.foot_centre(feet[OTHER[nxt[0]]])
-                segs.append(ZmpSegment(max(nxt[1] - t1, 1e-3), c_st, c_next))
-                now = nxt[1]
+                segs.append(ZmpSegment(max(nxt[1] - t1, 1e-3), c_st, self.foot_centre(feet[OTHER[nxt[0]]])))
             else:
                 mid = 0.5 * (self.foot_centre(feet["left"]) + self.foot_centre(feet["right"]))
                 land = (1.0 - TOUCH_DOWN) * period if mode == "step" else 0.1 * period
                 segs.append(ZmpSegment(land, c_st, mid))
-        last = segs[-1].p1
+        last = segs[-1].p1 if segs else 0.5 * (self.foot_centre(feet["left"]) + self.foot_centre(feet["right"]))
         segs.append(ZmpSegment(1.0, last, last))
-        return segs
+        return segs, feet
+
+    def _dcm_plan(self, mode: Mode, inp: ExpertInput, t: float, period: float, omega: float, xi: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """(ξ_ref, ξ̇_ref, p_ref) now.
+
+        Single support: exact backward recursion over the planned ZMP (:func:`dcm_reference`).
+        Double support: a cubic Hermite DCM from the measured ξ at the start of the double
+        support (anchor) to the recursion's ξ at the next lift-off (or to the feet's middle at rest);
+        p_ref = ξ_ref − ξ̇_ref/ω.
+        """
+        swings = self._future_swings(mode, inp, t, period)
+        self._next_side = swings[0][0] if swings else None
+        self._next_target = swings[0][3] if swings else None
+        if self.swing is not None:
+            segs, _ = self._ss_segments(swings, mode, period, 0.0)
+            return dcm_reference(segs, omega)
+        next_side = swings[0][0] if swings else None
+        if self.pending_anchor or next_side != self.ds_next_side:
+            self._anchor_ds(t, xi)
+            self.pending_anchor = False
+        self.ds_next_side = next_side
+        t_a, xi_a, xid_a = self.ds_anchor
+        if swings:
+            t_lift = swings[0][1]
+            segs, _ = self._ss_segments(swings, mode, period, t_lift)
+            xi_e, xid_e, _ = dcm_reference(segs, omega)
+            T = t + t_lift - t_a
+        else:
+            mid = 0.5 * (self.foot_centre(self.feet["left"]) + self.foot_centre(self.feet["right"]))
+            xi_e, xid_e = mid, np.zeros(2)
+            T = self.p.gait.settle_time
+        T = max(T, 1e-3)
+        tau = float(np.clip((t - t_a) / T, 0.0, 1.0))
+        h00, h10, h01, h11 = 2 * tau**3 - 3 * tau**2 + 1, tau**3 - 2 * tau**2 + tau, -2 * tau**3 + 3 * tau**2, tau**3 - tau**2
+        d00, d10, d01, d11 = 6 * tau**2 - 6 * tau, 3 * tau**2 - 4 * tau + 1, -6 * tau**2 + 6 * tau, 3 * tau**2 - 2 * tau
+        xi_ref = h00 * xi_a + h10 * T * xid_a + h01 * xi_e + h11 * T * xid_e
+        xid_ref = (d00 * xi_a + d10 * T * xid_a + d01 * xi_e + d11 * T * xid_e) / T
+        if tau >= 1.0:
+            xid_ref = xid_e if swings else np.zeros(2)
+        return xi_ref, xid_ref, xi_ref - xid_ref / omega
 
     def _support_height(self, p_ref: np.ndarray) -> tuple[float, float]:
         """Sole height under the ZMP reference (blend of the stance feet) and the lower foot's."""
@@ -369,7 +454,7 @@ class LocomotionExpert:
         tasks = [qp.com_xy_task(a_xy, w.com_xy)]
         # pelvis height above the support, capped by leg reach from the lower foot
         pel = qp.body_frame(self.cfg.base.link)
-        z_des = min(z_sup + float(inp.command[H]), z_low + self.p.gait.max_leg_height)
+        z_des = min(z_sup + float(inp.command[H]), self.height_cap(float(pel.pos[2]), self._next_target))
         az = wp.pelvis_z.kp * (z_des - pel.pos[2]) - wp.pelvis_z.kd * pel.vel[2]
         tasks.append(qp.qdd_task("pelvis_z", pel.J[2:3], pel.dJqd[2:3], np.array([az]), w.pelvis_z))
         # pelvis level, heading = mean foot yaw

@@ -67,6 +67,7 @@ class WbcSolution:
     forces: np.ndarray  #: (2, 4, 3) contact forces, world frame, [left, right]
     tau: np.ndarray  #: joint torques in ``cfg.joints`` order
     qdd_joints: np.ndarray  #: q̈ of the joints in ``cfg.joints`` order
+    residuals: dict[str, float] | None = None  #: ‖A x − b‖ per task (with ``diagnostics``)
 
 
 class WholeBodyQP:
@@ -95,6 +96,7 @@ class WholeBodyQP:
         self._jr = np.zeros((3, self.nv))
         self._jcom = np.zeros((3, self.nv))
         self.frames: dict[str, FrameState] = {}
+        self.diagnostics = False  #: record per-task residuals in each solution
 
     # ---------------------------------------------------------------- state
 
@@ -260,4 +262,7 @@ class WholeBodyQP:
         if x is None or not np.all(np.isfinite(x)):
             raise QPFailure(f"whole-body QP failed (stance={stance}, tasks={[t.name for t in tasks]})")
         qdd = x[:nv]
-        return WbcSolution(qdd, x[iF].reshape(2, npts, 3), x[iT], qdd[self.dof])
+        sol = WbcSolution(qdd, x[iF].reshape(2, npts, 3), x[iT], qdd[self.dof])
+        if self.diagnostics:
+            sol.residuals = {t.name: float(np.linalg.norm(t.A @ x - t.b)) for t in tasks}
+        return sol
