@@ -42,6 +42,9 @@ class WbcParams:
     fz_min: float = 2.0  #: minimum normal force per contact point in contact (N)
     contact_kd: float = 20.0  #: contact constraint J q̈ + J̇ q̇ = -contact_kd J q̇ (1/s), removes drift
     torque_margin: float = 0.95  #: fraction of the URDF effort the QP may use
+    limit_margin: float = 0.05  #: joint-range margin (rad) kept by the q̈ bounds of unconstrained joints
+    limit_margin_frac: float = 0.05  #: ... at most this fraction of the joint's range
+    limit_horizon: float = 0.08  #: look-ahead (s) of those bounds: q + q̇T + q̈T²/2 inside the range
     com: PD = PD(0.0, 0.0)  #: unused: horizontal CoM follows the DCM law a = ω²(c − p_cmd)
     pelvis_z: PD = PD(150.0, 25.0)
     pelvis_rot: PD = PD(150.0, 25.0)

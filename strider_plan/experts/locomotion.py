@@ -111,6 +111,7 @@ class LocomotionExpert:
         self._foot_body = {s: model.body(cfg.feet.side(s).link).id for s in SIDES}
         self._foot_up = {s: -np.asarray(cfg.feet.side(s).sole_offset, float) for s in SIDES}
         self.leg_reach = params.gait.reach_ratio * self._straight_leg_length()
+        self._leg_idx = {s: np.array([j.index(n) for n in self._leg_joints(s)]) for s in SIDES}
         self.reset()
 
     # ---------------------------------------------------------------- state
@@ -175,8 +176,8 @@ class LocomotionExpert:
             swinging = self.swing is not None and self.swing.plan.side == s
             if swinging or (next_target is not None and self.swing is None and self._next_side == s):
                 foot = FootState(self.swing.plan.target, self.swing.plan.target_yaw) if swinging else next_target
-                # at touch-down the CoM sits over the stance foot: shift the hip there
-                hip[:2] += self.foot_centre(self.feet[OTHER[s]]) - com_xy
+                if not swinging:  # by lift-off the CoM sits over the stance foot: shift the hip there
+                    hip[:2] += self.foot_centre(self.feet[OTHER[s]]) - com_xy
             ankle = foot.pos + self._foot_up[s]
             dxy = float(np.hypot(*(hip[:2] - ankle[:2])))
             dz_max = np.sqrt(max(self.leg_reach**2 - dxy**2, 0.0))
@@ -314,7 +315,8 @@ class LocomotionExpert:
 
         tasks = self._tasks(inp, a_xy, z_sup, z_low, swing_ref, com)
         try:
-            sol = qp.solve(stance, tasks)
+            free = [self.idx_waist, self.idx_arms] + [self._leg_idx[s] for s in SIDES if not stance[s]]
+            sol = qp.solve(stance, tasks, np.concatenate(free))
         except QPFailure:
             # No feasible solution (e.g. a fallen robot): hold the current posture, counted.
             self.qp_failures += 1

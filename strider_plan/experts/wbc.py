@@ -97,6 +97,9 @@ class WholeBodyQP:
         self._jcom = np.zeros((3, self.nv))
         self.frames: dict[str, FrameState] = {}
         self.diagnostics = False  #: record per-task residuals in each solution
+        jr = model.jnt_range[[model.joint(j).id for j in cfg.joints]]
+        margin = np.minimum(params.limit_margin, params.limit_margin_frac * (jr[:, 1] - jr[:, 0]))
+        self.q_lo, self.q_hi = jr[:, 0] + margin, jr[:, 1] - margin
 
     # ---------------------------------------------------------------- state
 
@@ -194,8 +197,13 @@ class WholeBodyQP:
 
     # ---------------------------------------------------------------- solve
 
-    def solve(self, stance: dict[str, bool], tasks: list[Task]) -> WbcSolution:
-        """Solve the QP for the given stance feet and tasks; :class:`QPFailure` if it fails."""
+    def solve(self, stance: dict[str, bool], tasks: list[Task], limit_joints: np.ndarray | None = None) -> WbcSolution:
+        """Solve the QP for the given stance feet and tasks; :class:`QPFailure` if it fails.
+
+        ``limit_joints`` (``cfg.joints`` indices) get q̈ bounds that keep them inside their range
+        (less a margin) over ``limit_horizon``; pass only joints no contact constrains (swing leg,
+        waist, arms), so the bounds never contradict the contact equalities.
+        """
         p, w = self.p, self.p.weights
         nv, nf, nj, nx, npts = self.nv, self.nf, self.nj, self.nx, self.npts
         iF = slice(nv, nv + nf)
@@ -243,6 +251,13 @@ class WholeBodyQP:
         lb = np.full(nx, -1e6)
         ub = np.full(nx, 1e6)
         lb[iT], ub[iT] = -self.tau_max, self.tau_max
+        if limit_joints is not None and len(limit_joints):
+            T = p.limit_horizon
+            q, qd = self.data.qpos[self.qadr[limit_joints]], self.data.qvel[self.dof[limit_joints]]
+            lo = 2.0 * (self.q_lo[limit_joints] - q - qd * T) / T**2
+            hi = 2.0 * (self.q_hi[limit_joints] - q - qd * T) / T**2
+            lo, hi = np.minimum(lo, hi), np.maximum(lo, hi)  # outside the range: allow the way back
+            lb[self.dof[limit_joints]], ub[self.dof[limit_joints]] = lo, hi
         for i, side in enumerate(SIDES):
             if not stance[side]:
                 sl = slice(nv + 3 * npts * i, nv + 3 * npts * (i + 1))
