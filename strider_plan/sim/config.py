@@ -78,6 +78,9 @@ class SimConfig:
     #: Height-map patch of the privileged observation: n x n samples, spacing (m).
     height_scan_n: int = 11
     height_scan_spacing: float = 0.1
+    #: Kinematic mode (``MujocoEnv.step_kinematic``): the written posture is sunk by this much (m)
+    #: so resting soles penetrate the ground and their contact force is measured.
+    kinematic_sink: float = 0.002
     #: Offscreen render size (video).
     render_width: int = 640
     render_height: int = 480

@@ -229,6 +229,7 @@ class MujocoEnv:
         self._pending.clear()
         self._pushes.clear()
         self._substep = 0
+        self.kinematic = False
         self.fallen, self.fall_reason, self.fall_time = False, "", None
         mujoco.mj_forward(m, d)
         return self.state()
@@ -258,14 +259,19 @@ class MujocoEnv:
         """Kinematic mode: move the robot to a posture over one policy step (no robot dynamics).
 
         Each simulator step writes the robot's qpos (linear interpolation of position and joints,
-        the new orientation) and the matching finite-difference velocity, then steps the world,
-        so objects and contacts are still simulated and contact forces are measured. Used by the
-        ``replay`` policy to play an IK posture stream exactly.
+        the orientation integrated at constant rate) and the matching velocity, then steps the
+        world, so objects and contacts are still simulated. The posture is sunk by
+        ``SimConfig.kinematic_sink`` (2 mm) so that a sole resting on the ground penetrates it and
+        its contact force is measured (without it a written posture never loads the contacts);
+        measured foot heights are that much low in this mode. Used by the ``replay`` policy.
         """
         m, d = self.model, self.data
         q = np.asarray(q, float)
-        p1 = np.asarray(base_pos, float)
+        p1 = np.asarray(base_pos, float) - [0.0, 0.0, self.config.kinematic_sink]
         quat1 = mat_to_quat_wxyz(np.asarray(base_R, float))
+        if not self.kinematic:  # first kinematic step: start from the current pose, sunk
+            d.qpos[self.base_q + 2] -= self.config.kinematic_sink
+            self.kinematic = True
         p0 = d.qpos[self.base_q : self.base_q + 3].copy()
         q0 = d.qpos[self.qadr].copy()
         quat0 = d.qpos[self.base_q + 3 : self.base_q + 7].copy()
@@ -288,9 +294,13 @@ class MujocoEnv:
             self._apply_pushes()
             mujoco.mj_step(m, d)
             self._substep += 1
+        # Leave the robot exactly on the posture with its commanded velocity.
         d.qpos[self.base_q : self.base_q + 3] = p1
         d.qpos[self.base_q + 3 : self.base_q + 7] = quat1
         d.qpos[self.qadr] = q
+        d.qvel[self.base_d : self.base_d + 3] = dp
+        d.qvel[self.base_d + 3 : self.base_d + 6] = w
+        d.qvel[self.dadr] = dq
         mujoco.mj_forward(m, d)
         self._check_fall()
         return self.state()

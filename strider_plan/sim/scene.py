@@ -24,6 +24,9 @@ from strider_plan.terrain.terrain import Terrain
 __all__ = ["SceneInfo", "build_scene", "carry_weld_name", "OBJECT_RGBA"]
 
 OBJECT_RGBA = (0.85, 0.6, 0.25, 1.0)
+#: Geom group of terrain and objects. Robot collision meshes are group 0 and its visual meshes
+#: group 1, so a renderer can hide group 0 and draw the robot once (the video does).
+SCENE_GROUP = 2
 
 
 def carry_weld_name(obj: str, side: str) -> str:
@@ -54,6 +57,9 @@ def build_scene(cfg: RobotConfig, scen: Scenario, terrain: Terrain, hm: HeightMa
     if timestep is not None:
         spec.option.timestep = float(timestep)
     add_terrain(spec, terrain, hm)
+    for g in spec.geoms:
+        if g.name.startswith("terrain/"):
+            g.group = SCENE_GROUP
     spec.worldbody.add_light(pos=[0.0, 0.0, 4.0], dir=[0.0, 0.0, -1.0], type=mujoco.mjtLightType.mjLIGHT_DIRECTIONAL, diffuse=[0.7, 0.7, 0.7])
     spec.visual.headlight.ambient = [0.35, 0.35, 0.35]
     spec.visual.global_.offwidth = 1280
@@ -73,6 +79,7 @@ def build_scene(cfg: RobotConfig, scen: Scenario, terrain: Terrain, hm: HeightMa
             mass=float(o.mass),
             friction=[float(o.friction), 0.005, 0.0001],
             rgba=list(OBJECT_RGBA),
+            group=SCENE_GROUP,
         )
         if not o.fixed:
             for side in SIDES:

@@ -1,0 +1,242 @@
+"""``strider-plan run``: plan → IK → commands → policies → MuJoCo → metrics (+ plot, video, viewer).
+
+The command stream comes from :func:`make_source`: the project's command generator when
+``strider_plan.commands`` provides ``make_command_source(scen, cfg, terrain, start_feet,
+policy_dt)``, else the sim layer's :class:`~strider_plan.sim.sources.ScriptedSource`. The lower
+and upper policies resolve through :mod:`strider_plan.sim.registry`; joints neither drives are
+held at the reset posture. A kinematic lower policy (``replay``) writes the IK posture into qpos.
+A run that falls stops there and still writes its metrics (``fell: true``, ``fall_time_s``).
+"""
+
+from __future__ import annotations
+
+import importlib
+import json
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from strider_plan.planning.plan import FootPose
+from strider_plan.robots import SIDES, load_robot_config
+from strider_plan.scenario import Scenario, load_scenario
+from strider_plan.sim.card import CardError
+from strider_plan.sim.config import SimConfig
+from strider_plan.sim.env import MujocoEnv
+from strider_plan.sim.metrics import MetricsRecorder
+from strider_plan.sim.policy import Controller, Policy
+from strider_plan.sim.registry import resolve_policy
+from strider_plan.sim.sources import CommandSource, ScriptedSource
+
+__all__ = ["RunOptions", "RunResult", "run", "make_source", "sim_config_for"]
+
+
+@dataclass
+class RunOptions:
+    lower: str = "hold"
+    upper: str = "hold"
+    seed: int = 0
+    json: Path | None = None
+    video: Path | None = None
+    plot: Path | None = None
+    viewer: bool = False
+    #: Stop after this many seconds (default: the command stream's duration).
+    duration: float | None = None
+    progress: bool = True
+
+
+@dataclass
+class RunResult:
+    report: dict
+    env: MujocoEnv
+    touchdowns: list[dict] = field(default_factory=list)
+    pelvis: np.ndarray = field(default_factory=lambda: np.zeros((0, 3)))
+    pelvis_cmd: np.ndarray | None = None
+    files: dict[str, Path] = field(default_factory=dict)
+
+
+def sim_config_for(policies: list[Policy], base: SimConfig = SimConfig()) -> SimConfig:
+    """The simulator step and decimation the policies' cards ask for (they must agree)."""
+    rates = {(p.card.sim.timestep, p.card.sim.decimation): p.card.name for p in policies if p.card.sim is not None}
+    if len(rates) > 1:
+        raise CardError(f"policies ask for different simulator rates: {rates}")
+    if rates:
+        (dt, dec), _ = rates.popitem()
+        return SimConfig(**{**base.__dict__, "timestep": dt, "decimation": dec})
+    return base
+
+
+def make_source(scen: Scenario, env: MujocoEnv) -> CommandSource:
+    """The command generator of ``strider_plan.commands`` if it offers one, else the scripted one."""
+    s = env.state()
+    feet = [FootPose(*map(float, s.foot_pos[k]), float(s.foot_yaw[k])) for k in range(2)]
+    try:
+        mod = importlib.import_module("strider_plan.commands")
+    except ModuleNotFoundError:
+        mod = None
+    make = getattr(mod, "make_command_source", None)
+    if make is not None:
+        return make(scen, env.cfg, env.terrain, feet, env.policy_dt)
+    return ScriptedSource(scen, env.cfg, env.terrain, feet, env.policy_dt)
+
+
+def run(scenario: str | Path | Scenario, opts: RunOptions = RunOptions()) -> RunResult:
+    scen = scenario if isinstance(scenario, Scenario) else load_scenario(scenario)
+    cfg = load_robot_config(scen.robot)
+    lower = resolve_policy(opts.lower, "lower", cfg)
+    upper = resolve_policy(opts.upper, "upper", cfg)
+    if lower.card.mode == "kinematic" and lower.card.role != "lower":
+        raise CardError(f"policy {lower.card.name!r}: a kinematic policy must have role lower")
+    if upper.card.mode == "kinematic":
+        raise CardError(f"policy {upper.card.name!r}: kinematic mode is for the lower (whole-body) policy")
+    env = MujocoEnv(scen, cfg, sim_config_for([lower, upper]))
+    for pol in (lower, upper):
+        b = pol.bound
+        env.set_gains(b.kp[b.idx], b.kd[b.idx], b.joints)
+    state = env.reset(seed=opts.seed)
+    source = make_source(scen, env)
+    kinematic = lower.card.mode == "kinematic"
+    needs_posture = kinematic or "replay" in (lower.card.name, upper.card.name)
+    ctls = [Controller(p, env.hm, env.config.height_scan_n, env.config.height_scan_spacing) for p in (lower, upper)]
+    for c in ctls:
+        c.reset(state.t)
+    rec = MetricsRecorder()
+    video = None
+    if opts.video is not None:
+        from strider_plan.sim.render import VideoRecorder
+
+        video = VideoRecorder(env.model, opts.video, env.base_body)
+    viewer = _open_viewer(env) if opts.viewer else None
+    duration = source.duration if opts.duration is None else min(opts.duration, source.duration)
+    n_steps = int(round(duration / env.policy_dt))
+    touchdowns: list[dict] = []
+    pelvis, pelvis_cmd = [state.base_pos.copy()], []
+    prev_contact = state.contact.copy()
+    bar = None
+    if opts.progress:
+        from tqdm import tqdm
+
+        bar = tqdm(total=n_steps, desc=f"run {scen.name}", unit="step", leave=False)
+    t_wall = time.perf_counter()
+    for _ in range(n_steps):
+        cmd = source.frame(state.t, with_posture=needs_posture) if isinstance(source, ScriptedSource) else source.frame(state.t)
+        target = env.q_nominal.copy()
+        for c in ctls:
+            idx, q = c.act(state, cmd)
+            target[idx] = q
+        for obj, hands in cmd.attach.items():
+            held = env.attached(obj)
+            for s in SIDES:
+                if s in hands and s not in held:
+                    env.attach(obj, s)
+                elif s not in hands and s in held:
+                    env.detach(obj, s)
+        if kinematic:
+            assert cmd.posture is not None
+            state = env.step_kinematic(cmd.posture.base_pos, cmd.posture.base_R, target)
+        else:
+            state = env.step(target)
+        if cmd.posture is not None:
+            pelvis_cmd.append(cmd.posture.base_pos.copy())
+        pelvis.append(state.base_pos.copy())
+        for k in np.flatnonzero(state.contact & ~prev_contact):
+            touchdowns.append({"side": SIDES[k], "t": state.t, "x": float(state.foot_pos[k, 0]), "y": float(state.foot_pos[k, 1]), "z": float(state.foot_pos[k, 2]), "yaw": float(state.foot_yaw[k])})
+        prev_contact = state.contact.copy()
+        if state.fallen:
+            break
+        rec.record(state, cmd)
+        if video is not None:
+            video.maybe_capture(env.data)
+        if viewer is not None:
+            viewer.sync(env)
+        if bar is not None:
+            bar.update(1)
+    if bar is not None:
+        bar.close()
+    wall = time.perf_counter() - t_wall
+    report = rec.report(
+        source.commanded_steps,
+        env.fallen,
+        env.fall_time,
+        extra={
+            "scenario": scen.name,
+            "lower": opts.lower,
+            "upper": opts.upper,
+            "seed": opts.seed,
+            "fall_reason": env.fall_reason or None,
+            "sim_time_s": state.t,
+            "timestep": env.dt,
+            "policy_dt": env.policy_dt,
+            "wall_time_s": wall,
+            "touchdowns": touchdowns,
+        },
+    )
+    res = RunResult(report, env, touchdowns, np.array(pelvis), np.array(pelvis_cmd) if pelvis_cmd else None)
+    if video is not None:
+        res.files["video"] = video.close()
+    if opts.json is not None:
+        p = Path(opts.json)
+        p.parent.mkdir(parents=True, exist_ok=True)
+        p.write_text(json.dumps(report, indent=1))
+        res.files["json"] = p
+    if opts.plot is not None:
+        from strider_plan.sim.plot import plot_footholds
+
+        res.files["plot"] = plot_footholds(opts.plot, env.hm, cfg, report, touchdowns, res.pelvis_cmd, res.pelvis, title=f"{scen.name}: {opts.lower}/{opts.upper}")
+    if viewer is not None:
+        viewer.close()
+    return res
+
+
+class _PassiveViewer:
+    def __init__(self, env: MujocoEnv) -> None:
+        import mujoco.viewer
+
+        self.v = mujoco.viewer.launch_passive(env.model, env.data)
+        self._t0 = time.perf_counter()
+        self._sim0 = env.time
+
+    def sync(self, env: MujocoEnv) -> None:
+        self.v.sync()
+        lag = (env.time - self._sim0) - (time.perf_counter() - self._t0)
+        if lag > 0:
+            time.sleep(lag)  # real time
+
+    def close(self) -> None:
+        self.v.close()
+
+
+class _MeshcatViewer:
+    """Robot only (Pinocchio visual model in meshcat); terrain and objects are not drawn."""
+
+    def __init__(self, env: MujocoEnv) -> None:
+        import pinocchio as pin
+        from pinocchio.visualize import MeshcatVisualizer
+
+        from strider_plan.robots import build_pinocchio
+
+        cfg = env.cfg
+        path = cfg.urdf.resolve()
+        self.model = build_pinocchio(cfg)
+        vis_model = pin.buildGeomFromUrdf(self.model, str(path), pin.GeometryType.VISUAL, package_dirs=[str(cfg.urdf.package_root().parent)])
+        col_model = pin.buildGeomFromUrdf(self.model, str(path), pin.GeometryType.COLLISION, package_dirs=[str(cfg.urdf.package_root().parent)])
+        self.viz = MeshcatVisualizer(self.model, col_model, vis_model)
+        self.viz.initViewer(open=False)
+        self.viz.loadViewerModel()
+        print(f"meshcat viewer at {self.viz.viewer.url()}")
+
+    def sync(self, env: MujocoEnv) -> None:
+        from strider_plan.robots import pin_q
+
+        s = env.state()
+        self.viz.display(pin_q(env.cfg, self.model, s.q, s.base_pos, s.base_R))
+
+    def close(self) -> None:
+        pass
+
+
+def _open_viewer(env: MujocoEnv):
+    from strider_plan.sim.render import has_display
+
+    return _PassiveViewer(env) if has_display() else _MeshcatViewer(env)
