@@ -7,16 +7,14 @@ import json
 import math
 from pathlib import Path
 
-import numpy as np
 import pytest
 import umsgpack
 from meshcat.servers.tree import find_node
 
-from strider_plan.planning.plan import FootPose
 from strider_plan.scenario import FootstepsTask, load_scenario
 from strider_plan.viz.cli import make_server
 from strider_plan.viz.scene import SceneStyle
-from strider_plan.viz.session import FootstepSession, ViewParams, sole_points, swing_preview
+from strider_plan.viz.session import FootstepSession
 
 ROOT = Path(__file__).resolve().parents[1]
 STAIRS = ROOT / "scenarios" / "stairs_box.yaml"
@@ -36,32 +34,35 @@ def session() -> FootstepSession:
     return FootstepSession(load_scenario(STAIRS))
 
 
-def test_start_stance_stands_on_the_start(session: FootstepSession) -> None:
+def test_start_stance_is_the_planners(session: FootstepSession) -> None:
     st = session.start
-    assert st.left.y > 0.05 and st.right.y < -0.05  # FK at q0: left foot on the left
-    assert abs(st.left.x) < 0.05 and st.left.z == 0.0
+    assert st.left.y > 0.05 and st.right.y < -0.05 and st.left.z == 0.0
+    assert st == session.planner.stance_at(session.scen.start)
 
 
-def test_flat_swing_needs_no_extra_clearance(session: FootstepSession) -> None:
-    sole = sole_points(session.filter.params, 5)
-    p = ViewParams()
-    s = swing_preview(session.hm, FootPose(0, 0.12, 0, 0), FootPose(0.3, 0.12, 0, 0), 0.08, sole, p)
-    assert s.needed == 0.0 and s.clearance == pytest.approx(0.08) and not s.collision
-    assert s.points[:, 2].max() == pytest.approx(0.08, abs=1e-3)  # eq. 11 apex 4·½·½·h at s = ½
-    # Up one riser: the toe meets the riser before the chord reaches 0.12, so more apex is needed.
-    up = swing_preview(session.hm, FootPose(1.6, 0.12, 0, 0), FootPose(1.915, 0.12, 0.12, 0), 0.0, sole, p)
-    assert up.needed > p.swing_margin
-    assert np.all(up.points[1:-1, 2] > 0.0)
+def test_swing_preview_and_clearance(session: FootstepSession) -> None:
+    v = session.evaluate(0.3, 0.12, 0.0, "left")
+    h = session.model.swing_clearance
+    assert v.accepted and v.swing.clearance == pytest.approx(h) and not v.swing.collision
+    assert v.swing.points[:, 2].max() == pytest.approx(h, abs=1e-3)  # eq. 11: apex 4·½·½·h at s = ½
+    assert v.swing.points[0] == pytest.approx([session.start.left.x, session.start.left.y, 0.0])
+    assert v.swing.points[-1] == pytest.approx([0.3, 0.12, 0.0])
 
 
-def test_step_model_reasons(session: FootstepSession) -> None:
-    from strider_plan.planning.plan import StanceRelative
-
-    m = session.cfg.step_model
-    assert session.step_model_reasons("left", StanceRelative(0.2, 0.25, 0.0, 0.0))[0] == []
-    assert session.step_model_reasons("left", StanceRelative(m.max_forward + 0.05, 0.25, 0, 0))[0] == ["reach"]
-    assert session.step_model_reasons("left", StanceRelative(0.1, -0.05, 0, 0))[0] == ["crossing"]  # left foot right of the right foot
-    assert session.step_model_reasons("right", StanceRelative(0.1, -0.25, m.step_up + 0.01, 0))[0] == ["reach"]
+def test_verdicts_name_their_reasons() -> None:
+    s = FootstepSession(load_scenario(STAIRS))
+    m = s.model
+    v = s.evaluate(m.max_forward + 0.1, 0.12, 0.0, "left")
+    assert not v.accepted and v.reasons == ["reach"] and any("forward" in d for d in v.details)
+    v = s.evaluate(0.2, -0.05, 0.0, "left")  # left foot to the right of the right foot
+    assert v.reasons == ["reach"] and any("legs crossing" in d for d in v.details)
+    for x, y in APPROACH:
+        s.add(s.evaluate(x, y, 0.0))
+    up = s.evaluate(*TREAD1, 0.0)
+    assert up.accepted and up.z == pytest.approx(0.12)
+    assert up.swing.clearance > m.swing_clearance  # the toe must clear the first nosing
+    nose = s.evaluate(*NOSING2, 0.0, "right")
+    assert {"c1", "c2"} <= set(nose.reasons) and not nose.c1 and not nose.c2 and nose.c3
 
 
 # ---------------------------------------------------------------- HTTP API
@@ -187,4 +188,24 @@ def test_yaw_is_judged_relative_to_the_stance_foot(server) -> None:
     status, v = c.post("foothold", {"x": 0.45, "y": -0.12, "yaw": -0.3})  # 0.6 rad from the left foot
     assert not v["accepted"] and "reach" in v["reasons"]
     assert math.isclose(v["stance_relative"]["yaw"], -0.6, abs_tol=1e-9)
+    c.post("clear")
+
+
+def test_plan_to_here_draws_and_adopts(server) -> None:
+    srv, c, _ = server
+    c.post("clear")
+    for x, y in APPROACH[:2]:
+        assert c.post("foothold", {"x": x, "y": y})[1]["accepted"]
+    status, p = c.post("plan", {"x": 4.3, "y": 0.0, "yaw": 0.0})
+    assert status == 200 and p["status"] == "solved" and len(p["steps"]) > 5, p
+    assert p["steps"][0]["side"] == "left"  # continues the alternation after the clicked right step
+    assert _scene_object(srv, "plan", "steps", "0", "foot")["object"]["materials"][0]["color"] == SceneStyle().plan
+    assert _scene_object(srv, "plan", "goal") is not None
+    status, r = c.post("adopt")
+    assert status == 200 and r["sequence_length"] == 2 + len(p["steps"])
+    assert _scene_object(srv, "plan", "steps", "0", "foot") is None  # the plan became the sequence
+    status, r = c.post("adopt")
+    assert status == 400 and "no solved plan" in r["error"]
+    status, r = c.post("plan", {"x": 4.3, "y": 0.0, "yaw": "east"})
+    assert status == 400
     c.post("clear")

@@ -10,12 +10,14 @@ from dataclasses import asdict
 from pathlib import Path
 from typing import Callable
 
-from ..planning.plan import FootPose
+import numpy as np
+
+from ..planning.plan import FootPose, FootstepPlan
 from .capabilities import Unavailable
 from .requests import RequestError, empty_request, foothold_request, goal_request
 from .robot import RobotView
 from .scene import SceneDrawer, SceneStyle, quiet_visualizer
-from .session import FootstepSession, Verdict
+from .session import FootstepSession, Verdict, swing_curve
 
 
 class ViewApp:
@@ -30,13 +32,14 @@ class ViewApp:
         self.robot: RobotView | None = None
         self.ghost: RobotView | None = None
         self.last: Verdict | None = None
-        self.messages: dict[str, str] = {}
+        self.plan_result: tuple[int, FootstepPlan] | None = None  # (sequence length it starts after, plan)
         self._actions: dict[str, Callable[[dict], dict]] = {
             "state": self.state,
             "foothold": self.foothold,
             "undo": self.undo,
             "clear": self.clear,
             "plan": self.plan,
+            "adopt": self.adopt,
             "execute": self.execute,
             "save": self.save,
         }
@@ -80,7 +83,7 @@ class ViewApp:
 
     def capabilities(self) -> dict:
         return {
-            "plan": {"available": False, "message": "the footstep planner (strider_plan.planning, issue 3) is not available yet"},
+            "plan": {"available": True, "message": ""},
             "ik": {"available": False, "message": "the whole-body IK (strider_plan.wbik, issue 4) is not available yet: no ghost posture"},
             "execute": {"available": False, "message": "the MuJoCo runner (strider_plan.sim, issue 5) is not available yet"},
         }
@@ -121,8 +124,40 @@ class ViewApp:
         return {"removed": n, "sequence_length": 0, "next_side": self.session.next_side()}
 
     def plan(self, body: dict) -> dict:
-        goal_request(body, self.session.hm.extent)
-        raise Unavailable(self.capabilities()["plan"]["message"])
+        """Plan from the current stance (after the clicked steps) to a pelvis goal and draw it."""
+        req = goal_request(body, self.session.hm.extent)
+        s = self.session
+        stance = s.stance
+        plan = s.planner.plan(stance, (req.x, req.y, req.yaw), first_side=s.next_side() if s.steps else None,
+                              time_limit=s.params.plan_time_limit)
+        feet = {"left": stance.left, "right": stance.right}
+        drawn = []
+        for st in plan.steps:
+            drawn.append((st.pose, swing_curve(feet[st.side], st.pose, st.swing_height, s.params.swing_samples)))
+            feet[st.side] = st.pose
+        goal_z = float(np.nan_to_num(s.hm.lookup_exact(np.array(req.x), np.array(req.y)), nan=0.0))
+        self.draw.draw_plan(FootPose(req.x, req.y, goal_z, req.yaw), drawn)
+        self.plan_result = (len(s.steps), plan)
+        out = plan.to_json()
+        out["goal"] = [req.x, req.y, req.yaw]
+        return out
+
+    def adopt(self, body: dict) -> dict:
+        """Append the last plan's steps to the clicked sequence (when it still starts where it ends)."""
+        empty_request(body, "adopt")
+        s = self.session
+        if self.plan_result is None or self.plan_result[1].status != "solved":
+            raise RequestError("no solved plan to adopt: plan to a goal first")
+        base, plan = self.plan_result
+        if base != len(s.steps):
+            raise RequestError("the sequence changed since the plan was made: plan again")
+        for st in plan.steps:
+            start = s.stance.foot(st.side)
+            s.steps.append(st)
+            self.draw.draw_step(len(s.steps) - 1, st.pose, swing_curve(start, st.pose, st.swing_height, s.params.swing_samples))
+        self.plan_result = None
+        self.draw.clear_plan()
+        return {"added": len(plan.steps), "sequence_length": len(s.steps), "next_side": s.next_side()}
 
     def execute(self, body: dict) -> dict:
         empty_request(body, "execute")

@@ -96,7 +96,7 @@
       const s = v.stance_relative;
       text += `\nstance-relative x=${fmt(s.x)} y=${fmt(s.y)} z=${fmt(s.z)} ψ=${fmt(s.yaw * 180 / Math.PI, 0)}°`;
     }
-    if (v.swing) text += `\nswing clearance ${fmt(v.swing.clearance)} m (terrain needs ${fmt(v.swing.needed)} m)`;
+    if (v.swing) text += `\nswing apex ${fmt(v.swing.clearance)} m${v.swing.collision ? " (capped: the terrain needs more)" : ""}`;
     if (!v.accepted && v.details.length) text += "\n" + v.details.join("\n");
     if (v.ghost) text += `\n${v.ghost}`;
     box.textContent = text;
@@ -141,6 +141,7 @@
     if (!r.ok) { message(r.data.error, "error"); return r; }
     ui.last = r.data;
     showVerdict(r.data);
+    if (r.data.accepted) $("adopt").disabled = true;
     if (ui.side !== "auto") setSide("auto"); // a picked side holds for one click
     await refresh();
     return r;
@@ -155,6 +156,7 @@
     message(`plan to (${fmt(p.x, 2)}, ${fmt(p.y, 2)}): ${d.status}, ${d.steps.length} steps in ${fmt(d.planning_time_s, 2)} s` +
       (d.message ? `\n${d.message}` : ""), d.status === "solved" ? "info" : "error");
     ui.plan = d;
+    $("adopt").disabled = d.status !== "solved";
     return r;
   }
 
@@ -181,6 +183,8 @@
     else if (action === "undo") message(r.data.removed ? "removed the last step" : "nothing to undo");
     else if (action === "clear") message(`cleared ${r.data.removed} steps`);
     else if (action === "execute") message(r.data.summary || "executed");
+    else if (action === "adopt") message(`added ${r.data.added} planned steps to the sequence`);
+    if (action !== "save") $("adopt").disabled = true;
     $("verdict").dataset.state = "none";
     await refresh();
     return r;
@@ -192,6 +196,7 @@
   $("clear").addEventListener("click", () => simple("clear"));
   $("save").addEventListener("click", () => simple("save"));
   $("execute").addEventListener("click", () => simple("execute"));
+  $("adopt").addEventListener("click", () => simple("adopt"));
   $("plan").addEventListener("click", () => setMode(ui.mode === "goal" ? "foothold" : "goal"));
   document.addEventListener("keydown", (e) => {
     const k = e.key.toLowerCase();
@@ -246,8 +251,8 @@
     if (!s) return;
     const [x0, y0, x1, y1] = s.extent;
     const [sx, sy] = s.start;
-    const tx = Math.min(x1, sx + 1.6), ty = sy;
-    setCamera([tx - 2.3, ty - 3.0, 2.6], [tx, ty, 0.1]);
+    const tx = Math.min(x1, sx + 1.9), ty = sy;
+    setCamera([tx - 1.2, ty - 2.9, 2.1], [tx + 0.2, ty + 0.2, 0.0]);
     const missing = Object.values(s.capabilities).filter((c) => !c.available).map((c) => c.message);
     if (missing.length) message(missing.join("\n"), "info");
     ui.started = true;
