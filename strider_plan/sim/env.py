@@ -101,6 +101,7 @@ class MujocoEnv:
         self.q_nominal = cfg.q0_vector.copy()
         self._pending: list[tuple[int, np.ndarray]] = []
         self._pushes: list[tuple[str, np.ndarray, np.ndarray, float]] = []
+        self._xfrc_dirty = False
         self._substep = 0
         self.fallen = False
         self.fall_reason = ""
@@ -228,6 +229,7 @@ class MujocoEnv:
         d.ctrl[self.act] = qn
         self._pending.clear()
         self._pushes.clear()
+        self._xfrc_dirty = False
         self._substep = 0
         self.kinematic = False
         self.fallen, self.fall_reason, self.fall_time = False, "", None
@@ -241,11 +243,23 @@ class MujocoEnv:
         q_target = np.asarray(q_target, dtype=float)
         if q_target.shape != (self.nj,):
             raise SimError(f"step: q_target must have shape ({self.nj},) in cfg.joints order, got {q_target.shape}")
-        self._pending.append((self._substep + self.latency_steps, q_target.copy()))
-        for _ in range(self.decimation):
-            self._substep_once()
-        self._check_fall()
+        self.step_targets_only(q_target)
         return self.state()
+
+    def step_targets_only(self, q_target: ArrayLike) -> None:
+        """:meth:`step` without reading the state back (benchmarks, trainers that read lazily)."""
+        q_target = np.asarray(q_target, dtype=float)
+        if self.latency_steps == 0 and not self._pushes and not self._xfrc_dirty:
+            # Fast path: one call for all substeps.
+            self._pending.clear()
+            self.data.ctrl[self.act] = q_target
+            mujoco.mj_step(self.model, self.data, self.decimation)
+            self._substep += self.decimation
+        else:
+            self._pending.append((self._substep + self.latency_steps, q_target.copy()))
+            for _ in range(self.decimation):
+                self._substep_once()
+        self._check_fall()
 
     def _substep_once(self) -> None:
         d = self.data
@@ -325,7 +339,9 @@ class MujocoEnv:
 
     def _apply_pushes(self) -> None:
         d = self.data
-        d.xfrc_applied[:] = 0.0
+        if self._xfrc_dirty:
+            d.xfrc_applied[:] = 0.0
+            self._xfrc_dirty = False
         if not self._pushes:
             return
         self._pushes = [p for p in self._pushes if p[3] > d.time]
@@ -334,6 +350,7 @@ class MujocoEnv:
             p = self._push_point(body, off)
             d.xfrc_applied[b, :3] += f
             d.xfrc_applied[b, 3:] += np.cross(p - d.xipos[b], f)
+            self._xfrc_dirty = True
 
     def _eq(self, obj: str, side: str) -> int:
         if obj not in self.scene.free_objects:
@@ -366,7 +383,13 @@ class MujocoEnv:
     # ------------------------------------------------------------------ state
 
     def foot_forces(self) -> np.ndarray:
-        """(2, 3) total contact force on each foot (world frame), from MuJoCo's contact solver."""
+        """(2, 3) total external (contact) force on each foot, world frame: ``cfrc_ext`` of the
+        foot bodies after ``mj_rnePostConstraint`` (equal to :meth:`foot_forces_from_contacts`)."""
+        mujoco.mj_rnePostConstraint(self.model, self.data)
+        return self.data.cfrc_ext[self.foot_body, 3:].copy()
+
+    def foot_forces_from_contacts(self) -> np.ndarray:
+        """(2, 3) the same, summed over MuJoCo's contact list with ``mj_contactForce`` (slower)."""
         m, d = self.model, self.data
         out = np.zeros((2, 3))
         f6 = np.zeros(6)
@@ -385,13 +408,17 @@ class MujocoEnv:
     def _fall_check(self) -> tuple[bool, str]:
         d, fc = self.data, self.config.fall
         p = d.xpos[self.base_body]
-        ground = float(self.terrain.height(np.array(p[0]), np.array(p[1])))
+        ground = self._ground(p)
         if p[2] - ground < fc.min_pelvis_height:
             return True, f"pelvis {p[2] - ground:.2f} m above the terrain (< {fc.min_pelvis_height})"
         tilt = float(np.arccos(np.clip(d.xmat[self.torso_body][8], -1.0, 1.0)))
         if tilt > fc.max_torso_tilt:
             return True, f"torso tilt {np.degrees(tilt):.0f} deg (> {np.degrees(fc.max_torso_tilt):.0f})"
         return False, ""
+
+    def _ground(self, p: np.ndarray) -> float:
+        """Terrain height under a point (analytic terrain; 0 off the mapped area)."""
+        return float(self.terrain.height(np.array(p[0]), np.array(p[1])))
 
     def _check_fall(self) -> None:
         if not self.fallen:
@@ -440,7 +467,7 @@ class MujocoEnv:
             com=d.subtree_com[bb].copy(),
             ext_point=ext_p,
             ext_force=ext_f,
-            terrain_under_base=float(self.terrain.height(np.array(p[0]), np.array(p[1]))),
+            terrain_under_base=self._ground(p),
             fallen=self.fallen,
             fall_reason=self.fall_reason,
         )
