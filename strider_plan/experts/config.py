@@ -66,6 +66,12 @@ class GaitParams:
     zmp_forward: float = 0.035  #: ZMP reference ahead of the foot frame (sole centre: (l_f − l_r)/2)
     lookahead_steps: int = 4  #: walking footsteps planned ahead for the DCM reference
     touchdown_force: float = 40.0  #: vertical sole force (N) that counts as contact
+    horizontal_end: float = 0.9  #: swing progress at which the foot is over its target (then descends)
+    adapt_until: float = 0.7  #: walking footholds follow the DCM error until this swing progress
+    max_adapt: float = 0.15  #: largest DCM step adaptation (m)
+    touchdown_depth: float = 0.003  #: the swing reference ends this far below the target (m)
+    light_contact_force: float = 5.0  #: sole force (N) that ends a swing once its planned time is over
+    min_swing_time: float = 0.12  #: a lift-off delayed past this remaining swing time is skipped (s)
     early_contact_s: float = 0.8  #: swing progress after which a detected contact ends the swing
     descend_speed: float = 0.3  #: m/s the swing target keeps descending when no contact at φ = 0.7
     reach_ratio: float = 0.975  #: stance hip-ankle distance ≤ this × straight-leg length (knee stays bent)

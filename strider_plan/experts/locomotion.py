@@ -18,13 +18,14 @@ import numpy as np
 
 from strider_plan.frames import (
     frame_to_world_xy,
+    world_to_frame_xy,
     mat_from_rpy,
     mat_to_quat_wxyz,
     rot_z,
     wrap_angle,
     yaw_of_mat,
 )
-from strider_plan.planning.swing import LIFT_OFF, TOUCH_DOWN
+from strider_plan.planning.swing import LIFT_OFF, TOUCH_DOWN, swing_horizontal
 from strider_plan.robots.config import SIDES, RobotConfig
 
 from .command import FOOT, PITCH, ROLL, VEL, YAW, ExpertInput, H, Mode, infer_mode
@@ -61,6 +62,11 @@ class ActiveSwing:
     t_lift: float  #: world time of lift-off
     duration: float  #: planned swing duration (s)
     mode: Mode
+    nominal: FootState | None = None  #: target before DCM step adaptation (plans use it)
+
+    def __post_init__(self) -> None:
+        if self.nominal is None:
+            self.nominal = FootState(self.plan.target.copy(), self.plan.target_yaw)
 
     def progress(self, t: float) -> float:
         return (t - self.t_lift) / self.duration
@@ -130,6 +136,7 @@ class LocomotionExpert:
         self.prev_xid_ref = np.zeros(2)
         self.pending_anchor = False
         self._next_side: str | None = None
+        self.lift_pending = {side: False for side in SIDES}
         self._next_target: FootState | None = None
         self.last_mode: Mode = "stand"
         self.debug: ExpertDebug | None = None
@@ -175,7 +182,7 @@ class LocomotionExpert:
             hip = d.xanchor[self._hip_joint[s]].copy()
             swinging = self.swing is not None and self.swing.plan.side == s
             if swinging or (next_target is not None and self.swing is None and self._next_side == s):
-                foot = FootState(self.swing.plan.target, self.swing.plan.target_yaw) if swinging else next_target
+                foot = self.swing.nominal if swinging else next_target
                 if not swinging:  # by lift-off the CoM sits over the stance foot: shift the hip there
                     hip[:2] += self.foot_centre(self.feet[OTHER[s]]) - com_xy
             ankle = foot.pos + self._foot_up[s]
@@ -258,35 +265,44 @@ class LocomotionExpert:
         # ---- swing start (lift-off crossing) and end (touch-down)
         phase_now = dict(zip(SIDES, inp.phase))
         phase_prev = dict(zip(SIDES, self.prev_phase)) if self.prev_phase is not None else phase_now
-        if self.swing is None and mode in ("walk", "step"):
+        for side in SIDES:
+            if mode not in ("walk", "step") or (mode == "step" and side != inp.swing_side()):
+                self.lift_pending[side] = False
+                continue
+            if phase_prev[side] < LIFT_OFF <= phase_now[side] and self.last_mode in ("walk", "step"):
+                self.lift_pending[side] = True
+            if not (LIFT_OFF <= phase_now[side] < TOUCH_DOWN):
+                self.lift_pending[side] = False
+        if self.swing is None:
             for side in SIDES:
-                if mode == "step" and side != inp.swing_side():
+                if not self.lift_pending[side]:
                     continue
-                crossed = phase_prev[side] < LIFT_OFF <= phase_now[side] < TOUCH_DOWN
-                if crossed and self.last_mode in ("walk", "step"):
-                    stance = self.feet[OTHER[side]]
-                    if mode == "walk":
-                        tgt = self.walk_target(side, stance, inp.command[VEL], 0.5 * period)
-                        clearance = self.cfg.step_model.swing_clearance
-                    else:
-                        tgt = self.step_target(side, stance, inp)
-                        clearance = self.cfg.step_model.swing_clearance
-                    start = measured[side]
-                    plan = SwingPlan(side, start.pos.copy(), start.yaw, tgt.pos, tgt.yaw, clearance)
-                    lift = t - (phase_now[side] - LIFT_OFF) * period
-                    self.swing = ActiveSwing(plan, lift, (TOUCH_DOWN - LIFT_OFF) * period, mode)
-                    break
+                self.lift_pending[side] = False
+                # a lift-off delayed by a late touch-down keeps the gait's touch-down time
+                remaining = (TOUCH_DOWN - phase_now[side]) * period
+                if remaining < g.min_swing_time:
+                    continue
+                stance = self.feet[OTHER[side]]
+                if mode == "walk":
+                    tgt = self.walk_target(side, stance, inp.command[VEL], 0.5 * period)
+                else:
+                    tgt = self.step_target(side, stance, inp)
+                start = measured[side]
+                plan = SwingPlan(side, start.pos.copy(), start.yaw, tgt.pos, tgt.yaw, self.cfg.step_model.swing_clearance)
+                late = (phase_now[side] - LIFT_OFF) * period
+                if late <= self.p.policy_dt:  # on time: keep the exact clock
+                    self.swing = ActiveSwing(plan, t - late, (TOUCH_DOWN - LIFT_OFF) * period, mode)
+                else:
+                    self.swing = ActiveSwing(plan, t, remaining, mode)
+                break
         swing_ref = None
         if self.swing is not None:
             sw = self.swing
             s = sw.progress(t)
-            if in_contact[sw.plan.side] and s >= g.early_contact_s:
+            light = contact_f[sw.plan.side] > g.light_contact_force and s >= 1.0
+            if (in_contact[sw.plan.side] and s >= g.early_contact_s) or light:
                 self._touchdown(sw.plan.side, t, measured)
-            else:
-                swing_ref = sw.plan.ref(s, 1.0 / sw.duration)
-                if s > 1.0:  # late: keep descending until contact
-                    swing_ref.pos[2] -= g.descend_speed * (s - 1.0) * sw.duration
-                    swing_ref.vel[2] = -g.descend_speed
+
         self.last_mode = mode
         stance = {s: True for s in SIDES}
         if self.swing is not None:
@@ -310,6 +326,18 @@ class LocomotionExpert:
         self.prev_mode = mode
         self.prev_xid_ref = xid_ref
         z_sup, z_low = self._support_height(p_ref)
+        swing_ref = None
+        if self.swing is not None:
+            sw = self.swing
+            s = sw.progress(t)
+            if sw.mode == "walk" and s < g.adapt_until:
+                self._adapt_step(sw, xi - xi_ref, omega, max(sw.t_lift + sw.duration - t, 0.0))
+            swing_ref = sw.plan.ref(s, 1.0 / sw.duration, g.horizontal_end)
+            # end below the target so the sole is loaded by the planned touch-down
+            swing_ref.pos[2] -= g.touchdown_depth * float(swing_horizontal(np.clip(s, 0.0, 1.0)))
+            if s > 1.0:  # late: keep descending until contact
+                swing_ref.pos[2] -= g.descend_speed * (s - 1.0) * sw.duration
+                swing_ref.vel[2] = -g.descend_speed
         p_cmd = zmp_command(xi, xi_ref, p_ref, omega, g.dcm_gain)
         a_xy = omega**2 * (com[:2] - p_cmd)
 
@@ -330,6 +358,22 @@ class LocomotionExpert:
         self.prev_time = t
         return q_target
 
+    def _adapt_step(self, sw: ActiveSwing, dxi: np.ndarray, omega: float, t_rem: float) -> None:
+        """DCM step adaptation: move the walking foothold by the DCM error projected to touch-down,
+        Δ = (ξ − ξ_ref) e^{ω t_rem}, clipped, keeping the feet from crossing."""
+        g, sm = self.p.gait, self.cfg.step_model
+        d = dxi * np.exp(omega * t_rem)
+        n = float(np.linalg.norm(d))
+        if n > g.max_adapt:
+            d *= g.max_adapt / n
+        st = self.feet[OTHER[sw.plan.side]]
+        xy = sw.nominal.pos[:2] + d
+        rel = world_to_frame_xy(xy, st.pos[:2], st.yaw)
+        sgn = _LAT_SIGN[sw.plan.side]
+        rel[1] = sgn * float(np.clip(sgn * rel[1], sm.lateral_min, sm.lateral_max))
+        rel[0] = float(np.clip(rel[0], -sm.max_backward, sm.max_forward))
+        sw.plan.target[:2] = frame_to_world_xy(rel, st.pos[:2], st.yaw)
+
     def _touchdown(self, side: str, t: float, measured: dict[str, FootState]) -> None:
         self.feet[side] = measured[side]
         self.swing = None
@@ -345,7 +389,7 @@ class LocomotionExpert:
         if self.swing is not None:
             sw = self.swing
             t0 = sw.t_lift - t
-            out.append((sw.plan.side, t0, t0 + sw.duration, FootState(sw.plan.target, sw.plan.target_yaw)))
+            out.append((sw.plan.side, t0, t0 + sw.duration, sw.nominal))
             feet[sw.plan.side] = out[-1][3]
         if mode == "step":
             side = inp.swing_side()

@@ -32,21 +32,30 @@ class SwingPlan:
     target_yaw: float
     clearance: float
 
-    def ref(self, s: float, s_rate: float) -> SwingRef:
-        """Reference at progress ``s`` ∈ [0, 1] moving at ``s_rate`` = ds/dt (1/s)."""
+    def ref(self, s: float, s_rate: float, horizontal_end: float = 1.0) -> SwingRef:
+        """Reference at progress ``s`` ∈ [0, 1] moving at ``s_rate`` = ds/dt (1/s).
+
+        The horizontal motion (and yaw) completes at ``s = horizontal_end``; the height follows
+        eq. 11 over the whole swing, so the last part of the swing is a vertical descent.
+        """
         s = float(np.clip(s, 0.0, 1.0))
+        sh = min(s / horizontal_end, 1.0)
+        rh = s_rate / horizontal_end if s < horizontal_end else 0.0
+        wh = float(swing_horizontal(sh))
+        dwh = 6.0 * sh * (1.0 - sh)
+        ddwh = 6.0 - 12.0 * sh if s < horizontal_end else 0.0
+        d = self.target - self.start
+        pos = self.start + wh * d
+        vel = dwh * rh * d
+        acc = ddwh * rh**2 * d
+        # Eq. 11 evaluated at the smoothstep weight w(s): the paper's height profile with zero
+        # vertical velocity at lift-off and touch-down.
         w = float(swing_horizontal(s))
         dw = 6.0 * s * (1.0 - s)
         ddw = 6.0 - 12.0 * s
-        d = self.target - self.start
-        pos = self.start + w * d
-        vel = dw * s_rate * d
-        acc = ddw * s_rate**2 * d
-        # Eq. 11 evaluated at the horizontal weight w(s): the foot follows the paper's height
-        # profile along its path, with zero vertical velocity at lift-off and touch-down.
         pos[2] = float(swing_height(w, self.start[2], self.target[2], self.clearance))
         dzdw = (self.target[2] - self.start[2]) + 4.0 * self.clearance * (1.0 - 2.0 * w)
         vel[2] = dzdw * dw * s_rate
         acc[2] = (-8.0 * self.clearance * dw**2 + dzdw * ddw) * s_rate**2
         dyaw = float(wrap_angle(self.target_yaw - self.start_yaw))
-        return SwingRef(pos, vel, acc, self.start_yaw + w * dyaw, dw * s_rate * dyaw)
+        return SwingRef(pos, vel, acc, self.start_yaw + wh * dyaw, dwh * rh * dyaw)
