@@ -364,11 +364,11 @@ class MujocoEnv:
         m, d = self.model, self.data
         e = self._eq(obj, side)
         b1, b2 = m.eq_obj1id[e], m.eq_obj2id[e]
-        # relpose = pose of body1 in body2's frame (MuJoCo weld convention)
+        # relpose = pose of body2 (object) in body1's (hand) frame, MuJoCo's weld convention
         R1, R2 = d.xmat[b1].reshape(3, 3), d.xmat[b2].reshape(3, 3)
         m.eq_data[e, 0:3] = 0.0
-        m.eq_data[e, 3:6] = R2.T @ (d.xpos[b1] - d.xpos[b2])
-        m.eq_data[e, 6:10] = mat_to_quat_wxyz(R2.T @ R1)
+        m.eq_data[e, 3:6] = R1.T @ (d.xpos[b2] - d.xpos[b1])
+        m.eq_data[e, 6:10] = mat_to_quat_wxyz(R1.T @ R2)
         m.eq_data[e, 10] = 1.0
         d.eq_active[e] = 1
 
