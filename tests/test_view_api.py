@@ -126,6 +126,7 @@ def test_foothold_sequence_filter_and_errors(server) -> None:
     rel = v["stance_relative"]  # in the right (stance) foot's frame at (1.60, -0.12, 0)
     assert rel["x"] == pytest.approx(TREAD1[0] - 1.60) and rel["y"] == pytest.approx(0.24) and rel["z"] == pytest.approx(0.12)
     assert v["swing"]["clearance"] >= srv.app.session.cfg.step_model.swing_clearance
+    assert v["ik"]["feasible"] and 0.6 < v["ik"]["height"] < 0.85, v["ik"]  # placo posture on the new stance
     green = _scene_object(srv, "sequence", str(v["index"]), "foot")
     assert green["object"]["materials"][0]["color"] == SceneStyle().accepted
 
@@ -208,4 +209,22 @@ def test_plan_to_here_draws_and_adopts(server) -> None:
     assert status == 400 and "no solved plan" in r["error"]
     status, r = c.post("plan", {"x": 4.3, "y": 0.0, "yaw": "east"})
     assert status == 400
+    c.post("clear")
+
+
+def test_execute_runs_the_sequence_in_mujoco(server) -> None:
+    srv, c, _ = server
+    c.post("clear")
+    status, r = c.post("execute")
+    assert status == 400 and "empty" in r["error"]
+    for x, y in APPROACH[:4]:
+        assert c.post("foothold", {"x": x, "y": y})[1]["accepted"]
+    status, r = c.post("execute")
+    assert status == 200 and not r["fell"], r
+    assert len(r["executed"]) == len(r["commanded"]) == 4
+    for e, cmd in zip(r["executed"], r["commanded"]):  # the default lower policy replays the IK posture kinematically
+        assert abs(e["x"] - cmd["x"]) < 0.01 and abs(e["y"] - cmd["y"]) < 0.01
+    assert "executed 4/4 steps" in r["summary"]
+    assert _scene_object(srv, "executed", "feet", "0")["object"]["materials"][0]["color"] == SceneStyle().executed
+    assert _scene_object(srv, "executed", "pelvis") is not None
     c.post("clear")

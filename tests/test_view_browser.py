@@ -163,6 +163,8 @@ def test_click_footholds_plan_and_save(page, tmp_path: Path) -> None:
     assert abs(v["x"] - TREAD1[0]) < 0.02 and abs(v["y"] - TREAD1[1]) < 0.02 and abs(v["z"] - 0.12) < 1e-6
     assert b.js(f"strider.markerColor(['sequence', '{v['index']}', 'foot'])") == style.accepted
     assert b.js("document.getElementById('verdict').dataset.state") == "accepted"
+    assert b.js("strider.viewer.scene_tree.find(['meshcat', 'strider', 'ghost']).object.visible") is True  # IK ghost
+    assert "IK posture (ghost): feasible" in b.js("document.getElementById('verdict').textContent")
 
     # A malformed POST from the page gets a 400 with the reason; the next click still works.
     bad_body = json.dumps(json.dumps({"x": "two", "y": 0}))  # a JS string literal of the JSON text

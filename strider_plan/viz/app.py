@@ -13,17 +13,19 @@ from typing import Callable
 import numpy as np
 
 from ..planning.plan import FootPose, FootstepPlan
-from .capabilities import Unavailable
+from .capabilities import Unavailable, probe
 from .requests import RequestError, empty_request, foothold_request, goal_request
 from .robot import RobotView
 from .scene import SceneDrawer, SceneStyle, quiet_visualizer
+from .posture import StancePosture
 from .session import FootstepSession, Verdict, swing_curve
 
 
 class ViewApp:
     """Clicking session + meshcat drawing; `handle(action, body)` answers one API request."""
 
-    def __init__(self, session: FootstepSession, zmq_url: str, *, robot: bool = True, style: SceneStyle = SceneStyle()) -> None:
+    def __init__(self, session: FootstepSession, zmq_url: str, *, robot: bool = True, style: SceneStyle = SceneStyle(),
+                 policies: tuple[str, str] = ("replay", "hold")) -> None:
         self.session = session
         self.style = style
         self.vis = quiet_visualizer(zmq_url)
@@ -33,6 +35,9 @@ class ViewApp:
         self.ghost: RobotView | None = None
         self.last: Verdict | None = None
         self.plan_result: tuple[int, FootstepPlan] | None = None  # (sequence length it starts after, plan)
+        self.posture = StancePosture(session.cfg)
+        #: Lower and upper policies "Execute" runs (names or paths, as `strider-plan run` takes them).
+        self.run_policies = policies
         self._actions: dict[str, Callable[[dict], dict]] = {
             "state": self.state,
             "foothold": self.foothold,
@@ -57,6 +62,8 @@ class ViewApp:
             self.robot = RobotView(s.cfg, self.vis, "strider/robot")
             x, y, yaw = s.scen.start
             self.robot.stand(x, y, yaw, z=0.5 * (s.start.left.z + s.start.right.z))
+            self.ghost = RobotView(s.cfg, self.vis, "strider/ghost", rgba=self.style.ghost_rgba, model=self.robot.model)
+            self.ghost.hide()
 
     def close(self) -> None:
         """Close the meshcat client's socket (the server thread owns the other end)."""
@@ -82,11 +89,13 @@ class ViewApp:
         return out
 
     def capabilities(self) -> dict:
-        return {
-            "plan": {"available": True, "message": ""},
-            "ik": {"available": False, "message": "the whole-body IK (strider_plan.wbik, issue 4) is not available yet: no ghost posture"},
-            "execute": {"available": False, "message": "the MuJoCo runner (strider_plan.sim, issue 5) is not available yet"},
+        """Which of planner, IK and runner this install has (the page greys out what is missing)."""
+        probes = {
+            "plan": probe("strider_plan.planning.planner", ("FootstepPlanner",), "the footstep planner"),
+            "ik": probe("strider_plan.wbik", ("WholeBodyIK",), "the whole-body IK"),
+            "execute": probe("strider_plan.sim.runner", ("run", "RunOptions"), "the MuJoCo runner"),
         }
+        return {k: {"available": c.available, "message": c.message} for k, c in probes.items()}
 
     def foothold(self, body: dict) -> dict:
         req = foothold_request(body, self.session.hm.extent)
@@ -104,8 +113,25 @@ class ViewApp:
         out["index"] = index
         out["sequence_length"] = len(self.session.steps)
         out["next_side"] = self.session.next_side()
-        out["ghost"] = self.capabilities()["ik"]["message"]
+        out["ik"] = None if pose is None else self.preview_posture(v)
         return out
+
+    def preview_posture(self, v: Verdict) -> dict:
+        """Whole-body IK at the stance the step would make (both feet down); shown as the ghost."""
+        stance = self.session.stance if v.accepted else self.session.stance_with(v.side, FootPose(v.x, v.y, v.z, v.yaw))
+        res = self.posture.solve(stance)
+        if self.ghost is not None:
+            self.ghost.show(self.ghost_q(res.q))
+        return {"feasible": res.feasible, "reasons": res.reasons, "height": res.posture.height,
+                "com_margin": res.com_margin, "solve_time_s": res.solve_time_s}
+
+    def ghost_q(self, q_ik: np.ndarray) -> np.ndarray:
+        """The IK's configuration on the viewer's Pinocchio model (joints matched by name)."""
+        from ..frames import quat_to_mat
+        from ..robots import pin_q
+
+        joints = self.posture.ik.joints_of(q_ik)
+        return pin_q(self.session.cfg, self.ghost.model, joints, q_ik[:3], quat_to_mat(q_ik[3:7], "xyzw"))
 
     def undo(self, body: dict) -> dict:
         empty_request(body, "undo")
@@ -113,6 +139,7 @@ class ViewApp:
         if st is not None:
             self.draw.delete_step(len(self.session.steps))
         self.draw.draw_candidate(None, True, None)
+        self._hide_ghost()
         return {"removed": None if st is None else asdict(st), "sequence_length": len(self.session.steps), "next_side": self.session.next_side()}
 
     def clear(self, body: dict) -> dict:
@@ -121,7 +148,13 @@ class ViewApp:
         self.draw.clear_sequence()
         self.draw.draw_candidate(None, True, None)
         self.draw.clear_plan()
+        self.draw.clear_executed()
+        self._hide_ghost()
         return {"removed": n, "sequence_length": 0, "next_side": self.session.next_side()}
+
+    def _hide_ghost(self) -> None:
+        if self.ghost is not None:
+            self.ghost.hide()
 
     def plan(self, body: dict) -> dict:
         """Plan from the current stance (after the clicked steps) to a pelvis goal and draw it."""
@@ -160,8 +193,34 @@ class ViewApp:
         return {"added": len(plan.steps), "sequence_length": len(s.steps), "next_side": s.next_side()}
 
     def execute(self, body: dict) -> dict:
+        """Run the clicked sequence in MuJoCo (`strider_plan.sim.runner.run`) and show what happened:
+        measured touchdown footholds (purple) beside the commanded ones (green), the executed
+        pelvis path, and the robot in its final simulated pose."""
         empty_request(body, "execute")
-        raise Unavailable(self.capabilities()["execute"]["message"])
+        s = self.session
+        if not s.steps:
+            raise RequestError("the sequence is empty: click at least one accepted foothold before executing")
+        try:
+            from ..sim.runner import RunOptions, run
+        except ModuleNotFoundError as e:
+            raise Unavailable(f"the MuJoCo runner (strider_plan.sim.runner) is not available: {e}") from None
+        res = run(s.to_scenario(), RunOptions(lower=self.run_policies[0], upper=self.run_policies[1], progress=False))
+        rep = res.report
+        measured = [FootPose(**st["measured"]) for st in rep.get("steps", []) if st.get("touched") and st.get("measured")]
+        self.draw.draw_executed(measured, np.asarray(res.pelvis))
+        if self.robot is not None:
+            st = res.env.state()
+            from ..robots import pin_q
+
+            self.robot.show(pin_q(s.cfg, self.robot.model, st.q, st.base_pos, st.base_R))
+        summ = rep.get("summary", {})
+        e2d = summ.get("e2d_mm_mean")
+        text = (f"executed {summ.get('steps_touched', len(measured))}/{summ.get('steps_commanded', len(s.steps))} steps "
+                f"({self.run_policies[0]}/{self.run_policies[1]}), {rep.get('sim_time_s', 0.0):.1f} s simulated"
+                + (f", mean e2D {e2d:.1f} mm" if e2d is not None else "")
+                + (f"; FELL at {rep['fall_time_s']:.2f} s ({rep.get('fall_reason')})" if rep.get("fell") else ""))
+        return {"summary": text, "fell": bool(rep.get("fell")), "metrics": summ,
+                "executed": [asdict(f) for f in measured], "commanded": [asdict(st.pose) for st in s.steps]}
 
     def save(self, body: dict) -> dict:
         empty_request(body, "save")

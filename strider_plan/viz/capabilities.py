@@ -21,7 +21,7 @@ class Capability:
     message: str
 
 
-def _probe(module: str, attrs: tuple[str, ...], what: str) -> Capability:
+def probe(module: str, attrs: tuple[str, ...], what: str) -> Capability:
     try:
         mod = importlib.import_module(module)
     except ModuleNotFoundError as e:

@@ -10,7 +10,8 @@ from pathlib import Path
 from ..scenario import load_scenario
 
 
-def make_server(scenario: str | Path, *, host: str = "127.0.0.1", port: int = 0, save: Path | None = None, robot: bool = True):
+def make_server(scenario: str | Path, *, host: str = "127.0.0.1", port: int = 0, save: Path | None = None, robot: bool = True,
+                policies: tuple[str, str] = ("replay", "hold")):
     """A started-on-demand `ViewServer` for a scenario file (validated before anything starts)."""
     from .app import ViewApp
     from .server import ViewServer
@@ -18,7 +19,7 @@ def make_server(scenario: str | Path, *, host: str = "127.0.0.1", port: int = 0,
 
     scen = load_scenario(scenario)
     session = FootstepSession(scen, save_path=save)
-    return ViewServer(lambda zmq_url: ViewApp(session, zmq_url, robot=robot), host=host, port=port)
+    return ViewServer(lambda zmq_url: ViewApp(session, zmq_url, robot=robot, policies=policies), host=host, port=port)
 
 
 def _view(args: argparse.Namespace) -> int:
@@ -28,7 +29,8 @@ def _view(args: argparse.Namespace) -> int:
         raise UserError(f"--port must be in [0, 65535], got {args.port}")
     if args.save is not None and args.save.suffix not in (".yaml", ".yml"):
         raise UserError(f"--save must name a .yaml file, got {args.save}")
-    server = make_server(args.scenario, host=args.host, port=args.port or 0, save=args.save, robot=not args.no_robot)
+    server = make_server(args.scenario, host=args.host, port=args.port or 0, save=args.save, robot=not args.no_robot,
+                         policies=(args.lower, args.upper))
     try:
         server.start()
     except OSError as e:
@@ -54,4 +56,6 @@ def register(commands: argparse._SubParsersAction, bench: argparse._SubParsersAc
     p.add_argument("--host", default="127.0.0.1", help="interface to bind (default 127.0.0.1; anything else exposes the page)")
     p.add_argument("--save", type=Path, default=None, help="scenario YAML that the page's Save button writes")
     p.add_argument("--no-robot", action="store_true", help="do not load the robot meshes (faster start)")
+    p.add_argument("--lower", default="replay", help="lower-body policy Execute runs (as `strider-plan run --lower`; default replay)")
+    p.add_argument("--upper", default="hold", help="upper-body policy Execute runs (default hold)")
     p.set_defaults(func=_view)

@@ -166,8 +166,13 @@ class SceneDrawer:
     def clear_plan(self) -> None:
         self.node("plan").delete()
 
-    def draw_executed(self, footholds: list[FootPose]) -> None:
-        """Measured touchdown footholds of an executed run (purple soles)."""
+    def clear_executed(self) -> None:
+        self.node("executed").delete()
+
+    def draw_executed(self, footholds: list[FootPose], pelvis: np.ndarray | None = None) -> None:
+        """Measured touchdown footholds of an executed run (purple soles) and its pelvis path."""
         self.node("executed").delete()
         for i, p in enumerate(footholds):
-            self._foot_slab(self.node("executed", i), p, self.style.executed, opacity=0.8)
+            self._foot_slab(self.node("executed", "feet", i), p, self.style.executed, opacity=0.8)
+        if pelvis is not None and len(pelvis) > 1:
+            self._curve(self.node("executed", "pelvis"), pelvis, self.style.executed)

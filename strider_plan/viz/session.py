@@ -151,6 +151,11 @@ class FootstepSession:
             feet[st.side] = st.pose
         return Stance(feet["left"], feet["right"])
 
+    def stance_with(self, side: Side, foot: FootPose) -> Stance:
+        """The current stance with one foot moved (a candidate step)."""
+        st = self.stance
+        return Stance(foot, st.right) if side == "left" else Stance(st.left, foot)
+
     def next_side(self, x: float | None = None, y: float | None = None) -> Side:
         """Sides alternate; the first step is taken by the foot nearer the click (left if none)."""
         if self.steps:

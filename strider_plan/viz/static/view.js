@@ -98,7 +98,7 @@
     }
     if (v.swing) text += `\nswing apex ${fmt(v.swing.clearance)} m${v.swing.collision ? " (capped: the terrain needs more)" : ""}`;
     if (!v.accepted && v.details.length) text += "\n" + v.details.join("\n");
-    if (v.ghost) text += `\n${v.ghost}`;
+    if (v.ik) text += `\nIK posture (ghost): ${v.ik.feasible ? "feasible" : "infeasible: " + v.ik.reasons.join("; ")}, pelvis ${fmt(v.ik.height, 2)} m`;
     box.textContent = text;
   }
   function showSequence(steps) {
@@ -177,6 +177,7 @@
     if (mode === "goal") message("click the goal for the planner (Esc cancels)");
   }
   async function simple(action) {
+    if (action === "execute") message("executing in MuJoCo …");
     const r = await post(action, {});
     if (!r.ok) { message(r.data.error, "error"); return r; }
     if (action === "save") message(`saved ${r.data.steps} steps to ${r.data.path}`);
