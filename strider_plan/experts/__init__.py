@@ -1,0 +1,44 @@
+"""Model-based experts: whole-body inverse-dynamics QP teachers for stand / walk / step, and arm IK.
+
+Modules: ``config`` (every gain and threshold), ``command`` (the 15-D command + phases an expert
+reads), ``wbc`` (the QP on MuJoCo's dynamics, DAQP), ``dcm`` (ZMP plan → DCM reference),
+``swing`` (eq. 11 swing reference), ``predictive_pd`` (QP → 50 Hz PD target), ``locomotion``
+(the lower expert), ``policy`` (sim-layer Policy wrappers, ``make_policy``), ``rollout`` (a bare
+50 Hz loop for tests and benchmarks), ``bench``.
+
+Importing this package registers ``expert`` with ``strider_plan.sim.registry`` so that
+``strider-plan run --lower expert --upper expert`` resolves to these experts.
+"""
+
+from __future__ import annotations
+
+from .command import ExpertInput, infer_mode
+from .config import ExpertParams, GaitParams, WbcParams, WbcWeights
+from .locomotion import LocomotionExpert
+from .policy import LowerExpertPolicy, UpperExpertPolicy, make_policy
+
+__all__ = [
+    "ExpertInput",
+    "infer_mode",
+    "ExpertParams",
+    "GaitParams",
+    "WbcParams",
+    "WbcWeights",
+    "LocomotionExpert",
+    "LowerExpertPolicy",
+    "UpperExpertPolicy",
+    "make_policy",
+]
+
+
+def _register() -> None:
+    try:
+        from strider_plan.sim.registry import register_policy
+    except ModuleNotFoundError as e:  # the sim layer is optional for the experts themselves
+        if e.name is not None and e.name.startswith("strider_plan.sim"):
+            return
+        raise
+    register_policy("expert", make_policy)
+
+
+_register()

@@ -246,16 +246,21 @@ class LocomotionExpert:
     # ---------------------------------------------------------------- the tick
 
     def act(self, inp: ExpertInput, data: mujoco.MjData) -> np.ndarray:
-        """Joint-position targets (29, ``cfg.joints`` order) for the next policy period."""
+        """Joint-position targets (29, ``cfg.joints`` order) for the next policy period, from
+        the simulator's ``MjData`` (read only)."""
+        return self.act_state(inp, float(data.time), data.qpos, data.qvel, self.foot_contact_force(data))
+
+    def act_state(self, inp: ExpertInput, t: float, qpos: np.ndarray, qvel: np.ndarray, sole_force: dict[str, float]) -> np.ndarray:
+        """As :meth:`act`, from a MuJoCo ``qpos``/``qvel`` of this model and the vertical contact
+        force (N) on each sole."""
         g = self.p.gait
-        t = float(data.time)
         qp = self.qp
-        qp.update(data.qpos, data.qvel)
+        qp.update(qpos, qvel)
         mode = infer_mode(inp)
         measured = self.measured_feet()
         if self.feet is None:
             self.feet = measured
-        contact_f = self.foot_contact_force(data)
+        contact_f = sole_force
         in_contact = {s: contact_f[s] > g.touchdown_force for s in SIDES}
 
         default_rate = 1.0 / (g.gait_period if mode == "walk" else g.step_duration)

@@ -1,0 +1,181 @@
+"""The experts behind the sim layer's policy protocol (``strider_plan.sim.policy.Policy``).
+
+``make_policy(role, cfg)`` gives the lower expert (``role="lower"``: legs + waist from the
+whole-body QP, :class:`LowerExpertPolicy`) or the upper expert (``role="upper"``: arms by
+damped-least-squares IK on the commanded hand poses, :class:`UpperExpertPolicy`). Both read only
+``privileged`` (SimState + CommandFrame), so they can label any state a student visits (DAgger).
+``strider-plan run --lower expert --upper expert`` resolves them through the registration in
+``strider_plan.experts.__init__``.
+
+Each expert keeps a private robot-only ``MjModel`` (``robots.build_mjmodel``): the scene's extra
+bodies (terrain, free objects) do not change the robot's rigid-body dynamics, and the state is
+mapped into it from ``SimState`` (base pose and twist, joints, sole forces).
+"""
+
+from __future__ import annotations
+
+from typing import Literal
+
+import mujoco
+import numpy as np
+
+from strider_plan.frames import mat_to_quat_wxyz
+from strider_plan.robots import RobotConfig
+from strider_plan.robots.config import SIDES
+from strider_plan.robots.mujoco_model import build_mjmodel, mj_base_dof_adr, mj_base_qpos_adr, mj_dof_adr, mj_joint_qpos_adr
+
+from .command import ExpertInput
+from .config import ExpertParams
+from .locomotion import LocomotionExpert, rotation_error
+
+__all__ = ["LowerExpertPolicy", "UpperExpertPolicy", "make_policy", "state_to_mj", "ArmIKParams"]
+
+Role = Literal["lower", "upper"]
+
+
+def _card(role: Role):
+    from strider_plan.sim.builtin import builtin_card
+
+    card = builtin_card("expert", role)
+    return card.model_copy(update={"notes": "model-based expert (whole-body inverse-dynamics QP / arm IK)"})
+
+
+def state_to_mj(cfg: RobotConfig, model: mujoco.MjModel, state) -> tuple[np.ndarray, np.ndarray]:
+    """``qpos``/``qvel`` of the robot-only ``model`` from a :class:`~strider_plan.sim.state.SimState`."""
+    qpos = model.qpos0.copy()
+    qvel = np.zeros(model.nv)
+    b, bv = mj_base_qpos_adr(cfg, model), mj_base_dof_adr(cfg, model)
+    qpos[b : b + 3] = state.base_pos
+    qpos[b + 3 : b + 7] = mat_to_quat_wxyz(state.base_R)
+    qpos[mj_joint_qpos_adr(cfg, model)] = state.q
+    qvel[bv : bv + 3] = state.base_lin_vel
+    qvel[bv + 3 : bv + 6] = state.base_ang_vel
+    qvel[mj_dof_adr(cfg, model)] = state.qd
+    return qpos, qvel
+
+
+class _ExpertBase:
+    def __init__(self, cfg: RobotConfig, role: Role) -> None:
+        from strider_plan.sim.card import bind_card
+
+        self.cfg = cfg
+        self.bound = bind_card(_card(role), cfg)
+        self.model = build_mjmodel(cfg)
+
+    @property
+    def card(self):
+        return self.bound.card
+
+
+class LowerExpertPolicy(_ExpertBase):
+    """Stand / walk / step expert: :class:`~strider_plan.experts.locomotion.LocomotionExpert`.
+
+    The QP also plans the arms: it assumes they follow the targets the upper policy applied last
+    (``SimState.ctrl``), so the legs compensate whatever the arms do.
+    """
+
+    def __init__(self, cfg: RobotConfig, params: ExpertParams = ExpertParams()) -> None:
+        super().__init__(cfg, "lower")
+        self.expert = LocomotionExpert(cfg, self.model, params)
+        self.expert.kp, self.expert.kd = self.bound.kp, self.bound.kd
+        self._arms = self.expert.idx_arms
+
+    def reset(self) -> None:
+        self.expert.reset()
+
+    def act(self, obs: np.ndarray, privileged) -> np.ndarray:
+        s, c = privileged.state, privileged.command
+        qpos, qvel = state_to_mj(self.cfg, self.model, s)
+        self.expert.arm_target = np.asarray(s.ctrl)[self._arms]
+        inp = ExpertInput(c.command, c.phase, mode=c.mode if c.mode in ("stand", "walk", "step") else None)
+        forces = {side: float(s.foot_force[k, 2]) for k, side in enumerate(SIDES)}
+        q_t = self.expert.act_state(inp, float(s.t), qpos, qvel, forces)
+        return self.bound.action_for(q_t[self.bound.idx])
+
+
+class ArmIKParams:
+    """Damped least squares on each arm: ``iters`` steps of gain ``gain`` with damping ``damping``;
+    orientation errors weighted by ``rot_weight`` (m/rad); gravity compensation added as τ/kp."""
+
+    iters: int = 3
+    gain: float = 1.0
+    damping: float = 0.05
+    rot_weight: float = 0.3
+    max_step: float = 0.3  #: largest joint change per iteration (rad)
+
+
+class UpperExpertPolicy(_ExpertBase):
+    """Hand-pose tracking with the 14 arm joints: IK toward the commanded world hand poses
+    (``CommandFrame.hand_pos``/``hand_R``), from the measured body pose, plus the static torque
+    of the arm over kp; the nominal arm posture when no hand target is given."""
+
+    def __init__(self, cfg: RobotConfig, params: ArmIKParams = ArmIKParams()) -> None:
+        super().__init__(cfg, "upper")
+        self.p = params
+        self.data = mujoco.MjData(self.model)
+        self.dof = mj_dof_adr(cfg, self.model)
+        self.qadr = mj_joint_qpos_adr(cfg, self.model)
+        j = cfg.joints
+        self.arm = {}
+        for side in SIDES:
+            sid = self.model.site(f"{side}_hand").id
+            chain, b = set(), int(self.model.site_bodyid[sid])
+            while b > 0:
+                chain.add(b)
+                b = int(self.model.body_parentid[b])
+            self.arm[side] = np.array([j.index(n) for n in cfg.upper_joints if int(self.model.jnt_bodyid[self.model.joint(n).id]) in chain])
+        self._jp = np.zeros((3, self.model.nv))
+        self._jr = np.zeros((3, self.model.nv))
+
+    def reset(self) -> None:
+        pass
+
+    def solve_ik(self, state, hand_pos: np.ndarray | None, hand_R: np.ndarray | None) -> np.ndarray:
+        """Arm joints (``cfg.joints`` vector) reaching the hand targets from ``state``."""
+        m, d = self.model, self.data
+        qpos, _ = state_to_mj(self.cfg, m, state)
+        q = np.asarray(state.q, float).copy()
+        if hand_pos is None:
+            q[self.bound.idx] = self.cfg.q0_vector[self.bound.idx]
+            return q
+        d.qpos[:] = qpos
+        for _ in range(self.p.iters):
+            d.qpos[self.qadr] = q
+            mujoco.mj_kinematics(m, d)
+            mujoco.mj_comPos(m, d)
+            for k, side in enumerate(SIDES):
+                sid = m.site(f"{side}_hand").id
+                mujoco.mj_jacSite(m, d, self._jp, self._jr, sid)
+                idx = self.arm[side]
+                J = np.vstack([self._jp[:, self.dof[idx]], self.p.rot_weight * self._jr[:, self.dof[idx]]])
+                e = np.concatenate([hand_pos[k] - d.site_xpos[sid]])
+                R = d.site_xmat[sid].reshape(3, 3)
+                er = rotation_error(hand_R[k], R) if hand_R is not None else np.zeros(3)
+                err = np.concatenate([e, self.p.rot_weight * er])
+                dq = J.T @ np.linalg.solve(J @ J.T + self.p.damping**2 * np.eye(6), self.p.gain * err)
+                q[idx] += np.clip(dq, -self.p.max_step, self.p.max_step)
+        lo, hi = m.jnt_range[[m.joint(n).id for n in self.cfg.joints]].T
+        return np.clip(q, lo, hi)
+
+    def act(self, obs: np.ndarray, privileged) -> np.ndarray:
+        s, c = privileged.state, privileged.command
+        q = self.solve_ik(s, c.hand_pos, c.hand_R)
+        # gravity (and velocity) torque at the target posture over kp, so the PD settles there
+        m, d = self.model, self.data
+        qpos, qvel = state_to_mj(self.cfg, m, s)
+        d.qpos[:] = qpos
+        d.qpos[self.qadr] = q
+        d.qvel[:] = 0.0
+        mujoco.mj_forward(m, d)
+        tau = d.qfrc_bias[self.dof]
+        q_t = q + tau / self.bound.kp
+        return self.bound.action_for(q_t[self.bound.idx])
+
+
+def make_policy(role: str, cfg: RobotConfig, **kw):
+    """The expert policy for ``role`` (lower | upper)."""
+    if role == "lower":
+        return LowerExpertPolicy(cfg, **kw)
+    if role == "upper":
+        return UpperExpertPolicy(cfg, **kw)
+    raise ValueError(f"expert: role must be 'lower' or 'upper', got {role!r}")
