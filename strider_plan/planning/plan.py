@@ -79,3 +79,11 @@ class FootstepPlan:
         start = Stance(FootPose(**d["start"]["left"]), FootPose(**d["start"]["right"]))
         steps = [Step(**{**s, "stance_relative": StanceRelative(**s["stance_relative"])}) for s in d["steps"]]
         return cls(start, steps, d["status"], d["planning_time_s"], d.get("planner", ""), d.get("rejections", {}), d.get("message", ""))
+
+
+def final_stance(plan: FootstepPlan) -> Stance:
+    """The stance after the plan's last step (the start stance for a plan without steps)."""
+    feet = {"left": plan.start.left, "right": plan.start.right}
+    for s in plan.steps:
+        feet[s.side] = s.pose
+    return Stance(feet["left"], feet["right"])

@@ -61,6 +61,9 @@ class PlannerParams:
     body: BodyPlanParams = BodyPlanParams()
     search: SearchParams = SearchParams()
     terrain: TerrainModelParams = TerrainModelParams()
+    #: Share of the time left that the guided step search may use before the unguided lattice
+    #: search takes over (OMPL planners only).
+    guided_share: float = 0.5
 
     def __post_init__(self) -> None:
         if self.planner not in PLANNER_NAMES:
@@ -78,6 +81,8 @@ class FootstepPlanner:
         self.params = params
         self.checker = StepChecker(hm, filter_params, model)
         self.terrain = TerrainModel(self.checker.filter, model, params.terrain)
+        #: The OMPL body paths the last `plan` call laid its steps along (for pictures).
+        self.body_paths: list[BodyPath] = []
 
     @classmethod
     def from_scenario(cls, scen: object, params: PlannerParams = PlannerParams(), **model_overrides: float) -> "FootstepPlanner":
@@ -130,6 +135,7 @@ class FootstepPlanner:
         p = replace(self.params, **{k: v for k, v in (("planner", planner), ("time_limit", time_limit)) if v is not None})
         deadline = t0 + p.time_limit
         stance = start if isinstance(start, Stance) else self.stance_at(start)
+        self.body_paths = []
         rej = {name: 0 for name in REASON_NAMES.values()}
         if goal is None and not waypoints:
             raise ValueError("give a goal, waypoints, or both")
@@ -206,10 +212,12 @@ class FootstepPlanner:
         path, msg = plan_body_path(self.terrain, body_start, body_goal, p.planner,
                                    replace(p.body, time_budget=min(p.body.time_budget, max(0.0, deadline - time.perf_counter()))))
         if path is not None:
-            res = footstep_search(self.checker, stance, spec, guided_heuristic(path, spec, self.model, sp), sp, deadline, sides,
+            self.body_paths.append(path)
+            now = time.perf_counter()
+            guided_deadline = now + p.guided_share * max(0.0, deadline - now)
+            res = footstep_search(self.checker, stance, spec, guided_heuristic(path, spec, self.model, sp), sp, guided_deadline, sides,
                                   corridor=True, rejections=rej)
             if res.status == "solved":
-                self.last_body_path = path
                 return res, f"{msg}; steps laid along it ({res.expansions} expansions)"
             msg = f"{msg}; steps could not be laid in its corridor ({res.message})"
         res = footstep_search(self.checker, stance, spec, lattice_h, sp, deadline, sides, rejections=rej)

@@ -24,9 +24,9 @@ from dataclasses import dataclass, field
 from typing import Callable, Protocol
 
 import numpy as np
-from scipy.spatial import cKDTree
 
 from .plan import FootPose, Side, Stance
+from ..frames import wrap_angle
 from .step_model import REASON_NAMES, StepChecker, side_sign
 
 
@@ -45,7 +45,7 @@ class SearchParams:
     w_width: float = 1.0
     w_backward: float = 1.0
     #: Weighted-A* inflation of the lattice planner's heuristic (1 = optimal step cost).
-    astar_weight: float = 1.5
+    astar_weight: float = 2.0
     #: Greedy weight of the guided search's path-progress heuristic.
     guided_weight: float = 3.0
     #: Penalty per metre of a foot's deviation from its lane beside the body path (guided only).
@@ -54,6 +54,8 @@ class SearchParams:
     corridor_halfwidth: float = 0.35
     #: Candidates pushed per expansion (best by f), after the swing check.
     keep_per_expansion: int = 24
+    #: Candidates run through the filter at a time, best-first by their pre-filter cost.
+    eval_chunk: int = 96
     #: Duplicate detection grid for placed feet (m, rad).
     dedupe_xy: float = 0.02
     dedupe_yaw: float = 0.05
@@ -175,39 +177,56 @@ def footstep_search(
         n_lat = x.size
         if g_target is not None and np.hypot(g_target.x - sx, g_target.y - sy) <= model.reach + 1e-9:
             x, y, yaw = np.append(x, g_target.x), np.append(y, g_target.y), np.append(yaw, g_target.yaw)
-        chk = checker.check(stance, swing_from, sign, x, y, yaw, with_swing=False)
-        _count(rej, chk.reasons)
-        acc = np.flatnonzero(chk.accepted)
-        if acc.size == 0:
+        # Lazy, best-first evaluation: rank every candidate by its cost and heuristic without dz
+        # (known before the filter runs), then run the filter on chunks in that order until
+        # enough are accepted. Most expansions evaluate one chunk, not the whole lattice.
+        dxw, dyw = x - sx, y - sy
+        pre = (params.w_step + params.w_yaw * np.abs(wrap_angle(yaw - syaw)) + params.w_width * np.abs(sign * (-s * dxw + c * dyw) - model.nominal_width)
+               + params.w_backward * np.maximum(0.0, -(c * dxw + s * dyw)))
+        h_all, extra_all = heuristic(side, x, y, yaw, stance)
+        f_est = node.g + pre + extra_all + h_all
+        order = np.argsort(f_est, kind="stable")
+        order = order[np.isfinite(f_est[order])]
+        if x.size > n_lat and n_lat in order[params.eval_chunk:]:
+            order = np.concatenate([[n_lat], order[order != n_lat]])
+        got_i: list[np.ndarray] = []
+        got_c: list[np.ndarray] = []
+        n_got = 0
+        for c0 in range(0, order.size, params.eval_chunk):
+            sub = order[c0:c0 + params.eval_chunk]
+            chk = checker.check(stance, swing_from, sign, x[sub], y[sub], yaw[sub], with_swing=False)
+            _count(rej, chk.reasons)
+            ok = np.flatnonzero(chk.accepted)
+            if ok.size:
+                got_i.append(sub[ok])
+                got_c.append((step_cost(chk, sign, model, params)[ok], chk.z[ok]))  # type: ignore[arg-type]
+                n_got += ok.size
+            if n_got >= params.keep_per_expansion:
+                break
+        if n_got == 0:
             continue
-        cost = step_cost(chk, sign, model, params)[acc]
-        h, extra = heuristic(side, x[acc], y[acc], yaw[acc], stance)
-        if corridor:
-            keep = np.isfinite(extra)
-            acc, cost, h, extra = acc[keep], cost[keep], h[keep], extra[keep]
+        idx = np.concatenate(got_i)
+        cost = np.concatenate([cz[0] for cz in got_c])  # type: ignore[index]
+        zs = np.concatenate([cz[1] for cz in got_c])  # type: ignore[index]
+        extra, h = extra_all[idx], h_all[idx]
         f = node.g + cost + extra + h
-        order = np.argsort(f, kind="stable")[: params.keep_per_expansion]
-        pick = acc[order]
-        goal_idx = [i for i in acc if i >= n_lat]  # the goal foothold, if accepted, always kept
-        if goal_idx and goal_idx[0] not in pick:
-            pick = np.append(pick, goal_idx[0])
-        before = chk.reasons[pick].copy()
-        checker.swing(chk, swing_from, x, y, yaw, pick)
-        _count(rej, chk.reasons[pick] & ~before)
-        pos = np.empty(x.size, np.int64)
-        pos[acc] = np.arange(acc.size)
-        for i in pick:
-            if not chk.accepted[i]:
-                continue
-            k = int(pos[i])
-            placed = np.array([x[i], y[i], chk.z[i], yaw[i]])
+        keep = np.argsort(f, kind="stable")[: params.keep_per_expansion]
+        if x.size > n_lat and n_lat in idx and n_lat not in idx[keep]:  # the goal foothold is always kept
+            keep = np.append(keep, int(np.flatnonzero(idx == n_lat)[0]))
+        idx, cost, zs, extra, h = idx[keep], cost[keep], zs[keep], extra[keep], h[keep]
+        sw = checker.swing_heights(swing_from, x[idx], y[idx], zs, yaw[idx])
+        bad = sw > model.max_swing_height
+        rej["swing_collision"] += int(bad.sum())
+        for k in np.flatnonzero(~bad):
+            i = int(idx[k])
+            placed = np.array([x[i], y[i], zs[k], yaw[i]])
             g = node.g + float(cost[k] + extra[k])
             key = (side, round(placed[0] / params.dedupe_xy), round(placed[1] / params.dedupe_xy), round(placed[3] / params.dedupe_yaw))
             if best_g.get(key, np.inf) <= g:
                 continue
             best_g[key] = g
             left, right = (placed, node.right) if side == "left" else (node.left, placed)
-            child = _Node(left, right, _other(side), ni, g, side, float(chk.swing_height[i]))
+            child = _Node(left, right, _other(side), ni, g, side, float(sw[k]))
             nodes.append(child)
             if i >= n_lat and at_goal(child):
                 return _reconstruct(nodes, len(nodes) - 1, rej, expansions)
@@ -272,27 +291,59 @@ class BodyPath:
         return float(self.s[-1])
 
 
+class LaneField:
+    """Progress along a lane (a polyline) and distance from it, tabulated on a grid around the
+    lane by one Euclidean distance transform, so a candidate's lookup is a gather."""
+
+    def __init__(self, xy: np.ndarray, s: np.ndarray, margin: float, resolution: float = 0.02) -> None:
+        length = float(s[-1])
+        n = max(2, int(np.ceil(length / (0.5 * resolution))) + 1)
+        q = np.linspace(0.0, length, n)
+        pts = np.stack([np.interp(q, s, xy[:, 0]), np.interp(q, s, xy[:, 1])], axis=1)
+        self.res = resolution
+        self.lo = pts.min(axis=0) - margin
+        shape = (np.ceil((pts.max(axis=0) + margin - self.lo) / resolution).astype(int) + 1)[::-1]  # (ny, nx)
+        ij = np.floor((pts - self.lo) / resolution).astype(int)
+        seed = np.zeros(shape, bool)
+        index = np.zeros(shape, np.int64)
+        seed[ij[:, 1], ij[:, 0]] = True
+        index[ij[:, 1], ij[:, 0]] = np.arange(n)
+        from scipy import ndimage
+
+        dist, (nj, ni) = ndimage.distance_transform_edt(~seed, return_indices=True)
+        self.progress = q[index[nj, ni]]
+        self.dist = dist * resolution
+        self.shape = shape
+
+    def lookup(self, x: np.ndarray, y: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """(progress, deviation) per point; deviation +inf outside the tabulated area."""
+        i = np.floor((x - self.lo[0]) / self.res).astype(np.int64)
+        j = np.floor((y - self.lo[1]) / self.res).astype(np.int64)
+        inside = (i >= 0) & (j >= 0) & (i < self.shape[1]) & (j < self.shape[0])
+        i, j = np.where(inside, i, 0), np.where(inside, j, 0)
+        return self.progress[j, i], np.where(inside, self.dist[j, i], np.inf)
+
+
 def guided_heuristic(path: BodyPath, goal: GoalSpec, model: object, params: SearchParams) -> Heuristic:
     """Greedy progress along the body path plus a lane-deviation penalty; corridor via +inf."""
     stride = 2.0 * model.max_forward  # type: ignore[attr-defined]
     w2 = 0.5 * model.nominal_width  # type: ignore[attr-defined]
     scale = params.guided_weight * params.w_step / stride
     nl = np.stack([-np.sin(path.yaw), np.cos(path.yaw)], axis=1)  # left normal at each path point
-    lanes = {side: cKDTree(path.xy + sgn * w2 * nl) for side, sgn in (("left", 1.0), ("right", -1.0))}
+    lanes = {side: LaneField(path.xy + sgn * w2 * nl, path.s, params.corridor_halfwidth + 0.05) for side, sgn in (("left", 1.0), ("right", -1.0))}
     length = path.length
     astar = astar_heuristic(goal, model, SearchParams(astar_weight=1.0, w_step=params.w_step))
 
     def remaining(side: str, x: np.ndarray, y: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        dev, k = lanes[side].query(np.stack([x, y], axis=1))
-        return (length - path.s[k]) + dev, dev
+        prog, dev = lanes[side].lookup(x, y)
+        return (length - prog) + np.minimum(dev, 1e3), dev
 
     def h(side: str, x: np.ndarray, y: np.ndarray, yaw: np.ndarray, other: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         rem_c, dev = remaining(side, x, y)
         rem_o, _ = remaining(_other(side), np.array([other[0]]), np.array([other[1]]))
         h_goal, _ = astar(side, x, y, yaw, other)
         hv = scale * (rem_c + rem_o[0]) + h_goal
-        extra = params.w_lane * dev
-        extra = np.where(dev <= params.corridor_halfwidth, extra, np.inf)
+        extra = np.where(dev <= params.corridor_halfwidth, params.w_lane * dev, np.inf)
         return hv, extra
 
     return h

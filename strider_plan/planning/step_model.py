@@ -163,17 +163,23 @@ class StepChecker:
             self.swing(out, swing_from, x, y, yaw, np.flatnonzero(accepted))
         return out
 
+    def swing_heights(self, swing_from: np.ndarray, x: np.ndarray, y: np.ndarray, z: np.ndarray, yaw: np.ndarray) -> np.ndarray:
+        """Eq. 11's h for swings from `swing_from` (x, y, z, yaw) to each target (x, y, z, yaw);
+        a value above `model.max_swing_height` means the swing cannot clear the map."""
+        if np.size(x) == 0:
+            return np.zeros(0)
+        m = self.model
+        start = np.broadcast_to(np.asarray(swing_from, dtype=float), (np.size(x), 4))
+        target = np.stack([np.ravel(x), np.ravel(y), np.ravel(z), np.ravel(yaw)], axis=1)
+        return required_clearance(self.hm, start, target, self.filter.params.sole, m.swing_clearance, m.swing_margin)
+
     def swing(self, chk: StepCheck, swing_from: np.ndarray, x: np.ndarray, y: np.ndarray, yaw: np.ndarray,
               idx: np.ndarray) -> None:
         """Fill `chk.swing_height[idx]`; reject (REASON_SWING) those needing more than the limit."""
         if idx.size == 0:
             return
-        m = self.model
-        fx, fy, fz, fyaw = (float(v) for v in swing_from)
-        start = np.array([fx, fy, fz, fyaw])[None, :].repeat(idx.size, axis=0)
-        target = np.stack([x[idx], y[idx], chk.z[idx], yaw[idx]], axis=1)
-        h = required_clearance(self.hm, start, target, self.filter.params.sole, m.swing_clearance, m.swing_margin)
+        h = self.swing_heights(swing_from, x[idx], y[idx], chk.z[idx], yaw[idx])
         chk.swing_height[idx] = h
-        bad = idx[h > m.max_swing_height]
+        bad = idx[h > self.model.max_swing_height]
         chk.accepted[bad] = False
         chk.reasons[bad] |= REASON_SWING

@@ -38,6 +38,10 @@ SWING_SAMPLES = 14
 #: the heights under that point at lift-off and touch-down by more than this (m): 1 cm, half the
 #: filter's ε, so a plain slope or an accepted foothold's own unevenness is not an obstacle.
 OBSTACLE_TOLERANCE = 0.01
+#: Over its own lift-off / touch-down footprint the sole may dip this far below the sampled map
+#: (m): the unevenness an accepted foothold may have under its sole (the filter's default ε), and
+#: the conservative target height sits up to that much below the exact cells near an edge.
+FOOTPRINT_SLACK = 0.02
 
 
 def _sole_points(sole: object) -> np.ndarray:
@@ -58,26 +62,36 @@ def swing_poses(start: np.ndarray, target: np.ndarray, s: np.ndarray) -> np.ndar
     return np.stack([x, y, yaw], axis=-1)
 
 
-def _terrain_under_sole(hm: object, poses: np.ndarray, pts: np.ndarray) -> np.ndarray:
-    """Highest sampled map height (no edge minimum) under the sole points: (..., P)."""
-    c, s = np.cos(poses[..., 2:3]), np.sin(poses[..., 2:3])
-    px = poses[..., 0:1] + c * pts[:, 0] - s * pts[:, 1]
-    py = poses[..., 1:2] + s * pts[:, 0] + c * pts[:, 1]
-    return hm.lookup_exact(px, py)  # type: ignore[attr-defined]
+def _over(px: np.ndarray, py: np.ndarray, foot: np.ndarray, sole: object) -> np.ndarray:
+    """Whether world points lie over the sole rectangle of a foot at `foot` (M, 4): (M, S, P)."""
+    c, s = np.cos(foot[:, 3])[:, None, None], np.sin(foot[:, 3])[:, None, None]
+    dx, dy = px - foot[:, 0, None, None], py - foot[:, 1, None, None]
+    u, v = c * dx + s * dy, -s * dx + c * dy
+    return (u >= -sole.l_r) & (u <= sole.l_f) & (np.abs(v) <= sole.w)  # type: ignore[attr-defined]
 
 
-def _obstacles(hm: object, start: np.ndarray, target: np.ndarray, sole: object, samples: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Swing progress s (S,), straight line of the foot heights (M, S) and obstacle heights (M, S)
-    (−inf where the terrain does not rise above the lift-off/touch-down blend)."""
+def _obstacles(hm: object, start: np.ndarray, target: np.ndarray, sole: object, samples: int, margin: float
+               ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Swing progress s (S,), straight line of the foot heights (M, S) and the height z_ref must
+    reach at each sample (M, S): the highest obstacle plus its margin, −inf without obstacles.
+
+    A sole point over the lift-off or touch-down footprint needs no margin there, only to stay
+    above the ground it leaves or lands on, less `FOOTPRINT_SLACK` (otherwise no finite h could
+    bring the foot down).
+    """
     s = np.linspace(0.0, 1.0, samples + 2)
     pts = _sole_points(sole)
-    terrain = _terrain_under_sole(hm, swing_poses(start, target, s), pts)  # (M, S+2, P)
-    terrain = np.nan_to_num(terrain, nan=-np.inf)
+    poses = swing_poses(start, target, s)  # (M, S+2, 3)
+    c, sn = np.cos(poses[..., 2:3]), np.sin(poses[..., 2:3])
+    px = poses[..., 0:1] + c * pts[:, 0] - sn * pts[:, 1]
+    py = poses[..., 1:2] + sn * pts[:, 0] + c * pts[:, 1]
+    terrain = np.nan_to_num(hm.lookup_exact(px, py), nan=-np.inf)  # type: ignore[attr-defined]  (M, S+2, P)
     blend = (1 - s)[None, :, None] * terrain[:, :1, :] + s[None, :, None] * terrain[:, -1:, :]
     blend = np.where(np.isfinite(blend), blend, np.inf)
-    obstacle = np.where(terrain > blend + OBSTACLE_TOLERANCE, terrain, -np.inf).max(axis=2)
+    own = _over(px, py, start, sole) | _over(px, py, target, sole)
+    need = np.where(terrain > blend + OBSTACLE_TOLERANCE, terrain + np.where(own, -FOOTPRINT_SLACK, margin), -np.inf).max(axis=2)
     line = (1 - s)[None, :] * start[:, 2:3] + s[None, :] * target[:, 2:3]
-    return s[1:-1], line[:, 1:-1], obstacle[:, 1:-1]
+    return s[1:-1], line[:, 1:-1], need[:, 1:-1]
 
 
 def required_clearance(hm: object, start: np.ndarray, target: np.ndarray, sole: object, base: float, margin: float,
@@ -91,16 +105,16 @@ def required_clearance(hm: object, start: np.ndarray, target: np.ndarray, sole: 
     h ≥ (obstacle + margin − line(s)) / (4 s (1 − s)).
     """
     start, target = np.atleast_2d(start), np.atleast_2d(target)
-    s, line, obstacle = _obstacles(hm, start, target, sole, samples)
-    need = (obstacle + margin - line) / (4.0 * s * (1.0 - s))[None, :]
-    return np.maximum(base, need.max(axis=1, initial=-np.inf))
+    s, line, need = _obstacles(hm, start, target, sole, samples, margin)
+    h = (need - line) / (4.0 * s * (1.0 - s))[None, :]
+    return np.maximum(base, h.max(axis=1, initial=-np.inf))
 
 
-def swing_min_clearance(hm: object, start: np.ndarray, target: np.ndarray, sole: object, h: np.ndarray,
+def swing_min_clearance(hm: object, start: np.ndarray, target: np.ndarray, sole: object, h: np.ndarray, margin: float,
                         samples: int = 4 * SWING_SAMPLES) -> np.ndarray:
-    """Smallest z_ref(s) − obstacle over the swing (+inf with no obstacle), on a denser sampling
-    than the planner's: the collision check of a planned swing."""
+    """Smallest z_ref(s) − (obstacle + its margin) over the swing (+inf without obstacles), on a
+    denser sampling than the planner's: the collision check of a planned swing (≥ 0: clear)."""
     start, target = np.atleast_2d(start), np.atleast_2d(target)
-    s, line, obstacle = _obstacles(hm, start, target, sole, samples)
+    s, line, need = _obstacles(hm, start, target, sole, samples, margin)
     z = line + 4.0 * s[None, :] * (1.0 - s[None, :]) * np.asarray(h, dtype=float).reshape(-1, 1)
-    return np.min(z - obstacle, axis=1)
+    return np.min(z - need, axis=1)
