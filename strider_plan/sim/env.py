@@ -102,6 +102,7 @@ class MujocoEnv:
         self._pending: list[tuple[int, np.ndarray]] = []
         self._pushes: list[tuple[str, np.ndarray, np.ndarray, float]] = []
         self._xfrc_dirty = False
+        self._fresh = False
         self._substep = 0
         self.fallen = False
         self.fall_reason = ""
@@ -234,6 +235,7 @@ class MujocoEnv:
         self.kinematic = False
         self.fallen, self.fall_reason, self.fall_time = False, "", None
         mujoco.mj_forward(m, d)
+        self._fresh = True
         return self.state()
 
     # ------------------------------------------------------------------ stepping
@@ -255,6 +257,7 @@ class MujocoEnv:
             self.data.ctrl[self.act] = q_target
             mujoco.mj_step(self.model, self.data, self.decimation)
             self._substep += self.decimation
+            self._fresh = False
         else:
             self._pending.append((self._substep + self.latency_steps, q_target.copy()))
             for _ in range(self.decimation):
@@ -268,6 +271,7 @@ class MujocoEnv:
         self._apply_pushes()
         mujoco.mj_step(self.model, d)
         self._substep += 1
+        self._fresh = False
 
     def step_kinematic(self, base_pos: ArrayLike, base_R: ArrayLike, q: ArrayLike) -> SimState:
         """Kinematic mode: move the robot to a posture over one policy step (no robot dynamics).
@@ -316,6 +320,7 @@ class MujocoEnv:
         d.qvel[self.base_d + 3 : self.base_d + 6] = w
         d.qvel[self.dadr] = dq
         mujoco.mj_forward(m, d)
+        self._fresh = True
         self._check_fall()
         return self.state()
 
@@ -385,6 +390,9 @@ class MujocoEnv:
     def foot_forces(self) -> np.ndarray:
         """(2, 3) total external (contact) force on each foot, world frame: ``cfrc_ext`` of the
         foot bodies after ``mj_rnePostConstraint`` (equal to :meth:`foot_forces_from_contacts`)."""
+        if not self._fresh:
+            mujoco.mj_forward(self.model, self.data)
+            self._fresh = True
         mujoco.mj_rnePostConstraint(self.model, self.data)
         return self.data.cfrc_ext[self.foot_body, 3:].copy()
 
@@ -427,8 +435,16 @@ class MujocoEnv:
                 self.fallen, self.fall_reason, self.fall_time = True, why, float(self.data.time)
 
     def state(self) -> SimState:
-        """The full privileged state now (see :class:`SimState`)."""
+        """The full privileged state now (see :class:`SimState`).
+
+        ``mj_step`` leaves positions, sensors and contacts computed at the state *before* its
+        integration; the first read after stepping runs ``mj_forward`` so everything here
+        (kinematics, gyro, contact forces) describes the current qpos/qvel.
+        """
         m, d = self.model, self.data
+        if not self._fresh:
+            mujoco.mj_forward(m, d)
+            self._fresh = True
         s = self.site
         bb = self.base_body
         foot_sites = [s["left_foot"], s["right_foot"]]
@@ -441,14 +457,12 @@ class MujocoEnv:
                 k = EXT_FORCE_BODIES.index(body)
                 ext_p[k] = self._push_point(body, off)
                 ext_f[k] += f
-        base_vel = np.zeros(6)
-        mujoco.mj_objectVelocity(m, d, mujoco.mjtObj.mjOBJ_BODY, bb, base_vel, 0)  # world-oriented, at origin
         p = d.xpos[bb]
         return SimState(
             t=float(d.time),
             base_pos=p.copy(),
             base_R=d.xmat[bb].reshape(3, 3).copy(),
-            base_lin_vel=base_vel[3:].copy(),
+            base_lin_vel=d.qvel[self.base_d : self.base_d + 3].copy(),  # free joint: origin, world frame
             base_ang_vel=d.qvel[self.base_d + 3 : self.base_d + 6].copy(),
             imu_R=d.site_xmat[s["imu"]].reshape(3, 3).copy(),
             imu_gyro=d.sensordata[self._gyro_adr].copy(),
