@@ -1,0 +1,6 @@
+"""The command generator: tasks → 15-D commands, phases, hand targets (and kinematic playback).
+
+Modules: ``state`` (MeasuredState in, CommandTick out), ``generator`` (CommandGenerator),
+``clips`` (hand-pose clip format, FK converter, procedural clips), ``playback`` (the IK posing the
+robot through the command stream), ``source`` (adapter to the simulator runner's CommandSource).
+"""

@@ -36,7 +36,7 @@ class GraspParams:
     #: Gap between the palm and the object's face (m): a contact, not a penetration.
     standoff: float = 0.01
     #: Side grasp height above the face centre, as a fraction of the half height (0 = centre).
-    side_height: float = 0.6
+    side_height: float = 0.7
 
 
 @dataclass(frozen=True)

@@ -41,7 +41,8 @@ import numpy as np
 import placo
 
 from ..frames import geodesic_angle, mat_from_rpy, rot_z, rpy_from_mat, wrap_angle, yaw_of_mat
-from ..robots import SIDES, RobotConfig, build_placo, pin_joint_q_idx, pin_q0
+from ..robots import SIDES, RobotConfig, pin_joint_q_idx, pin_q0
+from ..robots.urdf import UrdfInfo, cached_urdf_path, urdf_tree_with_frames
 
 Side = Literal["left", "right"]
 Support = Literal["left", "right", "both"]
@@ -142,6 +143,8 @@ class IKTargets:
     hands: dict[str, HandTarget] = field(default_factory=dict)
     #: Optional soft pelvis xy target (world), e.g. while walking.
     pelvis_xy: np.ndarray | None = None
+    #: Keep the CoM over the support polygon (off while walking: a gait is not quasi-static).
+    com_constraint: bool = True
 
     def foot(self, side: str) -> np.ndarray:
         return self.left_foot if side == "left" else self.right_foot
@@ -152,7 +155,7 @@ class IKWeights:
     """Soft-task weights (placo weights the squared task error)."""
 
     #: Feet, position and orientation (only when IKParams.hard_feet is False).
-    foot: float = 1000.0
+    foot: float = 1.0e4
     #: Hand position (per m) and orientation (per rad).
     hand_position: float = 1000.0
     hand_orientation: float = 100.0
@@ -177,7 +180,7 @@ class IKWeights:
 @dataclass(frozen=True)
 class IKParams:
     weights: IKWeights = IKWeights()
-    hard_feet: bool = True
+    hard_feet: bool = False
     #: Iterations of placo's QP step per solve, at most.
     max_iterations: int = 150
     #: Convergence: largest |Δq| of one iteration (rad or m).
@@ -297,13 +300,33 @@ def measure_posture(T_pelvis: np.ndarray, T_trunk: np.ndarray, sole_z: float) ->
 # --------------------------------------------------------------------------- solver
 
 
+def kinematic_placo_robot(cfg: RobotConfig) -> placo.RobotWrapper:
+    """placo robot of ``cfg`` without visual or collision geometry (IK needs neither).
+
+    The same derived URDF as ``strider_plan.robots.build_placo`` (operational frames added as
+    fixed links) with its ``<visual>``/``<collision>`` elements dropped: placo otherwise parses
+    every mesh, which takes seconds, where this loads in milliseconds.
+    """
+    src = cfg.urdf.resolve()
+    UrdfInfo.read(src).check_config(cfg)
+    root = urdf_tree_with_frames(src, cfg.operational_frames()).getroot()
+    for link in root.findall("link"):
+        for tag in ("visual", "collision"):
+            for el in link.findall(tag):
+                link.remove(el)
+    import xml.etree.ElementTree as ET
+
+    path = cached_urdf_path(ET.tostring(root, encoding="unicode"), f"{cfg.name}_placo_kinematic")
+    return placo.RobotWrapper(str(path), int(placo.Flags.ignore_collisions))
+
+
 class WholeBodyIK:
     """placo whole-body IK of one robot; keeps its configuration between solves (warm start)."""
 
     def __init__(self, cfg: RobotConfig, params: IKParams = IKParams()) -> None:
         self.cfg = cfg
         self.params = params
-        self.robot = build_placo(cfg, humanoid=False)
+        self.robot = kinematic_placo_robot(cfg)
         self.model = self.robot.model
         self._jq = pin_joint_q_idx(cfg, self.model)
         self.q0 = pin_q0(cfg, self.model)
@@ -419,6 +442,9 @@ class WholeBodyIK:
                 torso.configure(f"{side}_hand_torso", "soft", 0.0, 0.0)
         feet = {sd: tg.foot(sd) for sd in SIDES}
         poly = support_polygon(self.cfg, feet, tg.support)
+        if not tg.com_constraint:  # a zero-weight soft inequality makes placo's QP degenerate: widen it
+            c = np.mean(poly, axis=0)
+            poly = np.array([c + d for d in ([-1e3, -1e3], [1e3, -1e3], [1e3, 1e3], [-1e3, 1e3])])
         self._poly.polygon = [np.asarray(v) for v in poly[::-1]]  # placo expects clockwise order
         self._poly_ccw = poly
         return sole_z, post
@@ -488,13 +514,14 @@ class WholeBodyIK:
         if np.any(over > p.posture_limits.tol):
             names = [n for n, o in zip(("height", "roll", "pitch", "yaw"), over) if o > p.posture_limits.tol]
             reasons.append(f"posture out of the command range: {names} {np.round(reached.as_array(), 3).tolist()}")
-        if margin < 0.0:
+        if margin < 0.0 and tg.com_constraint:
             reasons.append(f"CoM {-margin * 100:.1f} cm outside the support polygon")
         j = q[self._jq]
         viol = np.maximum(self._lo - j, j - self._hi)
         if np.any(viol > p.joint_limit_tol):
             bad = [self.cfg.joints[i] for i in np.flatnonzero(viol > p.joint_limit_tol)]
             reasons.append(f"joint limits exceeded: {bad}")
+        self._last_reasons = reasons
         return IKResult(
             q=q,
             joints=j.copy(),

@@ -1,0 +1,810 @@
+"""The command generator: a scenario's task list → 15-D commands, phases and hand targets at 50 Hz.
+
+Construction: ``CommandGenerator(scen, cfg)``; then every policy step
+``tick(measured: MeasuredState) -> CommandTick`` (``strider_plan.commands.state``).
+
+State machine (modes DESIGN "15-D command", phases DESIGN "Phases and swing"):
+
+* **stand** — velocity and foothold channels zero, phases 0, posture held/blended.
+* **walk** — velocity toward the task's pelvis pose: a saturated proportional law in the pelvis
+  heading frame with an acceleration limit; anti-phase gait φ_R = φ_L + ½ at ``gait_period``;
+  foothold channels zero (eq. 13). When the pose is within ``walk_pos_tol``/``walk_yaw_tol`` the
+  velocity goes to zero and the gait runs ``settle_cycles`` more cycles (feet come together),
+  then the generator stands for ``settle_time``.
+* **step** — one step at a time from a :class:`FootstepPlan`: the swing leg's phase runs 0 → 1
+  over the step's duration (prepare [0, 0.3), swing [0.3, 0.7], land (0.7, 1)), the stance leg's
+  stays 0; the swing foot's four channels carry its target in the *measured* stance-foot frame
+  (FK of the measured state, recomputed every tick of the prepare phase, frozen at lift-off),
+  clamped to the step model so legs never cross and the yaw stays within its limit; the other
+  foot's channels are zero. Velocity is zero.
+
+Switching: a mode changes only at task boundaries; walk → anything passes through the settle
+cycles and a stand of ``settle_time``; steps run back to back, then the generator stands for
+``settle_time``.
+
+Tasks: ``stand``, ``walk``, ``footsteps`` (explicit ``steps`` become a plan here; a ``goal`` is
+planned by :func:`plan_to_goal`, the one entry to the footstep planner), ``reach`` (reach-aware
+stance selection, the steps to that stance, then posture and hands blended to the grasp),
+``carry`` (attach event, lift to the carry pose), ``place`` (hands to the place pose, release
+event, hands back), ``clip`` (hand-pose clip while standing; a walk/footsteps task may carry a
+clip too). Posture and hand targets are blended by rate limits (``posture_rate``,
+``hand_speed``, ``hand_turn_rate``).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from typing import Callable
+
+import numpy as np
+import pinocchio as pin
+
+from ..frames import frame_to_world_xy, relative_yaw, rot_z, world_to_frame_xy, wrap_angle, yaw_of_mat
+from ..planning.plan import FootPose, FootstepPlan, Stance, StanceRelative, Step
+from ..planning.swing import LIFT_OFF, TOUCH_DOWN, swing_height, swing_horizontal, swing_progress
+from ..robots import SIDES, RobotConfig, load_robot_config
+from ..scenario import (
+    CarryTask,
+    ClipRef,
+    ClipTask,
+    FootstepsTask,
+    PlaceTask,
+    PostureSpec,
+    ReachTask,
+    Scenario,
+    StandTask,
+    WalkTask,
+)
+from .clips import Clip, load_clip, procedural_clip
+from .state import CommandTick, Event, MeasuredState, Mode, RobotKinematics, StepRecord, SwingReference, foot_pose_of
+
+__all__ = ["GeneratorParams", "GeneratorError", "TaskReport", "CommandGenerator", "plan_to_goal", "explicit_plan", "clamp_step"]
+
+
+class GeneratorError(ValueError):
+    """A task the generator cannot execute; names the task."""
+
+
+@dataclass(frozen=True)
+class GeneratorParams:
+    #: Policy rate (Hz).
+    rate: float = 50.0
+    #: Duration (s) of an explicit or stance-adjustment step (prepare + swing + land).
+    step_duration: float = 1.0
+    #: Walking gait cycle (s): two steps.
+    gait_period: float = 0.8
+    #: Walk law: v = clip(gain · error) with |v| ≤ task speed, |vyaw| ≤ max_yaw_rate.
+    walk_gain: float = 1.5
+    walk_yaw_gain: float = 1.5
+    max_yaw_rate: float = 0.6
+    #: Velocity command slew limits (m/s², rad/s²).
+    walk_accel: float = 0.8
+    walk_yaw_accel: float = 1.5
+    #: Walk target reached within these (m, rad).
+    walk_pos_tol: float = 0.03
+    walk_yaw_tol: float = 0.05
+    #: Gait cycles walked in place at zero velocity after the target is reached.
+    settle_cycles: int = 1
+    #: A walk longer than timeout_factor × (distance / speed) + timeout_extra (s) is reported failed.
+    walk_timeout_factor: float = 3.0
+    walk_timeout_extra: float = 5.0
+    #: Standing pause (s) after a walk or a step sequence, before the next task.
+    settle_time: float = 0.4
+    #: Posture blend rates: height (m/s) and angles (rad/s).
+    posture_rate: tuple[float, float] = (0.25, 0.8)
+    #: Hand blend: linear (m/s) and angular (rad/s) speeds.
+    hand_speed: float = 0.35
+    hand_turn_rate: float = 1.5
+    #: Hold (s) once posture and hands have reached a reach/place pose.
+    grasp_hold: float = 0.5
+    #: Carried object's centre in the torso frame (m) and its yaw there (rad).
+    carry_offset: tuple[float, float, float] = (0.32, 0.0, -0.12)
+    #: Blend targets count as reached within these (m, rad).
+    reach_tol: tuple[float, float] = (1e-3, 1e-3)
+    #: Upper bound of a Pose action (s) before it is reported not converged.
+    pose_timeout: float = 8.0
+
+    @property
+    def dt(self) -> float:
+        return 1.0 / self.rate
+
+
+@dataclass
+class TaskReport:
+    """What happened to one scenario task (filled while executing)."""
+
+    index: int
+    type: str
+    ok: bool = True
+    message: str = ""
+    t_start: float = math.nan
+    t_end: float = math.nan
+    #: reach: the chosen stance and the IK result behind the pose; place: the IK result.
+    stance: Stance | None = None
+    ik: object | None = None
+    reach: object | None = None
+    plan: FootstepPlan | None = None
+
+
+# --------------------------------------------------------------------------- plans
+
+
+def plan_to_goal(scen: Scenario, start: Stance, goal: tuple[float, float, float], planner: str | None = None) -> FootstepPlan:
+    """The footstep planner (issue 3, ``strider_plan.planning``), imported on use.
+
+    Raises :class:`GeneratorError` if the planner package is missing or the plan failed.
+    """
+    try:
+        from ..planning.planner import FootstepPlanner, PlannerParams
+    except ImportError as e:  # pragma: no cover - depends on the planner being installed
+        raise GeneratorError(f"footsteps with a goal need the footstep planner strider_plan.planning.planner ({e})") from None
+    params = PlannerParams() if planner is None else PlannerParams(planner=planner)
+    fp = _planner_cache(scen, params, FootstepPlanner)
+    plan = fp.plan(start, tuple(goal))
+    if plan.status != "solved":
+        raise GeneratorError(f"footstep planner: no plan to {tuple(round(v, 3) for v in goal)} ({plan.status}: {plan.message})")
+    return plan
+
+
+_PLANNERS: dict = {}
+
+
+def _planner_cache(scen: Scenario, params: object, cls: type) -> object:
+    key = (id(scen), params)
+    if key not in _PLANNERS:
+        _PLANNERS.clear()
+        _PLANNERS[key] = cls.from_scenario(scen, params)
+    return _PLANNERS[key]
+
+
+def clamp_step(cfg: RobotConfig, side: str, rel: np.ndarray) -> np.ndarray:
+    """Clamp a swing target (x, y, z, ψ) in the stance-foot frame to the step model.
+
+    x ∈ [−max_backward, max_forward]; the swing foot stays on its own side at lateral_min ≤ |y| ≤
+    lateral_max (legs never cross); z ∈ [−step_down, step_up]; |ψ| ≤ max_yaw.
+    """
+    m = cfg.step_model
+    out = np.asarray(rel, dtype=float).copy()
+    out[0] = np.clip(out[0], -m.max_backward, m.max_forward)
+    sgn = 1.0 if side == "left" else -1.0
+    out[1] = sgn * np.clip(sgn * out[1], m.lateral_min, m.lateral_max)
+    out[2] = np.clip(out[2], -m.step_down, m.step_up)
+    out[3] = np.clip(wrap_angle(out[3]), -m.max_yaw, m.max_yaw)
+    return out
+
+
+def stance_relative(target: FootPose, stance: FootPose) -> StanceRelative:
+    xy = world_to_frame_xy(np.array([target.x, target.y]), np.array([stance.x, stance.y]), stance.yaw)
+    return StanceRelative(float(xy[0]), float(xy[1]), float(target.z - stance.z), float(relative_yaw(target.yaw, stance.yaw)))
+
+
+def explicit_plan(cfg: RobotConfig, start: Stance, targets: list[tuple[str, FootPose]], duration: float, clearance: float | None = None) -> FootstepPlan:
+    """A FootstepPlan of given footholds, in order (the stance alternates as the steps say)."""
+    h = cfg.step_model.swing_clearance if clearance is None else clearance
+    feet = {"left": start.left, "right": start.right}
+    steps = []
+    for side, f in targets:
+        stance = feet["right" if side == "left" else "left"]
+        steps.append(Step(side, f.x, f.y, f.z, f.yaw, stance_relative(f, stance), h, duration))  # type: ignore[arg-type]
+        feet[side] = f
+    return FootstepPlan(start, steps, "solved", 0.0, planner="explicit")
+
+
+def transfer_steps(cfg: RobotConfig, start: Stance, goal: Stance) -> list[tuple[str, FootPose]]:
+    """Steps from one stance to another within the step model: alternate feet, split long moves."""
+    m = cfg.step_model
+    feet = {"left": start.left, "right": start.right}
+    out: list[tuple[str, FootPose]] = []
+
+    def ok(side: str, f: FootPose) -> bool:
+        st = feet["right" if side == "left" else "left"]
+        r = stance_relative(f, st)
+        rel = np.array([r.x, r.y, r.z, r.yaw])
+        return bool(np.allclose(clamp_step(cfg, side, rel), rel, atol=1e-9))
+
+    for _ in range(12):
+        todo = [s for s in SIDES if math.hypot(feet[s].x - goal.foot(s).x, feet[s].y - goal.foot(s).y) > 1e-3 or abs(wrap_angle(feet[s].yaw - goal.foot(s).yaw)) > 1e-3 or abs(feet[s].z - goal.foot(s).z) > 1e-3]
+        if not todo:
+            return out
+        # move first the foot farther from its goal, unless only the other one can step there
+        todo.sort(key=lambda s: -math.hypot(feet[s].x - goal.foot(s).x, feet[s].y - goal.foot(s).y))
+        moved = False
+        for s in todo:
+            g = goal.foot(s)
+            if ok(s, g):
+                out.append((s, g))
+                feet[s] = g
+                moved = True
+                break
+        if moved:
+            continue
+        s = todo[0]  # split: halfway toward the goal, clamped by the step model
+        f, g = feet[s], goal.foot(s)
+        st = feet["right" if s == "left" else "left"]
+        mid = FootPose((f.x + g.x) / 2, (f.y + g.y) / 2, g.z, float(f.yaw + 0.5 * wrap_angle(g.yaw - f.yaw)))
+        r = stance_relative(mid, st)
+        c = clamp_step(cfg, s, np.array([r.x, r.y, r.z, r.yaw]))
+        xy = frame_to_world_xy(c[:2], np.array([st.x, st.y]), st.yaw)
+        mid = FootPose(float(xy[0]), float(xy[1]), g.z, float(st.yaw + c[3]))
+        out.append((s, mid))
+        feet[s] = mid
+    raise GeneratorError(f"cannot transfer the stance to {goal} within the step model in 12 steps")
+
+
+# --------------------------------------------------------------------------- blending
+
+
+#: Gait phase φ_L at which walking starts and stops: both feet down (left landed, right before lift-off).
+#: Midway between the left touchdown (φ_L = 0.7) and the right lift-off (φ_R = φ_L − 0.5 = 0.3).
+GAIT_START = 0.5 * (TOUCH_DOWN + (LIFT_OFF + 0.5))
+
+
+def _rate_limit(cur: np.ndarray, tgt: np.ndarray, max_step: np.ndarray) -> np.ndarray:
+    return cur + np.clip(tgt - cur, -max_step, max_step)
+
+
+def _blend_pose(cur: np.ndarray, tgt: np.ndarray, dp: float, dr: float) -> np.ndarray:
+    out = np.eye(4)
+    d = tgt[:3, 3] - cur[:3, 3]
+    n = float(np.linalg.norm(d))
+    out[:3, 3] = cur[:3, 3] + (d if n <= dp else d * dp / n)
+    w = pin.log3(cur[:3, :3].T @ tgt[:3, :3])
+    a = float(np.linalg.norm(w))
+    out[:3, :3] = cur[:3, :3] @ pin.exp3(w if a <= dr else w * dr / a)
+    return out
+
+
+def _pose_close(a: np.ndarray, b: np.ndarray, tol: tuple[float, float]) -> bool:
+    return bool(np.linalg.norm(a[:3, 3] - b[:3, 3]) <= tol[0] and np.linalg.norm(pin.log3(a[:3, :3].T @ b[:3, :3])) <= tol[1])
+
+
+# --------------------------------------------------------------------------- actions
+
+
+@dataclass
+class _Action:
+    """One unit of execution inside a task; ``tick`` returns True when finished."""
+
+    kind: str
+
+    def start(self, g: "CommandGenerator", fr: dict) -> None:  # noqa: B027
+        pass
+
+
+@dataclass
+class _Stand(_Action):
+    duration: float = 0.0
+    _t: float = 0.0
+
+    def tick(self, g: "CommandGenerator", fr: dict) -> bool:
+        g._mode = "stand"
+        self._t += g.p.dt
+        return self._t >= self.duration - 1e-9
+
+
+@dataclass
+class _Walk(_Action):
+    to: np.ndarray = field(default_factory=lambda: np.zeros(3))
+    speed: float = 0.4
+    _t: float = 0.0
+    _settle: float = -1.0
+    _timeout: float = math.inf
+
+    def start(self, g: "CommandGenerator", fr: dict) -> None:
+        pel = g._pelvis_pose(fr)
+        dist = float(np.hypot(*(self.to[:2] - pel[:2])))
+        yaw = abs(float(wrap_angle(self.to[2] - pel[2])))
+        self._timeout = g.p.walk_timeout_factor * max(dist / self.speed, yaw / g.p.max_yaw_rate) + g.p.walk_timeout_extra
+        # start (and stop) the gait in double support: φ_L = GAIT_START (left landed, right preparing)
+        g._gait_t = GAIT_START * g.p.gait_period
+
+    def tick(self, g: "CommandGenerator", fr: dict) -> bool:
+        p = g.p
+        g._mode = "walk"
+        self._t += p.dt
+        pel = g._pelvis_pose(fr)
+        e_w = self.to[:2] - pel[:2]
+        e = rot_z(pel[2])[:2, :2].T @ e_w
+        ey = float(wrap_angle(self.to[2] - pel[2]))
+        reached = np.linalg.norm(e) <= p.walk_pos_tol and abs(ey) <= p.walk_yaw_tol
+        if self._settle < 0 and (reached or self._t > self._timeout):
+            if not reached:
+                g._report_failure(f"walk did not reach {tuple(np.round(self.to, 3))} within {self._timeout:.1f} s (error {np.linalg.norm(e):.3f} m, {ey:.3f} rad)")
+            self._settle = 0.0
+        if self._settle >= 0:
+            v_des = np.zeros(3)
+        else:
+            v = p.walk_gain * e
+            n = float(np.linalg.norm(v))
+            if n > self.speed:
+                v *= self.speed / n
+            v_des = np.array([v[0], v[1], np.clip(p.walk_yaw_gain * ey, -p.max_yaw_rate, p.max_yaw_rate)])
+        lim = np.array([p.walk_accel, p.walk_accel, p.walk_yaw_accel]) * p.dt
+        g._vel = _rate_limit(g._vel, v_des, lim)
+        ph0 = (g._gait_t / p.gait_period) % 1.0
+        g._gait_t += p.dt
+        ph1 = (g._gait_t / p.gait_period) % 1.0
+        if self._settle >= 0:
+            self._settle += p.dt
+            crossed = ph0 < GAIT_START <= ph1
+            if self._settle >= p.settle_cycles * p.gait_period and np.allclose(g._vel, 0.0) and crossed:
+                # stop in double support (left landed, right not lifted); phases go back to 0
+                g._vel[:] = 0.0
+                return True
+        return False
+
+
+@dataclass
+class _Steps(_Action):
+    plan: FootstepPlan | None = None
+    _i: int = 0
+    _phi: float = 0.0
+    _frozen: StanceRelative | None = None
+    _start: FootPose | None = None
+    _stance: FootPose | None = None
+    _touched: bool = False
+
+    def start(self, g: "CommandGenerator", fr: dict) -> None:
+        assert self.plan is not None
+        g.plans.append(self.plan)
+
+    def tick(self, g: "CommandGenerator", fr: dict) -> bool:
+        plan = self.plan
+        assert plan is not None
+        if self._i >= len(plan.steps):
+            return True
+        g._mode = "step"
+        st = plan.steps[self._i]
+        if self._phi == 0.0 and self._start is None:
+            stance0 = foot_pose_of(fr[f"{_other(st.side)}_foot"])
+            g.commanded_steps.append(StepRecord(len(g.commanded_steps), st.side, st.pose, stance0, g.t, g.t + st.duration, g._task))
+        g._step_index = len(g.commanded_steps) - 1
+        stance = foot_pose_of(fr[f"{_other(st.side)}_foot"])
+        if self._phi < LIFT_OFF or self._frozen is None:
+            rel = stance_relative(st.pose, stance)
+            c = clamp_step(g.cfg, st.side, np.array([rel.x, rel.y, rel.z, rel.yaw]))
+            self._frozen = StanceRelative(*map(float, c))
+            self._start = foot_pose_of(fr[f"{st.side}_foot"])
+            self._stance = stance
+        phi = self._phi
+        s = float(swing_progress(phi))
+        a, tgt_rel, stn = self._start, self._frozen, self._stance
+        assert a is not None and tgt_rel is not None and stn is not None
+        # the commanded target in the world, from the (frozen) stance frame
+        xy = frame_to_world_xy(np.array([tgt_rel.x, tgt_rel.y]), np.array([stn.x, stn.y]), stn.yaw)
+        b = FootPose(float(xy[0]), float(xy[1]), stn.z + tgt_rel.z, float(stn.yaw + tgt_rel.yaw))
+        w = float(swing_horizontal(s))
+        pos = np.array([a.x + w * (b.x - a.x), a.y + w * (b.y - a.y), float(swing_height(s, a.z, b.z, st.swing_height))])
+        yaw = float(a.yaw + w * wrap_angle(b.yaw - a.yaw))
+        g._swing = SwingReference(st.side, g._step_index, phi, s, a, b, stn, st.swing_height, pos, yaw, tgt_rel)
+        g._swing_side = st.side
+        g._phase_val = phi
+        g._support = _other(st.side) if LIFT_OFF <= phi <= TOUCH_DOWN else "both"
+        g._touchdown = phi > TOUCH_DOWN and not self._touched
+        if g._touchdown:
+            self._touched = True
+        g._height_ref = _other(st.side)
+        self._phi = phi + g.p.dt / st.duration
+        if self._phi >= 1.0 - 1e-9:
+            self._i += 1
+            self._phi = 0.0
+            self._start = None
+            self._frozen = None
+            self._touched = False
+        return False
+
+
+def _other(side: str) -> str:
+    return "right" if side == "left" else "left"
+
+
+@dataclass
+class _Pose(_Action):
+    """Blend posture and hands to targets, then hold ``hold`` seconds."""
+
+    posture: np.ndarray | None = None
+    hands: dict[str, np.ndarray] | None = None
+    hold: float = 0.0
+    _held: float = 0.0
+    _t: float = 0.0
+
+    def start(self, g: "CommandGenerator", fr: dict) -> None:
+        if self.posture is not None:
+            g._posture_target = self.posture.copy()
+        if self.hands is not None:
+            g._hand_target = {s: T.copy() for s, T in self.hands.items()}
+
+    def tick(self, g: "CommandGenerator", fr: dict) -> bool:
+        g._mode = "stand"
+        self._t += g.p.dt
+        if g._targets_reached():
+            self._held += g.p.dt
+        if self._t > g.p.pose_timeout:
+            g._report_failure(f"posture/hands did not converge within {g.p.pose_timeout} s")
+            return True
+        return self._held >= self.hold - 1e-9
+
+
+@dataclass
+class _Emit(_Action):
+    event: Event | None = None
+
+    def tick(self, g: "CommandGenerator", fr: dict) -> bool:
+        g._mode = "stand"
+        assert self.event is not None
+        g._events.append(self.event)
+        if self.event.kind == "attach":
+            g.attached[self.event.object] = list(self.event.hands)
+        else:
+            g.attached.pop(self.event.object, None)
+        return True
+
+
+@dataclass
+class _ClipPlay(_Action):
+    clip: Clip | None = None
+    duration: float = 0.0
+    _t: float = 0.0
+
+    def start(self, g: "CommandGenerator", fr: dict) -> None:
+        g._clip, g._clip_t = self.clip, 0.0
+
+    def tick(self, g: "CommandGenerator", fr: dict) -> bool:
+        g._mode = "stand"
+        self._t += g.p.dt
+        if self._t >= self.duration - 1e-9:
+            g._clip = None
+            return True
+        return False
+
+
+# --------------------------------------------------------------------------- generator
+
+
+class CommandGenerator:
+    """Executes ``scen.tasks`` in order; call :meth:`tick` once per policy step."""
+
+    def __init__(
+        self,
+        scen: Scenario,
+        cfg: RobotConfig | None = None,
+        params: GeneratorParams = GeneratorParams(),
+        *,
+        planner: Callable[[Scenario, Stance, tuple[float, float, float], str | None], FootstepPlan] = plan_to_goal,
+        kinematics: RobotKinematics | None = None,
+    ) -> None:
+        self.scen = scen
+        self.cfg = load_robot_config(scen.robot) if cfg is None else cfg
+        self.p = params
+        self.planner = planner
+        self.kin = RobotKinematics(self.cfg) if kinematics is None else kinematics
+        self.reports = [TaskReport(i, t.type) for i, t in enumerate(scen.tasks)]
+        self.commanded_steps: list[StepRecord] = []
+        self.plans: list[FootstepPlan] = []
+        self.attached: dict[str, list[str]] = {}
+        self.t = 0.0
+        self._task = -1
+        self._queue: list[_Action] = []
+        self._done = False
+        self._mode: Mode = "stand"
+        self._vel = np.zeros(3)
+        self._gait_t = 0.0
+        self._nominal_posture = np.array([self.cfg.pelvis_height, 0.0, 0.0, 0.0])
+        self._posture_target = self._nominal_posture.copy()
+        self._posture_cmd: np.ndarray | None = None
+        self._hand_nominal: dict[str, np.ndarray] = self._q0_hands()
+        self._hand_target = {s: T.copy() for s, T in self._hand_nominal.items()}
+        self._hand_cmd = {s: T.copy() for s, T in self._hand_nominal.items()}
+        self._clip: Clip | None = None
+        self._clip_t = 0.0
+        self._task_clip: Clip | None = None
+        self._carry: dict[str, np.ndarray] | None = None
+        self._events: list[Event] = []
+        self._swing: SwingReference | None = None
+        self._height_ref = "left"
+        self._ik = None
+        self._hm = None
+        self._reset_step_state()
+
+    # ---- helpers
+
+    def _q0_hands(self) -> dict[str, np.ndarray]:
+        from .state import MeasuredState as _M
+
+        m = _M(np.array([0.0, 0.0, self.cfg.pelvis_height]), np.array([1.0, 0.0, 0.0, 0.0]), self.cfg.q0_vector)
+        fr = self.kin.frames(m)
+        return {s: np.linalg.inv(fr["trunk"]) @ fr[f"{s}_hand"] for s in SIDES}
+
+    def _reset_step_state(self) -> None:
+        self._swing = None
+        self._swing_side: str | None = None
+        self._phase_val = 0.0
+        self._support = "both"
+        self._touchdown = False
+        self._step_index: int | None = None
+
+    @staticmethod
+    def _pelvis_pose(fr: dict) -> np.ndarray:
+        T = fr["pelvis"]
+        return np.array([T[0, 3], T[1, 3], float(yaw_of_mat(T[:3, :3]))])
+
+    def _report_failure(self, msg: str) -> None:
+        r = self.reports[self._task]
+        r.ok = False
+        r.message = (r.message + "; " if r.message else "") + msg
+
+    def ik(self):
+        """The planning IK (reach/place targets); built on first use."""
+        if self._ik is None:
+            from ..wbik.solver import WholeBodyIK
+
+            self._ik = WholeBodyIK(self.cfg)
+        return self._ik
+
+    def heightmap(self):
+        if self._hm is None:
+            from ..terrain.terrain import Terrain
+
+            self._hm = Terrain.from_scenario(self.scen).heightmap()
+        return self._hm
+
+    def _posture_of(self, spec: PostureSpec | None) -> np.ndarray | None:
+        if spec is None:
+            return None
+        return np.array([spec.height or self.cfg.pelvis_height, spec.roll, spec.pitch, spec.yaw])
+
+    def _clip_of(self, ref: ClipRef | None) -> Clip | None:
+        if ref is None:
+            return None
+        if ref.procedural is not None:
+            return procedural_clip(ref.procedural, self.cfg)
+        return load_clip(self.scen.resolve(ref.file or ""))
+
+    def _targets_reached(self) -> bool:
+        if self._posture_cmd is None or not np.allclose(self._posture_cmd, self._posture_target, atol=self.p.reach_tol[0]):
+            return False
+        tgt = getattr(self, "_hand_target_eff", self._hand_target)
+        return all(_pose_close(self._hand_cmd[s], tgt[s], self.p.reach_tol) for s in SIDES)
+
+    def _stance(self, fr: dict) -> Stance:
+        return Stance(foot_pose_of(fr["left_foot"]), foot_pose_of(fr["right_foot"]))
+
+    # ---- task expansion
+
+    def _expand(self, i: int, fr: dict) -> list[_Action]:
+        task = self.scen.tasks[i]
+        p = self.p
+        self._task_clip = None
+        post = self._posture_of(getattr(task, "posture", None))
+        if post is not None:
+            self._posture_target = post
+        if isinstance(task, StandTask):
+            return [_Stand("stand", task.duration)]
+        if isinstance(task, WalkTask):
+            self._task_clip = self._clip_of(task.clip)
+            return [_Walk("walk", np.array(task.to, float), task.speed), _Stand("settle", p.settle_time)]
+        if isinstance(task, FootstepsTask):
+            self._task_clip = self._clip_of(task.clip)
+            start = self._stance(fr)
+            if task.steps is not None:
+                hm = self.heightmap()
+                tg = []
+                for sp in task.steps:
+                    z = float(hm.lookup(np.array(sp.xy[0]), np.array(sp.xy[1]))) if sp.z is None else sp.z
+                    if not math.isfinite(z):
+                        raise GeneratorError(f"{self.scen.name}: tasks.{i}: step at {sp.xy} lies off the height map")
+                    tg.append((sp.side, FootPose(float(sp.xy[0]), float(sp.xy[1]), z, float(sp.yaw))))
+                plan = explicit_plan(self.cfg, start, tg, p.step_duration)
+            else:
+                assert task.goal is not None
+                plan = self.planner(self.scen, start, tuple(task.goal), task.planner)
+            self.reports[i].plan = plan
+            return [_Steps("steps", plan), _Stand("settle", p.settle_time)]
+        if isinstance(task, ReachTask):
+            return self._expand_reach(i, task, fr)
+        if isinstance(task, CarryTask):
+            return self._expand_carry(i, task, fr)
+        if isinstance(task, PlaceTask):
+            return self._expand_place(i, task, fr)
+        if isinstance(task, ClipTask):
+            clip = self._clip_of(task.clip)
+            assert clip is not None
+            dur = task.clip.duration or clip.duration
+            return [_ClipPlay("clip", clip, dur), _Pose("hands_back", None, dict(self._hand_nominal), 0.0)]
+        raise GeneratorError(f"{self.scen.name}: tasks.{i}: unknown task type {task.type!r}")
+
+    def _expand_reach(self, i: int, task: ReachTask, fr: dict) -> list[_Action]:
+        from ..wbik.reach import select_stance
+        from ..wbik.solver import Posture
+
+        obj = self.scen.object(task.object)
+        post = self._posture_of(task.posture)
+        res = select_stance(self.ik(), self.heightmap(), obj, task.grasp, self._pelvis_pose(fr)[:2], None if post is None else Posture.from_array(post))
+        rep = self.reports[i]
+        rep.reach = res
+        if not res.reachable:
+            rep.ok = False
+            rep.message = res.message
+            return [_Stand("unreachable", self.p.settle_time)]
+        assert res.best is not None and res.best.ik is not None and res.grasp is not None
+        rep.stance, rep.ik = res.stance, res.best.ik
+        steps = transfer_steps(self.cfg, self._stance(fr), res.stance)
+        acts: list[_Action] = []
+        if steps:
+            plan = explicit_plan(self.cfg, self._stance(fr), steps, self.p.step_duration)
+            rep.plan = plan
+            acts += [_Steps("adjust", plan), _Stand("settle", self.p.settle_time)]
+        ik = self.ik()
+        T_trunk = _frame_of_q(ik, res.best.ik.q, "trunk")
+        hands = dict(self._hand_target)
+        for s, T in res.grasp.hands.items():
+            hands[s] = np.linalg.inv(T_trunk) @ T
+        self._grasp = res.grasp
+        acts.append(_Pose("grasp", res.best.ik.posture.as_array(), hands, self.p.grasp_hold))
+        return acts
+
+    def _expand_carry(self, i: int, task: CarryTask, fr: dict) -> list[_Action]:
+        g = getattr(self, "_grasp", None)
+        if g is None or g.object != task.object:
+            self.reports[i].ok = False
+            self.reports[i].message = f"carry '{task.object}': no grasp of it (the reach before failed or is missing)"
+            return [_Stand("no_grasp", self.p.settle_time)]
+        ev = Event("attach", task.object, tuple(g.hands), {s: T.copy() for s, T in g.T_hand_object.items()})
+        # carry pose: the object at carry_offset in the torso frame, same grasp relative to it
+        T_to = np.eye(4)
+        T_to[:3, 3] = self.p.carry_offset
+        hands = dict(self._hand_nominal)
+        for s, T_ho in g.T_hand_object.items():
+            hands[s] = T_to @ np.linalg.inv(T_ho)
+        self._carry = {s: T.copy() for s, T in hands.items()}
+        return [_Emit("attach", ev), _Pose("lift", self._nominal_posture.copy(), hands, 0.2)]
+
+    def _expand_place(self, i: int, task: PlaceTask, fr: dict) -> list[_Action]:
+        from ..wbik.solver import HandTarget, IKTargets, Posture
+
+        g = getattr(self, "_grasp", None)
+        if g is None or g.object != task.object or task.object not in self.attached:
+            self.reports[i].ok = False
+            self.reports[i].message = f"place '{task.object}': it is not carried"
+            return [_Stand("not_carried", self.p.settle_time)]
+        rel = Event("release", task.object, tuple(g.hands))
+        acts: list[_Action] = []
+        if task.at is not None:
+            heading = float(self._pelvis_pose(fr)[2])
+            T_obj = np.eye(4)
+            T_obj[:3, :3] = rot_z(heading)
+            T_obj[:3, 3] = task.at
+            hands_w = {s: T_obj @ np.linalg.inv(T_ho) for s, T_ho in g.T_hand_object.items()}
+            ik = self.ik()
+            st = self._stance(fr)
+            from ..wbik.reach import foot_T
+
+            mid = np.array([(st.left.x + st.right.x) / 2, (st.left.y + st.right.y) / 2])
+            ik.reset_standing(mid, heading, min(st.left.z, st.right.z))
+            res = ik.solve(IKTargets(foot_T(st.left), foot_T(st.right), posture=Posture.from_array(self._posture_target), heading=heading,
+                                     hands={s: HandTarget(T) for s, T in hands_w.items()}))
+            rep = self.reports[i]
+            rep.ik = res
+            if not res.feasible:
+                rep.ok = False
+                rep.message = f"unreachable: place '{task.object}' at {tuple(task.at)} from the current stance: " + "; ".join(res.reasons)
+            T_trunk = _frame_of_q(ik, res.q, "trunk")
+            hands = dict(self._hand_target)
+            for s, T in hands_w.items():
+                hands[s] = np.linalg.inv(T_trunk) @ T
+            acts.append(_Pose("place", res.posture.as_array(), hands, self.p.grasp_hold))
+        acts += [_Emit("release", rel), _Pose("hands_back", self._nominal_posture.copy(), dict(self._hand_nominal), 0.0)]
+        self._carry = None
+        return acts
+
+    # ---- the tick
+
+    def tick(self, measured: MeasuredState) -> CommandTick:
+        """One policy step: read the measured state, advance the state machine, emit the command."""
+        fr = self.kin.frames(measured)
+        p = self.p
+        self._events = []
+        self._reset_step_state()
+        if self._posture_cmd is None:
+            self._posture_cmd = self._posture_target.copy()
+        while not self._done:
+            if not self._queue:
+                if self._task >= 0:
+                    self.reports[self._task].t_end = self.t
+                self._task += 1
+                if self._task >= len(self.scen.tasks):
+                    self._done = True
+                    self._task = len(self.scen.tasks) - 1
+                    break
+                self.reports[self._task].t_start = self.t
+                self._queue = self._expand(self._task, fr)
+                self._queue[0].start(self, fr)
+            act = self._queue[0]
+            if act.tick(self, fr):
+                self._queue.pop(0)
+                if self._queue:
+                    self._queue[0].start(self, fr)
+                if self._mode != "step" or self._swing is None:
+                    continue
+            break
+        if self._done:
+            self._mode = "stand"
+            self._reset_step_state()
+            self._vel[:] = 0.0
+        # clip targets (task clip or clip task)
+        clip = self._clip or self._task_clip
+        post_target = self._posture_target.copy()
+        hand_target = dict(self._hand_target)
+        if self._carry is not None:
+            hand_target.update(self._carry)
+        if clip is not None:
+            smp = clip.sample(self._clip_t)
+            self._clip_t += p.dt
+            for s in SIDES:
+                if self._carry is None or s not in self._carry:
+                    hand_target[s] = smp.hands[s]
+            ok = ~np.isnan(smp.posture)
+            post_target[ok] = smp.posture[ok]
+        # blend
+        lim = np.array([p.posture_rate[0], *([p.posture_rate[1]] * 3)]) * p.dt
+        self._posture_cmd = _rate_limit(self._posture_cmd, post_target, lim)
+        for s in SIDES:
+            self._hand_cmd[s] = _blend_pose(self._hand_cmd[s], hand_target[s], p.hand_speed * p.dt, p.hand_turn_rate * p.dt)
+        self._hand_target_eff = hand_target
+        # command vector
+        c = np.zeros(15)
+        phase = np.zeros(2)
+        c[3:7] = self._posture_cmd
+        mode = self._mode
+        if mode == "walk":
+            c[0:3] = self._vel
+            ph = (self._gait_t / p.gait_period) % 1.0
+            phase[:] = [ph, (ph + 0.5) % 1.0]
+        elif mode == "step" and self._swing is not None:
+            k = SIDES.index(self._swing.side)
+            sr = self._swing.command
+            c[7 + 4 * k : 11 + 4 * k] = [sr.x, sr.y, sr.z, sr.yaw]
+            phase[k] = self._phase_val
+        support = self._support if mode == "step" else "both"
+        if mode == "step":
+            self._last_height_ref = self._height_ref
+        href = getattr(self, "_last_height_ref", None) or self._lower_foot(fr)
+        hands_world = {s: fr["trunk"] @ self._hand_cmd[s] for s in SIDES}
+        tick = CommandTick(
+            t=self.t,
+            command=c,
+            phase=phase,
+            mode=mode,
+            hands_torso={s: T.copy() for s, T in self._hand_cmd.items()},
+            hands_world=hands_world,
+            swing=self._swing if mode == "step" else None,
+            step_index=self._step_index if mode == "step" else None,
+            touchdown=self._touchdown,
+            support=support,  # type: ignore[arg-type]
+            height_ref=href,  # type: ignore[arg-type]
+            task_index=self._task,
+            task_type=self.scen.tasks[self._task].type if self.scen.tasks else "",
+            attached={k: list(v) for k, v in self.attached.items()},
+            events=list(self._events),
+            done=self._done,
+        )
+        self.t += p.dt
+        return tick
+
+    @staticmethod
+    def _lower_foot(fr: dict) -> str:
+        return "left" if fr["left_foot"][2, 3] <= fr["right_foot"][2, 3] + 1e-6 else "right"
+
+    @property
+    def done(self) -> bool:
+        return self._done
+
+
+def _frame_of_q(ik, q: np.ndarray, name: str) -> np.ndarray:
+    """World pose of a frame at configuration ``q`` (restores the IK's warm start)."""
+    keep = ik.q
+    ik.reset(q)
+    T = ik.frame(name)
+    ik.reset(keep)
+    return T

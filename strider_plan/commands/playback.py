@@ -1,0 +1,257 @@
+"""Kinematic playback: the whole-body IK poses the robot through the command stream.
+
+An ideal tracker stands in for the policies: each tick the generator reads the IK's current
+configuration as the measured state and emits its command; the IK then poses the robot so that
+
+* stepping: the stance foot stays, the swing foot follows the tick's swing reference (eq. 11),
+  the CoM stays over the support polygon;
+* walking: the pelvis moves by the commanded velocity (pelvis heading frame), each foot swings
+  during its phase window [0.3, 0.7] to the nominal foothold under the pelvis predicted for
+  mid-stance, and lands on the terrain;
+* posture channels are the IK's posture task (height above ``tick.height_ref``'s sole);
+* the hands track ``tick.hands_torso`` (torso-frame targets, like the upper policy).
+
+Attached objects ride on their hands. Every tick records the IK residuals; at each touchdown and
+at the end of each reach/place pose the residuals count toward the task's figures.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from ..frames import rot_z, wrap_angle
+from ..planning.swing import LIFT_OFF, TOUCH_DOWN, swing_height, swing_horizontal, swing_progress
+from ..robots import SIDES, RobotConfig, load_robot_config
+from ..scenario import Scenario
+from ..wbik.grasp import object_pose
+from ..wbik.solver import HandTarget, IKParams, IKTargets, Posture, WholeBodyIK, pose
+from .generator import CommandGenerator, GeneratorParams, TaskReport, plan_to_goal
+from .state import CommandTick, MeasuredState
+
+__all__ = ["PlaybackParams", "TickRecord", "TaskFigures", "PlaybackResult", "KinematicPlayback"]
+
+
+@dataclass(frozen=True)
+class PlaybackParams:
+    #: IK iterations per tick (warm start from the previous tick).
+    iterations: int = 25
+    #: Hard stop of a playback (s of scenario time) when the generator never finishes.
+    max_time: float = 300.0
+
+
+@dataclass
+class TickRecord:
+    t: float
+    mode: str
+    task_index: int
+    touchdown: bool
+    q: np.ndarray
+    command: np.ndarray
+    phase: np.ndarray
+    #: Largest foot / hand residual (m, rad) of this tick's IK.
+    foot_position: float
+    foot_orientation: float
+    hand_position: float
+    hand_orientation: float
+    feasible: bool
+    solve_time_s: float
+    iterations: int
+    objects: dict[str, np.ndarray] = field(default_factory=dict)
+
+
+@dataclass
+class TaskFigures:
+    index: int
+    type: str
+    ok: bool
+    message: str
+    #: Residuals at the task's evaluation ticks (touchdowns; end of a reach/place pose).
+    max_position_residual_m: float = 0.0
+    max_orientation_residual_deg: float = 0.0
+    evaluated_ticks: int = 0
+    #: Largest residual over all of the task's ticks.
+    max_position_any_m: float = 0.0
+    report: TaskReport | None = None
+
+    def to_json(self) -> dict:
+        r = self.report
+        d = {
+            "index": self.index,
+            "type": self.type,
+            "ok": self.ok,
+            "reachable": self.ok,
+            "message": self.message,
+            "max_position_residual_m": self.max_position_residual_m,
+            "max_orientation_residual_deg": self.max_orientation_residual_deg,
+            "evaluated_ticks": self.evaluated_ticks,
+            "max_position_residual_any_tick_m": self.max_position_any_m,
+        }
+        if r is not None and r.stance is not None:
+            d["stance"] = {s: {k: getattr(r.stance.foot(s), k) for k in ("x", "y", "z", "yaw")} for s in SIDES}
+        if r is not None and r.ik is not None:
+            ik = r.ik
+            d["posture"] = dict(zip(("height", "roll", "pitch", "yaw"), map(float, ik.posture.as_array())))  # type: ignore[attr-defined]
+            d["ik_residuals"] = {k: v.to_json() for k, v in ik.residuals.items()}  # type: ignore[attr-defined]
+            d["ik_feasible"] = bool(ik.feasible)  # type: ignore[attr-defined]
+        if r is not None and r.plan is not None:
+            d["steps"] = len(r.plan.steps)
+        return d
+
+
+@dataclass
+class PlaybackResult:
+    scenario: str
+    ticks: list[TickRecord]
+    tasks: list[TaskFigures]
+    done: bool
+    generator: CommandGenerator
+
+    @property
+    def solve_times(self) -> np.ndarray:
+        return np.array([r.solve_time_s for r in self.ticks])
+
+    def touchdown_residuals(self) -> np.ndarray:
+        return np.array([r.foot_position for r in self.ticks if r.touchdown])
+
+
+class KinematicPlayback:
+    def __init__(
+        self,
+        scen: Scenario,
+        cfg: RobotConfig | None = None,
+        gen_params: GeneratorParams = GeneratorParams(),
+        ik_params: IKParams = IKParams(),
+        params: PlaybackParams = PlaybackParams(),
+        planner=plan_to_goal,
+    ) -> None:
+        self.scen = scen
+        self.cfg = load_robot_config(scen.robot) if cfg is None else cfg
+        self.p = params
+        self.ik = WholeBodyIK(self.cfg, ik_params)
+        self.gen = CommandGenerator(scen, self.cfg, gen_params, planner=planner)
+        x, y, yaw = scen.start
+        z0 = float(self.gen.heightmap().lookup(np.array(x), np.array(y)))
+        self.ik.reset_standing(np.array([x, y]), yaw, z0 if math.isfinite(z0) else 0.0)
+        self.feet = {s: self.ik.frame(f"{s}_foot") for s in SIDES}
+        for s in SIDES:  # flatten onto the terrain at the start
+            T = self.feet[s]
+            T[:3, :3] = rot_z(yaw)
+        self.objects = {o.name: object_pose(o) for o in scen.objects}
+        self._T_hand_obj: dict[str, tuple[str, np.ndarray]] = {}
+        half = [float(np.linalg.norm(self.feet["left"][:2, 3] - self.feet["right"][:2, 3]) / 2)]
+        self._half_width = half[0]
+        self._pelvis = np.array([x, y, yaw], dtype=float)
+        self._walk_swing: dict[str, tuple[np.ndarray, np.ndarray] | None] = {s: None for s in SIDES}
+
+    # ---- walking emulation
+
+    def _walk_feet(self, tick: CommandTick, dt: float) -> str:
+        v = tick.command[:3]
+        yaw = self._pelvis[2]
+        self._pelvis[:2] += rot_z(yaw)[:2, :2] @ v[:2] * dt
+        self._pelvis[2] = wrap_angle(yaw + v[2] * dt)
+        T = self.gen.p.gait_period
+        support = "both"
+        for k, s in enumerate(SIDES):
+            ph = float(tick.phase[k])
+            if LIFT_OFF <= ph <= TOUCH_DOWN:
+                if self._walk_swing[s] is None:
+                    # target: nominal foot under the pelvis predicted at mid-stance after touchdown
+                    t_ahead = (TOUCH_DOWN - ph) * T + 0.25 * T
+                    yaw_f = self._pelvis[2] + v[2] * t_ahead
+                    xy = self._pelvis[:2] + rot_z(self._pelvis[2])[:2, :2] @ v[:2] * t_ahead
+                    off = rot_z(yaw_f)[:2, :2] @ np.array([0.0, self._half_width if s == "left" else -self._half_width])
+                    p = xy + off
+                    z = float(self.gen.heightmap().lookup(np.array(p[0]), np.array(p[1])))
+                    self._walk_swing[s] = (self.feet[s].copy(), pose(rot_z(yaw_f), np.array([p[0], p[1], z])))
+                a, b = self._walk_swing[s]  # type: ignore[misc]
+                sp = float(swing_progress(ph + dt / T))
+                w = float(swing_horizontal(sp))
+                ya, yb = np.arctan2(a[1, 0], a[0, 0]), np.arctan2(b[1, 0], b[0, 0])
+                pz = float(swing_height(sp, a[2, 3], b[2, 3], self.cfg.step_model.swing_clearance))
+                pxy = a[:2, 3] + w * (b[:2, 3] - a[:2, 3])
+                self.feet[s] = pose(rot_z(ya + w * wrap_angle(yb - ya)), np.array([pxy[0], pxy[1], pz]))
+                support = "right" if s == "left" else "left"
+            else:
+                if self._walk_swing[s] is not None:
+                    self.feet[s] = self._walk_swing[s][1]  # type: ignore[index]
+                    self._walk_swing[s] = None
+        return support
+
+    # ---- run
+
+    def step(self) -> tuple[CommandTick, TickRecord]:
+        dt = self.gen.p.dt
+        meas = MeasuredState.from_pin_q(self.cfg, self.ik.model, self.ik.q, self.gen.t)
+        tick = self.gen.tick(meas)
+        pelvis_xy = None
+        heading = None
+        com = True
+        if tick.mode == "walk":
+            support = self._walk_feet(tick, dt)
+            pelvis_xy, heading, com = self._pelvis[:2].copy(), float(self._pelvis[2]), False
+        else:
+            for s in SIDES:  # a walk ended mid-swing: land the foot
+                if self._walk_swing[s] is not None:
+                    self.feet[s] = self._walk_swing[s][1]  # type: ignore[index]
+                    self._walk_swing[s] = None
+            support = tick.support
+            if tick.swing is not None:
+                sw = tick.swing
+                self.feet[sw.side] = pose(rot_z(sw.yaw), sw.position)
+            T = self.ik.frame("pelvis")
+            self._pelvis = np.array([T[0, 3], T[1, 3], np.arctan2(T[1, 0], T[0, 0])])
+        hands = {s: HandTarget(tick.hands_torso[s], "torso") for s in SIDES}
+        tg = IKTargets(
+            self.feet["left"].copy(), self.feet["right"].copy(), support=support, posture=Posture.from_array(tick.posture),
+            height_ref=tick.height_ref, heading=heading, hands=hands, pelvis_xy=pelvis_xy, com_constraint=com,
+        )
+        res = self.ik.solve(tg, max_iterations=self.p.iterations, clamp_posture=False)
+        for ev in tick.events:
+            if ev.kind == "attach":
+                s = ev.hands[0]
+                self._T_hand_obj[ev.object] = (s, ev.T_hand_object[s])
+            else:
+                self._T_hand_obj.pop(ev.object, None)
+        for name, (s, T_ho) in self._T_hand_obj.items():
+            self.objects[name] = self.ik.frame(f"{s}_hand") @ T_ho
+        fp = [res.residuals[f"{s}_foot"] for s in SIDES]
+        hp = [res.residuals[f"{s}_hand"] for s in SIDES]
+        rec = TickRecord(
+            tick.t, tick.mode, tick.task_index, tick.touchdown, res.q, tick.command.copy(), tick.phase.copy(),
+            max(r.position for r in fp), max(r.orientation for r in fp), max(r.position for r in hp), max(r.orientation for r in hp),
+            res.feasible, res.solve_time_s, res.iterations, {k: v.copy() for k, v in self.objects.items()},
+        )
+        return tick, rec
+
+    def run(self) -> PlaybackResult:
+        ticks: list[TickRecord] = []
+        n_max = int(self.p.max_time * self.gen.p.rate)
+        for _ in range(n_max):
+            tick, rec = self.step()
+            ticks.append(rec)
+            if tick.done:
+                break
+        return PlaybackResult(self.scen.name, ticks, self._figures(ticks), self.gen.done, self.gen)
+
+    def _figures(self, ticks: list[TickRecord]) -> list[TaskFigures]:
+        out = []
+        for rep in self.gen.reports:
+            mine = [r for r in ticks if r.task_index == rep.index]
+            if rep.type in ("reach", "place", "carry"):
+                ev = mine[-1:] if mine else []
+            else:
+                ev = [r for r in mine if r.touchdown]
+            f = TaskFigures(rep.index, rep.type, rep.ok, rep.message, report=rep)
+            if ev:
+                f.max_position_residual_m = float(max(max(r.foot_position, r.hand_position) for r in ev))
+                f.max_orientation_residual_deg = float(np.rad2deg(max(max(r.foot_orientation, r.hand_orientation) for r in ev)))
+                f.evaluated_ticks = len(ev)
+            if mine:
+                f.max_position_any_m = float(max(max(r.foot_position, r.hand_position) for r in mine))
+            out.append(f)
+        return out
