@@ -1,0 +1,92 @@
+"""The runner end to end: scripted commands -> IK -> replay / hold -> MuJoCo -> metrics, plot, video."""
+
+import json
+
+import numpy as np
+import pytest
+import torch
+
+from strider_plan.robots import load_robot_config
+from strider_plan.scenario import load_scenario, parse_scenario
+from strider_plan.sim.card import CARD_FILE, ModelCard, ObsSection
+from strider_plan.sim.runner import RunOptions, run
+from strider_plan.sim.sources import SourceError
+
+from .test_sim_env import scenario
+
+STEPS = [
+    {"side": "left", "xy": [0.25, 0.12], "yaw": 0.0},
+    {"side": "right", "xy": [0.45, -0.12], "yaw": 0.1},
+    {"side": "left", "xy": [0.55, 0.14], "yaw": 0.1},
+]
+
+
+def steps_scenario():
+    return parse_scenario(
+        {
+            "name": "steps",
+            "terrain": {"resolution": 0.02, "size": [3.0, 2.0], "origin": [-1.0, -1.0], "features": []},
+            "tasks": [{"type": "stand", "duration": 0.2}, {"type": "footsteps", "steps": STEPS}, {"type": "stand", "duration": 0.3}],
+        }
+    )
+
+
+def test_replay_footsteps_writes_metrics_and_plot(tmp_path):
+    res = run(steps_scenario(), RunOptions(lower="replay", upper="replay", json=tmp_path / "m.json", plot=tmp_path / "p.png", progress=False))
+    doc = json.loads((tmp_path / "m.json").read_text())
+    assert set(doc) >= {"fell", "fall_time_s", "summary", "steps"}
+    assert doc["fell"] is False
+    s = doc["summary"]
+    assert s["steps_commanded"] == 3 and s["steps_touched"] == 3
+    # kinematic replay of the IK: footholds within IK tolerance (+ the 2 mm kinematic sink)
+    assert s["e2d_mm_mean"] < 10.0 and s["e3d_mm_mean"] < 12.0 and s["yaw_err_deg_mean"] < 2.0
+    for st, spec in zip(doc["steps"], STEPS):
+        assert st["side"] == spec["side"] and st["target"]["x"] == spec["xy"][0]
+    assert (tmp_path / "p.png").stat().st_size > 10_000
+    assert doc["sim_time_s"] == pytest.approx(3.5, abs=0.03)
+
+
+def test_a_falling_run_still_writes_its_metrics(tmp_path):
+    cfg = load_robot_config("g1")
+    card_dir = tmp_path / "limp"
+    card_dir.mkdir()
+    torch.jit.trace(torch.nn.Linear(588, 15), torch.zeros(1, 588)).save(str(card_dir / "policy.pt"))
+    with torch.no_grad():
+        pass
+    from strider_plan.sim.observations import PAPER_ACTOR_TERMS
+
+    ModelCard(name="limp", role="lower", format="torchscript", file="policy.pt", joints="lower", action_scale=0.0,
+              pd={"legs": {"kp": 2.0, "kd": 0.1}}, observation=ObsSection.from_specs(PAPER_ACTOR_TERMS, 6)).write(card_dir / CARD_FILE)  # fmt: skip
+    scen = scenario()
+    scen = scen.model_copy(update={"tasks": steps_scenario().tasks[:1] + (steps_scenario().tasks[0].model_copy(update={"duration": 3.0}),)})
+    res = run(scen, RunOptions(lower=str(card_dir), upper="hold", json=tmp_path / "f.json", progress=False))
+    doc = json.loads((tmp_path / "f.json").read_text())
+    assert doc["fell"] is True and 0.0 < doc["fall_time_s"] < 3.0
+    assert doc["fall_reason"]
+    assert doc["summary"]["height_mae_cm"] is not None
+    assert cfg.name == "g1"
+
+
+def test_video_is_written(tmp_path):
+    imageio = pytest.importorskip("imageio.v2")
+    scen = steps_scenario().model_copy(update={"tasks": steps_scenario().tasks[:1]})
+    res = run(scen, RunOptions(lower="hold", upper="hold", video=tmp_path / "v.mp4", progress=False))
+    r = imageio.get_reader(str(tmp_path / "v.mp4"))
+    frames = [f for f in r]
+    assert 4 <= len(frames) <= 5  # 0.2 s at 20 fps
+    assert frames[0].shape == (360, 480, 3) and np.asarray(frames[-1]).std() > 5
+    assert res.files["video"].stat().st_size > 1000
+
+
+def test_unsupported_tasks_are_named():
+    scen = load_scenario("scenarios/stairs_box.yaml")
+    with pytest.raises(SourceError, match=r"tasks\.\d+"):
+        run(scen, RunOptions(lower="hold", upper="hold", progress=False, duration=0.1))
+
+
+@pytest.mark.slow
+def test_flat_walk_replay_json_plot_video(tmp_path):
+    res = run("scenarios/flat_walk.yaml", RunOptions(lower="replay", upper="replay", json=tmp_path / "m.json", plot=tmp_path / "p.png", video=tmp_path / "v.mp4", progress=False))
+    doc = json.loads((tmp_path / "m.json").read_text())
+    assert doc["fell"] is False and doc["summary"]["vel_err_mean"] is not None
+    assert (tmp_path / "v.mp4").stat().st_size > 10_000
