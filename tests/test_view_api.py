@@ -7,6 +7,7 @@ import json
 import math
 from pathlib import Path
 
+import numpy as np
 import pytest
 import umsgpack
 from meshcat.servers.tree import find_node
@@ -228,3 +229,17 @@ def test_execute_runs_the_sequence_in_mujoco(server) -> None:
     assert _scene_object(srv, "executed", "feet", "0")["object"]["materials"][0]["color"] == SceneStyle().executed
     assert _scene_object(srv, "executed", "pelvis") is not None
     c.post("clear")
+
+
+def test_cluster_mesh_keeps_shape_and_drops_collapsed_faces() -> None:
+    from strider_plan.viz.robot import cluster_mesh
+
+    # Two triangles of a unit square, plus a sliver whose vertices fall into one cell.
+    tris = np.array([[[0, 0, 0], [1, 0, 0], [1, 1, 0]], [[0, 0, 0], [1, 1, 0], [0, 1, 0]],
+                     [[0.5, 0.5, 0.0], [0.5001, 0.5, 0.0], [0.5, 0.5001, 0.0]]], dtype=float)
+    v, f = cluster_mesh(tris, 0.01)
+    assert len(f) == 2 and len(v) == 5  # the sliver collapsed; the square's 4 corners shared
+    assert np.allclose(np.sort(v[np.unique(f)], axis=0), np.sort(np.array([[0, 0, 0], [1, 0, 0], [1, 1, 0], [0, 1, 0]], float), axis=0))
+    # Orientation is kept: both faces still point +z.
+    n = np.cross(v[f[:, 1]] - v[f[:, 0]], v[f[:, 2]] - v[f[:, 0]])
+    assert np.all(n[:, 2] > 0)

@@ -59,10 +59,12 @@ class ViewApp:
         self.draw.draw_objects(s.scen.objects)
         self.draw.draw_stance(s.start.left, s.start.right)
         if self.with_robot:
-            self.robot = RobotView(s.cfg, self.vis, "strider/robot")
+            self.robot = RobotView(s.cfg, self.vis, "strider/robot", mesh_cell=self.style.robot_mesh_cell)
             x, y, yaw = s.scen.start
             self.robot.stand(x, y, yaw, z=0.5 * (s.start.left.z + s.start.right.z))
-            self.ghost = RobotView(s.cfg, self.vis, "strider/ghost", rgba=self.style.ghost_rgba, model=self.robot.model)
+            self.ghost = RobotView(s.cfg, self.vis, "strider/ghost", rgba=self.style.ghost_rgba, model=self.robot.model,
+                                   geom=self.robot.viz.visual_model,
+                                   mesh_cell=self.style.ghost_mesh_cell)
             self.ghost.hide()
 
     def close(self) -> None:
@@ -84,7 +86,7 @@ class ViewApp:
         empty_request(body, "state")
         out = self.session.state_json()
         out["capabilities"] = self.capabilities()
-        out["style"] = {k: v for k, v in asdict(self.style).items() if isinstance(v, int)}
+        out["style"] = {k: v for k, v in asdict(self.style).items() if isinstance(v, int) and k.endswith(("ed", "plan", "goal", "swing", "color"))}
         out["last"] = None if self.last is None else self.last.to_json()
         return out
 

@@ -11,15 +11,17 @@ from ..scenario import load_scenario
 
 
 def make_server(scenario: str | Path, *, host: str = "127.0.0.1", port: int = 0, save: Path | None = None, robot: bool = True,
-                policies: tuple[str, str] = ("replay", "hold")):
+                policies: tuple[str, str] = ("replay", "hold"), full_meshes: bool = False):
     """A started-on-demand `ViewServer` for a scenario file (validated before anything starts)."""
     from .app import ViewApp
+    from .scene import SceneStyle
     from .server import ViewServer
     from .session import FootstepSession
 
     scen = load_scenario(scenario)
     session = FootstepSession(scen, save_path=save)
-    return ViewServer(lambda zmq_url: ViewApp(session, zmq_url, robot=robot, policies=policies), host=host, port=port)
+    style = SceneStyle(robot_mesh_cell=None, ghost_mesh_cell=None) if full_meshes else SceneStyle()
+    return ViewServer(lambda zmq_url: ViewApp(session, zmq_url, robot=robot, policies=policies, style=style), host=host, port=port)
 
 
 def _view(args: argparse.Namespace) -> int:
@@ -30,7 +32,7 @@ def _view(args: argparse.Namespace) -> int:
     if args.save is not None and args.save.suffix not in (".yaml", ".yml"):
         raise UserError(f"--save must name a .yaml file, got {args.save}")
     server = make_server(args.scenario, host=args.host, port=args.port or 0, save=args.save, robot=not args.no_robot,
-                         policies=(args.lower, args.upper))
+                         policies=(args.lower, args.upper), full_meshes=args.full_meshes)
     try:
         server.start()
     except OSError as e:
@@ -56,6 +58,7 @@ def register(commands: argparse._SubParsersAction, bench: argparse._SubParsersAc
     p.add_argument("--host", default="127.0.0.1", help="interface to bind (default 127.0.0.1; anything else exposes the page)")
     p.add_argument("--save", type=Path, default=None, help="scenario YAML that the page's Save button writes")
     p.add_argument("--no-robot", action="store_true", help="do not load the robot meshes (faster start)")
+    p.add_argument("--full-meshes", action="store_true", help="send the URDF meshes unsimplified (for a browser with a GPU)")
     p.add_argument("--lower", default="replay", help="lower-body policy Execute runs (as `strider-plan run --lower`; default replay)")
     p.add_argument("--upper", default="hold", help="upper-body policy Execute runs (default hold)")
     p.set_defaults(func=_view)

@@ -44,6 +44,10 @@ class SceneStyle:
     #: Most vertices of the terrain mesh; a finer height map is subsampled to stay below it.
     max_terrain_vertices: int = 250_000
     ghost_rgba: tuple[float, float, float, float] = (0.3, 0.75, 1.0, 0.35)
+    #: Vertex-clustering cell (m) of the robot's and the ghost's meshes; None sends the URDF meshes
+    #: unchanged (`strider_plan.viz.robot`: ~290 k triangles, slow without a GPU).
+    robot_mesh_cell: float | None = 0.004
+    ghost_mesh_cell: float | None = 0.008
 
 
 def quiet_visualizer(zmq_url: str) -> meshcat.Visualizer:
