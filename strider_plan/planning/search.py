@@ -38,23 +38,28 @@ class SearchParams:
     #: Candidate yaw changes as fractions of the step model's max_yaw.
     yaw_fractions: tuple[float, ...] = (-1.0, -0.5, 0.0, 0.5, 1.0)
     #: Step cost: w_step per step, plus per metre of |dz|, per radian of |dyaw|, per metre of
-    #: lateral distance from the nominal stance width, per metre stepped backward.
+    #: lateral distance from the nominal stance width, per metre stepped backward, per metre of
+    #: swing apex above the base clearance.
     w_step: float = 1.0
     w_height: float = 1.0
     w_yaw: float = 0.2
     w_width: float = 1.0
     w_backward: float = 1.0
+    #: Cost per metre of swing apex above the step model's base clearance (prefers footholds
+    #: that need no high swing, e.g. away from the next riser).
+    w_swing: float = 2.0
     #: Weighted-A* inflation of the lattice planner's heuristic (1 = optimal step cost).
-    astar_weight: float = 2.0
+    astar_weight: float = 3.0
     #: Greedy weight of the guided search's path-progress heuristic.
     guided_weight: float = 3.0
     #: Penalty per metre of a foot's deviation from its lane beside the body path (guided only).
     w_lane: float = 2.0
     #: Guided candidates farther than this from their lane are dropped (m).
-    corridor_halfwidth: float = 0.35
+    corridor_halfwidth: float = 0.5
     #: Candidates pushed per expansion (best by f), after the swing check.
     keep_per_expansion: int = 24
-    #: Candidates run through the filter at a time, best-first by their pre-filter cost.
+    #: Candidates run through the filter in the first chunk (later chunks double), best-first by
+    #: their pre-filter cost.
     eval_chunk: int = 96
     #: Duplicate detection grid for placed feet (m, rad).
     dedupe_xy: float = 0.02
@@ -192,8 +197,10 @@ def footstep_search(
         got_i: list[np.ndarray] = []
         got_c: list[np.ndarray] = []
         n_got = 0
-        for c0 in range(0, order.size, params.eval_chunk):
-            sub = order[c0:c0 + params.eval_chunk]
+        c0, chunk = 0, params.eval_chunk
+        while c0 < order.size:  # chunks double, so a node whose candidates mostly fail costs few filter calls
+            sub = order[c0:c0 + chunk]
+            c0, chunk = c0 + chunk, 2 * chunk
             chk = checker.check(stance, swing_from, sign, x[sub], y[sub], yaw[sub], with_swing=False)
             _count(rej, chk.reasons)
             ok = np.flatnonzero(chk.accepted)
@@ -220,7 +227,7 @@ def footstep_search(
         for k in np.flatnonzero(~bad):
             i = int(idx[k])
             placed = np.array([x[i], y[i], zs[k], yaw[i]])
-            g = node.g + float(cost[k] + extra[k])
+            g = node.g + float(cost[k] + extra[k]) + params.w_swing * (float(sw[k]) - model.swing_clearance)
             key = (side, round(placed[0] / params.dedupe_xy), round(placed[1] / params.dedupe_xy), round(placed[3] / params.dedupe_yaw))
             if best_g.get(key, np.inf) <= g:
                 continue
