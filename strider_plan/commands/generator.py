@@ -98,8 +98,11 @@ class GeneratorParams:
     hand_turn_rate: float = 1.5
     #: Hold (s) once posture and hands have reached a reach/place pose.
     grasp_hold: float = 0.5
-    #: Carried object's centre in the torso frame (m) and its yaw there (rad).
+    #: Bimanual carry: the object's centre in the torso frame (m), axes along the torso's.
     carry_offset: tuple[float, float, float] = (0.32, 0.0, -0.12)
+    #: One-hand carry: the hand at its q0 torso-frame position plus this offset (m; y toward the
+    #: midline), keeping the grasp's torso-frame orientation.
+    carry_hand_offset: tuple[float, float, float] = (0.10, 0.03, 0.06)
     #: Blend targets count as reached within these (m, rad).
     reach_tol: tuple[float, float] = (1e-3, 1e-3)
     #: Upper bound of a Pose action (s) before it is reported not converged.
@@ -130,6 +133,10 @@ class TaskReport:
 # --------------------------------------------------------------------------- plans
 
 
+#: Wall-clock budget (s) of one planner call from the generator.
+PLANNER_TIME_LIMIT = 10.0
+
+
 def plan_to_goal(scen: Scenario, start: Stance, goal: tuple[float, float, float], planner: str | None = None) -> FootstepPlan:
     """The footstep planner (issue 3, ``strider_plan.planning``), imported on use.
 
@@ -139,7 +146,7 @@ def plan_to_goal(scen: Scenario, start: Stance, goal: tuple[float, float, float]
         from ..planning.planner import FootstepPlanner, PlannerParams
     except ImportError as e:  # pragma: no cover - depends on the planner being installed
         raise GeneratorError(f"footsteps with a goal need the footstep planner strider_plan.planning.planner ({e})") from None
-    params = PlannerParams() if planner is None else PlannerParams(planner=planner)
+    params = PlannerParams(time_limit=PLANNER_TIME_LIMIT) if planner is None else PlannerParams(planner=planner, time_limit=PLANNER_TIME_LIMIT)
     fp = _planner_cache(scen, params, FootstepPlanner)
     plan = fp.plan(start, tuple(goal))
     if plan.status != "solved":
@@ -652,11 +659,18 @@ class CommandGenerator:
             return [_Stand("no_grasp", self.p.settle_time)]
         ev = Event("attach", task.object, tuple(g.hands), {s: T.copy() for s, T in g.T_hand_object.items()})
         # carry pose: the object at carry_offset in the torso frame, same grasp relative to it
-        T_to = np.eye(4)
-        T_to[:3, 3] = self.p.carry_offset
         hands = dict(self._hand_nominal)
-        for s, T_ho in g.T_hand_object.items():
-            hands[s] = T_to @ np.linalg.inv(T_ho)
+        if len(g.hands) > 1:
+            T_to = np.eye(4)
+            T_to[:3, 3] = self.p.carry_offset
+            for s, T_ho in g.T_hand_object.items():
+                hands[s] = T_to @ np.linalg.inv(T_ho)
+        else:
+            (s,) = g.hands
+            H = self._hand_target[s].copy()  # the grasp's torso-frame pose: keep its orientation
+            off = np.array(self.p.carry_hand_offset) * np.array([1.0, 1.0 if s == "right" else -1.0, 1.0])
+            H[:3, 3] = self._hand_nominal[s][:3, 3] + off
+            hands[s] = H
         self._carry = {s: T.copy() for s, T in hands.items()}
         return [_Emit("attach", ev), _Pose("lift", self._nominal_posture.copy(), hands, 0.2)]
 

@@ -38,7 +38,7 @@ __all__ = ["PlaybackParams", "TickRecord", "TaskFigures", "PlaybackResult", "Kin
 @dataclass(frozen=True)
 class PlaybackParams:
     #: IK iterations per tick (warm start from the previous tick).
-    iterations: int = 25
+    iterations: int = 5
     #: Hard stop of a playback (s of scenario time) when the generator never finishes.
     max_time: float = 300.0
 

@@ -1,0 +1,125 @@
+"""Commands: `ik` (kinematic playback of a scenario: posture, hand targets, residuals, reach) and
+`bench ik` (IK solve times)."""
+
+from __future__ import annotations
+
+import argparse
+import json
+import time
+from pathlib import Path
+
+import numpy as np
+
+from ..scenario import load_scenario
+
+
+def _fmt_pose(T: np.ndarray) -> str:
+    from ..frames import rpy_from_mat
+
+    r = np.rad2deg(rpy_from_mat(T[:3, :3]))
+    return f"({T[0, 3]:+.3f}, {T[1, 3]:+.3f}, {T[2, 3]:+.3f}) rpy ({r[0]:+.0f}, {r[1]:+.0f}, {r[2]:+.0f}) deg"
+
+
+def _ik(args: argparse.Namespace) -> int:
+    from ..commands.generator import GeneratorError
+    from ..commands.playback import KinematicPlayback, PlaybackParams
+    from ..cli import UserError
+
+    scen = load_scenario(args.scenario)
+    pb = KinematicPlayback(scen, params=PlaybackParams(iterations=args.iterations))
+    t0 = time.perf_counter()
+    try:
+        res = pb.run()
+    except GeneratorError as e:
+        raise UserError(str(e)) from None
+    wall = time.perf_counter() - t0
+    st = res.solve_times * 1e3
+    td = res.touchdown_residuals()
+    print(f"{scen.name}: {len(res.ticks)} ticks ({len(res.ticks) / pb.gen.p.rate:.1f} s) in {wall:.1f} s, done={res.done}")
+    for f in res.tasks:
+        rep = f.report
+        verdict = "ok" if f.ok else "FAILED"
+        print(f"  [{f.index}] {f.type:9s} {verdict:6s} residual {f.max_position_residual_m * 100:.2f} cm / {f.max_orientation_residual_deg:.2f} deg"
+              f" ({f.evaluated_ticks} evaluated ticks)")
+        if rep is not None and rep.ik is not None:
+            ik = rep.ik
+            h, r, p, y = ik.posture.as_array()
+            print(f"        posture h={h:.3f} m roll={np.rad2deg(r):+.1f} pitch={np.rad2deg(p):+.1f} yaw={np.rad2deg(y):+.1f} deg; IK "
+                  + ", ".join(f"{k} {v.position * 100:.2f} cm/{np.rad2deg(v.orientation):.1f} deg" for k, v in ik.residuals.items()))
+        if rep is not None and rep.reach is not None and rep.reach.grasp is not None:
+            for s, T in rep.reach.grasp.hands.items():
+                print(f"        {s} hand grasp {_fmt_pose(T)}")
+        if rep is not None and rep.stance is not None:
+            st_ = rep.stance
+            print(f"        stance left ({st_.left.x:.3f}, {st_.left.y:.3f}, {st_.left.z:.3f}, {st_.left.yaw:+.2f}) "
+                  f"right ({st_.right.x:.3f}, {st_.right.y:.3f}, {st_.right.z:.3f}, {st_.right.yaw:+.2f})")
+        if f.message:
+            print(f"        {f.message}")
+    if len(td):
+        print(f"  touchdown foot residual: max {td.max() * 1000:.2f} mm over {len(td)} steps")
+    print(f"  IK per tick ({args.iterations} iterations max, warm start): mean {st.mean():.3f} ms, median {np.median(st):.3f} ms, p95 {np.percentile(st, 95):.3f} ms")
+    if args.json:
+        doc = {
+            "scenario": scen.name,
+            "done": res.done,
+            "ticks": len(res.ticks),
+            "tasks": [f.to_json() for f in res.tasks],
+            "touchdown_foot_residual_max_m": float(td.max()) if len(td) else None,
+            "ik_tick_ms": {"mean": float(st.mean()), "median": float(np.median(st)), "p95": float(np.percentile(st, 95)), "max": float(st.max())},
+        }
+        Path(args.json).write_text(json.dumps(doc, indent=1, default=float))
+        print(f"  wrote {args.json}")
+    if args.html:
+        from .recording import write_recording
+
+        out = write_recording(pb, res, Path(args.html), stride=args.stride)
+        print(f"  wrote {out}")
+    return 0 if all(f.ok for f in res.tasks) else 1
+
+
+def _bench_ik(args: argparse.Namespace) -> int:
+    from ..robots import load_robot_config
+    from .solver import HandTarget, IKTargets, Posture, WholeBodyIK
+
+    cfg = load_robot_config(args.robot)
+    ik = WholeBodyIK(cfg)
+    TL, TR = ik.frame("left_foot"), ik.frame("right_foot")
+    hands0 = {s: ik.frame(f"{s}_hand") for s in ("left", "right")}
+    rng = np.random.default_rng(0)
+    one, warm, cold, cold_it = [], [], [], []
+    for k in range(args.n):
+        off = rng.uniform([-0.05, -0.05, -0.1], [0.15, 0.05, 0.1])
+        post = Posture(cfg.pelvis_height - rng.uniform(0.0, 0.12), 0.0, rng.uniform(0.0, 0.3), 0.0)
+        hands = {s: HandTarget(np.block([[T[:3, :3], (T[:3, 3] + off)[:, None]], [np.zeros((1, 3)), np.ones((1, 1))]])) for s, T in hands0.items()}
+        tg = IKTargets(TL, TR, posture=post, hands=hands)
+        ik.reset()
+        r = ik.solve(tg)
+        cold.append(r.solve_time_s)
+        cold_it.append(r.iterations)
+        t0 = time.perf_counter()
+        ik.solver.solve(True)
+        ik.robot.update_kinematics()
+        one.append(time.perf_counter() - t0)
+        r = ik.solve(tg, max_iterations=args.iterations)
+        warm.append(r.solve_time_s)
+    ms = lambda a: f"mean {np.mean(a) * 1e3:.3f} ms, median {np.median(a) * 1e3:.3f} ms, p95 {np.percentile(a, 95) * 1e3:.3f} ms"  # noqa: E731
+    print(f"IK bench ({cfg.name}, {args.n} random stand-and-reach targets)")
+    print(f"  one QP iteration (placo solve + FK update): {ms(one)}")
+    print(f"  warm-start solve, <= {args.iterations} iterations + residuals: {ms(warm)}")
+    print(f"  cold solve from q0 to convergence: {ms(cold)}; iterations mean {np.mean(cold_it):.0f}")
+    return 0
+
+
+def register(commands: argparse._SubParsersAction, bench: argparse._SubParsersAction) -> None:
+    p = commands.add_parser("ik", help="kinematic playback of a scenario: IK posture, hand targets, residuals, reach-aware stances")
+    p.add_argument("scenario", help="scenario YAML")
+    p.add_argument("--json", help="write the per-task figures as JSON here")
+    p.add_argument("--html", help="write a self-contained meshcat recording (.html) or a PNG strip (.png)")
+    p.add_argument("--iterations", type=int, default=5, help="IK iterations per 50 Hz tick (default 5)")
+    p.add_argument("--stride", type=int, default=5, help="ticks per recorded frame of --html (default 5)")
+    p.set_defaults(func=_ik)
+    b = bench.add_parser("ik", help="whole-body IK solve times")
+    b.add_argument("--robot", default="g1")
+    b.add_argument("-n", type=int, default=50, help="number of random targets")
+    b.add_argument("--iterations", type=int, default=3, help="iterations of the warm-start solve")
+    b.set_defaults(func=_bench_ik)
