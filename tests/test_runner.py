@@ -43,7 +43,15 @@ def test_replay_footsteps_writes_metrics_and_plot(tmp_path):
     for st, spec in zip(doc["steps"], STEPS):
         assert st["side"] == spec["side"] and st["target"]["x"] == spec["xy"][0]
     assert (tmp_path / "p.png").stat().st_size > 10_000
-    assert doc["sim_time_s"] == pytest.approx(3.5, abs=0.03)
+    assert 3.5 - 0.03 <= doc["sim_time_s"] <= 5.0  # 0.2 + 3 x 1.0 + 0.3 s of tasks, plus the generator's settling
+    assert res.report["commands"] == "generator"
+
+
+def test_scripted_commands_run_the_same_steps(tmp_path):
+    res = run(steps_scenario(), RunOptions(lower="replay", upper="replay", commands="scripted", progress=False))
+    s = res.report["summary"]
+    assert s["steps_commanded"] == 3 and s["steps_touched"] == 3 and s["e2d_mm_mean"] < 10.0
+    assert res.report["sim_time_s"] == pytest.approx(3.5, abs=0.03)
 
 
 def test_a_falling_run_still_writes_its_metrics(tmp_path):
@@ -78,10 +86,10 @@ def test_video_is_written(tmp_path):
     assert res.files["video"].stat().st_size > 1000
 
 
-def test_unsupported_tasks_are_named():
+def test_scripted_source_names_the_tasks_it_cannot_run():
     scen = load_scenario("scenarios/stairs_box.yaml")
     with pytest.raises(SourceError, match=r"tasks\.\d+"):
-        run(scen, RunOptions(lower="hold", upper="hold", progress=False, duration=0.1))
+        run(scen, RunOptions(lower="hold", upper="hold", commands="scripted", progress=False, duration=0.1))
 
 
 @pytest.mark.slow

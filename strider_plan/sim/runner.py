@@ -1,8 +1,10 @@
 """``strider-plan run``: plan → IK → commands → policies → MuJoCo → metrics (+ plot, video, viewer).
 
-The command stream comes from :func:`make_source`: the project's command generator when
-``strider_plan.commands`` provides ``make_command_source(scen, cfg, terrain, start_feet,
-policy_dt)``, else the sim layer's :class:`~strider_plan.sim.sources.ScriptedSource`. The lower
+The command stream comes from :func:`make_source`: the project's command generator
+(``strider_plan.commands`` through :class:`~strider_plan.sim.sources.GeneratorSource`, the
+default) or the sim layer's own :class:`~strider_plan.sim.sources.ScriptedSource`
+(``RunOptions.commands = "scripted"``). The run lasts until the generator reports all tasks done
+(``RunOptions.max_time`` at most) or ``RunOptions.duration``. The lower
 and upper policies resolve through :mod:`strider_plan.sim.registry`; joints neither drives are
 held at the reset posture. A kinematic lower policy (``replay``) writes the IK posture into qpos.
 A run that falls stops there and still writes its metrics (``fell: true``, ``fall_time_s``).
@@ -27,7 +29,7 @@ from strider_plan.sim.env import MujocoEnv
 from strider_plan.sim.metrics import MetricsRecorder
 from strider_plan.sim.policy import Controller, Policy
 from strider_plan.sim.registry import resolve_policy
-from strider_plan.sim.sources import CommandSource, ScriptedSource
+from strider_plan.sim.sources import CommandSource, GeneratorSource, ScriptedSource, SourceError
 
 __all__ = ["RunOptions", "RunResult", "run", "make_source", "sim_config_for"]
 
@@ -41,8 +43,12 @@ class RunOptions:
     video: Path | None = None
     plot: Path | None = None
     viewer: bool = False
-    #: Stop after this many seconds (default: the command stream's duration).
+    #: Stop after this many seconds (default: when the command stream is done).
     duration: float | None = None
+    #: Hard stop (s) of a run whose command stream never finishes.
+    max_time: float = 120.0
+    #: generator (strider_plan.commands) | scripted (sim.sources.ScriptedSource)
+    commands: str = "generator"
     progress: bool = True
 
 
@@ -67,18 +73,15 @@ def sim_config_for(policies: list[Policy], base: SimConfig = SimConfig()) -> Sim
     return base
 
 
-def make_source(scen: Scenario, env: MujocoEnv) -> CommandSource:
-    """The command generator of ``strider_plan.commands`` if it offers one, else the scripted one."""
-    s = env.state()
-    feet = [FootPose(*map(float, s.foot_pos[k]), float(s.foot_yaw[k])) for k in range(2)]
-    try:
-        mod = importlib.import_module("strider_plan.commands")
-    except ModuleNotFoundError:
-        mod = None
-    make = getattr(mod, "make_command_source", None)
-    if make is not None:
-        return make(scen, env.cfg, env.terrain, feet, env.policy_dt)
-    return ScriptedSource(scen, env.cfg, env.terrain, feet, env.policy_dt)
+def make_source(scen: Scenario, env: MujocoEnv, commands: str, posture: bool, kinematic: bool) -> CommandSource:
+    """The command stream: ``generator`` (strider_plan.commands) or ``scripted``."""
+    if commands == "scripted":
+        s = env.state()
+        feet = [FootPose(*map(float, s.foot_pos[k]), float(s.foot_yaw[k])) for k in range(2)]
+        return ScriptedSource(scen, env.cfg, env.terrain, feet, env.policy_dt, with_posture=posture)
+    if commands == "generator":
+        return GeneratorSource(scen, env.cfg, env.policy_dt, posture=posture, kinematic=kinematic)
+    raise SourceError(f"commands: expected generator or scripted, got {commands!r}")
 
 
 def run(scenario: str | Path | Scenario, opts: RunOptions = RunOptions()) -> RunResult:
@@ -95,9 +98,9 @@ def run(scenario: str | Path | Scenario, opts: RunOptions = RunOptions()) -> Run
         b = pol.bound
         env.set_gains(b.kp[b.idx], b.kd[b.idx], b.joints)
     state = env.reset(seed=opts.seed)
-    source = make_source(scen, env)
     kinematic = lower.card.mode == "kinematic"
     needs_posture = kinematic or "replay" in (lower.card.name, upper.card.name)
+    source = make_source(scen, env, opts.commands, needs_posture, kinematic)
     ctls = [Controller(p, env.hm, env.config.height_scan_n, env.config.height_scan_spacing) for p in (lower, upper)]
     for c in ctls:
         c.reset(state.t)
@@ -108,8 +111,10 @@ def run(scenario: str | Path | Scenario, opts: RunOptions = RunOptions()) -> Run
 
         video = VideoRecorder(env.model, opts.video, env.base_body)
     viewer = _open_viewer(env) if opts.viewer else None
-    duration = source.duration if opts.duration is None else min(opts.duration, source.duration)
-    n_steps = int(round(duration / env.policy_dt))
+    limit = opts.max_time if opts.duration is None else opts.duration
+    if isinstance(source, ScriptedSource):
+        limit = min(limit, source.duration)
+    n_steps = int(round(limit / env.policy_dt))
     touchdowns: list[dict] = []
     pelvis, pelvis_cmd = [state.base_pos.copy()], []
     prev_contact = state.contact.copy()
@@ -120,7 +125,9 @@ def run(scenario: str | Path | Scenario, opts: RunOptions = RunOptions()) -> Run
         bar = tqdm(total=n_steps, desc=f"run {scen.name}", unit="step", leave=False)
     t_wall = time.perf_counter()
     for _ in range(n_steps):
-        cmd = source.frame(state.t, with_posture=needs_posture) if isinstance(source, ScriptedSource) else source.frame(state.t)
+        if source.done:
+            break
+        cmd = source.frame(state)
         target = env.q_nominal.copy()
         for c in ctls:
             idx, q = c.act(state, cmd)
@@ -161,6 +168,7 @@ def run(scenario: str | Path | Scenario, opts: RunOptions = RunOptions()) -> Run
         env.fall_time,
         extra={
             "scenario": scen.name,
+            "commands": opts.commands,
             "lower": opts.lower,
             "upper": opts.upper,
             "seed": opts.seed,

@@ -1,5 +1,14 @@
 """Command sources for the runner: where each policy step's :class:`CommandFrame` comes from.
 
+A source is closed-loop: ``frame(state)`` reads the simulator's measured state each policy step.
+
+``GeneratorSource`` (the default) adapts ``strider_plan.commands``: the ``CommandGenerator``
+ticks on the measured state (localisation feedback by FK), and — when a policy replays the IK
+posture — ``KinematicPlayback`` supplies it. With a kinematic lower policy the playback's own
+generator *is* the command stream (the robot is at the IK posture, so its measured state is the
+IK's configuration); with a dynamic lower policy and ``replay`` arms the playback runs alongside
+in lockstep (open loop) and only its arm posture is used.
+
 ``ScriptedSource`` is the sim layer's own minimal stand-in for the command generator: it turns a
 scenario's ``stand``, ``walk`` (velocity mode) and explicit ``footsteps`` tasks into the 15-D
 command, leg phases, commanded steps and a whole-body IK posture per policy step (placo IK from
@@ -26,9 +35,10 @@ from strider_plan.planning.swing import LIFT_OFF, TOUCH_DOWN, swing_height, swin
 from strider_plan.robots import SIDES, RobotConfig
 from strider_plan.scenario import FootstepsTask, PostureSpec, Scenario, StandTask, WalkTask
 from strider_plan.sim.command import CommandedStep, CommandFrame, Posture
+from strider_plan.sim.state import SimState
 from strider_plan.terrain.terrain import Terrain
 
-__all__ = ["CommandSource", "ScriptedParams", "ScriptedSource", "SourceError"]
+__all__ = ["CommandSource", "ScriptedParams", "ScriptedSource", "GeneratorSource", "SourceError"]
 
 
 class SourceError(ValueError):
@@ -38,10 +48,13 @@ class SourceError(ValueError):
 class CommandSource(Protocol):
     """What the runner needs from a command stream."""
 
-    commanded_steps: list[CommandedStep]
-    duration: float
+    @property
+    def commanded_steps(self) -> list[CommandedStep]: ...
 
-    def frame(self, t: float) -> CommandFrame: ...
+    @property
+    def done(self) -> bool: ...
+
+    def frame(self, state: SimState) -> CommandFrame: ...
 
 
 @dataclass(frozen=True)
@@ -74,8 +87,9 @@ class _Segment:
 
 
 class ScriptedSource:
-    def __init__(self, scen: Scenario, cfg: RobotConfig, terrain: Terrain, start_feet: list[FootPose], policy_dt: float, params: ScriptedParams = ScriptedParams()) -> None:
+    def __init__(self, scen: Scenario, cfg: RobotConfig, terrain: Terrain, start_feet: list[FootPose], policy_dt: float, params: ScriptedParams = ScriptedParams(), with_posture: bool = True) -> None:
         self.scen, self.cfg, self.terrain, self.p = scen, cfg, terrain, params
+        self.with_posture = with_posture
         self.policy_dt = policy_dt
         self.commanded_steps: list[CommandedStep] = []
         self.segments: list[_Segment] = []
@@ -268,10 +282,82 @@ class ScriptedSource:
         res = self._ik.solve(tg)
         return Posture(base_pos=res.q[:3].copy(), base_R=quat_to_mat(res.q[3:7], "xyzw"), q=np.asarray(res.joints, float).copy())
 
-    def frame(self, t: float, with_posture: bool = True) -> CommandFrame:
-        """The command at time ``t`` (with the IK posture when ``with_posture``)."""
+    @property
+    def done(self) -> bool:
+        return False  # open loop: the runner stops at ``duration``
+
+    def frame(self, state: SimState | float, with_posture: bool | None = None) -> CommandFrame:
+        """The command at the state's time (open loop; with the IK posture when ``with_posture``)."""
+        t = state if isinstance(state, float) else state.t
         k = self.key(t)
-        return CommandFrame(t=t, command=k.command.copy(), phase=k.phase.copy(), mode=k.mode, posture=self._solve_ik(k) if with_posture else None, step=k.step)
+        wp = self.with_posture if with_posture is None else with_posture
+        return CommandFrame(t=t, command=k.command.copy(), phase=k.phase.copy(), mode=k.mode, posture=self._solve_ik(k) if wp else None, step=k.step)
 
     def feet(self, t: float) -> list[FootPose]:
         return self.key(t).feet
+
+
+class GeneratorSource:
+    """``strider_plan.commands`` as the runner's command stream (see the module docstring)."""
+
+    def __init__(self, scen: Scenario, cfg: RobotConfig, policy_dt: float, *, posture: bool, kinematic: bool) -> None:
+        from strider_plan.commands.generator import CommandGenerator, GeneratorParams, GeneratorError
+
+        self._GeneratorError = GeneratorError
+        params = GeneratorParams(rate=1.0 / policy_dt)
+        self.cfg = cfg
+        self.kinematic = kinematic
+        self.playback = None
+        self.gen = None
+        if posture or kinematic:
+            from strider_plan.commands.playback import KinematicPlayback
+
+            self.playback = KinematicPlayback(scen, cfg, gen_params=params)
+        if not kinematic:
+            self.gen = CommandGenerator(scen, cfg, params)
+        self._last = None
+
+    @property
+    def generator(self):
+        return self.playback.gen if self.kinematic else self.gen
+
+    @property
+    def commanded_steps(self) -> list[CommandedStep]:
+        return [CommandedStep(r.index, r.side, r.target, r.stance, r.t_start, r.t_end) for r in self.generator.commanded_steps]
+
+    @property
+    def done(self) -> bool:
+        return bool(self.generator.done)
+
+    def _posture_of(self, q: np.ndarray) -> Posture:
+        from strider_plan.robots import pin_joint_vector
+
+        return Posture(base_pos=q[:3].copy(), base_R=quat_to_mat(q[3:7], "xyzw"), q=pin_joint_vector(self.cfg, self.playback.ik.model, q))
+
+    def frame(self, state: SimState) -> CommandFrame:
+        from strider_plan.commands.state import MeasuredState
+        from strider_plan.frames import mat_to_quat_wxyz
+
+        try:
+            posture = None
+            if self.playback is not None:
+                ptick, rec = self.playback.step()
+                posture = self._posture_of(rec.q)
+            if self.kinematic:
+                tick = ptick
+            else:
+                tick = self.gen.tick(MeasuredState(state.base_pos, mat_to_quat_wxyz(state.base_R), state.q, state.t))
+        except self._GeneratorError as e:
+            raise SourceError(f"command generator: {e}") from None
+        hp, hR = tick.hand_arrays()
+        return CommandFrame(
+            t=state.t,
+            command=np.asarray(tick.command, float).copy(),
+            phase=np.asarray(tick.phase, float).copy(),
+            mode=tick.mode,
+            hand_pos=hp,
+            hand_R=hR,
+            posture=posture,
+            step=tick.step_index,
+            attach={k: list(v) for k, v in tick.attached.items()},
+        )
