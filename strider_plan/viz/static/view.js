@@ -252,8 +252,9 @@
     if (!s) return;
     const [x0, y0, x1, y1] = s.extent;
     const [sx, sy] = s.start;
-    const tx = Math.min(x1, sx + 1.9), ty = sy;
-    setCamera([tx - 1.2, ty - 2.9, 2.1], [tx + 0.2, ty + 0.2, 0.0]);
+    // Look across the start toward +x, the scene right of the panel.
+    const tx = Math.min(x1, sx + 1.5), ty = sy;
+    setCamera([tx - 0.9, ty - 3.0, 2.2], [tx, ty + 0.2, 0.15]);
     const missing = Object.values(s.capabilities).filter((c) => !c.available).map((c) => c.message);
     if (missing.length) message(missing.join("\n"), "info");
     ui.started = true;
