@@ -160,9 +160,9 @@ class IKWeights:
     hand_position: float = 1000.0
     hand_orientation: float = 100.0
     #: Pelvis height above the support sole.
-    height: float = 10.0
+    height: float = 30.0
     #: Torso orientation toward Rz(heading + yaw) Ry(pitch) Rx(roll).
-    torso: float = 3.0
+    torso: float = 10.0
     #: Level pelvis at the heading.
     pelvis_level: float = 1.0
     #: Pelvis xy (walking).
