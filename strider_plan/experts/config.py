@@ -19,7 +19,7 @@ class PD:
 class WbcWeights:
     """Weights of the QP's least-squares tasks (rows are in m/s^2 or rad/s^2 units)."""
 
-    com_xy: float = 10.0  #: horizontal CoM acceleration (through the contact forces)
+    com_xy: float = 30.0  #: horizontal CoM acceleration (through the contact forces)
     pelvis_z: float = 10.0  #: pelvis height
     pelvis_rot: float = 5.0  #: pelvis orientation (level, heading)
     torso_rot: float = 5.0  #: torso orientation (roll, pitch, yaw commands)
@@ -67,6 +67,8 @@ class GaitParams:
     lookahead_steps: int = 4  #: walking footsteps planned ahead for the DCM reference
     touchdown_force: float = 40.0  #: vertical sole force (N) that counts as contact
     horizontal_end: float = 0.9  #: swing progress at which the foot is over its target (then descends)
+    velocity_gain: float = 1.0  #: walking step length uses v + k (v − v̄) (v̄: measured, low-passed)
+    velocity_filter_tau: float = 0.8  #: time constant of v̄ (s)
     adapt_until: float = 0.7  #: walking footholds follow the DCM error until this swing progress
     max_adapt: float = 0.15  #: largest DCM step adaptation (m)
     touchdown_depth: float = 0.003  #: the swing reference ends this far below the target (m)
@@ -75,6 +77,10 @@ class GaitParams:
     early_contact_s: float = 0.8  #: swing progress after which a detected contact ends the swing
     descend_speed: float = 0.3  #: m/s the swing target keeps descending when no contact at φ = 0.7
     reach_ratio: float = 0.975  #: stance hip-ankle distance ≤ this × straight-leg length (knee stays bent)
+    pelvis_z_rate: float = 0.25  #: max rising rate of the pelvis height reference (m/s)
+    pelvis_z_rate_down: float = 1.0  #: max lowering rate (fast: a falling reach cap must be met)
+    unload_time: float = 0.08  #: the foot about to lift is unloaded over this time (s)
+    load_time: float = 0.04  #: a landed foot takes up load over this time (s)
     settle_time: float = 0.4  #: double support to the feet's middle when no step follows (s)
     apex_min: float = 0.05  #: swing apex above the higher of start/target (walking) (m)
 

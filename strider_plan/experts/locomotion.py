@@ -137,6 +137,10 @@ class LocomotionExpert:
         self.pending_anchor = False
         self._next_side: str | None = None
         self.lift_pending = {side: False for side in SIDES}
+        self.v_avg: np.ndarray | None = None  #: low-passed pelvis velocity, heading frame
+        self.z_ref: float | None = None  #: rate-limited pelvis height reference
+        self._next_lift: float | None = None
+        self.last_touchdown: tuple[str, float] | None = None
         self._next_target: FootState | None = None
         self.last_mode: Mode = "stand"
         self.debug: ExpertDebug | None = None
@@ -172,19 +176,23 @@ class LocomotionExpert:
         return float(np.linalg.norm(d.xanchor[self._hip_joint["left"]] - d.xpos[self._foot_body["left"]]))
 
     def height_cap(self, pelvis_z: float, next_target: FootState | None) -> float:
-        """Highest pelvis z that keeps each leg within reach (hip-ankle ≤ leg_reach) of its
-        stance foot or, for the swinging / next swinging leg, of its target."""
+        """Highest pelvis z that keeps every leg within reach (hip-ankle ≤ leg_reach): stance legs
+        from their hips now; the swing leg to its target; the leg about to swing (double support)
+        both on its current foot and to its target from where its hip will be at lift-off (the
+        CoM over the stance foot)."""
         d = self.qp.data
-        cap = np.inf
         com_xy = d.subtree_com[1][:2]
+        pairs: list[tuple[np.ndarray, FootState, str]] = []
         for s in SIDES:
-            foot = self.feet[s]
-            hip = d.xanchor[self._hip_joint[s]].copy()
+            hip = d.xanchor[self._hip_joint[s]]
             swinging = self.swing is not None and self.swing.plan.side == s
-            if swinging or (next_target is not None and self.swing is None and self._next_side == s):
-                foot = self.swing.nominal if swinging else next_target
-                if not swinging:  # by lift-off the CoM sits over the stance foot: shift the hip there
-                    hip[:2] += self.foot_centre(self.feet[OTHER[s]]) - com_xy
+            pairs.append((hip, self.swing.nominal if swinging else self.feet[s], s))
+            if next_target is not None and self.swing is None and self._next_side == s:
+                shifted = hip.copy()
+                shifted[:2] += self.foot_centre(self.feet[OTHER[s]]) - com_xy
+                pairs += [(shifted, self.feet[s], s), (shifted, next_target, s)]
+        cap = np.inf
+        for hip, foot, s in pairs:
             ankle = foot.pos + self._foot_up[s]
             dxy = float(np.hypot(*(hip[:2] - ankle[:2])))
             dz_max = np.sqrt(max(self.leg_reach**2 - dxy**2, 0.0))
@@ -258,6 +266,10 @@ class LocomotionExpert:
         qp.update(qpos, qvel)
         mode = infer_mode(inp)
         measured = self.measured_feet()
+        pel = qp.body_frame(self.cfg.base.link)
+        v_head = rot_z(-float(yaw_of_mat(pel.rot)))[:2, :2] @ pel.vel[:2]
+        a = min(1.0, self.p.policy_dt / g.velocity_filter_tau)
+        self.v_avg = v_head.copy() if self.v_avg is None or mode != "walk" else (1.0 - a) * self.v_avg + a * v_head
         if self.feet is None:
             self.feet = measured
         contact_f = sole_force
@@ -289,7 +301,9 @@ class LocomotionExpert:
                     continue
                 stance = self.feet[OTHER[side]]
                 if mode == "walk":
-                    tgt = self.walk_target(side, stance, inp.command[VEL], 0.5 * period)
+                    v = inp.command[VEL].copy()
+                    v[:2] += g.velocity_gain * (v[:2] - self.v_avg)
+                    tgt = self.walk_target(side, stance, v, 0.5 * period)
                 else:
                     tgt = self.step_target(side, stance, inp)
                 start = measured[side]
@@ -349,7 +363,7 @@ class LocomotionExpert:
         tasks = self._tasks(inp, a_xy, z_sup, z_low, swing_ref, com)
         try:
             free = [self.idx_waist, self.idx_arms] + [self._leg_idx[s] for s in SIDES if not stance[s]]
-            sol = qp.solve(stance, tasks, np.concatenate(free))
+            sol = qp.solve(stance, tasks, np.concatenate(free), self._load_caps(t, stance))
         except QPFailure:
             # No feasible solution (e.g. a fallen robot): hold the current posture, counted.
             self.qp_failures += 1
@@ -379,10 +393,27 @@ class LocomotionExpert:
         rel[0] = float(np.clip(rel[0], -sm.max_backward, sm.max_forward))
         sw.plan.target[:2] = frame_to_world_xy(rel, st.pos[:2], st.yaw)
 
+    def _load_caps(self, t: float, stance: dict[str, bool]) -> dict[str, float]:
+        """Normal-force caps (N) on a foot about to lift (ramping to zero at lift-off) and on a
+        foot that just landed (ramping up from touch-down)."""
+        g = self.p.gait
+        w = self.qp.mass * 9.81
+        caps: dict[str, float] = {}
+        if self.swing is None and self._next_side is not None and self._next_lift is not None:
+            rem = self._next_lift
+            if 0.0 < rem < g.unload_time:
+                caps[self._next_side] = w * max(rem, 0.0) / g.unload_time
+        if self.last_touchdown is not None:
+            side, t_td = self.last_touchdown
+            if stance[side] and t - t_td < g.load_time:
+                caps[side] = min(caps.get(side, np.inf), w * (0.2 + 0.8 * (t - t_td) / g.load_time))
+        return caps
+
     def _touchdown(self, side: str, t: float, measured: dict[str, FootState]) -> None:
         self.feet[side] = measured[side]
         self.swing = None
         self.pending_anchor = True
+        self.last_touchdown = (side, t)
 
     # ---------------------------------------------------------------- ZMP plan
 
@@ -457,6 +488,7 @@ class LocomotionExpert:
         swings = self._future_swings(mode, inp, t, period)
         self._next_side = swings[0][0] if swings else None
         self._next_target = swings[0][3] if swings else None
+        self._next_lift = swings[0][1] if swings else None
         if self.swing is not None:
             segs, _ = self._ss_segments(swings, mode, period, 0.0)
             return dcm_reference(segs, omega)
@@ -506,7 +538,13 @@ class LocomotionExpert:
         # pelvis height above the support, capped by leg reach from the lower foot
         pel = qp.body_frame(self.cfg.base.link)
         z_des = min(z_sup + float(inp.command[H]), self.height_cap(float(pel.pos[2]), self._next_target))
-        az = wp.pelvis_z.kp * (z_des - pel.pos[2]) - wp.pelvis_z.kd * pel.vel[2]
+        # rate-limited reference (the cap and the support height jump at contact changes)
+        g, dt = self.p.gait, self.p.policy_dt
+        if self.z_ref is None:
+            self.z_ref = float(pel.pos[2])
+        dz = float(np.clip(z_des - self.z_ref, -g.pelvis_z_rate_down * dt, g.pelvis_z_rate * dt))
+        self.z_ref += dz
+        az = wp.pelvis_z.kp * (self.z_ref - pel.pos[2]) + wp.pelvis_z.kd * (dz / dt - pel.vel[2])
         tasks.append(qp.qdd_task("pelvis_z", pel.J[2:3], pel.dJqd[2:3], np.array([az]), w.pelvis_z))
         # pelvis level, heading = mean foot yaw
         yl, yr = self.feet["left"].yaw, self.feet["right"].yaw

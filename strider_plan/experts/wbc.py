@@ -197,12 +197,19 @@ class WholeBodyQP:
 
     # ---------------------------------------------------------------- solve
 
-    def solve(self, stance: dict[str, bool], tasks: list[Task], limit_joints: np.ndarray | None = None) -> WbcSolution:
+    def solve(
+        self,
+        stance: dict[str, bool],
+        tasks: list[Task],
+        limit_joints: np.ndarray | None = None,
+        fz_max: dict[str, float] | None = None,
+    ) -> WbcSolution:
         """Solve the QP for the given stance feet and tasks; :class:`QPFailure` if it fails.
 
         ``limit_joints`` (``cfg.joints`` indices) get q̈ bounds that keep them inside their range
         (less a margin) over ``limit_horizon``; pass only joints no contact constrains (swing leg,
-        waist, arms), so the bounds never contradict the contact equalities.
+        waist, arms), so the bounds never contradict the contact equalities. ``fz_max`` caps the
+        total normal force (N) of a stance foot (load ramps at lift-off and touch-down).
         """
         p, w = self.p, self.p.weights
         nv, nf, nj, nx, npts = self.nv, self.nf, self.nj, self.nx, self.npts
@@ -245,6 +252,13 @@ class WholeBodyQP:
                 G[:, k : k + 3] = rows
                 G_rows.append(G)
                 h_rows.append(np.array([0.0, 0.0, 0.0, 0.0, -p.fz_min]))
+            if fz_max is not None and side in fz_max:
+                G = np.zeros((1, nx))
+                for j in range(npts):
+                    k = nv + 3 * (i * npts + j)
+                    G[0, k : k + 3] = n
+                G_rows.append(G)
+                h_rows.append(np.array([max(float(fz_max[side]), npts * p.fz_min)]))
         G = np.vstack(G_rows) if G_rows else None
         h = np.concatenate(h_rows) if h_rows else None
 
