@@ -226,6 +226,7 @@ def test_execute_runs_the_sequence_in_mujoco(server) -> None:
     for e, cmd in zip(r["executed"], r["commanded"]):  # the default lower policy replays the IK posture kinematically
         assert abs(e["x"] - cmd["x"]) < 0.01 and abs(e["y"] - cmd["y"]) < 0.01
     assert "executed 4/4 steps" in r["summary"]
+    assert r["frames"] > 4 / 0.02 * 0.9  # the recorded trajectory: every policy tick of ≥ 4 s
     assert _scene_object(srv, "executed", "feet", "0")["object"]["materials"][0]["color"] == SceneStyle().executed
     assert _scene_object(srv, "executed", "pelvis") is not None
     c.post("clear")

@@ -211,3 +211,18 @@ def test_click_footholds_plan_and_save(page, tmp_path: Path) -> None:
     task = saved.tasks[0]
     assert isinstance(task, FootstepsTask) and len(task.steps) == n_steps
     assert task.steps[n_steps - 2].xy == pytest.approx(TREAD1, abs=0.02)
+
+
+def test_execute_plays_back_in_the_viewer(page) -> None:
+    b, srv, _ = page
+    n_steps = b.js("document.querySelectorAll('#sequence li').length")
+    assert n_steps >= 2, "runs after the clicking test, on its sequence"
+    n = b.js("strider.ui.responses")
+    click_button(b, "execute")
+    b.wait(f"strider.ui.responses > {n} && !strider.ui.busy", timeout=120)
+    r = b.js("strider.ui.lastResponse")
+    assert r["status"] == 200 and not r["data"]["fell"], r
+    assert f"executed {n_steps}/{n_steps} steps" in b.js("document.getElementById('message').textContent")
+    assert srv.bridge.tree.animation is not None  # the executed motion, sent to the viewer as an animation
+    assert b.js("strider.nodeExists(['executed', 'feet', '0'])")
+    assert b.js("strider.markerColor(['executed', 'feet', '0'])") == SceneStyle().executed

@@ -202,26 +202,28 @@ class ViewApp:
         s = self.session
         if not s.steps:
             raise RequestError("the sequence is empty: click at least one accepted foothold before executing")
-        try:
-            from ..sim.runner import RunOptions, run
-        except ModuleNotFoundError as e:
-            raise Unavailable(f"the MuJoCo runner (strider_plan.sim.runner) is not available: {e}") from None
-        res = run(s.to_scenario(), RunOptions(lower=self.run_policies[0], upper=self.run_policies[1], progress=False))
+        cap = self.capabilities()["execute"]
+        if not cap["available"]:
+            raise Unavailable(cap["message"])
+        from ..robots import pin_q
+        from .execute import execute
+
+        res, traj = execute(s.to_scenario(), s.cfg, *self.run_policies)
         rep = res.report
         measured = [FootPose(**st["measured"]) for st in rep.get("steps", []) if st.get("touched") and st.get("measured")]
         self.draw.draw_executed(measured, np.asarray(res.pelvis))
-        if self.robot is not None:
-            st = res.env.state()
-            from ..robots import pin_q
-
-            self.robot.show(pin_q(s.cfg, self.robot.model, st.q, st.base_pos, st.base_R))
+        self._hide_ghost()
+        if self.robot is not None and len(traj):
+            qs = [pin_q(s.cfg, self.robot.model, q, p, R) for q, p, R in zip(traj.q, traj.base_pos, traj.base_R)]
+            self.robot.show(qs[-1])
+            self.vis.set_animation(self.robot.animation(qs, traj.t), play=True, repetitions=1)
         summ = rep.get("summary", {})
         e2d = summ.get("e2d_mm_mean")
         text = (f"executed {summ.get('steps_touched', len(measured))}/{summ.get('steps_commanded', len(s.steps))} steps "
                 f"({self.run_policies[0]}/{self.run_policies[1]}), {rep.get('sim_time_s', 0.0):.1f} s simulated"
                 + (f", mean e2D {e2d:.1f} mm" if e2d is not None else "")
                 + (f"; FELL at {rep['fall_time_s']:.2f} s ({rep.get('fall_reason')})" if rep.get("fell") else ""))
-        return {"summary": text, "fell": bool(rep.get("fell")), "metrics": summ,
+        return {"summary": text, "fell": bool(rep.get("fell")), "metrics": summ, "frames": len(traj),
                 "executed": [asdict(f) for f in measured], "commanded": [asdict(st.pose) for st in s.steps]}
 
     def save(self, body: dict) -> dict:

@@ -11,6 +11,7 @@ import functools
 from pathlib import Path
 
 import meshcat
+import meshcat.animation
 import meshcat.geometry as mg
 import numpy as np
 import pinocchio as pin
@@ -107,6 +108,27 @@ class RobotView:
         q[2] += z
         self.show(q)
         return q
+
+    def animation(self, qs: list[np.ndarray], times: list[float], fps: float = 25.0) -> meshcat.animation.Animation:
+        """A meshcat animation of the visual meshes through Pinocchio configurations at `times` (s)."""
+        viz = self.viz
+        vmodel, vdata = viz.visual_model, viz.visual_data
+        anim = meshcat.animation.Animation(default_framerate=fps)
+        times = np.asarray(times, dtype=float) - float(times[0])
+        frames = np.round(times * fps).astype(int)
+        last = -1
+        for q, frame in zip(qs, frames):
+            if frame == last:
+                continue
+            last = frame
+            pin.forwardKinematics(self.model, viz.data, q)
+            pin.updateGeometryPlacements(self.model, viz.data, vmodel, vdata)
+            with anim.at_frame(self.vis, int(frame)) as f:
+                for k, obj in enumerate(vmodel.geometryObjects):
+                    node = f[viz.getViewerNodeName(obj, pin.GeometryType.VISUAL)]
+                    node.set_transform(vdata.oMg[k].homogeneous)
+                    node.set_property("scale", "vector3", [float(v) for v in obj.meshScale])
+        return anim
 
     def hide(self) -> None:
         self.vis[self.root].set_property("visible", False)
