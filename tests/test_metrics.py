@@ -83,3 +83,18 @@ def test_posture_wrist_and_velocity_errors():
     assert summ["wrist_ori_mae_deg"] == pytest.approx(np.degrees(0.1) / 2)
     assert summ["vel_err_mean"] == pytest.approx(0.1)
     assert summ["steps_commanded"] == 0 and summ["e2d_mm_mean"] is None
+
+
+def test_stance_flicker_before_lift_off_is_not_a_touchdown():
+    target = FootPose(0.30, 0.12, 0.0, 0.0)
+    steps = [CommandedStep(0, "left", target, FootPose(0.0, -0.12, 0.0, 0.0), 1.0, 2.0)]
+    rec = MetricsRecorder()
+    rec.add(sample(1.00, [0, 1], (0.0, 0.12, 0.0, 0.0)))  # prepare phase flicker (edge contact)
+    rec.add(sample(1.02, [1, 1], (0.0, 0.12, 0.0, 0.0)))
+    rec.add(sample(1.30, [0, 1], (0.05, 0.12, 0.03, 0.0)))  # lift-off
+    rec.add(sample(1.32, [1, 1], (0.05, 0.12, 0.03, 0.0)))  # one-step scuff: too short to count
+    rec.add(sample(1.34, [0, 1], (0.06, 0.12, 0.04, 0.0)))
+    rec.add(sample(1.50, [0, 1], (0.2, 0.12, 0.08, 0.0)))
+    rec.add(sample(1.70, [1, 1], (0.31, 0.12, 0.0, 0.0)))  # the touchdown
+    (r,) = rec.step_records(steps)
+    assert r["t_touchdown"] == 1.70 and r["e2d_mm"] == pytest.approx(10.0)

@@ -18,7 +18,7 @@ def _run(args: argparse.Namespace) -> int:
 
     opts = RunOptions(
         lower=args.lower, upper=args.upper, seed=args.seed, json=args.json, video=args.video, plot=args.plot,
-        viewer=args.viewer, duration=args.duration, progress=not args.no_progress,
+        viewer=args.viewer, duration=args.duration, max_time=args.max_time, commands=args.commands, progress=not args.no_progress,
     )  # fmt: skip
     try:
         res = run(args.scenario, opts)
@@ -93,7 +93,9 @@ def register(commands: argparse._SubParsersAction, bench: argparse._SubParsersAc
     p.add_argument("--video", type=Path, help="write an offscreen-rendered mp4 here (MUJOCO_GL=egl|osmesa)")
     p.add_argument("--plot", type=Path, help="write the overhead foothold plot (Fig. 5) here")
     p.add_argument("--viewer", action="store_true", help="MuJoCo passive viewer (meshcat when there is no display)")
-    p.add_argument("--duration", type=float, help="stop after this many seconds")
+    p.add_argument("--duration", type=float, help="stop after this many seconds (default: when all tasks are done)")
+    p.add_argument("--max-time", type=float, default=120.0, help="hard stop (s) if the tasks never finish")
+    p.add_argument("--commands", choices=["generator", "scripted"], default="generator", help="command stream: strider_plan.commands, or the sim layer's scripted stand-in")
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
     p.set_defaults(func=_run)
 

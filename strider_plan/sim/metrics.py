@@ -1,8 +1,11 @@
 """Execution metrics (DESIGN "Metrics", paper §IV), one JSON document per run.
 
-* Per commanded step, at the swing foot's **first touchdown** — the first policy step in the
-  step's window at which the foot's vertical contact force exceeds ``ContactConfig.touch_force``
-  after having been below it (lift-off) — the measured foot frame against the target, both in
+* Per commanded step, at the swing foot's **first touchdown** — the first policy step at which
+  the foot's vertical contact force exceeds ``ContactConfig.touch_force`` after the foot has
+  been unloaded (lift-off) for at least ``MetricsRecorder.min_air_time``, searching from the
+  step's nominal lift-off (phase 0.3 of its window) less ``lift_off_slack`` to the end of the
+  window plus ``touchdown_grace`` (contact flicker of the stance foot during the prepare phase
+  is not a step) — the measured foot frame against the target, both in
   the **stance-foot command frame** (the stance foot's pose when the step was commanded, flattened
   to yaw): e_2D = √(e_x² + e_y²), e_3D = √(e_x² + e_y² + e_z²), yaw error.
 * Posture MAE against the command: height (pelvis above the supporting sole: the mean height of
@@ -23,6 +26,7 @@ import numpy as np
 
 from strider_plan.frames import geodesic_angle, heading_frame, rpy_from_mat, wrap_angle, yaw_of_mat
 from strider_plan.planning.plan import FootPose
+from strider_plan.planning.swing import LIFT_OFF
 from strider_plan.sim.command import CommandedStep, CommandFrame
 from strider_plan.sim.state import SimState
 
@@ -97,6 +101,10 @@ def _mean(x: list[float] | np.ndarray) -> float | None:
 class MetricsRecorder:
     #: Seconds after a step's window in which a late touchdown still counts.
     touchdown_grace: float = 0.3
+    #: Seconds before the nominal lift-off (phase 0.3) from which an early lift-off counts.
+    lift_off_slack: float = 0.15
+    #: Seconds the foot must stay unloaded for a lift-off (2 policy steps at 50 Hz).
+    min_air_time: float = 0.04
     samples: list[Sample] = field(default_factory=list)
 
     def record(self, state: SimState, command: CommandFrame) -> None:
@@ -107,14 +115,17 @@ class MetricsRecorder:
 
     def _touchdown(self, st: CommandedStep) -> Sample | None:
         k = _SIDE[st.side]
-        lifted = False
+        t0 = st.t_start + LIFT_OFF * (st.t_end - st.t_start) - self.lift_off_slack
+        air_since: float | None = None
         for smp in self.samples:
-            if smp.t < st.t_start or smp.t > st.t_end + self.touchdown_grace:
+            if smp.t < t0 or smp.t > st.t_end + self.touchdown_grace:
                 continue
             if not smp.contact[k]:
-                lifted = True
-            elif lifted:
+                air_since = smp.t if air_since is None else air_since
+            elif air_since is not None and smp.t - air_since >= self.min_air_time - 1e-9:
                 return smp
+            else:
+                air_since = None
         return None
 
     def step_records(self, steps: list[CommandedStep]) -> list[dict]:

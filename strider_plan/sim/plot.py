@@ -29,13 +29,13 @@ def plot_footholds(path: str | Path, hm: HeightMap, cfg: RobotConfig, report: di
     (green, solid), every other touchdown (green, faint), commanded (red dashed) and executed
     (green) pelvis paths."""
     fig, ax = figure_for(hm)
-    draw_heightmap(ax, hm, cmap="Greys", with_colorbar=True)
+    draw_heightmap(ax, hm, cmap="Greys", with_colorbar=bool(np.ptp(hm.grid) > 0))
     for r in report["steps"]:
         t = r["target"]
-        _pose(ax, t["x"], t["y"], t["yaw"], cfg, COMMANDED)
+        _pose(ax, t["x"], t["y"], t["yaw"], cfg, COMMANDED, lw=2.8)  # wider: visible under a close execution
         if r["measured"] is not None:
             m = r["measured"]
-            _pose(ax, m["x"], m["y"], m["yaw"], cfg, EXECUTED)
+            _pose(ax, m["x"], m["y"], m["yaw"], cfg, EXECUTED, lw=1.2)
     for td in touchdowns:
         _pose(ax, td["x"], td["y"], td["yaw"], cfg, EXECUTED, lw=0.8, alpha=0.45)
     if pelvis_cmd is not None and len(pelvis_cmd):
