@@ -52,6 +52,7 @@ class WbcParams:
     swing: PD = PD(600.0, 50.0)
     hand: PD = PD(200.0, 28.0)
     posture: PD = PD(40.0, 12.0)
+    leg_posture_kp_scale: float = 1.0  #: leg posture stiffness = this × posture.kp (damping unchanged)
     weights: WbcWeights = field(default_factory=WbcWeights)
 
 
@@ -66,7 +67,9 @@ class GaitParams:
     zmp_forward: float = 0.035  #: ZMP reference ahead of the foot frame (sole centre: (l_f − l_r)/2)
     lookahead_steps: int = 4  #: walking footsteps planned ahead for the DCM reference
     touchdown_force: float = 40.0  #: vertical sole force (N) that counts as contact
+    horizontal_start: float = 0.0  #: swing progress at which the foot starts moving horizontally (lift first)
     horizontal_end: float = 0.9  #: swing progress at which the foot is over its target (then descends)
+    rise_clearance_gain: float = 0.5  #: eq. 11 apex h = swing_clearance + gain · max(0, rise): clears a riser
     velocity_gain: float = 1.0  #: walking step length uses v + k (v − v̄) (v̄: measured, low-passed)
     velocity_filter_tau: float = 0.8  #: time constant of v̄ (s)
     adapt_until: float = 0.7  #: walking footholds follow the DCM error until this swing progress

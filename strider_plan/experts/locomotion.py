@@ -307,7 +307,9 @@ class LocomotionExpert:
                 else:
                     tgt = self.step_target(side, stance, inp)
                 start = measured[side]
-                plan = SwingPlan(side, start.pos.copy(), start.yaw, tgt.pos, tgt.yaw, self.cfg.step_model.swing_clearance)
+                rise = max(float(tgt.pos[2] - stance.pos[2]), 0.0)
+                clearance = self.cfg.step_model.swing_clearance + g.rise_clearance_gain * rise
+                plan = SwingPlan(side, start.pos.copy(), start.yaw, tgt.pos, tgt.yaw, clearance)
                 late = (phase_now[side] - LIFT_OFF) * period
                 if late <= self.p.policy_dt:  # on time: keep the exact clock
                     self.swing = ActiveSwing(plan, t - late, (TOUCH_DOWN - LIFT_OFF) * period, mode)
@@ -351,7 +353,7 @@ class LocomotionExpert:
             s = sw.progress(t)
             if sw.mode == "walk" and s < g.adapt_until:
                 self._adapt_step(sw, xi - xi_ref, omega, max(sw.t_lift + sw.duration - t, 0.0))
-            swing_ref = sw.plan.ref(s, 1.0 / sw.duration, g.horizontal_end)
+            swing_ref = sw.plan.ref(s, 1.0 / sw.duration, g.horizontal_end, g.horizontal_start)
             # end below the target so the sole is loaded by the planned touch-down
             swing_ref.pos[2] -= g.touchdown_depth * float(swing_horizontal(np.clip(s, 0.0, 1.0)))
             if s > 1.0:  # late: keep descending until contact
@@ -579,6 +581,8 @@ class LocomotionExpert:
         if self.arm_target is not None:
             q_ref[self.idx_arms] = self.arm_target
         qdd_ref = wp.posture.kp * (q_ref - q) - wp.posture.kd * qd
+        # legs: stiffness scaled (their q0 is far from stance postures on uneven footholds)
+        qdd_ref[self.idx_legs] = wp.leg_posture_kp_scale * wp.posture.kp * (q_ref - q)[self.idx_legs] - wp.posture.kd * qd[self.idx_legs]
         for idx, wt, name in ((self.idx_legs, w.posture_legs, "posture_legs"), (self.idx_waist, w.posture_waist, "posture_waist"), (self.idx_arms, w.posture_arms, "posture_arms")):
             tasks.append(qp.joint_task(name, idx, qdd_ref[idx], wt))
         if w.ang_momentum > 0.0:

@@ -14,7 +14,7 @@ import numpy as np
 
 from strider_plan.frames import rot_z, yaw_of_mat
 from strider_plan.robots.config import SIDES, RobotConfig
-from strider_plan.robots.mujoco_model import build_mjspec, mj_actuator_ids, mj_qpos_from_q0
+from strider_plan.robots.mujoco_model import build_mjspec, mj_actuator_ids, mj_base_qpos_adr, mj_qpos_from_q0
 
 from .command import ExpertInput
 from .config import ExpertParams
@@ -60,10 +60,12 @@ class Rollout:
     params: ExpertParams = field(default_factory=ExpertParams)
     pose: tuple[float, float, float] = (0.0, 0.0, 0.0)
     fall_height: float = 0.35  #: pelvis below this above the lower foot = fall (m)
+    ground_z: float = 0.0  #: height of the ground under the start pose (soles placed there)
 
     def __post_init__(self) -> None:
         self.data = mujoco.MjData(self.model)
         self.data.qpos[:] = mj_qpos_from_q0(self.cfg, self.model, self.pose[:2], self.pose[2])
+        self.data.qpos[mj_base_qpos_adr(self.cfg, self.model) + 2] += self.ground_z
         mujoco.mj_forward(self.model, self.data)
         self.expert = LocomotionExpert(self.cfg, self.model, self.params)
         self.act_ids = mj_actuator_ids(self.cfg, self.model)

@@ -32,18 +32,20 @@ class SwingPlan:
     target_yaw: float
     clearance: float
 
-    def ref(self, s: float, s_rate: float, horizontal_end: float = 1.0) -> SwingRef:
+    def ref(self, s: float, s_rate: float, horizontal_end: float = 1.0, horizontal_start: float = 0.0) -> SwingRef:
         """Reference at progress ``s`` ∈ [0, 1] moving at ``s_rate`` = ds/dt (1/s).
 
-        The horizontal motion (and yaw) completes at ``s = horizontal_end``; the height follows
-        eq. 11 over the whole swing, so the last part of the swing is a vertical descent.
+        The horizontal motion (and yaw) runs over ``[horizontal_start, horizontal_end]``; the height
+        follows eq. 11 over the whole swing, so the swing begins with a lift and ends with a
+        vertical descent.
         """
         s = float(np.clip(s, 0.0, 1.0))
-        sh = min(s / horizontal_end, 1.0)
-        rh = s_rate / horizontal_end if s < horizontal_end else 0.0
+        span = horizontal_end - horizontal_start
+        sh = float(np.clip((s - horizontal_start) / span, 0.0, 1.0))
+        rh = s_rate / span if horizontal_start <= s < horizontal_end else 0.0
         wh = float(swing_horizontal(sh))
         dwh = 6.0 * sh * (1.0 - sh)
-        ddwh = 6.0 - 12.0 * sh if s < horizontal_end else 0.0
+        ddwh = 6.0 - 12.0 * sh if horizontal_start <= s < horizontal_end else 0.0
         d = self.target - self.start
         pos = self.start + wh * d
         vel = dwh * rh * d
