@@ -197,48 +197,59 @@ def run(scenario: str | Path | Scenario, opts: RunOptions = RunOptions()) -> Run
     return res
 
 
+class _Pacer:
+    """Sleeps so that simulated time runs at real time."""
+
+    def __init__(self, env: MujocoEnv) -> None:
+        self._t0, self._sim0 = time.perf_counter(), env.time
+
+    def wait(self, env: MujocoEnv) -> None:
+        lag = (env.time - self._sim0) - (time.perf_counter() - self._t0)
+        if lag > 0:
+            time.sleep(lag)
+
+
 class _PassiveViewer:
+    """MuJoCo's passive viewer (needs a display), paced at real time."""
+
     def __init__(self, env: MujocoEnv) -> None:
         import mujoco.viewer
 
         self.v = mujoco.viewer.launch_passive(env.model, env.data)
-        self._t0 = time.perf_counter()
-        self._sim0 = env.time
+        self.pacer = _Pacer(env)
 
     def sync(self, env: MujocoEnv) -> None:
         self.v.sync()
-        lag = (env.time - self._sim0) - (time.perf_counter() - self._t0)
-        if lag > 0:
-            time.sleep(lag)  # real time
+        self.pacer.wait(env)
 
     def close(self) -> None:
         self.v.close()
 
 
 class _MeshcatViewer:
-    """Robot only (Pinocchio visual model in meshcat); terrain and objects are not drawn."""
+    """meshcat in the browser (no display needed): terrain, objects (drawn at their start poses)
+    and the robot, paced at real time, with ``strider_plan.viz``'s scene and robot drawers."""
 
     def __init__(self, env: MujocoEnv) -> None:
-        import pinocchio as pin
-        from pinocchio.visualize import MeshcatVisualizer
+        import meshcat
 
-        from strider_plan.robots import build_pinocchio
+        from strider_plan.viz.robot import RobotView
+        from strider_plan.viz.scene import SceneDrawer
 
-        cfg = env.cfg
-        path = cfg.urdf.resolve()
-        self.model = build_pinocchio(cfg)
-        vis_model = pin.buildGeomFromUrdf(self.model, str(path), pin.GeometryType.VISUAL, package_dirs=[str(cfg.urdf.package_root().parent)])
-        col_model = pin.buildGeomFromUrdf(self.model, str(path), pin.GeometryType.COLLISION, package_dirs=[str(cfg.urdf.package_root().parent)])
-        self.viz = MeshcatVisualizer(self.model, col_model, vis_model)
-        self.viz.initViewer(open=False)
-        self.viz.loadViewerModel()
-        print(f"meshcat viewer at {self.viz.viewer.url()}")
+        self.vis = meshcat.Visualizer()
+        drawer = SceneDrawer(self.vis, env.cfg)
+        drawer.draw_terrain(env.hm)
+        drawer.draw_objects(env.scenario.objects)
+        self.robot = RobotView(env.cfg, self.vis, "strider/sim_robot")
+        self.pacer = _Pacer(env)
+        print(f"meshcat viewer at {self.vis.url()}")
 
     def sync(self, env: MujocoEnv) -> None:
         from strider_plan.robots import pin_q
 
         s = env.state()
-        self.viz.display(pin_q(env.cfg, self.model, s.q, s.base_pos, s.base_R))
+        self.robot.show(pin_q(env.cfg, self.robot.model, s.q, s.base_pos, s.base_R))
+        self.pacer.wait(env)
 
     def close(self) -> None:
         pass
