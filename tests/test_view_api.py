@@ -25,6 +25,7 @@ STAIRS = ROOT / "scenarios" / "stairs_box.yaml"
 APPROACH = [(0.30, 0.12), (0.60, -0.12), (0.90, 0.12), (1.20, -0.12), (1.50, 0.12), (1.60, -0.12)]
 TREAD1 = (1.915, 0.12)
 NOSING2 = (2.10, -0.12)  # the edge between tread 1 (0.12) and tread 2 (0.24)
+GOAL = (3.0, 0.0)  # pelvis goal on the landing (top 0.36), up the remaining treads
 
 
 # ---------------------------------------------------------------- session (no server)
@@ -198,7 +199,7 @@ def test_plan_to_here_draws_and_adopts(server) -> None:
     c.post("clear")
     for x, y in APPROACH[:2]:
         assert c.post("foothold", {"x": x, "y": y})[1]["accepted"]
-    status, p = c.post("plan", {"x": 4.3, "y": 0.0, "yaw": 0.0})
+    status, p = c.post("plan", {"x": GOAL[0], "y": GOAL[1], "yaw": 0.0})
     assert status == 200 and p["status"] == "solved" and len(p["steps"]) > 5, p
     assert p["steps"][0]["side"] == "left"  # continues the alternation after the clicked right step
     assert _scene_object(srv, "plan", "steps", "0", "foot")["object"]["materials"][0]["color"] == SceneStyle().plan
@@ -208,7 +209,7 @@ def test_plan_to_here_draws_and_adopts(server) -> None:
     assert _scene_object(srv, "plan", "steps", "0", "foot") is None  # the plan became the sequence
     status, r = c.post("adopt")
     assert status == 400 and "no solved plan" in r["error"]
-    status, r = c.post("plan", {"x": 4.3, "y": 0.0, "yaw": "east"})
+    status, r = c.post("plan", {"x": GOAL[0], "y": GOAL[1], "yaw": "east"})
     assert status == 400
     c.post("clear")
 

@@ -12,6 +12,7 @@ from __future__ import annotations
 import base64
 import contextlib
 import json
+import math
 import os
 import shutil
 import subprocess
@@ -25,10 +26,11 @@ from strider_plan.scenario import FootstepsTask, load_scenario
 from strider_plan.viz.cli import make_server
 from strider_plan.viz.scene import SceneStyle
 
-from .test_view_api import APPROACH, NOSING2, STAIRS, TREAD1
+from .test_view_api import APPROACH, GOAL, NOSING2, STAIRS, TREAD1
 
 CHROMIUM = os.environ.get("CHROMIUM") or shutil.which("chromium") or shutil.which("chromium-browser")
-WIDTH, HEIGHT = 1280, 800
+# The README screenshot is taken at 1280×800; the test itself runs smaller (software WebGL is slow).
+WIDTH, HEIGHT = (1280, 800) if os.environ.get("STRIDER_VIEW_SCREENSHOT") else (1024, 640)
 
 pytestmark = [
     pytest.mark.browser,
@@ -100,9 +102,21 @@ class DevTools:
 
     def click(self, x: float, y: float, shift: bool = False) -> None:
         mods = 8 if shift else 0
-        self.call("Input.dispatchMouseEvent", type="mouseMoved", x=x, y=y, modifiers=mods)
         self.call("Input.dispatchMouseEvent", type="mousePressed", x=x, y=y, button="left", clickCount=1, modifiers=mods)
         self.call("Input.dispatchMouseEvent", type="mouseReleased", x=x, y=y, button="left", clickCount=1, modifiers=mods)
+
+    def drag(self, a: dict, b: dict, shift: bool = True, steps: int = 5) -> None:
+        mods = 8 if shift else 0
+        self.call("Input.dispatchMouseEvent", type="mouseMoved", x=a["x"], y=a["y"], modifiers=mods)
+        self.call("Input.dispatchMouseEvent", type="mousePressed", x=a["x"], y=a["y"], button="left", clickCount=1, modifiers=mods)
+        for k in range(1, steps + 1):
+            x, y = a["x"] + (b["x"] - a["x"]) * k / steps, a["y"] + (b["y"] - a["y"]) * k / steps
+            self.call("Input.dispatchMouseEvent", type="mouseMoved", x=x, y=y, button="left", buttons=1, modifiers=mods)
+        self.call("Input.dispatchMouseEvent", type="mouseReleased", x=b["x"], y=b["y"], button="left", clickCount=1, modifiers=mods)
+
+    def key(self, key: str) -> None:
+        for kind in ("keyDown", "keyUp"):
+            self.call("Input.dispatchKeyEvent", type=kind, key=key, text=key if kind == "keyDown" else "")
 
     def screenshot(self) -> bytes:
         return base64.b64decode(self.call("Page.captureScreenshot", format="png")["data"])
@@ -152,9 +166,13 @@ def test_click_footholds_plan_and_save(page, tmp_path: Path) -> None:
     b, srv, out = page
     style = SceneStyle()
     ground = 0.0
-    for x, y in APPROACH:
-        r = click_world(b, x, y, ground)
+    # The walk to the stairs through the page's API client (the clicks that matter come next).
+    for x, y in APPROACH[:-1]:
+        r = b.js(f"strider.api('foothold', {{x: {x}, y: {y}}})")
         assert r["status"] == 200 and r["data"]["accepted"], r
+    b.js("strider.refresh()")
+    r = click_world(b, *APPROACH[-1], ground)  # a real click on flat ground
+    assert r["status"] == 200 and r["data"]["accepted"], r
 
     # Centre of the first tread: accepted, a green marker in the scene, and the page says so.
     r = click_world(b, TREAD1[0], TREAD1[1], 0.12)
@@ -188,9 +206,9 @@ def test_click_footholds_plan_and_save(page, tmp_path: Path) -> None:
     # Plan to here: the button, then a click on the goal; the plan is drawn in the scene.
     click_button(b, "plan")
     assert b.js("strider.ui.mode") == "goal"
-    r = click_world(b, 4.3, 0.0, 0.36)
+    r = click_world(b, GOAL[0], GOAL[1], 0.36)
     assert r["status"] == 200 and r["data"]["status"] == "solved", r
-    assert abs(r["data"]["goal"][0] - 4.3) < 0.03 and abs(r["data"]["goal"][1]) < 0.03
+    assert abs(r["data"]["goal"][0] - GOAL[0]) < 0.03 and abs(r["data"]["goal"][1] - GOAL[1]) < 0.03
     b.wait("strider.nodeExists(['plan', 'steps', '0', 'foot'])", timeout=20)
     assert b.js("strider.markerColor(['plan', 'steps', '0', 'foot'])") == style.plan
     assert "solved" in b.js("document.getElementById('message').textContent")
@@ -213,10 +231,38 @@ def test_click_footholds_plan_and_save(page, tmp_path: Path) -> None:
     assert task.steps[n_steps - 2].xy == pytest.approx(TREAD1, abs=0.02)
 
 
+def test_keys_pick_side_and_shift_drag_sets_yaw(page) -> None:
+    b, srv, _ = page
+    click_button(b, "clear")
+    b.wait("document.querySelectorAll('#sequence li').length === 0 && !strider.ui.busy")
+    r = click_world(b, 0.25, -0.12, 0.0)
+    assert r["data"]["side"] == "right" and r["data"]["accepted"], r  # auto: the nearer foot starts
+    b.key("r")  # the next click is the right foot's again, not the alternating left
+    assert b.js("strider.ui.side") == "right"
+    r = click_world(b, 0.35, -0.12, 0.0)
+    assert r["data"]["side"] == "right" and r["data"]["accepted"], r
+    assert b.js("strider.ui.side") == "auto"  # a picked side holds for one click
+
+    # Shift+drag: the foothold at the press, its yaw along the drag (0.3 rad here).
+    n = b.js("strider.ui.responses")
+    a = b.js("strider.worldToScreen(0.55, 0.12, 0.0)")
+    e = b.js(f"strider.worldToScreen({0.55 + 0.3 * math.cos(0.3)}, {0.12 + 0.3 * math.sin(0.3)}, 0.0)")
+    b.drag(a, e)
+    b.wait(f"strider.ui.responses > {n} && !strider.ui.busy")
+    v = b.js("strider.ui.lastResponse")["data"]
+    assert v["side"] == "left" and v["accepted"], v
+    assert abs(v["x"] - 0.55) < 0.02 and abs(v["y"] - 0.12) < 0.02 and abs(v["yaw"] - 0.3) < 0.05, v
+    assert abs(v["stance_relative"]["yaw"] - 0.3) < 0.05
+
+    b.key("u")  # undo
+    b.wait("document.querySelectorAll('#sequence li').length === 2 && !strider.ui.busy")
+    assert [st.side for st in srv.app.session.steps] == ["right", "right"]
+
+
 def test_execute_plays_back_in_the_viewer(page) -> None:
     b, srv, _ = page
     n_steps = b.js("document.querySelectorAll('#sequence li').length")
-    assert n_steps >= 2, "runs after the clicking test, on its sequence"
+    assert n_steps >= 2, "runs after the tests above, on the sequence they leave"
     n = b.js("strider.ui.responses")
     click_button(b, "execute")
     b.wait(f"strider.ui.responses > {n} && !strider.ui.busy", timeout=120)
