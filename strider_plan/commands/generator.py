@@ -413,6 +413,11 @@ class _Pose(_Action):
     posture: np.ndarray | None = None
     hands: dict[str, np.ndarray] | None = None
     hold: float = 0.0
+    #: CoM xy (world) the pose was planned with (None: the balanced default, support centroid).
+    com_xy: np.ndarray | None = None
+    #: The planned whole-body joints of the pose (cfg.joints order) and pelvis orientation, or None.
+    joints: np.ndarray | None = None
+    pelvis_R: np.ndarray | None = None
     _held: float = 0.0
     _t: float = 0.0
 
@@ -421,15 +426,19 @@ class _Pose(_Action):
             g._posture_target = self.posture.copy()
         if self.hands is not None:
             g._hand_target = {s: T.copy() for s, T in self.hands.items()}
+        g._com_target = None if self.com_xy is None else np.asarray(self.com_xy, dtype=float).copy()
+        g._ref_joints = None if self.joints is None else np.asarray(self.joints, dtype=float).copy()
+        g._ref_pelvis_R = None if self.pelvis_R is None else np.asarray(self.pelvis_R, dtype=float).copy()
 
     def tick(self, g: "CommandGenerator", fr: dict) -> bool:
         g._mode = "stand"
         self._t += g.p.dt
-        if g._targets_reached():
-            self._held += g.p.dt
-        if self._t > g.p.pose_timeout:
-            g._report_failure(f"posture/hands did not converge within {g.p.pose_timeout} s")
-            return True
+        if not g._targets_reached():
+            if self._t > g.p.pose_timeout:
+                g._report_failure(f"posture/hands did not converge within {g.p.pose_timeout} s")
+                return True
+            return False
+        self._held += g.p.dt
         return self._held >= self.hold - 1e-9
 
 
@@ -508,6 +517,11 @@ class CommandGenerator:
         self._task_clip: Clip | None = None
         self._carry: dict[str, np.ndarray] | None = None
         self._events: list[Event] = []
+        #: Reference CoM xy of a reach/place pose (blended) and its target; None: balanced default.
+        self._com_target: np.ndarray | None = None
+        self._com_ref: np.ndarray | None = None
+        self._ref_joints: np.ndarray | None = None
+        self._ref_pelvis_R: np.ndarray | None = None
         self._swing: SwingReference | None = None
         self._height_ref = "left"
         self._ik = None
@@ -642,13 +656,11 @@ class CommandGenerator:
             plan = explicit_plan(self.cfg, self._stance(fr), steps, self.p.step_duration)
             rep.plan = plan
             acts += [_Steps("adjust", plan), _Stand("settle", self.p.settle_time)]
-        ik = self.ik()
-        T_trunk = _frame_of_q(ik, res.best.ik.q, "trunk")
         hands = dict(self._hand_target)
-        for s, T in res.grasp.hands.items():
-            hands[s] = np.linalg.inv(T_trunk) @ T
+        assert res.best.hands_torso is not None
+        hands.update(res.best.hands_torso)
         self._grasp = res.grasp
-        acts.append(_Pose("grasp", res.best.ik.posture.as_array(), hands, self.p.grasp_hold))
+        acts.append(_Pose("grasp", res.best.ik.posture.as_array(), hands, self.p.grasp_hold, res.best.com_xy, res.best.ik.joints, res.best.pelvis_R))
         return acts
 
     def _expand_carry(self, i: int, task: CarryTask, fr: dict) -> list[_Action]:
@@ -672,10 +684,12 @@ class CommandGenerator:
             H[:3, 3] = self._hand_nominal[s][:3, 3] + off
             hands[s] = H
         self._carry = {s: T.copy() for s, T in hands.items()}
-        return [_Emit("attach", ev), _Pose("lift", self._nominal_posture.copy(), hands, 0.2)]
+        return [_Emit("attach", ev), _Pose("lift", self._nominal_posture.copy(), hands, 0.2, None)]
 
     def _expand_place(self, i: int, task: PlaceTask, fr: dict) -> list[_Action]:
-        from ..wbik.solver import HandTarget, IKTargets, Posture
+        from dataclasses import replace
+
+        from ..wbik.solver import HandTarget, IKTargets, Posture, support_centroid, torso_hand_targets
 
         g = getattr(self, "_grasp", None)
         if g is None or g.object != task.object or task.object not in self.attached:
@@ -696,18 +710,23 @@ class CommandGenerator:
 
             mid = np.array([(st.left.x + st.right.x) / 2, (st.left.y + st.right.y) / 2])
             ik.reset_standing(mid, heading, min(st.left.z, st.right.z))
-            res = ik.solve(IKTargets(foot_T(st.left), foot_T(st.right), posture=Posture.from_array(self._posture_target), heading=heading,
-                                     hands={s: HandTarget(T) for s, T in hands_w.items()}))
+            feet = {"left": foot_T(st.left), "right": foot_T(st.right)}
+            base = IKTargets(feet["left"], feet["right"], posture=Posture.from_array(self._posture_target), heading=heading,
+                             com_xy=support_centroid(self.cfg, feet, "both"))
+            res = ik.solve(replace(base, hands={s: HandTarget(T) for s, T in hands_w.items()}))
             rep = self.reports[i]
             rep.ik = res
-            if not res.feasible:
+            com = ik.robot.com_world()[:2].copy()
+            pelvis_R = ik.frame("pelvis")[:3, :3].copy()
+            hands_t, executed, world = torso_hand_targets(ik, replace(base, posture=res.posture), hands_w, com_xy=com)
+            miss = {s: r for s, r in world.items() if r.position > ik.params.hand_position_tol or r.orientation > ik.params.hand_orientation_tol}
+            if not res.feasible or miss:
                 rep.ok = False
-                rep.message = f"unreachable: place '{task.object}' at {tuple(task.at)} from the current stance: " + "; ".join(res.reasons)
-            T_trunk = _frame_of_q(ik, res.q, "trunk")
+                why = list(res.reasons) + [f"{s}_hand as executed {r.position * 100:.1f} cm / {np.rad2deg(r.orientation):.1f} deg" for s, r in miss.items()]
+                rep.message = f"unreachable: place '{task.object}' at {tuple(task.at)} from the current stance: " + "; ".join(why)
             hands = dict(self._hand_target)
-            for s, T in hands_w.items():
-                hands[s] = np.linalg.inv(T_trunk) @ T
-            acts.append(_Pose("place", res.posture.as_array(), hands, self.p.grasp_hold))
+            hands.update(hands_t)
+            acts.append(_Pose("place", res.posture.as_array(), hands, self.p.grasp_hold, com, res.joints, pelvis_R))
         acts += [_Emit("release", rel), _Pose("hands_back", self._nominal_posture.copy(), dict(self._hand_nominal), 0.0)]
         self._carry = None
         return acts
@@ -766,6 +785,18 @@ class CommandGenerator:
         for s in SIDES:
             self._hand_cmd[s] = _blend_pose(self._hand_cmd[s], hand_target[s], p.hand_speed * p.dt, p.hand_turn_rate * p.dt)
         self._hand_target_eff = hand_target
+        from ..wbik.solver import support_centroid
+
+        centre = support_centroid(self.cfg, {s: fr[f"{s}_foot"] for s in SIDES}, "both")
+        if self._com_target is None or self._mode != "stand":
+            self._com_ref = None
+            self._ref_joints = None
+        else:
+            cur = centre if self._com_ref is None else self._com_ref
+            d = self._com_target - cur
+            n = float(np.linalg.norm(d))
+            step = p.hand_speed * p.dt
+            self._com_ref = cur + (d if n <= step else d * step / n)
         # command vector
         c = np.zeros(15)
         phase = np.zeros(2)
@@ -800,6 +831,9 @@ class CommandGenerator:
             task_index=self._task,
             task_type=self.scen.tasks[self._task].type if self.scen.tasks else "",
             attached={k: list(v) for k, v in self.attached.items()},
+            reference_com_xy=None if self._com_ref is None else self._com_ref.copy(),
+            reference_joints=None if self._com_ref is None or self._ref_joints is None else self._ref_joints.copy(),
+            reference_pelvis_R=None if self._com_ref is None or self._ref_pelvis_R is None else self._ref_pelvis_R.copy(),
             events=list(self._events),
             done=self._done,
         )
@@ -813,12 +847,3 @@ class CommandGenerator:
     @property
     def done(self) -> bool:
         return self._done
-
-
-def _frame_of_q(ik, q: np.ndarray, name: str) -> np.ndarray:
-    """World pose of a frame at configuration ``q`` (restores the IK's warm start)."""
-    keep = ik.q
-    ik.reset(q)
-    T = ik.frame(name)
-    ik.reset(keep)
-    return T

@@ -28,7 +28,7 @@ from ..planning.swing import LIFT_OFF, TOUCH_DOWN, swing_height, swing_horizonta
 from ..robots import SIDES, RobotConfig, load_robot_config
 from ..scenario import Scenario
 from ..wbik.grasp import object_pose
-from ..wbik.solver import HandTarget, IKParams, IKTargets, Posture, WholeBodyIK, pose
+from ..wbik.solver import HandTarget, IKParams, IKTargets, Posture, WholeBodyIK, pose, support_centroid
 from .generator import CommandGenerator, GeneratorParams, TaskReport, plan_to_goal
 from .state import CommandTick, MeasuredState
 
@@ -206,9 +206,13 @@ class KinematicPlayback:
             T = self.ik.frame("pelvis")
             self._pelvis = np.array([T[0, 3], T[1, 3], np.arctan2(T[1, 0], T[0, 0])])
         hands = {s: HandTarget(tick.hands_torso[s], "torso") for s in SIDES}
+        com_xy = None
+        if com:  # a balancing lower body: the support centroid, or the CoM a reach/place pose was planned with
+            com_xy = tick.reference_com_xy if tick.reference_com_xy is not None else support_centroid(self.cfg, self.feet, support)
         tg = IKTargets(
             self.feet["left"].copy(), self.feet["right"].copy(), support=support, posture=Posture.from_array(tick.posture),
-            height_ref=tick.height_ref, heading=heading, hands=hands, pelvis_xy=pelvis_xy, com_constraint=com,
+            height_ref=tick.height_ref, heading=heading, hands=hands, pelvis_xy=pelvis_xy, com_constraint=com, com_xy=com_xy,
+            joint_reference=tick.reference_joints, pelvis_R=tick.reference_pelvis_R,
         )
         res = self.ik.solve(tg, max_iterations=self.p.iterations, clamp_posture=False)
         for ev in tick.events:

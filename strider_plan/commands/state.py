@@ -19,6 +19,9 @@ Output — :class:`CommandTick`, one per policy step (50 Hz by default):
   :class:`Event` s raised this tick (carry/place tasks). A simulator welds an attached object to
   the hands (``Event.T_hand_object`` gives the object's pose in each hand frame) and frees it on
   release;
+* ``reference_com_xy``/``reference_joints``/``reference_pelvis_R``: during reach/place poses, the
+  CoM, joints and pelvis orientation the IK
+  planned the pose with (hints for kinematic playback and replay, not policy commands);
 * ``task_index``/``task_type``: the scenario task being executed; ``done``: all tasks finished.
 """
 
@@ -152,6 +155,13 @@ class CommandTick:
     task_index: int
     task_type: str
     attached: dict[str, list[str]] = field(default_factory=dict)
+    #: During a reach/place pose: the CoM xy (world) the IK planned the pose with (blended in);
+    #: None otherwise (a balanced stance: the support centroid). Not a policy command: a hint for
+    #: kinematic playback and replay, like the IK posture behind the command.
+    reference_com_xy: np.ndarray | None = None
+    #: With it, the planned whole-body joints of that pose (cfg.joints order).
+    reference_joints: np.ndarray | None = None
+    reference_pelvis_R: np.ndarray | None = None
     events: list[Event] = field(default_factory=list)
     done: bool = False
 

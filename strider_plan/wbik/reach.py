@@ -29,29 +29,32 @@ from ..robots import RobotConfig
 from ..scenario import ObjectSpec
 from ..terrain.heightmap import HeightMap
 from .grasp import Grasp, GraspParams, grasp_frames, object_pose
-from .solver import HandTarget, IKResult, IKTargets, Posture, WholeBodyIK, pose
+from .solver import HandTarget, IKResult, IKTargets, Posture, Residual, WholeBodyIK, pose, support_centroid, torso_hand_targets
 
 __all__ = ["ReachParams", "StanceCandidate", "ReachResult", "select_stance", "foot_T"]
+
 
 
 @dataclass(frozen=True)
 class ReachParams:
     #: Distances (m) from the object's centre back to the stance centre, along the approach.
-    distances: tuple[float, ...] = (0.25, 0.30, 0.35, 0.40, 0.45, 0.50)
+    distances: tuple[float, ...] = (0.20, 0.25, 0.30, 0.35, 0.40, 0.45)
     #: Lateral offsets (m) of the stance centre from the approach line (one-hand grasps: toward
     #: the grasping hand's side, i.e. the object ends up on that side).
-    lateral: tuple[float, ...] = (0.0, 0.10, 0.20)
+    lateral: tuple[float, ...] = (0.05, 0.10, 0.15, 0.20)
     #: Approach headings relative to the bearing from the robot to the object (rad).
     headings: tuple[float, ...] = (-0.3, 0.0, 0.3)
     #: Half the distance between the feet (m); None: the q0 stance's.
     half_width: float | None = None
     #: Sole clearance from the object's footprint (m).
-    object_clearance: float = 0.03
+    object_clearance: float = 0.02
     #: Effort scales: height (m), angles (rad), and the joint-space weight.
     height_scale: float = 0.10
     angle_scale: float = 0.30
     joint_weight: float = 0.05
     grasp: GraspParams = GraspParams()
+    #: Reachable stances (least effort first) checked by executing posture + torso-frame hands.
+    execution_checks: int = 6
 
 
 @dataclass
@@ -62,6 +65,17 @@ class StanceCandidate:
     clear_of_object: bool
     ik: IKResult | None = None
     effort: float = math.inf
+    #: Hand targets in the torso frame as the policies execute them (see torso_hand_targets),
+    #: the IK result of that execution and each hand's world residual to the grasp.
+    hands_torso: dict[str, np.ndarray] | None = None
+    executed: IKResult | None = None
+    world_residuals: dict[str, Residual] | None = None
+    #: Reachable, and still so when posture + torso-frame hand targets are executed.
+    executable: bool = False
+    #: CoM xy (world) of the reaching pose: the balance the execution must hold.
+    com_xy: np.ndarray | None = None
+    #: Pelvis orientation of the reaching pose (world).
+    pelvis_R: np.ndarray | None = None
 
     @property
     def reachable(self) -> bool:
@@ -178,26 +192,49 @@ def select_stance(
         g = g_by_heading.setdefault(c.heading, grasp_frames(obj, grasp, c.heading, params.grasp))
         mid = np.array([(c.stance.left.x + c.stance.right.x) / 2, (c.stance.left.y + c.stance.right.y) / 2])
         ik.reset_standing(mid, c.heading, min(c.stance.left.z, c.stance.right.z))
+        feet = {"left": foot_T(c.stance.left), "right": foot_T(c.stance.right)}
         tg = IKTargets(
-            foot_T(c.stance.left), foot_T(c.stance.right), support="both", posture=request, heading=c.heading,
-            hands={s: HandTarget(T) for s, T in g.hands.items()},
+            feet["left"], feet["right"], support="both", posture=request, heading=c.heading,
+            hands={s: HandTarget(T) for s, T in g.hands.items()}, com_xy=support_centroid(cfg, feet, "both"),
         )
         c.ik = ik.solve(tg)
         dev = (c.ik.posture.as_array() - nominal) / scale
         c.effort = float(dev @ dev + params.joint_weight * np.sum((c.ik.joints - cfg.q0_vector) ** 2))
 
-    reach = [c for c in cands if c.reachable]
+    reach = sorted((c for c in cands if c.reachable), key=lambda c: c.effort)
+    for c in reach[: params.execution_checks]:  # the least-effort reachable stances, as executed
+        g = g_by_heading[c.heading]
+        assert c.ik is not None
+        ik.reset(c.ik.q)
+        base = IKTargets(foot_T(c.stance.left), foot_T(c.stance.right), support="both", posture=c.ik.posture, heading=c.heading)
+        c.com_xy = ik.robot.com_world()[:2].copy()  # where the plan leans the CoM
+        c.pelvis_R = ik.frame("pelvis")[:3, :3].copy()
+        c.hands_torso, c.executed, c.world_residuals = torso_hand_targets(ik, base, g.hands, com_xy=c.com_xy)
+        p = ik.params
+        c.executable = c.executed.feasible and all(
+            r.position <= p.hand_position_tol and r.orientation <= p.hand_orientation_tol for r in c.world_residuals.values()
+        )
+        if c.executable:
+            return ReachResult(True, obj.name, g, c, cands, f"reachable from stance effort {c.effort:.2f}")
     if reach:
-        best = min(reach, key=lambda c: c.effort)
-        return ReachResult(True, obj.name, g_by_heading[best.heading], best, cands, f"reachable from stance effort {best.effort:.2f}")
+        # reachable by the IK, but no checked stance keeps the hands within tolerance when executed
+        # as posture + torso-frame targets: take the one whose execution comes closest, and say so
+        checked = [c for c in reach if c.world_residuals is not None]
+        best = min(checked, key=lambda c: max(r.position for r in c.world_residuals.values()))  # type: ignore[union-attr]
+        ex = ", ".join(f"{k} {r.position * 100:.1f} cm / {np.rad2deg(r.orientation):.1f} deg" for k, r in best.world_residuals.items())  # type: ignore[union-attr]
+        return ReachResult(True, obj.name, g_by_heading[best.heading], best, cands,
+                           f"reachable from stance effort {best.effort:.2f}; as executed (posture + torso-frame hands, planned CoM and pelvis) the hands miss by {ex}")
     tried = [c for c in cands if c.ik is not None]
     if not tried:
         n_f = sum(not c.filter_ok for c in cands)
         n_o = sum(not c.clear_of_object for c in cands)
         return ReachResult(False, obj.name, None, None, cands, f"unreachable: no stance around '{obj.name}' passes the foothold filter ({n_f} of {len(cands)} rejected) and clears the object ({n_o} overlap it)")
-    near = min(tried, key=lambda c: c.hand_miss())
+    near = min(tried, key=lambda c: (not c.reachable, c.hand_miss()))
     s = near.stance
     why = "; ".join(near.ik.reasons) if near.ik is not None else ""
+    if near.reachable and near.world_residuals is not None:
+        why = "as executed (posture + torso-frame hands): " + ", ".join(
+            f"{k}_hand residual {r.position * 100:.1f} cm / {np.rad2deg(r.orientation):.1f} deg" for k, r in near.world_residuals.items())
     return ReachResult(
         False, obj.name, g_by_heading.get(near.heading), near, cands,
         f"unreachable: '{obj.name}' ({grasp}) — nearest miss from stance left ({s.left.x:.2f}, {s.left.y:.2f}) "

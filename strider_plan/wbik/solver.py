@@ -145,6 +145,14 @@ class IKTargets:
     pelvis_xy: np.ndarray | None = None
     #: Keep the CoM over the support polygon (off while walking: a gait is not quasi-static).
     com_constraint: bool = True
+    #: Optional soft CoM xy target (world), e.g. the support polygon's centroid: where a balancing
+    #: lower policy keeps the CoM (see :func:`support_centroid`).
+    com_xy: np.ndarray | None = None
+    #: Joint regularisation target in ``cfg.joints`` order (default q0): e.g. the planned pose of
+    #: a reach, so that what the tasks leave free resolves as planned.
+    joint_reference: np.ndarray | None = None
+    #: Pelvis orientation target (3x3, world) instead of the level heading frame, e.g. a planned pose's.
+    pelvis_R: np.ndarray | None = None
 
     def foot(self, side: str) -> np.ndarray:
         return self.left_foot if side == "left" else self.right_foot
@@ -169,6 +177,8 @@ class IKWeights:
     pelvis_xy: float = 1.0
     #: CoM inside the support polygon (soft inequality).
     com_polygon: float = 1000.0
+    #: CoM xy toward IKTargets.com_xy (soft: a reach may shift the CoM inside the support polygon).
+    com_xy: float = 10.0
     #: Regularisation of all joints toward q0.
     posture_reg: float = 1e-2
     #: Extra multiplier of the knee joints' regularisation toward q0.
@@ -281,6 +291,11 @@ def support_polygon(cfg: RobotConfig, feet: dict[str, np.ndarray], support: Supp
     return _hull(pts)
 
 
+def support_centroid(cfg: RobotConfig, feet: dict[str, np.ndarray], support: Support) -> np.ndarray:
+    """Centroid (vertex mean) of the support polygon: the CoM target of a balanced stance."""
+    return np.mean(support_polygon(cfg, feet, support), axis=0)
+
+
 def polygon_margin(poly: np.ndarray, p: np.ndarray) -> float:
     """Signed distance of ``p`` inside a counter-clockwise convex polygon (negative outside)."""
     a = poly
@@ -356,11 +371,15 @@ class WholeBodyIK:
         self._height.mask.set_axises("z")
         self._pelvis_xy = s.add_position_task("pelvis", np.zeros(3))
         self._pelvis_xy.mask.set_axises("xy")
+        self._com = s.add_com_task(np.zeros(3))
+        self._com.mask.set_axises("xy")
+        self._com.configure("com_xy", "soft", 0.0)
         self._torso = s.add_orientation_task("trunk", np.eye(3))
         self._pelvis_ori = s.add_orientation_task("pelvis", np.eye(3))
         self._joints = s.add_joints_task()
         self._joints.set_joints({j: float(self.cfg.q0[j]) for j in self.cfg.joints})
         self._joints.configure("posture_reg", "soft", w.posture_reg)
+        self._ref_now: np.ndarray | None = None
         knees = [j for j in self.cfg.joints if "knee" in j]
         self._knees = s.add_joints_task()
         self._knees.set_joints({j: float(self.cfg.q0[j]) for j in knees})
@@ -397,7 +416,7 @@ class WholeBodyIK:
 
     # ---- solving
 
-    def _configure(self, tg: IKTargets, boost: float = 1.0) -> tuple[float, Posture | None]:
+    def _configure(self, tg: IKTargets, boost: tuple[float, float] = (1.0, 1.0)) -> tuple[float, Posture | None]:
         w, p = self.params.weights, self.params
         mode = "hard" if p.hard_feet else "soft"
         for side in SIDES:
@@ -414,19 +433,28 @@ class WholeBodyIK:
         post = tg.posture
         if post is not None:
             self._height.target_world = np.array([0.0, 0.0, sole_z + post.height])
-            self._height.configure("height", "soft", w.height * boost)
+            self._height.configure("height", "soft", w.height * boost[0])
             self._torso.R_world_frame = mat_from_rpy([post.roll, post.pitch, heading + post.yaw])
-            self._torso.configure("torso", "soft", w.torso * boost)
+            self._torso.configure("torso", "soft", w.torso * boost[1])
         else:
             self._height.configure("height", "soft", 0.0)
             self._torso.configure("torso", "soft", 0.0)
-        self._pelvis_ori.R_world_frame = rot_z(heading)
+        self._pelvis_ori.R_world_frame = rot_z(heading) if tg.pelvis_R is None else np.asarray(tg.pelvis_R)
         self._pelvis_ori.configure("pelvis_level", "soft", w.pelvis_level)
         if tg.pelvis_xy is not None:
             self._pelvis_xy.target_world = np.array([tg.pelvis_xy[0], tg.pelvis_xy[1], 0.0])
             self._pelvis_xy.configure("pelvis_xy", "soft", w.pelvis_xy)
         else:
             self._pelvis_xy.configure("pelvis_xy", "soft", 0.0)
+        ref = self.cfg.q0_vector if tg.joint_reference is None else np.asarray(tg.joint_reference, dtype=float)
+        if self._ref_now is None or not np.array_equal(ref, self._ref_now):
+            self._joints.set_joints(dict(zip(self.cfg.joints, map(float, ref))))
+            self._ref_now = ref.copy()
+        if tg.com_xy is not None:
+            self._com.target_world = np.array([tg.com_xy[0], tg.com_xy[1], 0.0])
+            self._com.configure("com_xy", "soft", w.com_xy)
+        else:
+            self._com.configure("com_xy", "soft", 0.0)
         for side in SIDES:
             ht = tg.hands.get(side)
             world, torso = self._hand_world[side], self._hand_torso[side]
@@ -477,9 +505,13 @@ class WholeBodyIK:
         it = self._iterate(n_max, reasons)
         if clamp_posture and not reasons:
             reached = measure_posture(self.frame("pelvis"), self.frame("trunk"), sole_z)
-            if np.any(p.posture_limits.violation(reached) > p.posture_limits.tol):
-                clamped = replace(targets, posture=p.posture_limits.clamp(reached))
-                self._configure(clamped, boost=p.clamp_boost)
+            over = p.posture_limits.violation(reached) > p.posture_limits.tol
+            if np.any(over):
+                # pin the violating channels at the range's edge; the others keep their request
+                want = (targets.posture or reached).as_array().copy()
+                want[over] = p.posture_limits.clamp(reached).as_array()[over]
+                boost = (p.clamp_boost if over[0] else 1.0, p.clamp_boost if np.any(over[1:]) else 1.0)
+                self._configure(replace(targets, posture=Posture.from_array(want)), boost=boost)
                 it += self._iterate(n_max, reasons)
         elapsed = time.perf_counter() - t0
         return self._evaluate(targets, sole_z, post, it, elapsed, reasons)
@@ -534,3 +566,42 @@ class WholeBodyIK:
             iterations=it,
             solve_time_s=elapsed,
         )
+
+
+def torso_hand_targets(
+    ik: WholeBodyIK, base: IKTargets, hands_world: dict[str, np.ndarray], rounds: int = 6, tol: float = 1e-3, com_xy: np.ndarray | None = None
+) -> tuple[dict[str, np.ndarray], IKResult, dict[str, Residual]]:
+    """Torso-frame hand targets that put the hands at ``hands_world`` *as the policies execute them*.
+
+    The lower policy receives the posture (h, r, p, ψ) and balances the CoM over its support; the
+    upper policy tracks hand poses in the torso frame. So the IK is solved the way it plays back —
+    ``base`` (feet, support, posture) with the CoM at ``com_xy`` (default the support centroid;
+    a reach passes the CoM its plan leaned to) and the hands as torso-frame targets — and the torso-frame targets are updated from the resulting torso pose until
+    the world hands stop moving (a fixed point; ``rounds`` at most). Start from a solve with the
+    world hand targets (the warm start of ``ik``). Returns the targets, the last IK result and the
+    world residuals of each hand.
+    """
+    feet = {s: base.foot(s) for s in SIDES}
+    tg = replace(base, com_xy=support_centroid(ik.cfg, feet, base.support) if com_xy is None else np.asarray(com_xy))
+    if tg.joint_reference is None:  # what the tasks leave free resolves as in the warm start (the plan)
+        tg = replace(tg, joint_reference=ik.joints_of(ik.q))
+    if tg.pelvis_R is None:
+        tg = replace(tg, pelvis_R=ik.frame("pelvis")[:3, :3].copy())
+    T_trunk = ik.frame("trunk")
+    res: IKResult | None = None
+    world: dict[str, Residual] = {}
+    hands_t: dict[str, np.ndarray] = {}
+    for _ in range(rounds):
+        hands_t = {s: np.linalg.inv(T_trunk) @ H for s, H in hands_world.items()}
+        res = ik.solve(replace(tg, hands={s: HandTarget(T, "torso") for s, T in hands_t.items()}), clamp_posture=False)
+        T_new = ik.frame("trunk")
+        world = {}
+        for s, H in hands_world.items():
+            T = ik.frame(f"{s}_hand")
+            world[s] = Residual(float(np.linalg.norm(T[:3, 3] - H[:3, 3])), float(geodesic_angle(T[:3, :3], H[:3, :3])))
+        moved = float(np.linalg.norm(T_new[:3, 3] - T_trunk[:3, 3])) + float(geodesic_angle(T_new[:3, :3], T_trunk[:3, :3]))
+        T_trunk = T_new
+        if moved < tol:
+            break
+    assert res is not None
+    return hands_t, res, world

@@ -1,0 +1,224 @@
+"""The command generator: channels per mode (DESIGN "15-D command"), stance-relative targets by
+FK, phases, clamping, swing reference, carry/place events, kinematic playback residuals."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from strider_plan.commands.generator import CommandGenerator, clamp_step
+from strider_plan.commands.playback import KinematicPlayback
+from strider_plan.commands.state import MeasuredState, RobotKinematics
+from strider_plan.frames import relative_yaw, world_to_frame_xy
+from strider_plan.planning.swing import LIFT_OFF, TOUCH_DOWN, swing_height, swing_progress
+from strider_plan.robots import load_robot_config
+from strider_plan.scenario import load_scenario, parse_scenario
+
+SCENARIOS = Path(__file__).resolve().parents[1] / "scenarios"
+TOUCHDOWN_TOL = 0.01  # m, the issue's bound on any task residual at touchdown
+
+
+def _flat(tasks, objects=(), features=()):
+    return parse_scenario({
+        "name": "cmd",
+        "terrain": {"resolution": 0.02, "size": [5.0, 3.0], "origin": [-1.0, -1.5], "features": list(features)},
+        "objects": list(objects),
+        "start": [0.0, 0.0, 0.0],
+        "tasks": list(tasks),
+    })
+
+
+@pytest.fixture(scope="module")
+def cfg():
+    return load_robot_config("g1")
+
+
+@pytest.fixture(scope="module")
+def mixed(cfg):
+    """stand → walk → explicit steps (one onto a 6 cm block, one turned) → stand, played back by IK."""
+    scen = _flat(
+        [
+            {"type": "stand", "duration": 0.3},
+            {"type": "walk", "to": [0.3, 0.0, 0.0], "speed": 0.3},
+            {"type": "footsteps", "steps": [
+                {"side": "left", "xy": [0.60, 0.12], "yaw": 0.0},
+                {"side": "right", "xy": [0.62, -0.12], "yaw": -0.2},
+                {"side": "left", "xy": [0.75, 0.10], "yaw": 0.0},
+            ]},
+            {"type": "stand", "duration": 0.3},
+        ],
+        features=[{"type": "box", "center": [0.75, 0.1], "size": [0.3, 0.2], "height": 0.06}],
+    )
+    pb = KinematicPlayback(scen, cfg)
+    ticks, recs, meas = [], [], []
+    while True:
+        m = MeasuredState.from_pin_q(cfg, pb.ik.model, pb.ik.q)
+        tick, rec = pb.step()
+        ticks.append(tick)
+        recs.append(rec)
+        meas.append(m)
+        if tick.done:
+            break
+    return pb, ticks, recs, meas
+
+
+def test_channels_per_mode(mixed):
+    _, ticks, _, _ = mixed
+    modes = {t.mode for t in ticks}
+    assert modes == {"stand", "walk", "step"}
+    for t in ticks:
+        c = t.command
+        assert c.shape == (15,)
+        assert c[3] > 0.3  # a posture height is always commanded
+        if t.mode == "walk":
+            assert np.all(c[7:15] == 0.0)
+            assert (t.phase[1] - t.phase[0]) % 1.0 == pytest.approx(0.5)
+        elif t.mode == "stand":
+            assert np.all(c[0:3] == 0.0) and np.all(c[7:15] == 0.0)
+            assert np.all(t.phase == 0.0)
+        else:
+            assert np.all(c[0:3] == 0.0)
+            k = 0 if t.swing.side == "left" else 1
+            own, other = c[7 + 4 * k: 11 + 4 * k], c[11 - 4 * k: 15 - 4 * k]
+            assert np.any(own != 0.0) and np.all(other == 0.0)
+            assert t.phase[k] == t.swing.phase and t.phase[1 - k] == 0.0
+    walk = [t for t in ticks if t.mode == "walk"]
+    assert max(t.command[0] for t in walk) > 0.1  # it did drive a velocity
+
+
+def test_stance_relative_targets_equal_the_plan(mixed, cfg):
+    pb, ticks, _, meas = mixed
+    plan = pb.gen.plans[0]
+    kin = RobotKinematics(cfg)
+    firsts = {}
+    for t, m in zip(ticks, meas):
+        if t.mode == "step" and t.step_index not in firsts:
+            firsts[t.step_index] = (t, m)
+    assert len(firsts) == len(plan.steps)
+    for i, step in enumerate(plan.steps):
+        t, m = firsts[i]
+        sr = step.stance_relative
+        k = 0 if step.side == "left" else 1
+        got = t.command[7 + 4 * k: 11 + 4 * k]
+        assert got == pytest.approx([sr.x, sr.y, sr.z, sr.yaw], abs=2e-3)
+        # independently: FK of the measured state → the stance-foot frame → the world target in it
+        fr = kin.frames(m)
+        S = fr["right_foot" if step.side == "left" else "left_foot"]
+        syaw = np.arctan2(S[1, 0], S[0, 0])
+        xy = world_to_frame_xy(np.array([step.x, step.y]), S[:2, 3], syaw)
+        assert got == pytest.approx([xy[0], xy[1], step.z - S[2, 3], float(relative_yaw(step.yaw, syaw))], abs=1e-9)
+
+
+def test_phase_clock_and_swing_reference(mixed, cfg):
+    pb, ticks, _, _ = mixed
+    steps = [t for t in ticks if t.mode == "step" and t.step_index == 1]
+    phis = np.array([t.swing.phase for t in steps])
+    assert phis[0] == 0.0 and np.all(np.diff(phis) > 0) and phis[-1] < 1.0
+    dur = pb.gen.plans[0].steps[1].duration
+    assert len(steps) == round(dur * pb.gen.p.rate)
+    for t in steps:
+        sw = t.swing
+        s = float(swing_progress(sw.phase))
+        assert sw.s == pytest.approx(s)
+        assert sw.position[2] == pytest.approx(float(swing_height(s, sw.start.z, sw.target.z, sw.clearance)))
+        assert t.support == ("left" if LIFT_OFF <= sw.phase <= TOUCH_DOWN else "both")
+    td = [t for t in steps if t.touchdown]
+    assert len(td) == 1 and td[0].swing.phase > TOUCH_DOWN
+    sw = td[0].swing
+    assert sw.position == pytest.approx([sw.target.x, sw.target.y, sw.target.z])
+    # the frozen start: identical over the swing window
+    starts = {(t.swing.start.x, t.swing.start.y) for t in steps if t.swing.phase >= LIFT_OFF}
+    assert len(starts) == 1
+
+
+def test_touchdown_residuals_of_the_playback(mixed):
+    pb, ticks, recs, _ = mixed
+    td = [r for r in recs if r.touchdown]
+    assert len(td) == 3
+    assert max(max(r.foot_position, r.hand_position) for r in td) < TOUCHDOWN_TOL
+    assert all(f.ok for f in pb.gen.reports), [f.message for f in pb.gen.reports]
+    # the step onto the block landed on it
+    f = pb.ik.frame("left_foot")
+    assert f[2, 3] == pytest.approx(0.06, abs=2e-3)
+
+
+def test_clamp_against_crossing_and_yaw(cfg):
+    m = cfg.step_model
+    out = clamp_step(cfg, "left", np.array([0.9, -0.05, 0.5, 1.2]))
+    assert out == pytest.approx([m.max_forward, m.lateral_min, m.step_up, m.max_yaw])
+    out = clamp_step(cfg, "right", np.array([-0.9, 0.02, -0.6, -1.0]))
+    assert out == pytest.approx([-m.max_backward, -m.lateral_min, -m.step_down, -m.max_yaw])
+    inside = np.array([0.2, -0.25, 0.05, 0.1])
+    assert clamp_step(cfg, "right", inside) == pytest.approx(inside)
+
+
+def test_generator_clamps_a_crossing_step(cfg):
+    # a right-foot target left of the left foot: the command keeps the legs uncrossed
+    scen = _flat([{"type": "footsteps", "steps": [{"side": "right", "xy": [0.1, 0.2], "yaw": 0.6}]}])
+    pb = KinematicPlayback(scen, cfg)
+    seen = []
+    for _ in range(80):
+        tick, _ = pb.step()
+        if tick.mode == "step":
+            seen.append(tick.command[11:15].copy())
+    c = np.array(seen)
+    assert np.all(c[:, 1] <= -cfg.step_model.lateral_min + 1e-9)
+    assert np.all(np.abs(c[:, 3]) <= cfg.step_model.max_yaw + 1e-9)
+
+
+def test_trash_pedal_reach_carry_place_events(cfg):
+    scen = load_scenario(SCENARIOS / "trash_pedal.yaml")
+    pb = KinematicPlayback(scen, cfg)
+    events, ticks = [], []
+    while True:
+        tick, rec = pb.step()
+        ticks.append((tick, rec))
+        events += [(tick.task_type, e) for e in tick.events]
+        if tick.done:
+            break
+    kinds = [(tt, e.kind, e.object, e.hands) for tt, e in events]
+    assert kinds == [("carry", "attach", "trash", ("right",)), ("place", "release", "trash", ("right",))]
+    held = [t.attached for t, _ in ticks if t.task_type in ("walk",) and t.task_index == 3]
+    assert held and all(h == {"trash": ["right"]} for h in held)
+    reps = pb.gen.reports
+    assert all(r.ok for r in reps), [(r.index, r.message) for r in reps]
+    reach = reps[1]
+    assert reach.stance is not None and reach.plan is not None and len(reach.plan.steps) >= 1
+    td = [r for _, r in ticks if r.touchdown]
+    assert td and max(max(r.foot_position, r.hand_position) for r in td) < TOUCHDOWN_TOL
+    # the pedal step landed on the pedal top
+    assert pb.ik.frame("right_foot")[2, 3] == pytest.approx(0.04, abs=3e-3)
+    # the trash was carried to the place pose and released above the bin's opening (0.36 m square)
+    x, y, z = pb.objects["trash"][:3, 3]
+    assert np.hypot(x - 3.05, y + 0.35) < 0.06 and z == pytest.approx(0.62, abs=0.03)
+    assert abs(x - 3.05) < 0.18 - 0.04 and abs(y + 0.35) < 0.18 - 0.04 and z > 0.50 + 0.04
+
+
+def test_unreachable_reach_is_reported(cfg):
+    scen = _flat(
+        [{"type": "reach", "object": "jar", "grasp": "right"}, {"type": "carry", "object": "jar"}],
+        objects=[{"name": "jar", "size": [0.08, 0.08, 0.1], "mass": 0.2, "pose": [1.0, 0.0, 1.8, 0.0]}],
+    )
+    gen = CommandGenerator(scen, cfg)
+    pb = KinematicPlayback(scen, cfg)
+    pb.gen = gen
+    while not pb.step()[0].done:
+        pass
+    assert not gen.reports[0].ok and gen.reports[0].message.startswith("unreachable")
+    assert "nearest miss" in gen.reports[0].message
+    assert not gen.reports[1].ok and "no grasp" in gen.reports[1].message
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("name", sorted(p.stem for p in SCENARIOS.glob("*.yaml")))
+def test_playback_of_bundled_scenarios(cfg, name):
+    """Every bundled scenario plays back with no task residual above 1 cm at touchdown (needs the planner)."""
+    scen = load_scenario(SCENARIOS / f"{name}.yaml")
+    res = KinematicPlayback(scen, cfg).run()
+    assert res.done
+    assert all(f.ok for f in res.tasks), [(f.index, f.message) for f in res.tasks]
+    for f in res.tasks:
+        assert f.max_position_residual_m < TOUCHDOWN_TOL, (f.index, f.type, f.max_position_residual_m)
+        assert f.max_orientation_residual_deg < 5.0
