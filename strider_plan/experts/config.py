@@ -62,7 +62,7 @@ class GaitParams:
 
     step_duration: float = 1.0  #: discrete step duration when the phase rate is unknown
     gait_period: float = 0.8  #: walking period (a left and a right swing) when unknown
-    stance_width: float = 0.24  #: nominal lateral distance between the foot frames while walking
+    stance_width: float = 0.20  #: nominal lateral distance between the foot frames while walking
     dcm_gain: float = 3.0  #: k of p_cmd = p_ref + (1 + k/ω)(ξ − ξ_ref)
     zmp_forward: float = 0.035  #: ZMP reference ahead of the foot frame (sole centre: (l_f − l_r)/2)
     lookahead_steps: int = 4  #: walking footsteps planned ahead for the DCM reference
@@ -73,6 +73,10 @@ class GaitParams:
     velocity_gain: float = 1.0  #: walking step length uses v + k (v − v̄) (v̄: measured, low-passed)
     velocity_filter_tau: float = 0.8  #: time constant of v̄ (s)
     adapt_until: float = 0.7  #: walking footholds follow the DCM error until this swing progress
+    walk_ds_recursion: bool = False  #: walking double support: exact recursion (else the anchored Hermite)
+    adapt_gain: float = 1.0  #: weight of the projected DCM error in the step adaptation
+    adapt_cop_gain: float = 0.0  #: weight of the unrealisable-ZMP term in the step adaptation
+    cop_margin: float = 0.015  #: ZMP beyond the sole less this margin (m) triggers step adaptation
     max_adapt: float = 0.15  #: largest DCM step adaptation (m)
     touchdown_depth: float = 0.003  #: the swing reference ends this far below the target (m)
     light_contact_force: float = 5.0  #: sole force (N) that ends a swing once its planned time is over

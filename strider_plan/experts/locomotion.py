@@ -302,7 +302,8 @@ class LocomotionExpert:
                 stance = self.feet[OTHER[side]]
                 if mode == "walk":
                     v = inp.command[VEL].copy()
-                    v[:2] += g.velocity_gain * (v[:2] - self.v_avg)
+                    # forward only: the lateral sway velocity does not average out over a step
+                    v[0] += g.velocity_gain * (v[0] - self.v_avg[0])
                     tgt = self.walk_target(side, stance, v, 0.5 * period)
                 else:
                     tgt = self.step_target(side, stance, inp)
@@ -347,19 +348,19 @@ class LocomotionExpert:
         self.prev_mode = mode
         self.prev_xid_ref = xid_ref
         z_sup, z_low = self._support_height(p_ref)
+        p_cmd = zmp_command(xi, xi_ref, p_ref, omega, g.dcm_gain)
         swing_ref = None
         if self.swing is not None:
             sw = self.swing
             s = sw.progress(t)
             if sw.mode == "walk" and s < g.adapt_until:
-                self._adapt_step(sw, xi - xi_ref, omega, max(sw.t_lift + sw.duration - t, 0.0))
+                self._adapt_step(sw, xi - xi_ref, p_cmd, omega, max(sw.t_lift + sw.duration - t, 0.0))
             swing_ref = sw.plan.ref(s, 1.0 / sw.duration, g.horizontal_end, g.horizontal_start)
             # end below the target so the sole is loaded by the planned touch-down
             swing_ref.pos[2] -= g.touchdown_depth * float(swing_horizontal(np.clip(s, 0.0, 1.0)))
             if s > 1.0:  # late: keep descending until contact
                 swing_ref.pos[2] -= g.descend_speed * (s - 1.0) * sw.duration
                 swing_ref.vel[2] = -g.descend_speed
-        p_cmd = zmp_command(xi, xi_ref, p_ref, omega, g.dcm_gain)
         a_xy = omega**2 * (com[:2] - p_cmd)
 
         tasks = self._tasks(inp, a_xy, z_sup, z_low, swing_ref, com)
@@ -379,15 +380,22 @@ class LocomotionExpert:
         self.prev_time = t
         return q_target
 
-    def _adapt_step(self, sw: ActiveSwing, dxi: np.ndarray, omega: float, t_rem: float) -> None:
-        """DCM step adaptation: move the walking foothold by the DCM error projected to touch-down,
-        Δ = (ξ − ξ_ref) e^{ω t_rem}, clipped, keeping the feet from crossing."""
-        g, sm = self.p.gait, self.cfg.step_model
-        d = dxi * np.exp(omega * t_rem)
+    def _adapt_step(self, sw: ActiveSwing, dxi: np.ndarray, p_cmd: np.ndarray, omega: float, t_rem: float) -> None:
+        """DCM step adaptation. Two parts: the DCM error projected to touch-down,
+        ``adapt_gain`` (ξ − ξ_ref) e^{ω t_rem} (the ankle feedback already removes part of it, hence a
+        gain below 1), and what the ankle cannot do: the commanded ZMP beyond the stance sole (less a
+        margin), δp, drifts the DCM by δp (e^{ω t_rem} − 1). The walking foothold moves by their sum,
+        clipped, keeping the feet from crossing."""
+        g, sm, sole = self.p.gait, self.cfg.step_model, self.cfg.feet.sole
+        st = self.feet[OTHER[sw.plan.side]]
+        rel_p = world_to_frame_xy(p_cmd, st.pos[:2], st.yaw)
+        m = g.cop_margin
+        clipped = np.array([np.clip(rel_p[0], -sole.l_r + m, sole.l_f - m), np.clip(rel_p[1], -sole.w + m, sole.w - m)])
+        dp = frame_to_world_xy(rel_p, st.pos[:2], st.yaw) - frame_to_world_xy(clipped, st.pos[:2], st.yaw)
+        d = g.adapt_gain * dxi * np.exp(omega * t_rem) + g.adapt_cop_gain * dp * (np.exp(omega * t_rem) - 1.0)
         n = float(np.linalg.norm(d))
         if n > g.max_adapt:
             d *= g.max_adapt / n
-        st = self.feet[OTHER[sw.plan.side]]
         xy = sw.nominal.pos[:2] + d
         rel = world_to_frame_xy(xy, st.pos[:2], st.yaw)
         sgn = _LAT_SIGN[sw.plan.side]
@@ -500,6 +508,16 @@ class LocomotionExpert:
             self.pending_anchor = False
         self.ds_next_side = next_side
         t_a, xi_a, xid_a = self.ds_anchor
+        if mode == "walk" and self.p.gait.walk_ds_recursion and swings and swings[0][1] > 0.0:
+            # walking: the short double support keeps the exact recursion over a ZMP line from
+            # the foot that carried the last swing to the next stance foot
+            side = swings[0][0]
+            c_from, c_to = self.foot_centre(self.feet[side]), self.foot_centre(self.feet[OTHER[side]])
+            t_lift = swings[0][1]
+            frac = float(np.clip((t - t_a) / max(t + t_lift - t_a, 1e-6), 0.0, 1.0))
+            p_now = c_from + frac * (c_to - c_from)
+            segs, _ = self._ss_segments(swings, mode, period, t_lift)
+            return dcm_reference([ZmpSegment(t_lift, p_now, c_to), *segs], omega)
         if swings:
             t_lift = swings[0][1]
             segs, _ = self._ss_segments(swings, mode, period, t_lift)
