@@ -222,3 +222,25 @@ def test_playback_of_bundled_scenarios(cfg, name):
     for f in res.tasks:
         assert f.max_position_residual_m < TOUCHDOWN_TOL, (f.index, f.type, f.max_position_residual_m)
         assert f.max_orientation_residual_deg < 5.0
+
+
+def test_step_postures_are_clamped_to_ik_reach(cfg):
+    from strider_plan.commands.generator import explicit_plan
+    from strider_plan.planning.plan import FootPose, Stance
+
+    scen = _flat([{"type": "stand", "duration": 0.1}])
+    gen = CommandGenerator(scen, cfg)
+    w = 0.1185
+    start = Stance(FootPose(0.0, w, 0.0, 0.0), FootPose(0.0, -w, 0.0, 0.0))
+    plan = explicit_plan(cfg, start, [("left", FootPose(0.40, w, 0.0, 0.0)), ("right", FootPose(0.40, -w, 0.0, 0.0))], 1.0)
+    nominal = np.array([cfg.pelvis_height, 0.0, 0.0, 0.0])
+    post = gen._plan_postures(plan, nominal)
+    # a 0.40 m stride cannot keep the standing height: the command drops to what the IK reaches
+    assert post[0][0] < cfg.pelvis_height - 0.005
+    # feet together again: the standing height is reachable and kept
+    assert post[1][0] == pytest.approx(cfg.pelvis_height, abs=0.005)
+    # an unreachable request (too tall, too much roll) comes back within reach and the command range
+    tall = gen._plan_postures(plan, np.array([0.95, 0.6, 0.0, 0.0]))
+    lim = gen.ik().params.posture_limits
+    for p_ in tall:
+        assert p_[0] <= lim.height[1] + lim.tol and p_[1] <= lim.roll[1] + lim.tol

@@ -2,5 +2,6 @@
 
 Modules: ``state`` (MeasuredState in, CommandTick out), ``generator`` (CommandGenerator),
 ``clips`` (hand-pose clip format, FK converter, procedural clips), ``playback`` (the IK posing the
-robot through the command stream), ``source`` (adapter to the simulator runner's CommandSource).
+robot through the command stream). The simulator runner adapts the generator in
+``strider_plan.sim.sources.GeneratorSource``.
 """

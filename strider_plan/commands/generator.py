@@ -107,6 +107,8 @@ class GeneratorParams:
     reach_tol: tuple[float, float] = (1e-3, 1e-3)
     #: Upper bound of a Pose action (s) before it is reported not converged.
     pose_timeout: float = 8.0
+    #: Clamp each step's posture command to what the IK reaches at the stance after the step.
+    clamp_step_postures: bool = True
 
     @property
     def dt(self) -> float:
@@ -351,10 +353,14 @@ class _Steps(_Action):
     _start: FootPose | None = None
     _stance: FootPose | None = None
     _touched: bool = False
+    #: Posture command per step (clamped to IK reach at the stance after the step), or None.
+    postures: list[np.ndarray] | None = None
 
     def start(self, g: "CommandGenerator", fr: dict) -> None:
         assert self.plan is not None
         g.plans.append(self.plan)
+        if g.p.clamp_step_postures:
+            self.postures = g._plan_postures(self.plan, g._posture_target.copy())
 
     def tick(self, g: "CommandGenerator", fr: dict) -> bool:
         plan = self.plan
@@ -363,6 +369,8 @@ class _Steps(_Action):
             return True
         g._mode = "step"
         st = plan.steps[self._i]
+        if self._phi == 0.0 and self.postures is not None:
+            g._posture_target = self.postures[self._i].copy()
         if self._phi == 0.0 and self._start is None:
             stance0 = foot_pose_of(fr[f"{_other(st.side)}_foot"])
             g.commanded_steps.append(StepRecord(len(g.commanded_steps), st.side, st.pose, stance0, g.t, g.t + st.duration, g._task))
@@ -591,6 +599,25 @@ class CommandGenerator:
     def _stance(self, fr: dict) -> Stance:
         return Stance(foot_pose_of(fr["left_foot"]), foot_pose_of(fr["right_foot"]))
 
+    def _plan_postures(self, plan: FootstepPlan, want: np.ndarray) -> list[np.ndarray]:
+        """Posture command for each step: ``want`` as reached by the IK at the stance after the step
+        (both feet down, CoM at the support centroid), within the command range."""
+        from ..wbik.reach import foot_T
+        from ..wbik.solver import IKTargets, Posture, support_centroid
+
+        ik = self.ik()
+        feet = {"left": plan.start.left, "right": plan.start.right}
+        mid = np.array([(feet["left"].x + feet["right"].x) / 2, (feet["left"].y + feet["right"].y) / 2])
+        ik.reset_standing(mid, float(feet["right"].yaw + 0.5 * wrap_angle(feet["left"].yaw - feet["right"].yaw)), min(feet["left"].z, feet["right"].z))
+        out = []
+        for st in plan.steps:
+            feet[st.side] = st.pose
+            T = {s: foot_T(f) for s, f in feet.items()}
+            res = ik.solve(IKTargets(T["left"], T["right"], posture=Posture.from_array(want), height_ref=_other(st.side),
+                                     com_xy=support_centroid(self.cfg, T, "both")), max_iterations=60)
+            out.append(want.copy() if res.reasons and any(r.startswith("qp") for r in res.reasons) else res.posture.as_array())
+        return out
+
     # ---- task expansion
 
     def _expand(self, i: int, fr: dict) -> list[_Action]:
@@ -604,9 +631,11 @@ class CommandGenerator:
             return [_Stand("stand", task.duration)]
         if isinstance(task, WalkTask):
             self._task_clip = self._clip_of(task.clip)
+            self._clip_t = 0.0
             return [_Walk("walk", np.array(task.to, float), task.speed), _Stand("settle", p.settle_time)]
         if isinstance(task, FootstepsTask):
             self._task_clip = self._clip_of(task.clip)
+            self._clip_t = 0.0
             start = self._stance(fr)
             if task.steps is not None:
                 hm = self.heightmap()
@@ -814,6 +843,8 @@ class CommandGenerator:
         support = self._support if mode == "step" else "both"
         if mode == "step":
             self._last_height_ref = self._height_ref
+        elif mode == "walk":
+            self._last_height_ref = None
         href = getattr(self, "_last_height_ref", None) or self._lower_foot(fr)
         hands_world = {s: fr["trunk"] @ self._hand_cmd[s] for s in SIDES}
         tick = CommandTick(
