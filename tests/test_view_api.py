@@ -75,10 +75,11 @@ class Client:
         self.host, port = url.split("//")[1].split("/")[0].split(":")
         self.port = int(port)
 
-    def request(self, method: str, path: str, body: object = None, raw: bytes | None = None, ctype: str = "application/json") -> tuple[int, dict]:
+    def request(self, method: str, path: str, body: object = None, raw: bytes | None = None, ctype: str = "application/json",
+                headers: dict | None = None) -> tuple[int, dict]:
         conn = http.client.HTTPConnection(self.host, self.port, timeout=30)
         data = raw if raw is not None else (None if body is None else json.dumps(body).encode())
-        conn.request(method, path, body=data, headers={"Content-Type": ctype} if data is not None else {})
+        conn.request(method, path, body=data, headers={**({"Content-Type": ctype} if data is not None else {}), **(headers or {})})
         r = conn.getresponse()
         payload = r.read()
         conn.close()
@@ -157,6 +158,8 @@ def test_foothold_sequence_filter_and_errors(server) -> None:
         assert status == 400 and why in r["error"], (raw, r)
     status, r = c.post("foothold", {"x": 1.0, "y": 0.0}, ctype="text/plain")
     assert status == 415
+    status, r = c.request("POST", "/api/foothold", {"x": 1.0, "y": 0.0}, headers={"Origin": "http://elsewhere.example"})
+    assert status == 403 and "cross-origin" in r["error"]
     status, r = c.request("POST", "/api/nonsense", {})
     assert status == 400 and "unknown action" in r["error"]
     status, r = c.post("save", {"path": "/tmp/elsewhere.yaml"})
@@ -176,6 +179,9 @@ def test_foothold_sequence_filter_and_errors(server) -> None:
     assert [s.side for s in task.steps] == ["left", "right"] * (n_steps // 2) + ["left"] * (n_steps % 2)
     assert task.steps[-1].xy == pytest.approx(TREAD1) and task.steps[-1].z == pytest.approx(0.12)
     assert saved.terrain == load_scenario(STAIRS).terrain
+    from strider_plan.cli import main
+
+    assert main(["plan", str(out), "--time-limit", "8"]) == 0  # `strider-plan plan` accepts the saved sequence
 
     status, r = c.post("clear")
     assert status == 200 and r["removed"] == n_steps
@@ -245,3 +251,33 @@ def test_cluster_mesh_keeps_shape_and_drops_collapsed_faces() -> None:
     # Orientation is kept: both faces still point +z.
     n = np.cross(v[f[:, 1]] - v[f[:, 0]], v[f[:, 2]] - v[f[:, 0]])
     assert np.all(n[:, 2] > 0)
+
+
+def test_cli_prints_the_url_serves_and_stops(tmp_path: Path) -> None:
+    import re
+    import signal
+    import subprocess
+    import sys
+
+    exe = str(Path(sys.executable).parent / "strider-plan")  # the console script, as a person runs it
+    cmd = [exe, "view", str(STAIRS), "--no-robot", "--save", str(tmp_path / "o.yaml")]
+    proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, cwd=ROOT)
+    try:
+        line = proc.stdout.readline()
+        m = re.search(r"(http://127\.0\.0\.1:\d+)/strider", line)
+        assert m, (line, proc.stderr.read() if proc.poll() is not None else "")
+        status, st = Client(m.group(0)).request("GET", "/api/state")
+        assert status == 200 and st["save_path"] == str(tmp_path / "o.yaml")
+    finally:
+        proc.send_signal(signal.SIGTERM)
+        assert proc.wait(timeout=30) == 0
+
+
+
+def test_cli_refuses_bad_arguments(tmp_path: Path, capsys: pytest.CaptureFixture) -> None:
+    from strider_plan.cli import main
+
+    assert main(["view", str(STAIRS), "--save", str(tmp_path / "o.txt")]) == 2
+    assert "--save must name a .yaml file" in capsys.readouterr().err
+    assert main(["view", str(tmp_path / "nope.yaml")]) == 2
+    assert "nope.yaml" in capsys.readouterr().err

@@ -229,6 +229,9 @@ def test_click_footholds_plan_and_save(page, tmp_path: Path) -> None:
     task = saved.tasks[0]
     assert isinstance(task, FootstepsTask) and len(task.steps) == n_steps
     assert task.steps[n_steps - 2].xy == pytest.approx(TREAD1, abs=0.02)
+    from strider_plan.cli import main
+
+    assert main(["plan", str(out), "--time-limit", "8"]) == 0  # `strider-plan plan` plans through every clicked step
 
 
 def test_keys_pick_side_and_shift_drag_sets_yaw(page) -> None:

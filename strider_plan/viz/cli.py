@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import argparse
 import signal
+import sys
 import threading
 from pathlib import Path
 
@@ -38,6 +39,9 @@ def _view(args: argparse.Namespace) -> int:
     except OSError as e:
         raise UserError(f"cannot listen on {args.host}:{args.port}: {e.strerror or e}") from None
     print(f"strider-plan view: {server.url}", flush=True)
+    if args.host not in ("127.0.0.1", "localhost", "::1"):
+        print(f"warning: listening on {args.host}: anyone who can reach it can drive the viewer and write {args.save or 'no file'}",
+              file=sys.stderr, flush=True)
     if args.save is not None:
         print(f"save writes {args.save}", flush=True)
     done = threading.Event()
