@@ -13,6 +13,8 @@ from strider_plan.sim.env import MujocoEnv, SimError
 from strider_plan.sim.policy import Controller
 
 SLOPE_10 = [{"type": "slope", "start": [-1.5, 0.0], "length": 3.0, "width": 2.0, "angle_deg": 10, "yaw": 0.0}]
+#: The same incline rising to the robot's left (feet at different heights).
+SLOPE_10_ACROSS = [{"type": "slope", "start": [0.0, -1.4], "length": 2.8, "width": 3.0, "angle_deg": 10, "yaw": 1.5708}]
 
 
 def scenario(features=(), objects=(), start=(0.0, 0.0, 0.0)):
@@ -44,7 +46,7 @@ def hold_run(env: MujocoEnv, seconds: float):
     return start, s
 
 
-@pytest.mark.parametrize("features", [[], SLOPE_10], ids=["flat", "slope10"])
+@pytest.mark.parametrize("features", [[], SLOPE_10, SLOPE_10_ACROSS], ids=["flat", "slope10", "slope10_across"])
 def test_hold_stands_10_s(features):
     env = MujocoEnv(scenario(features))
     start, end = hold_run(env, 10.0)
@@ -59,10 +61,19 @@ def test_hold_stands_10_s(features):
     assert end.foot_force[:, 2].sum() == pytest.approx(weight, rel=0.05)
 
 
-def test_slope_reset_puts_soles_flat_on_the_incline():
-    env = MujocoEnv(scenario(SLOPE_10))
+def test_flat_reset_is_q0():
+    env = MujocoEnv(scenario())
     s = env.reset()
-    normal = np.array([-np.sin(np.radians(10)), 0.0, np.cos(np.radians(10))])
+    np.testing.assert_allclose(s.q_nominal, env.cfg.q0_vector, atol=1e-9)
+
+
+@pytest.mark.parametrize("features,normal", [(SLOPE_10, (-np.sin(np.radians(10)), 0.0, np.cos(np.radians(10)))),
+                                             (SLOPE_10_ACROSS, (0.0, -np.sin(np.radians(10)), np.cos(np.radians(10))))], ids=["along", "across"])  # fmt: skip
+def test_slope_reset_puts_soles_flat_on_the_incline(features, normal):
+    env = MujocoEnv(scenario(features, start=(0.0, 0.0, 0.4)))
+    s = env.reset()
+    normal = np.asarray(normal)
+    assert abs(s.base_yaw - 0.4) < 1e-9 and abs(s.base_R[2, 2] - 1.0) < 1e-12  # level pelvis
     for k in range(2):
         assert s.foot_R[k][:, 2] @ normal == pytest.approx(1.0, abs=1e-4)
         ground = env.terrain.height(np.array(s.foot_pos[k, 0]), np.array(s.foot_pos[k, 1]))

@@ -46,6 +46,8 @@ __all__ = ["MujocoEnv", "SimError"]
 _RESET_CLEARANCE = 0.001
 #: Finite-difference step (m) for the terrain slope under a foot at reset.
 _SLOPE_PROBE = 0.05
+#: Damped-least-squares iterations of the reset's per-leg IK (converges in 3-4 on a 10° slope).
+_LEG_IK_ITERS = 6
 
 
 class SimError(ValueError):
@@ -169,41 +171,65 @@ class MujocoEnv:
 
     # ------------------------------------------------------------------ reset
 
-    def standing_qpos(self, x: float, y: float, yaw: float, q: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
-        """qpos standing at pelvis (x, y, yaw) with a level pelvis, soles resting on the terrain.
+    def _terrain_normal(self, x: float, y: float) -> np.ndarray:
+        """Unit normal of the terrain at (x, y) by central differences over ``_SLOPE_PROBE``."""
+        h, e = self.terrain.height, _SLOPE_PROBE
+        gx = (h(np.array(x + e), np.array(y)) - h(np.array(x - e), np.array(y))) / (2 * e)
+        gy = (h(np.array(x), np.array(y + e)) - h(np.array(x), np.array(y - e))) / (2 * e)
+        n = np.array([-float(gx), -float(gy), 1.0])
+        return n / np.linalg.norm(n)
 
-        On an incline the ankles take up the ground's pitch and roll under each foot (first
-        order, in the foot's heading frame) so the soles lie flat on it. Returns (qpos, joints).
+    def standing_qpos(self, x: float, y: float, yaw: float, q: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
+        """qpos standing at pelvis (x, y, yaw) with a level pelvis, soles flat on the terrain.
+
+        The pelvis is put where the mean sole height at ``q`` meets the mean terrain height under the feet; each
+        leg's joints are then solved (damped least squares on the foot site, ``_LEG_IK_ITERS``
+        iterations) so its sole lies on the terrain below it, turned to the local incline with the
+        pelvis heading. On flat ground this is ``q`` unchanged. Returns (qpos, joints).
         """
         cfg, m = self.cfg, self.model
         q = (cfg.q0_vector if q is None else np.asarray(q, float)).copy()
         qpos = self.model.qpos0.copy()
-        R = rot_z(yaw)
         qpos[self.base_q : self.base_q + 3] = [x, y, cfg.pelvis_height]
-        qpos[self.base_q + 3 : self.base_q + 7] = mat_to_quat_wxyz(R)
+        qpos[self.base_q + 3 : self.base_q + 7] = mat_to_quat_wxyz(rot_z(yaw))
         qpos[self.qadr] = q
         d = mujoco.MjData(m)
         d.qpos[:] = qpos
         mujoco.mj_kinematics(m, d)
-        c, s = np.cos(yaw), np.sin(yaw)
-        for i, side in enumerate(SIDES):
-            fx, fy = d.site_xpos[self.site[f"{side}_foot"]][:2]
-            h = self.terrain.height
-            e = _SLOPE_PROBE
-            dz_fwd = (h(np.array(fx + c * e), np.array(fy + s * e)) - h(np.array(fx - c * e), np.array(fy - s * e))) / (2 * e)
-            dz_lat = (h(np.array(fx - s * e), np.array(fy + c * e)) - h(np.array(fx + s * e), np.array(fy - c * e))) / (2 * e)
-            ip = cfg.joints.index(f"{side}_ankle_pitch_joint") if f"{side}_ankle_pitch_joint" in cfg.joints else None
-            ir = cfg.joints.index(f"{side}_ankle_roll_joint") if f"{side}_ankle_roll_joint" in cfg.joints else None
-            if ip is not None:
-                q[ip] -= float(np.arctan(dz_fwd))  # nose up on a rising slope (pitch axis +y)
-            if ir is not None:
-                q[ir] += float(np.arctan(dz_lat))  # left edge up: roll about +x
-        qpos[self.qadr] = q
-        d.qpos[:] = qpos
+        feet = [d.site_xpos[self.site[f"{sd}_foot"]].copy() for sd in SIDES]
+        ground = [float(self.terrain.height(np.array(f[0]), np.array(f[1]))) for f in feet]
+        d.qpos[self.base_q + 2] += float(np.mean(ground)) - float(np.mean([f[2] for f in feet]))
+        heading = np.array([np.cos(yaw), np.sin(yaw), 0.0])
+        jac_p, jac_r = np.zeros((3, m.nv)), np.zeros((3, m.nv))
+        legs = cfg.joint_index(cfg.groups.legs)
+        for k, side in enumerate(SIDES):
+            sid = self.site[f"{side}_foot"]
+            n = self._terrain_normal(*feet[k][:2])
+            fx = heading - (heading @ n) * n
+            fx /= np.linalg.norm(fx)
+            R_t = np.column_stack([fx, np.cross(n, fx), n])
+            p_t = np.array([feet[k][0], feet[k][1], ground[k]])
+            mujoco.mj_kinematics(m, d)
+            mujoco.mj_comPos(m, d)
+            mujoco.mj_jacSite(m, d, jac_p, jac_r, sid)
+            cols = [j for j in legs if np.any(jac_p[:, self.dadr[j]] != 0) or np.any(jac_r[:, self.dadr[j]] != 0)]
+            for _ in range(_LEG_IK_ITERS):
+                mujoco.mj_kinematics(m, d)
+                mujoco.mj_comPos(m, d)
+                mujoco.mj_jacSite(m, d, jac_p, jac_r, sid)
+                R = d.site_xmat[sid].reshape(3, 3)
+                err_r = np.zeros(3)
+                mujoco.mju_subQuat(err_r, mat_to_quat_wxyz(R_t), mat_to_quat_wxyz(R))  # body frame
+                err = np.r_[p_t - d.site_xpos[sid], R @ err_r]
+                J = np.vstack([jac_p, jac_r])[:, self.dadr[cols]]
+                dq = np.linalg.solve(J.T @ J + 1e-6 * np.eye(len(cols)), J.T @ err)
+                d.qpos[self.qadr[cols]] += dq
+        q = d.qpos[self.qadr].copy()
+        qpos = d.qpos.copy()
         mujoco.mj_kinematics(m, d)
         lift = max(
-            float(self.terrain.height(*[np.array(v) for v in d.site_xpos[self.site[f"{s_}_foot"]][:2]])) - d.site_xpos[self.site[f"{s_}_foot"]][2]
-            for s_ in SIDES
+            float(self.terrain.height(*[np.array(v) for v in d.site_xpos[self.site[f"{sd}_foot"]][:2]])) - d.site_xpos[self.site[f"{sd}_foot"]][2]
+            for sd in SIDES
         )
         qpos[self.base_q + 2] += lift + _RESET_CLEARANCE
         return qpos, q
