@@ -69,7 +69,11 @@ def _bench(args: argparse.Namespace) -> int:
         wall = timed(lambda: b.step(Q, read_state=True), nb)
         rows.append((f"batch {args.n}, {threads} thread(s), state read", args.n, nb, wall))
         b.close()
-    print(f"scenario {scen.name}: timestep {env.dt} s, decimation {env.decimation} (policy {1 / env.policy_dt:.0f} Hz)")
+    import os
+
+    load = os.getloadavg()[0] if hasattr(os, "getloadavg") else float("nan")
+    print(f"scenario {scen.name}: timestep {env.dt} s, decimation {env.decimation} (policy {1 / env.policy_dt:.0f} Hz); "
+          f"{os.cpu_count()} CPUs, load average {load:.1f} (figures scale with free cores)")  # fmt: skip
     print(f"{'case':40s} {'policy steps/s':>15s} {'sim steps/s':>12s} {'us/sim step':>12s} {'real-time x':>12s}")
     out = []
     for name, k, steps, wall in rows:
