@@ -281,3 +281,5 @@ def test_cli_refuses_bad_arguments(tmp_path: Path, capsys: pytest.CaptureFixture
     assert "--save must name a .yaml file" in capsys.readouterr().err
     assert main(["view", str(tmp_path / "nope.yaml")]) == 2
     assert "nope.yaml" in capsys.readouterr().err
+    assert main(["view", str(STAIRS), "--lower", "no-such-policy"]) == 2
+    assert "--lower 'no-such-policy'" in capsys.readouterr().err

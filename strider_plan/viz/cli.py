@@ -25,6 +25,21 @@ def make_server(scenario: str | Path, *, host: str = "127.0.0.1", port: int = 0,
     return ViewServer(lambda zmq_url: ViewApp(session, zmq_url, robot=robot, policies=policies, style=style), host=host, port=port)
 
 
+def check_policies(robot: str, lower: str, upper: str) -> None:
+    """Resolve Execute's policies now, so a bad name fails at start with the runner's message."""
+    from ..cli import UserError
+    from ..robots import load_robot_config
+    from ..sim.card import CardError
+    from ..sim.registry import resolve_policy
+
+    cfg = load_robot_config(robot)
+    for spec, role in ((lower, "lower"), (upper, "upper")):
+        try:
+            resolve_policy(spec, role, cfg)
+        except (CardError, FileNotFoundError, ValueError) as e:
+            raise UserError(f"--{role} {spec!r}: {e}") from None
+
+
 def _view(args: argparse.Namespace) -> int:
     from ..cli import UserError
 
@@ -32,6 +47,7 @@ def _view(args: argparse.Namespace) -> int:
         raise UserError(f"--port must be in [0, 65535], got {args.port}")
     if args.save is not None and args.save.suffix not in (".yaml", ".yml"):
         raise UserError(f"--save must name a .yaml file, got {args.save}")
+    check_policies(load_scenario(args.scenario).robot, args.lower, args.upper)
     server = make_server(args.scenario, host=args.host, port=args.port or 0, save=args.save, robot=not args.no_robot,
                          policies=(args.lower, args.upper), full_meshes=args.full_meshes)
     try:

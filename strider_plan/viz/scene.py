@@ -42,7 +42,7 @@ class SceneStyle:
     #: Height (m) the marker floats above its foothold so it is not hidden by the terrain mesh.
     marker_lift: float = 0.004
     #: Most vertices of the terrain mesh; a finer height map is subsampled to stay below it.
-    max_terrain_vertices: int = 250_000
+    max_terrain_vertices: int = 60_000
     ghost_rgba: tuple[float, float, float, float] = (0.3, 0.75, 1.0, 0.35)
     #: Vertex-clustering cell (m) of the robot's and the ghost's meshes; None sends the URDF meshes
     #: unchanged (`strider_plan.viz.robot`: ~290 k triangles, slow without a GPU).
