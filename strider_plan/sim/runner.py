@@ -122,7 +122,8 @@ def run(scenario: str | Path | Scenario, opts: RunOptions = RunOptions()) -> Run
     if opts.progress:
         from tqdm import tqdm
 
-        bar = tqdm(total=n_steps, desc=f"run {scen.name}", unit="step", leave=False)
+        known = isinstance(source, ScriptedSource) or opts.duration is not None
+        bar = tqdm(total=n_steps if known else None, desc=f"run {scen.name}", unit="step", leave=False)
     t_wall = time.perf_counter()
     for _ in range(n_steps):
         if source.done:
