@@ -67,9 +67,11 @@ class GaitParams:
     zmp_forward: float = 0.035  #: ZMP reference ahead of the foot frame (sole centre: (l_f − l_r)/2)
     lookahead_steps: int = 4  #: walking footsteps planned ahead for the DCM reference
     touchdown_force: float = 40.0  #: vertical sole force (N) that counts as contact
-    horizontal_start: float = 0.0  #: swing progress at which the foot starts moving horizontally (lift first)
     horizontal_end: float = 0.9  #: swing progress at which the foot is over its target (then descends)
-    rise_clearance_gain: float = 0.5  #: eq. 11 apex h = swing_clearance + gain · max(0, rise): clears a riser
+    level_tolerance: float = 0.02  #: |Δz| below this is a level step (m)
+    up_horizontal_start: float = 0.0  #: step up: the foot lifts alone until this progress (clears the riser)
+    down_horizontal_end: float = 0.8  #: step down: the foot is over its target by this progress (clears the edge)
+    rise_clearance_gain: float = 0.5  #: eq. 11 apex h = swing_clearance + gain · (target height above the stance sole)⁺
     velocity_gain: float = 1.0  #: walking step length uses v + k (v − v̄) (v̄: measured, low-passed)
     velocity_filter_tau: float = 0.8  #: time constant of v̄ (s)
     adapt_until: float = 0.7  #: walking footholds follow the DCM error until this swing progress

@@ -42,9 +42,15 @@ _LAT_SIGN = {"left": 1.0, "right": -1.0}
 
 
 def rotation_error(R_des: np.ndarray, R: np.ndarray) -> np.ndarray:
-    """World-frame rotation vector taking ``R`` to ``R_des``."""
-    res = np.zeros(3)
-    mujoco.mju_subQuat(res, mat_to_quat_wxyz(R_des), mat_to_quat_wxyz(R))
+    """World-frame rotation vector taking ``R`` to ``R_des`` (log map of ``R_des Rᵀ``).
+
+    Hot path: MuJoCo's C routines (``mju_mat2Quat``, ``mju_subQuat``) instead of
+    :func:`strider_plan.frames.mat_to_quat_wxyz`; both use the wxyz order.
+    """
+    qa, qb, res = np.empty(4), np.empty(4), np.empty(3)
+    mujoco.mju_mat2Quat(qa, np.ascontiguousarray(R_des, dtype=float).ravel())
+    mujoco.mju_mat2Quat(qb, np.ascontiguousarray(R, dtype=float).ravel())
+    mujoco.mju_subQuat(res, qa, qb)
     return R @ res
 
 
@@ -308,9 +314,15 @@ class LocomotionExpert:
                 else:
                     tgt = self.step_target(side, stance, inp)
                 start = measured[side]
-                rise = max(float(tgt.pos[2] - stance.pos[2]), 0.0)
+                dz = float(tgt.pos[2] - start.pos[2])
+                rise = max(float(tgt.pos[2] - stance.pos[2]), 0.0)  # above the stance sole
                 clearance = self.cfg.step_model.swing_clearance + g.rise_clearance_gain * rise
-                plan = SwingPlan(side, start.pos.copy(), start.yaw, tgt.pos, tgt.yaw, clearance)
+                window = (0.0, g.horizontal_end)
+                if dz > g.level_tolerance:  # step up: lift first, then move over the riser
+                    window = (g.up_horizontal_start, g.horizontal_end)
+                elif dz < -g.level_tolerance:  # step down: move over the edge, then descend
+                    window = (0.0, g.down_horizontal_end)
+                plan = SwingPlan(side, start.pos.copy(), start.yaw, tgt.pos, tgt.yaw, clearance, window)
                 late = (phase_now[side] - LIFT_OFF) * period
                 if late <= self.p.policy_dt:  # on time: keep the exact clock
                     self.swing = ActiveSwing(plan, t - late, (TOUCH_DOWN - LIFT_OFF) * period, mode)
@@ -355,7 +367,7 @@ class LocomotionExpert:
             s = sw.progress(t)
             if sw.mode == "walk" and s < g.adapt_until:
                 self._adapt_step(sw, xi - xi_ref, p_cmd, omega, max(sw.t_lift + sw.duration - t, 0.0))
-            swing_ref = sw.plan.ref(s, 1.0 / sw.duration, g.horizontal_end, g.horizontal_start)
+            swing_ref = sw.plan.ref(s, 1.0 / sw.duration)
             # end below the target so the sole is loaded by the planned touch-down
             swing_ref.pos[2] -= g.touchdown_depth * float(swing_horizontal(np.clip(s, 0.0, 1.0)))
             if s > 1.0:  # late: keep descending until contact

@@ -31,15 +31,18 @@ class SwingPlan:
     target: np.ndarray
     target_yaw: float
     clearance: float
+    #: swing-progress window of the horizontal motion (and yaw); the height uses the whole swing
+    horizontal: tuple[float, float] = (0.0, 1.0)
 
-    def ref(self, s: float, s_rate: float, horizontal_end: float = 1.0, horizontal_start: float = 0.0) -> SwingRef:
+    def ref(self, s: float, s_rate: float) -> SwingRef:
         """Reference at progress ``s`` ∈ [0, 1] moving at ``s_rate`` = ds/dt (1/s).
 
-        The horizontal motion (and yaw) runs over ``[horizontal_start, horizontal_end]``; the height
+        The horizontal motion (and yaw) runs over the ``horizontal`` window; the height
         follows eq. 11 over the whole swing, so the swing begins with a lift and ends with a
         vertical descent.
         """
         s = float(np.clip(s, 0.0, 1.0))
+        horizontal_start, horizontal_end = self.horizontal
         span = horizontal_end - horizontal_start
         sh = float(np.clip((s - horizontal_start) / span, 0.0, 1.0))
         rh = s_rate / span if horizontal_start <= s < horizontal_end else 0.0
