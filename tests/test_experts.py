@@ -1,0 +1,190 @@
+"""Model-based experts: unit checks of the pieces and short closed-loop rollouts in MuJoCo.
+
+Rollouts use ``strider_plan.experts.rollout`` (robot + terrain, PD at 5 ms, expert at 50 Hz).
+Each asserts no fall and the touch-down error of every commanded step.
+"""
+
+import mujoco
+import numpy as np
+import pytest
+
+from strider_plan.experts.command import FOOT, ExpertInput, infer_mode
+from strider_plan.experts.dcm import ZmpSegment, dcm_reference
+from strider_plan.experts.predictive_pd import predictive_pd_target
+from strider_plan.experts.rollout import Rollout, build_world
+from strider_plan.experts.swing import SwingPlan
+from strider_plan.robots import load_robot_config
+
+from .conftest import make_terrain
+
+CFG = load_robot_config("g1")
+H = CFG.pelvis_height
+SIM_DT = 0.005  # the sim layer's default step (SimConfig.timestep)
+
+
+def _stand_cmd() -> np.ndarray:
+    c = np.zeros(15)
+    c[3] = H
+    return c
+
+
+def _stand(r: Rollout, n: int) -> None:
+    for _ in range(n):
+        r.tick(ExpertInput(_stand_cmd(), np.zeros(2)))
+        if r.fallen:
+            return
+
+
+def _steps(r: Rollout, seq, T: float = 1.0) -> None:
+    """Discrete steps: (side, x, y, z, yaw) in the stance-foot frame, phase 0 → 1 over T."""
+    n = int(round(T / r.params.policy_dt))
+    for side, *target in seq:
+        c = _stand_cmd()
+        c[FOOT[side]] = target
+        for i in range(n):
+            ph = np.zeros(2)
+            ph[0 if side == "left" else 1] = i / n
+            r.tick(ExpertInput(c, ph, phase_rate=1.0 / T))
+            if r.fallen:
+                return
+
+
+# --------------------------------------------------------------------------- pieces
+
+
+def test_predictive_pd_target_averages_to_tau():
+    """Held q_target: the PD torque averaged along q(t) = q + q̇t + q̈t²/2 equals τ."""
+    rng = np.random.default_rng(0)
+    q, qd, qdd, tau = rng.normal(size=(4, 5))
+    kp, kd, dt = np.full(5, 300.0), np.full(5, 6.0), 0.02
+    qt = predictive_pd_target(q, qd, qdd, tau, kp, kd, dt)
+    ts = np.linspace(0.0, dt, 2001)
+    path = q + qd * ts[:, None] + 0.5 * qdd * ts[:, None] ** 2
+    vel = qd + qdd * ts[:, None]
+    torque = kp * (qt - path) - kd * vel
+    np.testing.assert_allclose(np.trapezoid(torque, ts, axis=0) / dt, tau, atol=1e-6)
+
+
+def test_dcm_reference_satisfies_lipm():
+    """ξ_ref of a piecewise-linear ZMP plan obeys ξ̇ = ω(ξ − p) and ends at rest."""
+    w = 3.8
+    segs = [ZmpSegment(0.3, np.array([0.0, 0.0]), np.array([0.0, 0.1])), ZmpSegment(0.4, np.array([0.0, 0.1]), np.array([0.0, 0.1])), ZmpSegment(1.0, np.array([0.1, 0.0]), np.array([0.1, 0.0]))]
+    xi0, xid0, p0 = dcm_reference(segs, w)
+    np.testing.assert_allclose(xid0, w * (xi0 - p0))
+    # integrate forward from ξ0 and compare with the reference one segment later
+    xi, dt = xi0.copy(), 1e-4
+    for k in range(int(0.3 / dt)):
+        p = segs[0].p0 + (segs[0].p1 - segs[0].p0) * (k * dt / 0.3)
+        xi = xi + dt * w * (xi - p)
+    xi1, _, _ = dcm_reference(segs[1:], w)
+    np.testing.assert_allclose(xi, xi1, atol=2e-3)
+    xr, _, _ = dcm_reference([ZmpSegment(1.0, np.ones(2), np.ones(2))], w)
+    np.testing.assert_allclose(xr, np.ones(2))
+
+
+def test_swing_reference_endpoints_and_apex():
+    plan = SwingPlan("left", np.array([0.0, 0.1, 0.0]), 0.0, np.array([0.3, 0.1, 0.1]), 0.2, 0.08, (0.0, 0.9))
+    a, b = plan.ref(0.0, 2.5), plan.ref(1.0, 2.5)
+    np.testing.assert_allclose(a.pos, plan.start)
+    np.testing.assert_allclose(b.pos, plan.target, atol=1e-12)
+    np.testing.assert_allclose(a.vel, 0.0, atol=1e-12)
+    np.testing.assert_allclose(b.vel, 0.0, atol=1e-12)
+    assert b.yaw == pytest.approx(0.2)
+    mid = plan.ref(0.5, 2.5)
+    assert mid.pos[2] == pytest.approx(0.05 + 0.08)  # eq. 11 at w = 0.5: mean height + h
+
+
+def test_infer_mode():
+    c = _stand_cmd()
+    assert infer_mode(ExpertInput(c, np.zeros(2))) == "stand"
+    assert infer_mode(ExpertInput(c, np.array([0.1, 0.6]))) == "walk"
+    c2 = c.copy()
+    c2[FOOT["right"]] = [0.2, -0.2, 0.0, 0.0]
+    assert infer_mode(ExpertInput(c2, np.array([0.0, 0.1]))) == "step"
+    with pytest.raises(ValueError, match="command"):
+        ExpertInput(np.zeros(14), np.zeros(2))
+
+
+# --------------------------------------------------------------------------- rollouts
+
+
+@pytest.fixture(scope="module")
+def flat_model():
+    return build_world(CFG, timestep=SIM_DT)
+
+
+@pytest.mark.parametrize("force", [(100.0, 0.0, 0.0), (0.0, -100.0, 0.0)])
+def test_stand_survives_push(flat_model, force):
+    r = Rollout(CFG, flat_model)
+    _stand(r, 25)
+    com0 = r.data.subtree_com[1].copy()
+    r.push(np.array(force), 0.1)
+    dev = 0.0
+    for _ in range(75):
+        _stand(r, 1)
+        dev = max(dev, float(np.linalg.norm(r.data.subtree_com[1][:2] - com0[:2])))
+    assert not r.fallen
+    assert dev < 0.10  # peak CoM excursion (m)
+    assert np.linalg.norm(r.data.subtree_com[1][:2] - com0[:2]) < 0.02  # recovered
+
+
+def test_flat_steps_touchdown_error(flat_model):
+    r = Rollout(CFG, flat_model)
+    _stand(r, 10)
+    _steps(r, [("left", 0.25, 0.22, 0.0, 0.0), ("right", 0.25, -0.22, 0.0, 0.0), ("left", 0.25, 0.22, 0.0, 0.1), ("right", 0.0, -0.22, 0.0, 0.0)])
+    _stand(r, 10)
+    assert not r.fallen
+    assert len(r.touchdowns) == 4
+    assert max(td.e2d for td in r.touchdowns) < 0.010
+
+
+def test_step_up(flat_model):
+    terrain = make_terrain([{"type": "box", "center": [0.75, 0.0], "size": [0.9, 1.2], "height": 0.10}], resolution=0.02)
+    r = Rollout(CFG, build_world(CFG, terrain, timestep=SIM_DT))
+    _stand(r, 10)
+    _steps(r, [("left", 0.35, 0.24, 0.10, 0.0), ("right", 0.0, -0.24, 0.0, 0.0)])
+    _stand(r, 25)
+    assert not r.fallen
+    assert len(r.touchdowns) == 2
+    assert max(td.e3d for td in r.touchdowns) < 0.015
+    assert min(r.expert.feet[s].pos[2] for s in ("left", "right")) > 0.09  # both feet up
+
+
+def test_step_down(flat_model):
+    terrain = make_terrain([{"type": "box", "center": [-0.2, 0.0], "size": [0.8, 1.2], "height": 0.10}], resolution=0.02)
+    r = Rollout(CFG, build_world(CFG, terrain, timestep=SIM_DT), ground_z=0.10)
+    _stand(r, 10)
+    _steps(r, [("left", 0.30, 0.24, -0.10, 0.0), ("right", 0.10, -0.24, 0.0, 0.0)])
+    _stand(r, 25)
+    assert not r.fallen
+    assert len(r.touchdowns) == 2
+    assert max(td.e3d for td in r.touchdowns) < 0.015
+    assert max(r.expert.feet[s].pos[2] for s in ("left", "right")) < 0.01  # both feet down
+
+
+def test_short_walk(flat_model):
+    r = Rollout(CFG, flat_model)
+    _stand(r, 10)
+    period, v = 0.8, 0.3
+    x0 = r.pelvis[0]
+    n = int(3.2 / 0.02)
+    for i in range(n):
+        c = _stand_cmd()
+        c[0] = v
+        phl = (i * 0.02 / period) % 1.0
+        r.tick(ExpertInput(c, np.array([phl, (phl + 0.5) % 1.0]), phase_rate=1.0 / period))
+        assert not r.fallen, f"fell at t = {i * 0.02:.2f} s"
+    _stand(r, 50)
+    assert not r.fallen
+    assert len(r.touchdowns) >= 6
+    dist = r.pelvis[0] - x0
+    assert 0.6 * v * 3.2 < dist < 1.5 * v * 3.2
+
+
+def test_expert_resolves_as_policy():
+    from strider_plan.sim.registry import resolve_policy
+
+    lower = resolve_policy("expert", "lower", CFG)
+    upper = resolve_policy("expert", "upper", CFG)
+    assert lower.bound.n_action == len(CFG.lower_joints)
+    assert upper.bound.n_action == len(CFG.upper_joints)
