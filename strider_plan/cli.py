@@ -19,6 +19,7 @@ COMMAND_MODULES = (
     "strider_plan.planning.cli",
     "strider_plan.wbik.cli",
     "strider_plan.sim.cli",
+    "strider_plan.experts.cli",
     "strider_plan.viz.cli",
     "strider_plan.learning.cli",
     "strider_plan.demo",

@@ -72,7 +72,8 @@ class Rollout:
         self.data.ctrl[self.act_ids] = self.cfg.q0_vector
         self.substeps = max(1, int(round(self.params.policy_dt / self.model.opt.timestep)))
         self.touchdowns: list[Touchdown] = []
-        self.expert_time: list[float] = []
+        self.expert_time: list[float] = []  #: wall seconds per expert tick
+        self.expert_cpu_time: list[float] = []  #: CPU seconds per expert tick (process time)
         self.fallen = False
         self._push: tuple[np.ndarray, float] | None = None
         self._pelvis = self.model.body(self.cfg.base.link).id
@@ -83,9 +84,10 @@ class Rollout:
 
     def tick(self, inp: ExpertInput) -> np.ndarray:
         swing_before = self.expert.swing
-        t0 = time.perf_counter()
+        t0, c0 = time.perf_counter(), time.process_time()
         q_t = self.expert.act(inp, self.data)
         self.expert_time.append(time.perf_counter() - t0)
+        self.expert_cpu_time.append(time.process_time() - c0)
         if swing_before is not None and self.expert.swing is None:
             side = swing_before.plan.side
             f = self.expert.feet[side]

@@ -1,0 +1,193 @@
+"""Closed-loop benchmark of the experts (bare 50 Hz MuJoCo loop, G1, PD at the robot config's gains).
+
+``python -m strider_plan.experts.bench`` (or ``strider-plan bench experts``) prints one line per case:
+standing pushes (100 N × 0.1 s on the pelvis from ±x, ±y: peak CoM excursion), discrete flat steps
+(touch-down e_2D), a step up and a step down (e_3D), walking (velocity tracking), pushes while
+walking (60 N × 0.1 s), and the per-tick cost of the expert (wall and CPU time) with the real-time
+factor of sim + expert. Timings are printed, never asserted.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import time
+from dataclasses import asdict, dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from strider_plan.robots import load_robot_config
+from strider_plan.robots.config import RobotConfig
+
+from .command import FOOT, ExpertInput
+from .config import ExpertParams
+from .rollout import Rollout, build_world
+
+__all__ = ["CaseResult", "run_bench", "main"]
+
+
+@dataclass
+class CaseResult:
+    case: str
+    fell: bool
+    figures: dict[str, float] = field(default_factory=dict)
+    expert_ms_mean: float = 0.0
+    expert_ms_p95: float = 0.0
+    expert_cpu_ms_mean: float = 0.0
+    rtf: float = 0.0  #: simulated seconds per wall second (sim + expert)
+
+    def line(self) -> str:
+        figs = " ".join(f"{k}={v:.4g}" for k, v in self.figures.items())
+        return (
+            f"{self.case:<22} fell={str(self.fell):<5} {figs}  | expert {self.expert_ms_mean:.2f} ms/tick "
+            f"(p95 {self.expert_ms_p95:.2f}, cpu {self.expert_cpu_ms_mean:.2f}), RTF {self.rtf:.1f}"
+        )
+
+
+class _Runner:
+    def __init__(self, cfg: RobotConfig, model, params: ExpertParams, **kw) -> None:
+        self.r = Rollout(cfg, model, params, **kw)
+        self.h = cfg.pelvis_height
+        self.wall0, self.sim0 = time.perf_counter(), self.r.data.time
+
+    def cmd(self) -> np.ndarray:
+        c = np.zeros(15)
+        c[3] = self.h
+        return c
+
+    def stand(self, n: int) -> None:
+        for _ in range(n):
+            if self.r.fallen:
+                return
+            self.r.tick(ExpertInput(self.cmd(), np.zeros(2)))
+
+    def steps(self, seq, T: float = 1.0) -> None:
+        n = int(round(T / self.r.params.policy_dt))
+        for side, *target in seq:
+            c = self.cmd()
+            c[FOOT[side]] = target
+            for i in range(n):
+                if self.r.fallen:
+                    return
+                ph = np.zeros(2)
+                ph[0 if side == "left" else 1] = i / n
+                self.r.tick(ExpertInput(c, ph, phase_rate=1.0 / T))
+
+    def walk(self, v, seconds: float, period: float = 0.8, push: tuple[float, np.ndarray] | None = None) -> np.ndarray:
+        """Walk; returns the pelvis velocity (heading frame: vx, vy, vyaw) of each tick after 1 s."""
+        out = []
+        n = int(round(seconds / self.r.params.policy_dt))
+        for i in range(n):
+            if self.r.fallen:
+                break
+            if push is not None and abs(i * self.r.params.policy_dt - push[0]) < 1e-9:
+                self.r.push(push[1], 0.1)
+            c = self.cmd()
+            c[:3] = v
+            phl = (i * self.r.params.policy_dt / period) % 1.0
+            self.r.tick(ExpertInput(c, np.array([phl, (phl + 0.5) % 1.0]), phase_rate=1.0 / period))
+            R = self.r.data.xmat[1].reshape(3, 3)
+            if i * self.r.params.policy_dt >= 1.0:
+                out.append([*(R[:2, :2].T @ self.r.data.qvel[:2]), self.r.data.qvel[5]])
+        return np.array(out).reshape(-1, 3)
+
+    def result(self, case: str, figures: dict[str, float]) -> CaseResult:
+        t = np.array(self.r.expert_time) * 1e3
+        c = np.array(self.r.expert_cpu_time) * 1e3
+        wall = time.perf_counter() - self.wall0
+        return CaseResult(case, self.r.fallen, figures, float(t.mean()), float(np.percentile(t, 95)), float(c.mean()), (self.r.data.time - self.sim0) / wall)
+
+
+def run_bench(cfg: RobotConfig | None = None, params: ExpertParams = ExpertParams(), timestep: float = 0.005, quick: bool = False) -> list[CaseResult]:
+    """All cases; ``quick`` shortens the walks (for a smoke run)."""
+    from strider_plan.scenario import parse_scenario
+    from strider_plan.terrain.terrain import Terrain
+
+    cfg = cfg or load_robot_config("g1")
+    flat = build_world(cfg, timestep=timestep)
+    out: list[CaseResult] = []
+
+    # standing, pushes from ±x, ±y
+    b = _Runner(cfg, flat, params)
+    b.stand(50)
+    com0 = b.r.data.subtree_com[1][:2].copy()
+    peaks = {}
+    for name, f in (("+x", (100, 0, 0)), ("-x", (-100, 0, 0)), ("+y", (0, 100, 0)), ("-y", (0, -100, 0))):
+        b.r.push(np.array(f, float), 0.1)
+        peak = 0.0
+        for _ in range(100):
+            b.stand(1)
+            peak = max(peak, float(np.linalg.norm(b.r.data.subtree_com[1][:2] - com0)))
+        peaks[f"peak_com_mm{name}"] = 1e3 * peak
+    b.stand(100)
+    out.append(b.result("stand_push_100N", peaks))
+
+    # discrete flat steps: 10 × 0.30 m at 1.0 s
+    b = _Runner(cfg, flat, params)
+    b.stand(10)
+    b.steps([(("left", "right")[k % 2], 0.30, 0.22 if k % 2 == 0 else -0.22, 0.0, 0.0) for k in range(10)])
+    b.stand(25)
+    e = [td.e2d * 1e3 for td in b.r.touchdowns]
+    out.append(b.result("flat_steps_10x0.30", {"touched": len(e), "e2d_mm_mean": float(np.mean(e)), "e2d_mm_max": float(np.max(e))}))
+
+    def terrain(features):
+        scen = parse_scenario({"name": "bench", "terrain": {"resolution": 0.02, "size": [4.0, 2.0], "origin": [-1.0, -1.0], "features": features}})
+        return Terrain.from_scenario(scen)
+
+    for name, feats, seq, z0 in (
+        ("step_up_0.10", [{"type": "box", "center": [0.75, 0.0], "size": [0.9, 1.2], "height": 0.10}], [("left", 0.35, 0.24, 0.10, 0.0), ("right", 0.0, -0.24, 0.0, 0.0)], 0.0),
+        ("step_up_0.12", [{"type": "box", "center": [0.75, 0.0], "size": [0.9, 1.2], "height": 0.12}], [("left", 0.35, 0.24, 0.12, 0.0), ("right", 0.0, -0.24, 0.0, 0.0)], 0.0),
+        ("step_down_0.10", [{"type": "box", "center": [-0.2, 0.0], "size": [0.8, 1.2], "height": 0.10}], [("left", 0.30, 0.24, -0.10, 0.0), ("right", 0.10, -0.24, 0.0, 0.0)], 0.10),
+        ("step_down_0.12", [{"type": "box", "center": [-0.2, 0.0], "size": [0.8, 1.2], "height": 0.12}], [("left", 0.30, 0.24, -0.12, 0.0), ("right", 0.10, -0.24, 0.0, 0.0)], 0.12),
+    ):
+        b = _Runner(cfg, build_world(cfg, terrain(feats), timestep=timestep), params, ground_z=z0)
+        b.stand(10)
+        b.steps(seq)
+        b.stand(50)
+        e3 = [td.e3d * 1e3 for td in b.r.touchdowns]
+        out.append(b.result(name, {"touched": len(e3), "e3d_mm_max": float(np.max(e3)) if e3 else float("nan")}))
+
+    secs = 4.0 if quick else 8.0
+    for name, v in (("walk_0.4", (0.4, 0.0, 0.0)), ("walk_0.2_lat0.1", (0.2, 0.1, 0.0)), ("turn_0.5", (0.0, 0.0, 0.5)), ("walk_0.4_turn0.2", (0.4, 0.0, 0.2))):
+        b = _Runner(cfg, flat, params)
+        b.stand(10)
+        vel = b.walk(np.array(v, float), secs)
+        b.stand(50)
+        figs = {"mean_vx": float(vel[:, 0].mean()), "mean_vy": float(vel[:, 1].mean()), "mean_vyaw": float(vel[:, 2].mean())} if len(vel) else {}
+        if len(vel):
+            figs["vel_err"] = float(np.linalg.norm(vel.mean(0)[:2] - np.array(v[:2])))
+        out.append(b.result(name, figs))
+
+    for name, f in (("walk_push_60N_front", (-60, 0, 0)), ("walk_push_60N_back", (60, 0, 0)), ("walk_push_60N_left", (0, -60, 0)), ("walk_push_60N_right", (0, 60, 0))):
+        b = _Runner(cfg, flat, params)
+        b.stand(10)
+        b.walk(np.array([0.3, 0.0, 0.0]), 5.0, push=(2.0, np.array(f, float)))
+        b.stand(50)
+        out.append(b.result(name, {}))
+    return out
+
+
+def main(argv: list[str] | None = None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    add_arguments(ap)
+    return run_from_args(ap.parse_args(argv))
+
+
+def add_arguments(ap: argparse.ArgumentParser) -> None:
+    ap.add_argument("--timestep", type=float, default=0.005, help="simulator step (s); the sim layer's default is 0.005")
+    ap.add_argument("--quick", action="store_true", help="shorter walks")
+    ap.add_argument("--json", type=Path, help="also write the results here")
+
+
+def run_from_args(args: argparse.Namespace) -> int:
+    res = run_bench(timestep=args.timestep, quick=args.quick)
+    for r in res:
+        print(r.line(), flush=True)
+    if args.json:
+        args.json.write_text(json.dumps([asdict(r) for r in res], indent=1))
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
