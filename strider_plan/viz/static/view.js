@@ -6,6 +6,7 @@
   const pane = document.getElementById("meshcat-pane");
   const viewer = new MeshCat.Viewer(pane);
   viewer.connect();
+  viewer.connection.addEventListener("close", () => message("lost the connection to the viewer's server (stopped?): reload the page once it runs again", "error"));
 
   const ui = { side: "auto", yawDeg: 0, mode: "foothold", state: null, last: null, busy: false, responses: 0 };
   const $ = (id) => document.getElementById(id);
@@ -183,7 +184,7 @@
     if (action === "save") message(`saved ${r.data.steps} steps to ${r.data.path}`);
     else if (action === "undo") message(r.data.removed ? "removed the last step" : "nothing to undo");
     else if (action === "clear") message(`cleared ${r.data.removed} steps`);
-    else if (action === "execute") message(r.data.summary || "executed");
+    else if (action === "execute") message(`${r.data.summary}\ngreen: commanded, purple: measured touchdowns; replay: Open Controls → Animations → play`);
     else if (action === "adopt") message(`added ${r.data.added} planned steps to the sequence`);
     if (action !== "save") $("adopt").disabled = true;
     $("verdict").dataset.state = "none";
