@@ -14,7 +14,7 @@ the copied ``qpos``/``qvel``), so the caller's data is never modified.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import mujoco
 import numpy as np
@@ -44,12 +44,21 @@ def skew(v: np.ndarray) -> np.ndarray:
 
 @dataclass
 class Task:
-    """``w ‖A x − b‖²`` over the QP variables (A has the full variable width)."""
+    """``w ‖A x[cols] − b‖²`` over the QP variables ``x`` (``cols``: a slice or index array).
+
+    ``diag``: ``A`` is the identity on ``cols`` (joint-space tasks), ``A`` is then ignored.
+    """
 
     name: str
-    A: np.ndarray
+    A: np.ndarray | None
     b: np.ndarray
     weight: float
+    cols: slice | np.ndarray = field(default_factory=lambda: slice(None))
+    diag: bool = False
+
+    def residual(self, x: np.ndarray) -> np.ndarray:
+        xs = x[self.cols]
+        return (xs if self.diag else self.A @ xs) - self.b
 
 
 @dataclass
@@ -169,33 +178,24 @@ class WholeBodyQP:
 
     def qdd_task(self, name: str, J: np.ndarray, dJqd: np.ndarray, a_des: np.ndarray, weight: float) -> Task:
         """``J q̈ + J̇ q̇ = a_des``."""
-        A = np.zeros((J.shape[0], self.nx))
-        A[:, : self.nv] = J
-        return Task(name, A, np.asarray(a_des, float) - dJqd, weight)
+        return Task(name, J, np.asarray(a_des, float) - dJqd, weight, slice(0, self.nv))
 
     def com_xy_task(self, a_des_xy: np.ndarray, weight: float) -> Task:
         """Horizontal CoM acceleration through Newton's law: Σ f_xy / m = a_des (exact)."""
-        A = np.zeros((2, self.nx))
-        for k in range(2 * self.npts):
-            A[0, self.nv + 3 * k] = 1.0 / self.mass
-            A[1, self.nv + 3 * k + 1] = 1.0 / self.mass
-        return Task("com_xy", A, np.asarray(a_des_xy, float), weight)
+        A = np.zeros((2, self.nf))
+        A[0, 0::3] = 1.0 / self.mass
+        A[1, 1::3] = 1.0 / self.mass
+        return Task("com_xy", A, np.asarray(a_des_xy, float), weight, slice(self.nv, self.nv + self.nf))
 
     def ang_momentum_task(self, com: np.ndarray, weight: float) -> Task:
         """Moment of the contact forces about the CoM toward zero (rows scaled by 1/m)."""
-        A = np.zeros((3, self.nx))
-        for i, side in enumerate(SIDES):
-            pts = self.contact_points_world(side)
-            for j in range(self.npts):
-                k = self.nv + 3 * (i * self.npts + j)
-                A[:, k : k + 3] = skew(pts[j] - com) / self.mass
-        return Task("ang_momentum", A, np.zeros(3), weight)
+        pts = np.vstack([self.contact_points_world(side) for side in SIDES])
+        A = np.concatenate(list(skew(pts - com)), axis=1) / self.mass
+        return Task("ang_momentum", A, np.zeros(3), weight, slice(self.nv, self.nv + self.nf))
 
     def joint_task(self, name: str, idx: np.ndarray, qdd_des: np.ndarray, weight: float) -> Task:
         """Joint accelerations (``cfg.joints`` indices ``idx``) toward ``qdd_des``."""
-        A = np.zeros((len(idx), self.nx))
-        A[np.arange(len(idx)), self.dof[idx]] = 1.0
-        return Task(name, A, np.asarray(qdd_des, float), weight)
+        return Task(name, None, np.asarray(qdd_des, float), weight, self.dof[idx], diag=True)
 
     # ---------------------------------------------------------------- solve
 
@@ -247,18 +247,18 @@ class WholeBodyQP:
             if not stance[side]:
                 continue
             n = normals[i]
-            rows = np.vstack([t * s - p.mu * n for t in tangents[i] for s in (1.0, -1.0)] + [-n])
+            t1, t2 = tangents[i]
+            rows = np.vstack([t1 - p.mu * n, -t1 - p.mu * n, t2 - p.mu * n, -t2 - p.mu * n, -n])  # (5, 3)
+            G = np.zeros((5 * npts, nx))
             for j in range(npts):
-                G = np.zeros((5, nx))
                 k = nv + 3 * (i * npts + j)
-                G[:, k : k + 3] = rows
-                G_rows.append(G)
-                h_rows.append(np.array([0.0, 0.0, 0.0, 0.0, -p.fz_min]))
+                G[5 * j : 5 * j + 5, k : k + 3] = rows
+            G_rows.append(G)
+            h_rows.append(np.tile([0.0, 0.0, 0.0, 0.0, -p.fz_min], npts))
             if fz_max is not None and side in fz_max:
                 G = np.zeros((1, nx))
-                for j in range(npts):
-                    k = nv + 3 * (i * npts + j)
-                    G[0, k : k + 3] = n
+                k0 = nv + 3 * npts * i
+                G[0, k0 : k0 + 3 * npts] = np.tile(n, npts)
                 G_rows.append(G)
                 h_rows.append(np.array([max(float(fz_max[side]), npts * p.fz_min)]))
         G = np.vstack(G_rows) if G_rows else None
@@ -283,8 +283,13 @@ class WholeBodyQP:
         P = np.zeros((nx, nx))
         q = np.zeros(nx)
         for t in tasks:
-            P += t.weight * (t.A.T @ t.A)
-            q -= t.weight * (t.A.T @ t.b)
+            c = t.cols
+            if t.diag:
+                P[c, c] += t.weight
+                q[c] -= t.weight * t.b
+            else:
+                P[c, c] += t.weight * (t.A.T @ t.A)
+                q[c] -= t.weight * (t.A.T @ t.b)
         P[np.arange(nv), np.arange(nv)] += w.reg_qdd
         P[np.arange(nv, nv + nf), np.arange(nv, nv + nf)] += w.reg_force
         P[np.arange(nv + nf, nx), np.arange(nv + nf, nx)] += w.reg_tau
@@ -295,5 +300,5 @@ class WholeBodyQP:
         qdd = x[:nv]
         sol = WbcSolution(qdd, x[iF].reshape(2, npts, 3), x[iT], qdd[self.dof])
         if self.diagnostics:
-            sol.residuals = {t.name: float(np.linalg.norm(t.A @ x - t.b)) for t in tasks}
+            sol.residuals = {t.name: float(np.linalg.norm(t.residual(x))) for t in tasks}
         return sol
