@@ -98,3 +98,14 @@ def test_flat_walk_replay_json_plot_video(tmp_path):
     doc = json.loads((tmp_path / "m.json").read_text())
     assert doc["fell"] is False and doc["summary"]["vel_err_mean"] is not None
     assert (tmp_path / "v.mp4").stat().st_size > 10_000
+
+
+def test_cli_run_prints_and_writes_json(tmp_path, capsys):
+    from strider_plan.cli import main
+
+    code = main(["run", "scenarios/flat_walk.yaml", "--lower", "hold", "--upper", "hold", "--duration", "0.2", "--json", str(tmp_path / "r.json"), "--no-progress"])
+    assert code == 0
+    out = capsys.readouterr().out
+    assert "fell: False" in out and "e2d_mm_mean" in out
+    assert json.loads((tmp_path / "r.json").read_text())["summary"]["steps_commanded"] == 0
+    assert main(["run", "scenarios/flat_walk.yaml", "--lower", "nope", "--duration", "0.1", "--no-progress"]) == 2
