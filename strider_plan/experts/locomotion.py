@@ -569,7 +569,9 @@ class LocomotionExpert:
         tasks = [qp.com_xy_task(a_xy, w.com_xy)]
         # pelvis height above the support, capped by leg reach from the lower foot
         pel = qp.body_frame(self.cfg.base.link)
-        z_des = min(z_sup + float(inp.command[H]), self.height_cap(float(pel.pos[2]), self._next_target))
+        z_cmd = z_sup + float(inp.command[H])
+        # the reach cap may lower the pelvis by at most max_crouch (a short landing beats a collapse)
+        z_des = max(min(z_cmd, self.height_cap(float(pel.pos[2]), self._next_target)), z_cmd - self.p.gait.max_crouch)
         # rate-limited reference (the cap and the support height jump at contact changes)
         g, dt = self.p.gait, self.p.policy_dt
         if self.z_ref is None:
