@@ -107,6 +107,8 @@ class GeneratorParams:
     reach_tol: tuple[float, float] = (1e-3, 1e-3)
     #: Upper bound of a Pose action (s) before it is reported not converged.
     pose_timeout: float = 8.0
+    #: A place (put down / drop at ``at``) counts as reached within these hand errors (m, rad).
+    place_tol: tuple[float, float] = (0.03, np.deg2rad(10.0))
     #: Clamp each step's posture command to what the IK reaches at the stance after the step.
     clamp_step_postures: bool = True
 
@@ -558,6 +560,14 @@ class CommandGenerator:
         T = fr["pelvis"]
         return np.array([T[0, 3], T[1, 3], float(yaw_of_mat(T[:3, :3]))])
 
+    def _measured_q(self) -> np.ndarray:
+        """Pinocchio q of the last measured state (the IK's warm start for a pose planned now)."""
+        from ..frames import quat_to_mat
+        from ..robots import pin_q
+
+        m = self._measured
+        return pin_q(self.cfg, self.ik().model, m.joints, m.base_pos, quat_to_mat(m.base_quat))
+
     def _report_failure(self, msg: str) -> None:
         r = self.reports[self._task]
         r.ok = False
@@ -593,7 +603,9 @@ class CommandGenerator:
     def _targets_reached(self) -> bool:
         if self._posture_cmd is None or not np.allclose(self._posture_cmd, self._posture_target, atol=self.p.reach_tol[0]):
             return False
-        tgt = getattr(self, "_hand_target_eff", self._hand_target)
+        tgt = dict(self._hand_target)
+        if self._carry is not None:
+            tgt.update(self._carry)
         return all(_pose_close(self._hand_cmd[s], tgt[s], self.p.reach_tol) for s in SIDES)
 
     def _stance(self, fr: dict) -> Stance:
@@ -737,19 +749,20 @@ class CommandGenerator:
             st = self._stance(fr)
             from ..wbik.reach import foot_T
 
-            mid = np.array([(st.left.x + st.right.x) / 2, (st.left.y + st.right.y) / 2])
-            ik.reset_standing(mid, heading, min(st.left.z, st.right.z))
             feet = {"left": foot_T(st.left), "right": foot_T(st.right)}
             base = IKTargets(feet["left"], feet["right"], posture=Posture.from_array(self._posture_target), heading=heading,
                              com_xy=support_centroid(self.cfg, feet, "both"))
-            res = ik.solve(replace(base, hands={s: HandTarget(T) for s, T in hands_w.items()}))
+            ik.reset(self._measured_q())  # warm start: the robot as measured
+            ik.solve(replace(base, hands={s: HandTarget(T) for s, T in hands_w.items()}))
+            res = ik.solve(replace(base, hands={s: HandTarget(T) for s, T in hands_w.items()}, hard_feet=True))
             rep = self.reports[i]
             rep.ik = res
             com = ik.robot.com_world()[:2].copy()
             pelvis_R = ik.frame("pelvis")[:3, :3].copy()
             hands_t, executed, world = torso_hand_targets(ik, replace(base, posture=res.posture), hands_w, com_xy=com)
-            miss = {s: r for s, r in world.items() if r.position > ik.params.hand_position_tol or r.orientation > ik.params.hand_orientation_tol}
-            if not res.feasible or miss:
+            miss = {s: r for s, r in world.items() if r.position > self.p.place_tol[0] or r.orientation > self.p.place_tol[1]}
+            feasible = res.feasible or all(r.startswith(tuple(f"{s}_hand" for s in hands_w)) for r in res.reasons)
+            if not feasible or miss:
                 rep.ok = False
                 why = list(res.reasons) + [f"{s}_hand as executed {r.position * 100:.1f} cm / {np.rad2deg(r.orientation):.1f} deg" for s, r in miss.items()]
                 rep.message = f"unreachable: place '{task.object}' at {tuple(task.at)} from the current stance: " + "; ".join(why)
@@ -765,6 +778,7 @@ class CommandGenerator:
     def tick(self, measured: MeasuredState) -> CommandTick:
         """One policy step: read the measured state, advance the state machine, emit the command."""
         fr = self.kin.frames(measured)
+        self._measured = measured
         p = self.p
         self._events = []
         self._reset_step_state()
@@ -813,7 +827,6 @@ class CommandGenerator:
         self._posture_cmd = _rate_limit(self._posture_cmd, post_target, lim)
         for s in SIDES:
             self._hand_cmd[s] = _blend_pose(self._hand_cmd[s], hand_target[s], p.hand_speed * p.dt, p.hand_turn_rate * p.dt)
-        self._hand_target_eff = hand_target
         from ..wbik.solver import support_centroid
 
         centre = support_centroid(self.cfg, {s: fr[f"{s}_foot"] for s in SIDES}, "both")

@@ -18,7 +18,7 @@ bad posture.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 
@@ -195,9 +195,10 @@ def select_stance(
         feet = {"left": foot_T(c.stance.left), "right": foot_T(c.stance.right)}
         tg = IKTargets(
             feet["left"], feet["right"], support="both", posture=request, heading=c.heading,
-            hands={s: HandTarget(T) for s, T in g.hands.items()}, com_xy=support_centroid(cfg, feet, "both"),
+            hands={s: HandTarget(T) for s, T in g.hands.items()}, com_xy=support_centroid(cfg, feet, "both"), hard_feet=False,
         )
-        c.ik = ik.solve(tg)
+        ik.solve(tg)  # soft feet from the standing warm start, then exact footholds
+        c.ik = ik.solve(replace(tg, hard_feet=True))
         dev = (c.ik.posture.as_array() - nominal) / scale
         c.effort = float(dev @ dev + params.joint_weight * np.sum((c.ik.joints - cfg.q0_vector) ** 2))
 

@@ -153,6 +153,10 @@ class IKTargets:
     joint_reference: np.ndarray | None = None
     #: Pelvis orientation target (3x3, world) instead of the level heading frame, e.g. a planned pose's.
     pelvis_R: np.ndarray | None = None
+    #: Feet as hard equalities for this solve (None: IKParams.hard_feet). Planning poses use hard
+    #: feet so that the plan is exact at its footholds; tracking uses soft feet (no infeasible QP
+    #: when a foot target jumps further than one iteration's trust region).
+    hard_feet: bool | None = None
 
     def foot(self, side: str) -> np.ndarray:
         return self.left_foot if side == "left" else self.right_foot
@@ -181,8 +185,6 @@ class IKWeights:
     com_xy: float = 10.0
     #: Regularisation of all joints toward q0.
     posture_reg: float = 1e-2
-    #: Extra multiplier of the knee joints' regularisation toward q0.
-    knee_reg: float = 1.0
     #: Damping of the step (Levenberg-Marquardt-like), relative to the task weights above.
     damping: float = 0.3
 
@@ -381,9 +383,6 @@ class WholeBodyIK:
         self._joints.configure("posture_reg", "soft", w.posture_reg)
         self._ref_now: np.ndarray | None = None
         knees = [j for j in self.cfg.joints if "knee" in j]
-        self._knees = s.add_joints_task()
-        self._knees.set_joints({j: float(self.cfg.q0[j]) for j in knees})
-        self._knees.configure("knee_reg", "soft", w.posture_reg * w.knee_reg)
         for j in knees:  # knee bias: a minimum bend keeps the legs off the straight-knee singularity
             lo, hi = self.robot.get_joint_limits(j)
             self.robot.set_joint_limits(j, max(lo, p.knee_min), hi)
@@ -418,7 +417,7 @@ class WholeBodyIK:
 
     def _configure(self, tg: IKTargets, boost: tuple[float, float] = (1.0, 1.0)) -> tuple[float, Posture | None]:
         w, p = self.params.weights, self.params
-        mode = "hard" if p.hard_feet else "soft"
+        mode = "hard" if (p.hard_feet if tg.hard_feet is None else tg.hard_feet) else "soft"
         for side in SIDES:
             t = self._feet[side]
             t.T_world_frame = tg.foot(side)
@@ -427,6 +426,8 @@ class WholeBodyIK:
         ref = tg.height_ref or min(sides, key=lambda sd: tg.foot(sd)[2, 3])
         sole_z = float(tg.foot(ref)[2, 3])
         heading = tg.heading
+        if heading is None and tg.pelvis_R is not None:  # a planned pelvis: the posture's yaw is relative to it
+            heading = float(yaw_of_mat(np.asarray(tg.pelvis_R)))
         if heading is None:
             yl, yr = yaw_of_mat(tg.left_foot[:3, :3]), yaw_of_mat(tg.right_foot[:3, :3])
             heading = float(yr + 0.5 * wrap_angle(yl - yr))
@@ -587,21 +588,30 @@ def torso_hand_targets(
         tg = replace(tg, joint_reference=ik.joints_of(ik.q))
     if tg.pelvis_R is None:
         tg = replace(tg, pelvis_R=ik.frame("pelvis")[:3, :3].copy())
+    tg = replace(tg, heading=None, hard_feet=False)  # posture yaw relative to the planned pelvis; feet as in tracking
     T_trunk = ik.frame("trunk")
+    # round 0 commands the hands where the plan (the warm start) put them: at the plan's
+    # configuration every executed task then holds, so the world error is the plan's residual
+    reached = {s: ik.frame(f"{s}_hand") for s in hands_world}
     res: IKResult | None = None
     world: dict[str, Residual] = {}
     hands_t: dict[str, np.ndarray] = {}
-    for _ in range(rounds):
-        hands_t = {s: np.linalg.inv(T_trunk) @ H for s, H in hands_world.items()}
+    best: tuple[float, dict, IKResult, dict] | None = None
+    for k in range(rounds):
+        hands_t = {s: np.linalg.inv(T_trunk) @ (reached[s] if k == 0 else H) for s, H in hands_world.items()}
         res = ik.solve(replace(tg, hands={s: HandTarget(T, "torso") for s, T in hands_t.items()}), clamp_posture=False)
         T_new = ik.frame("trunk")
         world = {}
         for s, H in hands_world.items():
             T = ik.frame(f"{s}_hand")
             world[s] = Residual(float(np.linalg.norm(T[:3, 3] - H[:3, 3])), float(geodesic_angle(T[:3, :3], H[:3, :3])))
+        err = max(r.position for r in world.values())
+        if best is None or err < best[0]:
+            best = (err, hands_t, res, world)
         moved = float(np.linalg.norm(T_new[:3, 3] - T_trunk[:3, 3])) + float(geodesic_angle(T_new[:3, :3], T_trunk[:3, :3]))
         T_trunk = T_new
-        if moved < tol:
+        if moved < tol and k > 0:
             break
-    assert res is not None
+    assert best is not None
+    _, hands_t, res, world = best
     return hands_t, res, world
