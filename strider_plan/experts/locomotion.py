@@ -318,7 +318,7 @@ class LocomotionExpert:
                 rise = max(float(tgt.pos[2] - stance.pos[2]), 0.0)  # above the stance sole
                 clearance = self.cfg.step_model.swing_clearance + g.rise_clearance_gain * rise
                 window = (0.0, g.horizontal_end)
-                if dz > g.level_tolerance:  # step up: lift first, then move over the riser
+                if rise > g.level_tolerance:  # above the stance sole: lift first, then move over the riser
                     window = (g.up_horizontal_start, g.horizontal_end)
                 elif dz < -g.level_tolerance:  # step down: move over the edge, then descend
                     window = (0.0, g.down_horizontal_end)
