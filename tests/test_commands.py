@@ -219,9 +219,11 @@ def test_playback_of_bundled_scenarios(cfg, name):
     res = KinematicPlayback(scen, cfg).run()
     assert res.done
     assert all(f.ok for f in res.tasks), [(f.index, f.message) for f in res.tasks]
-    for f in res.tasks:
+    for f in res.tasks:  # touchdowns of every task, and the world grasp error at the end of a reach
         assert f.max_position_residual_m < TOUCHDOWN_TOL, (f.index, f.type, f.max_position_residual_m)
         assert f.max_orientation_residual_deg < 5.0
+        if f.place_error_m is not None:
+            assert f.place_error_m < 0.03
 
 
 def test_step_postures_are_clamped_to_ik_reach(cfg):

@@ -23,7 +23,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from ..frames import rot_z, wrap_angle
+from ..frames import geodesic_angle, rot_z, wrap_angle
 from ..planning.swing import LIFT_OFF, TOUCH_DOWN, swing_height, swing_horizontal, swing_progress
 from ..robots import SIDES, RobotConfig, load_robot_config
 from ..scenario import Scenario
@@ -61,6 +61,8 @@ class TickRecord:
     solve_time_s: float
     iterations: int
     objects: dict[str, np.ndarray] = field(default_factory=dict)
+    #: World poses (4x4) of the hands after this tick's IK.
+    hands: dict[str, np.ndarray] = field(default_factory=dict)
 
 
 @dataclass
@@ -69,10 +71,17 @@ class TaskFigures:
     type: str
     ok: bool
     message: str
-    #: Residuals at the task's evaluation ticks (touchdowns; end of a reach/place pose).
+    #: Largest residual at the task's evaluation points: every touchdown (IK feet and hands
+    #: against the command), the world hands against the grasp frames at the end of a reach, the
+    #: released object against ``at`` for a place.
     max_position_residual_m: float = 0.0
     max_orientation_residual_deg: float = 0.0
     evaluated_ticks: int = 0
+    #: reach: world hand error to the grasp frames at the end of the reach (m, deg); place: the
+    #: released object's distance to ``at`` (m).
+    grasp_residual_m: float | None = None
+    grasp_residual_deg: float | None = None
+    place_error_m: float | None = None
     #: Largest residual over all of the task's ticks.
     max_position_any_m: float = 0.0
     report: TaskReport | None = None
@@ -90,6 +99,11 @@ class TaskFigures:
             "evaluated_ticks": self.evaluated_ticks,
             "max_position_residual_any_tick_m": self.max_position_any_m,
         }
+        if self.grasp_residual_m is not None:
+            d["grasp_residual_m"] = self.grasp_residual_m
+            d["grasp_residual_deg"] = self.grasp_residual_deg
+        if self.place_error_m is not None:
+            d["place_error_m"] = self.place_error_m
         if r is not None and r.stance is not None:
             d["stance"] = {s: {k: getattr(r.stance.foot(s), k) for k in ("x", "y", "z", "yaw")} for s in SIDES}
         if r is not None and r.ik is not None:
@@ -229,6 +243,7 @@ class KinematicPlayback:
             tick.t, tick.mode, tick.task_index, tick.touchdown, res.q, tick.command.copy(), tick.phase.copy(),
             max(r.position for r in fp), max(r.orientation for r in fp), max(r.position for r in hp), max(r.orientation for r in hp),
             res.feasible, res.solve_time_s, res.iterations, {k: v.copy() for k, v in self.objects.items()},
+            {s: self.ik.frame(f"{s}_hand") for s in SIDES},
         )
         return tick, rec
 
@@ -246,15 +261,25 @@ class KinematicPlayback:
         out = []
         for rep in self.gen.reports:
             mine = [r for r in ticks if r.task_index == rep.index]
-            if rep.type in ("reach", "place", "carry"):
-                ev = mine[-1:] if mine else []
-            else:
-                ev = [r for r in mine if r.touchdown]
+            ev = [r for r in mine if r.touchdown]
             f = TaskFigures(rep.index, rep.type, rep.ok, rep.message, report=rep)
-            if ev:
-                f.max_position_residual_m = float(max(max(r.foot_position, r.hand_position) for r in ev))
-                f.max_orientation_residual_deg = float(np.rad2deg(max(max(r.foot_orientation, r.hand_orientation) for r in ev)))
-                f.evaluated_ticks = len(ev)
+            pos = [max(r.foot_position, r.hand_position) for r in ev]
+            ori = [max(r.foot_orientation, r.hand_orientation) for r in ev]
+            reach = rep.reach
+            if rep.type == "reach" and mine and reach is not None and reach.grasp is not None and rep.ok:
+                last = mine[-1]
+                gp = [float(np.linalg.norm(last.hands[s][:3, 3] - T[:3, 3])) for s, T in reach.grasp.hands.items()]
+                go = [float(geodesic_angle(last.hands[s][:3, :3], T[:3, :3])) for s, T in reach.grasp.hands.items()]
+                f.grasp_residual_m, f.grasp_residual_deg = max(gp), float(np.rad2deg(max(go)))
+                pos.append(max(gp))
+                ori.append(max(go))
+            task = self.scen.tasks[rep.index]
+            if rep.type == "place" and mine and getattr(task, "at", None) is not None:
+                f.place_error_m = float(np.linalg.norm(mine[-1].objects[task.object][:3, 3] - np.asarray(task.at)))  # type: ignore[attr-defined]
+            if pos:
+                f.max_position_residual_m = float(max(pos))
+                f.max_orientation_residual_deg = float(np.rad2deg(max(ori)))
+                f.evaluated_ticks = len(pos)
             if mine:
                 f.max_position_any_m = float(max(max(r.foot_position, r.hand_position) for r in mine))
             out.append(f)

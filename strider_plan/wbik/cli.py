@@ -41,6 +41,10 @@ def _ik(args: argparse.Namespace) -> int:
         verdict = "ok" if f.ok else "FAILED"
         print(f"  [{f.index}] {f.type:9s} {verdict:6s} residual {f.max_position_residual_m * 100:.2f} cm / {f.max_orientation_residual_deg:.2f} deg"
               f" ({f.evaluated_ticks} evaluated ticks)")
+        if f.grasp_residual_m is not None:
+            print(f"        hands at the end of the reach vs the grasp frames: {f.grasp_residual_m * 100:.2f} cm / {f.grasp_residual_deg:.2f} deg")
+        if f.place_error_m is not None:
+            print(f"        released object vs 'at': {f.place_error_m * 100:.2f} cm")
         if rep is not None and rep.ik is not None:
             ik = rep.ik
             h, r, p, y = ik.posture.as_array()
