@@ -188,3 +188,33 @@ def test_expert_resolves_as_policy():
     upper = resolve_policy("expert", "upper", CFG)
     assert lower.bound.n_action == len(CFG.lower_joints)
     assert upper.bound.n_action == len(CFG.upper_joints)
+
+
+# --------------------------------------------------------------------------- scenarios (slow)
+
+SCENARIOS = __import__("pathlib").Path(__file__).resolve().parents[1] / "scenarios"
+
+
+@pytest.mark.slow
+def test_flat_walk_scenario_expert():
+    """strider-plan run scenarios/flat_walk.yaml --lower expert --upper expert: no fall."""
+    from strider_plan.sim.runner import RunOptions, run
+
+    res = run(SCENARIOS / "flat_walk.yaml", RunOptions(lower="expert", upper="expert", progress=False))
+    print("flat_walk summary", res.report["summary"])
+    assert not res.report["fell"], res.report["fall_reason"]
+
+
+@pytest.mark.slow
+@pytest.mark.xfail(reason="known: the last step off the final stone can trip (experts README, 'What is left')", strict=False)
+def test_stepping_stones_scenario_expert():
+    """Stepping stones: no fall, at least 8 steps, mean e_2D ≤ 10 mm and e_3D ≤ 15 mm (issue targets)."""
+    from strider_plan.sim.runner import RunOptions, run
+
+    res = run(SCENARIOS / "stepping_stones.yaml", RunOptions(lower="expert", upper="expert", progress=False))
+    s = res.report["summary"]
+    print("stepping_stones summary", s, "fell", res.report["fell"])
+    assert s["steps_touched"] >= 8
+    assert s["e2d_mm_mean"] <= 10.0
+    assert s["e3d_mm_mean"] <= 15.0
+    assert not res.report["fell"], res.report["fall_reason"]

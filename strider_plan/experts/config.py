@@ -69,7 +69,7 @@ class GaitParams:
     touchdown_force: float = 40.0  #: vertical sole force (N) that counts as contact
     horizontal_end: float = 0.9  #: swing progress at which the foot is over its target (then descends)
     level_tolerance: float = 0.02  #: |Δz| below this is a level step (m)
-    up_horizontal_start: float = 0.1  #: step up: the foot lifts alone until this progress (clears the riser)
+    up_horizontal_start: float = 0.0  #: step up: the foot lifts alone until this progress (clears the riser)
     down_horizontal_end: float = 0.8  #: step down: the foot is over its target by this progress (clears the edge)
     rise_clearance_gain: float = 0.5  #: eq. 11 apex h = swing_clearance + gain · (target height above the stance sole)⁺
     velocity_gain: float = 1.0  #: walking step length uses v + k (v − v̄) (v̄: measured, low-passed)
