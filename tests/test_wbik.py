@@ -188,3 +188,37 @@ def test_no_steppable_stance_is_unreachable(cfg, ik):
     assert not res.reachable
     assert "foothold filter" in res.message
     assert all(not c.filter_ok or not c.clear_of_object for c in res.candidates)
+
+
+def _short_playback():
+    from strider_plan.commands.playback import KinematicPlayback
+
+    scen = parse_scenario({
+        "name": "short",
+        "terrain": {"resolution": 0.02, "size": [3.0, 2.0], "origin": [-1.0, -1.0], "features": []},
+        "tasks": [{"type": "footsteps", "steps": [{"side": "left", "xy": [0.2, 0.12]}]}],
+    })
+    pb = KinematicPlayback(scen)
+    return pb, pb.run()
+
+
+def test_png_strip_recording(tmp_path):
+    from strider_plan.wbik.recording import write_recording
+
+    pb, res = _short_playback()
+    out = write_recording(pb, res, tmp_path / "strip.png")
+    import imageio.v3 as iio
+
+    img = iio.imread(out)
+    assert img.ndim == 3 and img.shape[1] > 3 * img.shape[0]  # a strip of frames
+
+
+@pytest.mark.slow
+def test_meshcat_html_recording(tmp_path):
+    from strider_plan.wbik.recording import write_recording
+
+    pb, res = _short_playback()
+    out = write_recording(pb, res, tmp_path / "rec.html", stride=10)
+    text = out.read_text()
+    assert text.lstrip().lower().startswith("<!doctype html") or "<html" in text[:2000].lower()
+    assert "animation" in text and len(text) > 1_000_000  # meshes and the animation are embedded

@@ -59,6 +59,10 @@ def _html(pb, res, out: Path, stride: int) -> Path:
         node = vis["footholds"][f"{k:03d}"]
         node.set_object(mg.Box([0.18, 0.07, 0.005]), mg.MeshLambertMaterial(color=0x3070d0 if st.side == "left" else 0xd03030, opacity=0.6))
         node.set_transform(mt.translation_matrix([f.x + 0.035, f.y, f.z + 0.003]) @ mt.rotation_matrix(f.yaw, [0, 0, 1]))
+    # camera: beside the course, looking at its middle (meshcat's camera node is y-up)
+    x0, y0, x1, y1 = pb.gen.heightmap().extent
+    vis["/Cameras/default"].set_transform(mt.translation_matrix([0.5 * (x0 + x1), 0.5 * (y0 + y1), 0.6]))
+    vis["/Cameras/default/rotated/<object>"].set_property("position", [0.0, 1.6, 0.55 * (x1 - x0) + 1.0])
     rate = pb.gen.p.rate
     anim = ma.Animation(default_framerate=max(1, int(round(rate / stride))))
     real_viewer = viz.viewer
