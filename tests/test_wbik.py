@@ -2,11 +2,13 @@
 
 from __future__ import annotations
 
+from pathlib import Path
+
 import numpy as np
 import pytest
 
 from strider_plan.footholds.filter import FilterParams, FootholdFilter
-from strider_plan.frames import geodesic_angle, rot_z
+from strider_plan.frames import geodesic_angle
 from strider_plan.robots import load_robot_config
 from strider_plan.scenario import load_scenario, parse_scenario
 from strider_plan.terrain.terrain import Terrain
@@ -21,8 +23,6 @@ from strider_plan.wbik import (
     select_stance,
 )
 from strider_plan.wbik.solver import polygon_margin, support_polygon
-
-from pathlib import Path
 
 SCENARIOS = Path(__file__).resolve().parents[1] / "scenarios"
 HAND_POS_TOL = 0.01

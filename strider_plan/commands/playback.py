@@ -18,7 +18,6 @@ at the end of each reach/place pose the residuals count toward the task's figure
 from __future__ import annotations
 
 import math
-import time
 from dataclasses import dataclass, field
 
 import numpy as np
