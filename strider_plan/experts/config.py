@@ -86,6 +86,7 @@ class GaitParams:
     early_contact_s: float = 0.8  #: swing progress after which a detected contact ends the swing
     descend_speed: float = 0.3  #: m/s the swing target keeps descending when no contact at φ = 0.7
     reach_ratio: float = 0.975  #: stance hip-ankle distance ≤ this × straight-leg length (knee stays bent)
+    min_height: float = 0.45  #: commanded pelvis heights below this are clamped (deepest squat kept balanced; the sim's fall line is 0.35)
     max_crouch: float = 0.10  #: the reach cap lowers the pelvis below the command by at most this (m)
     pelvis_z_rate: float = 0.25  #: max rising rate of the pelvis height reference (m/s)
     pelvis_z_rate_down: float = 1.0  #: max lowering rate (fast: a falling reach cap must be met)

@@ -352,7 +352,7 @@ class LocomotionExpert:
         # ---- ZMP plan and DCM
         com, comv = qp.com()
         h_cmd = float(inp.command[H])
-        omega = lipm_omega(max(h_cmd - self._pelvis_com_offset, 0.3))
+        omega = lipm_omega(max(max(h_cmd, self.p.gait.min_height) - self._pelvis_com_offset, 0.3))
         xi = com[:2] + comv[:2] / omega
         if self.ds_anchor is None or mode != self.prev_mode:
             self._anchor_ds(t, xi)
@@ -569,7 +569,7 @@ class LocomotionExpert:
         tasks = [qp.com_xy_task(a_xy, w.com_xy)]
         # pelvis height above the support, capped by leg reach from the lower foot
         pel = qp.body_frame(self.cfg.base.link)
-        z_cmd = z_sup + float(inp.command[H])
+        z_cmd = z_sup + max(float(inp.command[H]), self.p.gait.min_height)
         # the reach cap may lower the pelvis by at most max_crouch (a short landing beats a collapse)
         z_des = max(min(z_cmd, self.height_cap(float(pel.pos[2]), self._next_target)), z_cmd - self.p.gait.max_crouch)
         # rate-limited reference (the cap and the support height jump at contact changes)
