@@ -144,8 +144,15 @@ class FootstepPlanner:
         except GoalError as e:
             return FootstepPlan(stance, [], "no_plan", time.perf_counter() - t0, p.planner, rej, f"bad goal: {e}")
         segments: list[tuple[GoalSpec, Pose2]] = []
-        for w in waypoints:
-            foot = self.foot_at(w.x, w.y, w.yaw)
+        for k, w in enumerate(waypoints):
+            try:
+                foot = self.foot_at(w.x, w.y, w.yaw)
+            except GoalError as e:
+                return FootstepPlan(stance, [], "no_plan", time.perf_counter() - t0, p.planner, rej, f"waypoint {k}: {e}")
+            res = self.checker.filter.evaluate(foot.x, foot.y, 0.0, foot.yaw, foot.z)
+            if not (res.c1 | res.c2):
+                return FootstepPlan(stance, [], "no_plan", time.perf_counter() - t0, p.planner, rej,
+                                    f"waypoint {k} ({w.side} at {w.x:.3f}, {w.y:.3f}) is not steppable: the sole does not fit (fails C1 and C2)")
             w2 = side_sign(w.side) * 0.5 * self.model.nominal_width
             body = (w.x + w2 * np.sin(w.yaw), w.y - w2 * np.cos(w.yaw), w.yaw)
             segments.append((GoalSpec({w.side: foot}), body))

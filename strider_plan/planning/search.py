@@ -205,26 +205,26 @@ def footstep_search(
             _count(rej, chk.reasons)
             ok = np.flatnonzero(chk.accepted)
             if ok.size:
+                swh = checker.swing_heights(swing_from, x[sub[ok]], y[sub[ok]], chk.z[ok], yaw[sub[ok]])
+                clear = swh <= model.max_swing_height
+                rej["swing_collision"] += int(np.count_nonzero(~clear))
+                ok = ok[clear]
                 got_i.append(sub[ok])
-                got_c.append((step_cost(chk, sign, model, params)[ok], chk.z[ok]))  # type: ignore[arg-type]
+                got_c.append((step_cost(chk, sign, model, params)[ok], chk.z[ok], swh[clear]))  # type: ignore[arg-type]
                 n_got += ok.size
             if n_got >= params.keep_per_expansion:
                 break
         if n_got == 0:
             continue
         idx = np.concatenate(got_i)
-        cost = np.concatenate([cz[0] for cz in got_c])  # type: ignore[index]
-        zs = np.concatenate([cz[1] for cz in got_c])  # type: ignore[index]
+        cost, zs, sw = (np.concatenate([cz[j] for cz in got_c]) for j in range(3))  # type: ignore[index]
         extra, h = extra_all[idx], h_all[idx]
-        f = node.g + cost + extra + h
+        f = node.g + cost + extra + h + params.w_swing * (sw - model.swing_clearance)
         keep = np.argsort(f, kind="stable")[: params.keep_per_expansion]
         if x.size > n_lat and n_lat in idx and n_lat not in idx[keep]:  # the goal foothold is always kept
             keep = np.append(keep, int(np.flatnonzero(idx == n_lat)[0]))
-        idx, cost, zs, extra, h = idx[keep], cost[keep], zs[keep], extra[keep], h[keep]
-        sw = checker.swing_heights(swing_from, x[idx], y[idx], zs, yaw[idx])
-        bad = sw > model.max_swing_height
-        rej["swing_collision"] += int(bad.sum())
-        for k in np.flatnonzero(~bad):
+        idx, cost, zs, extra, h, sw = idx[keep], cost[keep], zs[keep], extra[keep], h[keep], sw[keep]
+        for k in range(idx.size):
             i = int(idx[k])
             placed = np.array([x[i], y[i], zs[k], yaw[i]])
             g = node.g + float(cost[k] + extra[k]) + params.w_swing * (float(sw[k]) - model.swing_clearance)

@@ -33,7 +33,7 @@ def swing_horizontal(s: np.ndarray | float) -> np.ndarray:
 # --------------------------------------------------------------------------- clearance over the map
 
 #: Swing samples (interior values of s) and sole points per sample used by the collision check.
-SWING_SAMPLES = 14
+SWING_SAMPLES = 24
 #: Terrain under a sole point counts as an obstacle when it rises above the straight blend of
 #: the heights under that point at lift-off and touch-down by more than this (m): 1 cm, half the
 #: filter's ε, so a plain slope or an accepted foothold's own unevenness is not an obstacle.
@@ -70,8 +70,8 @@ def _over(px: np.ndarray, py: np.ndarray, foot: np.ndarray, sole: object) -> np.
     return (u >= -sole.l_r) & (u <= sole.l_f) & (np.abs(v) <= sole.w)  # type: ignore[attr-defined]
 
 
-def _obstacles(hm: object, start: np.ndarray, target: np.ndarray, sole: object, samples: int, margin: float
-               ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+def _obstacles(hm: object, start: np.ndarray, target: np.ndarray, sole: object, samples: int, margin: float,
+               dilate: bool = False) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Swing progress s (S,), straight line of the foot heights (M, S) and the height z_ref must
     reach at each sample (M, S): the highest obstacle plus its margin, −inf without obstacles.
 
@@ -89,6 +89,9 @@ def _obstacles(hm: object, start: np.ndarray, target: np.ndarray, sole: object, 
     blend = (1 - s)[None, :, None] * terrain[:, :1, :] + s[None, :, None] * terrain[:, -1:, :]
     blend = np.where(np.isfinite(blend), blend, np.inf)
     own = _over(px, py, start, sole) | _over(px, py, target, sole)
+    if dilate:  # what a sole point passes over between its neighbouring samples, too (edges are steps)
+        terrain = np.maximum(terrain, np.maximum(np.roll(terrain, 1, axis=1), np.roll(terrain, -1, axis=1)))
+        own = own | np.roll(own, 1, axis=1) | np.roll(own, -1, axis=1)
     need = np.where(terrain > blend + OBSTACLE_TOLERANCE, terrain + np.where(own, -FOOTPRINT_SLACK, margin), -np.inf).max(axis=2)
     line = (1 - s)[None, :] * start[:, 2:3] + s[None, :] * target[:, 2:3]
     return s[1:-1], line[:, 1:-1], need[:, 1:-1]
@@ -102,10 +105,11 @@ def required_clearance(hm: object, start: np.ndarray, target: np.ndarray, sole: 
     An obstacle is terrain under a sole point that rises above the straight blend of the heights
     under that point at lift-off and touch-down (a riser nosing, a bump, a stone rim); a slope or
     a drop is none. At such a sample z_ref(s) ≥ obstacle + margin needs
-    h ≥ (obstacle + margin − line(s)) / (4 s (1 − s)).
+    h ≥ (obstacle + margin − line(s)) / (4 s (1 − s)). Each sample takes the highest terrain of
+    its two neighbouring samples as well, so an edge crossed between samples is not missed.
     """
     start, target = np.atleast_2d(start), np.atleast_2d(target)
-    s, line, need = _obstacles(hm, start, target, sole, samples, margin)
+    s, line, need = _obstacles(hm, start, target, sole, samples, margin, dilate=True)
     h = (need - line) / (4.0 * s * (1.0 - s))[None, :]
     return np.maximum(base, h.max(axis=1, initial=-np.inf))
 

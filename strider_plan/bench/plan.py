@@ -1,0 +1,269 @@
+"""`strider-plan bench plan`: every planner on every problem of a generated suite.
+
+Each job is one problem: a fresh process (a forked pool worker that runs one job, or a Ray
+worker with max_calls=1) builds the problem's terrain model, seeds OMPL with the job's seed and
+runs every planner `trials` times, in a fixed order. Results therefore do not depend on which worker ran which job, so the local
+process backend and the Ray backend give identical statuses, steps and footholds (times differ,
+they are measured). Planning time is per plan on one core (each job is single-threaded),
+excluding the per-map terrain model, which is reported separately (`prep_ms`).
+
+Every planned foothold is re-checked with `verify_plan` (step model, filter, swing) against its
+stance foot; `valid_footholds_rate` must be 1.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import multiprocessing as mp
+import os
+import time
+from pathlib import Path
+from typing import Any, Callable
+
+import numpy as np
+
+from .plan_suite import SUITES, Problem, generate_suite
+
+DEFAULT_PLANNERS = ("rrtconnect", "rrtstar", "bitstar", "prmstar", "astar")
+#: The baseline that time and step ratios are taken against.
+BASELINE = "astar"
+
+
+def run_problem(problem: Problem, planners: tuple[str, ...], trials: int, time_limit: float, seed: int) -> dict:
+    """All planners on one problem, in this process (call it in a fresh one: OMPL's seed is global)."""
+    from ..planning.ompl_body import seed_ompl
+    from ..planning.planner import FootstepPlanner, PlannerParams, verify_plan
+    from ..scenario import parse_scenario
+
+    seed_ompl(seed)
+    scen = parse_scenario(problem.scenario)
+    t0 = time.perf_counter()
+    planner = FootstepPlanner.from_scenario(scen, PlannerParams(time_limit=time_limit))
+    prep = planner.terrain.build_time_s
+    out: dict[str, Any] = {"name": problem.name, "category": problem.category, "solvable": problem.solvable,
+                           "length_m": problem.length, "prep_ms": prep * 1e3, "build_ms": (time.perf_counter() - t0) * 1e3, "results": {}}
+    for name in planners:
+        runs = []
+        for _ in range(trials):
+            p = planner.plan(scen.start, problem.goal, planner=name)
+            problems = verify_plan(p, planner.checker)
+            runs.append({"status": p.status, "time_ms": p.planning_time_s * 1e3, "steps": len(p.steps),
+                         "invalid_steps": len(problems), "fallback": "fallback" in p.message,
+                         "footholds": [[s.side, round(s.x, 4), round(s.y, 4), round(s.yaw, 4)] for s in p.steps],
+                         "message": p.message[:300]})
+        out["results"][name] = runs
+    return out
+
+
+def _job(args: tuple) -> dict:
+    return run_problem(*args)
+
+
+def _preimport() -> None:
+    """Import what a job needs before forking workers, so no child starts inside an import."""
+    from ..planning import ompl_body, planner  # noqa: F401
+    from ompl import base, geometric  # noqa: F401
+
+
+def _job_seed(base: int, index: int) -> int:
+    return (base * 1_000_003 + index * 7919 + 1) % (2**31 - 1)
+
+
+def run_local(problems: list[Problem], planners: tuple[str, ...], trials: int, time_limit: float, seed: int, workers: int,
+              progress: Callable[[dict], None] | None = None) -> list[dict]:
+    """Jobs on a pool of `workers` forked processes, each process running one job and exiting
+    (maxtasksperchild=1), so every job starts with OMPL's RNG unseeded and seeds it itself."""
+    _preimport()
+    jobs = [(pr, planners, trials, time_limit, _job_seed(seed, i)) for i, pr in enumerate(problems)]
+    ctx = mp.get_context("fork")
+    results = []
+    with ctx.Pool(max(1, workers), maxtasksperchild=1) as pool:
+        for r in pool.imap(_job, jobs):
+            if progress:
+                progress(r)
+            results.append(r)
+    return results
+
+
+def run_ray(problems: list[Problem], planners: tuple[str, ...], trials: int, time_limit: float, seed: int, workers: int,
+            address: str | None = None, progress: Callable[[dict], None] | None = None) -> list[dict]:
+    """The same jobs as Ray tasks (`ray.init(address)`, a local cluster when None); max_calls=1
+    gives each task a fresh worker process, as the local backend does."""
+    try:
+        import ray
+    except ImportError:
+        raise RuntimeError("--backend ray needs Ray: install the optional extra (pip install 'strider_plan[ray]', ray==2.60.0)") from None
+    if not ray.is_initialized():
+        ray.init(address=address, num_cpus=None if address else workers, include_dashboard=False, log_to_driver=False)
+    task = ray.remote(num_cpus=1, max_calls=1)(run_problem)
+    refs = [task.remote(pr, planners, trials, time_limit, _job_seed(seed, i)) for i, pr in enumerate(problems)]
+    results = []
+    for r in refs:
+        res = ray.get(r)
+        if progress:
+            progress(res)
+        results.append(res)
+    return results
+
+
+# ---------------------------------------------------------------------------- metrics
+
+
+def summarise(results: list[dict], planners: tuple[str, ...]) -> dict:
+    """Per-planner metrics over the suite (see the module docstring and the issue's JSON keys)."""
+    best: dict[str, int] = {}
+    for r in results:
+        counts = [run["steps"] for name in planners for run in r["results"][name][:1] if run["status"] == "solved"]
+        if counts:
+            best[r["name"]] = min(counts)
+    out: dict[str, dict] = {}
+    for name in planners:
+        solv = [r for r in results if r["solvable"]]
+        unsolv = [r for r in results if not r["solvable"]]
+        first = lambda r: r["results"][name][0]  # noqa: E731
+        solved = [r for r in solv if first(r)["status"] == "solved"]
+        times = [run["time_ms"] for r in solv for run in r["results"][name]]
+        steps = [first(r)["steps"] for r in solved]
+        all_steps = sum(run["steps"] for r in results for run in r["results"][name] if run["status"] == "solved")
+        invalid = sum(run["invalid_steps"] for r in results for run in r["results"][name] if run["status"] == "solved")
+        ratio_best = [first(r)["steps"] / best[r["name"]] for r in solved if best.get(r["name"])]
+        m = {
+            "success_rate": len(solved) / max(1, len(solv)),
+            "no_plan_correct_rate": sum(first(r)["status"] == "no_plan" for r in unsolv) / max(1, len(unsolv)),
+            "false_solved": sum(first(r)["status"] == "solved" for r in unsolv),
+            "timeouts": sum(first(r)["status"] == "timeout" for r in results),
+            "valid_footholds_rate": 1.0 - invalid / all_steps if all_steps else 1.0,
+            "time_p50_ms": float(np.percentile(times, 50)) if times else float("nan"),
+            "time_p95_ms": float(np.percentile(times, 95)) if times else float("nan"),
+            "steps_mean": float(np.mean(steps)) if steps else float("nan"),
+            "step_ratio_to_best": float(np.mean(ratio_best)) if ratio_best else float("nan"),
+            "fallback_rate": float(np.mean([first(r)["fallback"] for r in solv])) if solv else 0.0,
+        }
+        if BASELINE in planners:
+            both = [r for r in solv if first(r)["status"] == "solved" and r["results"][BASELINE][0]["status"] == "solved"]
+            if both:
+                m["time_ratio_to_astar"] = float(np.median([np.median([x["time_ms"] for x in r["results"][name]]) /
+                                                            np.median([x["time_ms"] for x in r["results"][BASELINE]]) for r in both]))
+                m["step_ratio_to_astar"] = float(np.mean([first(r)["steps"] / r["results"][BASELINE][0]["steps"] for r in both]))
+                m["both_solved"] = len(both)
+        out[name] = m
+    return out
+
+
+def table(summary: dict, results: list[dict]) -> str:
+    prep = [r["prep_ms"] for r in results]
+    n_s = sum(r["solvable"] for r in results)
+    head = (f"{len(results)} problems ({n_s} solvable, {len(results) - n_s} unsolvable); terrain model (once per map) "
+            f"p50 {np.median(prep):.0f} ms, p95 {np.percentile(prep, 95):.0f} ms\n")
+    cols = ["planner", "success", "no_plan ok", "valid fh", "p50 ms", "p95 ms", "steps", "÷best", "t÷A*", "steps÷A*", "timeouts", "fallback"]
+    rows = [cols]
+    for name, m in summary.items():
+        rows.append([name, f"{m['success_rate']:.1%}", f"{m['no_plan_correct_rate']:.1%}", f"{m['valid_footholds_rate']:.1%}",
+                     f"{m['time_p50_ms']:.1f}", f"{m['time_p95_ms']:.1f}", f"{m['steps_mean']:.1f}", f"{m['step_ratio_to_best']:.3f}",
+                     f"{m.get('time_ratio_to_astar', float('nan')):.2f}", f"{m.get('step_ratio_to_astar', float('nan')):.3f}",
+                     str(m["timeouts"]), f"{m['fallback_rate']:.0%}"])
+    w = [max(len(r[i]) for r in rows) for i in range(len(cols))]
+    lines = ["  ".join(c.rjust(w[i]) if i else c.ljust(w[i]) for i, c in enumerate(r)) for r in rows]
+    return head + "\n".join(lines)
+
+
+def plot(summary: dict, results: list[dict], out: Path) -> Path:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    names = list(summary)
+    fig, axes = plt.subplots(1, 3, figsize=(15, 4.2))
+    times = [[run["time_ms"] for r in results if r["solvable"] for run in r["results"][n]] for n in names]
+    axes[0].boxplot(times, whis=(5, 95), showfliers=True)
+    axes[0].set_xticks(range(1, len(names) + 1), names)
+    axes[0].set_yscale("log")
+    axes[0].set_ylabel("planning time per plan (ms), solvable problems")
+    axes[0].axhline(50, color="g", ls="--", lw=0.8, label="50 ms")
+    axes[0].axhline(250, color="r", ls="--", lw=0.8, label="250 ms")
+    axes[0].legend(fontsize=8)
+    cats = sorted({r["category"] for r in results})
+    width = 0.8 / len(names)
+    for k, n in enumerate(names):
+        rates = []
+        for c in cats:
+            rs = [r for r in results if r["category"] == c]
+            good = [(r["results"][n][0]["status"] == "solved") == r["solvable"] and (r["solvable"] or r["results"][n][0]["status"] == "no_plan") for r in rs]
+            rates.append(np.mean(good))
+        axes[1].bar(np.arange(len(cats)) + k * width, rates, width, label=n)
+    axes[1].set_xticks(np.arange(len(cats)) + 0.4, cats, rotation=60, ha="right", fontsize=7)
+    axes[1].set_ylabel("correct outcome rate")
+    axes[1].legend(fontsize=7)
+    for n in names:
+        pts = [(r["length_m"], r["results"][n][0]["time_ms"]) for r in results if r["solvable"] and r["results"][n][0]["status"] == "solved"]
+        if pts:
+            a = np.array(pts)
+            axes[2].scatter(a[:, 0], a[:, 1], s=10, label=n)
+    axes[2].set_yscale("log")
+    axes[2].set_xlabel("course length (m)")
+    axes[2].set_ylabel("planning time (ms)")
+    axes[2].legend(fontsize=7)
+    fig.suptitle("strider-plan bench plan")
+    fig.tight_layout()
+    out.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(out, dpi=110)
+    plt.close(fig)
+    return out
+
+
+# ---------------------------------------------------------------------------- CLI
+
+
+def add_arguments(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--suite", default="default", choices=sorted(SUITES), help="generated suite (default: default, ≥ 100 problems)")
+    p.add_argument("--seed", type=int, default=0, help="suite and OMPL seed")
+    p.add_argument("--trials", type=int, default=1, help="plans per (problem, planner); times pool over trials")
+    p.add_argument("--workers", type=int, default=max(1, (os.cpu_count() or 1)), help="parallel jobs (processes)")
+    p.add_argument("--backend", choices=["local", "ray"], default="local")
+    p.add_argument("--ray-address", default=None, help="Ray cluster address (default: start a local one)")
+    p.add_argument("--planners", default=",".join(DEFAULT_PLANNERS), help="comma-separated planner names")
+    p.add_argument("--time-limit", type=float, default=2.0, help="seconds per plan")
+    p.add_argument("--limit", type=int, default=None, help="only the first N problems (quick looks)")
+    p.add_argument("--json", default="out/bench_plan.json", help="JSON output (default out/bench_plan.json)")
+    p.add_argument("--png", default="out/bench_plan.png", help="plot (default out/bench_plan.png)")
+
+
+def main(args: argparse.Namespace) -> int:
+    from ..cli import UserError
+    from ..planning.planner import PLANNER_NAMES
+
+    planners = tuple(s.strip() for s in args.planners.split(",") if s.strip())
+    bad = [n for n in planners if n not in PLANNER_NAMES]
+    if bad or not planners:
+        raise UserError(f"--planners: unknown {bad}; choose from {', '.join(PLANNER_NAMES)}")
+    if args.trials < 1 or args.workers < 1 or args.time_limit <= 0:
+        raise UserError("--trials and --workers must be ≥ 1 and --time-limit > 0")
+    problems = generate_suite(args.suite, args.seed)[: args.limit]
+    done = [0]
+
+    def progress(r: dict) -> None:
+        done[0] += 1
+        st = " ".join(f"{n}:{r['results'][n][0]['status'][:2]}" for n in planners)
+        print(f"[{done[0]:3d}/{len(problems)}] {r['name']:22s} {'solvable' if r['solvable'] else 'no plan '}  {st}", flush=True)
+
+    t0 = time.perf_counter()
+    if args.backend == "ray":
+        try:
+            results = run_ray(problems, planners, args.trials, args.time_limit, args.seed, args.workers, args.ray_address, progress)
+        except RuntimeError as e:
+            raise UserError(str(e)) from None
+    else:
+        results = run_local(problems, planners, args.trials, args.time_limit, args.seed, args.workers, progress)
+    summary = summarise(results, planners)
+    print(table(summary, results))
+    print(f"wall time {time.perf_counter() - t0:.1f} s with {args.workers} worker(s), backend {args.backend}")
+    if args.json:
+        Path(args.json).parent.mkdir(parents=True, exist_ok=True)
+        Path(args.json).write_text(json.dumps({"suite": args.suite, "seed": args.seed, "trials": args.trials, "backend": args.backend,
+                                               "problems": results, "planners": summary}, indent=1))
+        print(f"wrote {args.json}")
+    if args.png:
+        print(f"wrote {plot(summary, results, Path(args.png))}")
+    return 0
