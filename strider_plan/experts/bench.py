@@ -1,7 +1,7 @@
 """Closed-loop benchmark of the experts (bare 50 Hz MuJoCo loop, G1, PD at the robot config's gains).
 
 ``python -m strider_plan.experts.bench`` (or ``strider-plan bench experts``) prints one line per case:
-standing pushes (100 N × 0.1 s on the pelvis from ±x, ±y: peak CoM excursion), discrete flat steps
+standing pushes (100 N × 0.1 s on the pelvis every 45°: peak CoM excursion), discrete flat steps
 (touch-down e_2D), a step up and a step down (e_3D), walking (velocity tracking), pushes while
 walking (60 N × 0.1 s), and the per-tick cost of the expert (wall and CPU time) with the real-time
 factor of sim + expert. Timings are printed, never asserted.
@@ -108,18 +108,20 @@ def run_bench(cfg: RobotConfig | None = None, params: ExpertParams = ExpertParam
     flat = build_world(cfg, timestep=timestep)
     out: list[CaseResult] = []
 
-    # standing, pushes from ±x, ±y
+    # standing, pushes from 8 directions
     b = _Runner(cfg, flat, params)
     b.stand(50)
     com0 = b.r.data.subtree_com[1][:2].copy()
     peaks = {}
-    for name, f in (("+x", (100, 0, 0)), ("-x", (-100, 0, 0)), ("+y", (0, 100, 0)), ("-y", (0, -100, 0))):
-        b.r.push(np.array(f, float), 0.1)
+    for deg in range(0, 360, 45):  # any horizontal direction, every 45°
+        name = f"{deg}deg"
+        f = 100.0 * np.array([np.cos(np.radians(deg)), np.sin(np.radians(deg)), 0.0])
+        b.r.push(f, 0.1)
         peak = 0.0
         for _ in range(100):
             b.stand(1)
             peak = max(peak, float(np.linalg.norm(b.r.data.subtree_com[1][:2] - com0)))
-        peaks[f"peak_com_mm{name}"] = 1e3 * peak
+        peaks[f"peak_mm_{name}"] = 1e3 * peak
     b.stand(100)
     out.append(b.result("stand_push_100N", peaks))
 
