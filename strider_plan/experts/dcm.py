@@ -8,6 +8,7 @@ recursion runs backwards to the current time. Feedback: p_cmd = p_ref + (1 + k/�
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -21,7 +22,7 @@ def lipm_omega(com_height: float) -> float:
     """ω = √(g / z_c) for the CoM height above the support (m)."""
     if com_height <= 0.0:
         raise ValueError(f"CoM height above the support must be positive, got {com_height}")
-    return float(np.sqrt(GRAVITY / com_height))
+    return math.sqrt(GRAVITY / com_height)
 
 
 @dataclass(frozen=True)

@@ -208,14 +208,15 @@ class LocomotionExpert:
     def foot_contact_force(self, data: mujoco.MjData) -> dict[str, float]:
         """Vertical contact force (N) on each sole, from the caller's contacts."""
         out = {s: 0.0 for s in SIDES}
+        if data.ncon == 0:
+            return out
+        geoms = data.contact.geom[: data.ncon]
         f6 = np.zeros(6)
-        for i in range(data.ncon):
-            c = data.contact[i]
-            for s in SIDES:
-                if c.geom1 in self._sole_geoms[s] or c.geom2 in self._sole_geoms[s]:
-                    mujoco.mj_contactForce(self.model, data, i, f6)
-                    n = c.frame[:3]
-                    out[s] += abs(f6[0] * n[2])
+        for s in SIDES:
+            hit = np.isin(geoms, self._sole_geoms[s]).any(axis=1)
+            for i in np.flatnonzero(hit):
+                mujoco.mj_contactForce(self.model, data, int(i), f6)
+                out[s] += abs(f6[0] * data.contact.frame[i][2])
         return out
 
     def measured_feet(self) -> dict[str, FootState]:
