@@ -8,7 +8,7 @@ the grasp frames and the task's posture as a soft preference. Among the reachabl
 within the IK's tolerances, posture in the command range, CoM supported) the one of least effort
 wins:
 
-    effort = Σ ((posture − nominal) / scale)² + joint_weight · ‖q − q0‖²,
+    effort = Σ ((posture − nominal) / scale)² + joint_weight · ‖q − q0‖² + miss_weight · (hand residual / tol)²,
 
 nominal = standing (h = cfg.pelvis_height, r = p = ψ = 0). If no pair reaches, the result is
 "unreachable" and names the nearest miss (the pair of smallest hand residual) — never a silent
@@ -52,6 +52,9 @@ class ReachParams:
     height_scale: float = 0.10
     angle_scale: float = 0.30
     joint_weight: float = 0.05
+    #: Weight of (hand residual / hand tolerance)² in the effort: among equal postures, prefer the
+    #: stance from which the hands reach best.
+    miss_weight: float = 1.0
     grasp: GraspParams = GraspParams()
     #: Reachable stances (least effort first) checked by executing posture + torso-frame hands.
     execution_checks: int = 6
@@ -200,7 +203,8 @@ def select_stance(
         ik.solve(tg)  # soft feet from the standing warm start, then exact footholds
         c.ik = ik.solve(replace(tg, hard_feet=True))
         dev = (c.ik.posture.as_array() - nominal) / scale
-        c.effort = float(dev @ dev + params.joint_weight * np.sum((c.ik.joints - cfg.q0_vector) ** 2))
+        miss = c.hand_miss() / ik.params.hand_position_tol
+        c.effort = float(dev @ dev + params.joint_weight * np.sum((c.ik.joints - cfg.q0_vector) ** 2) + params.miss_weight * miss * miss)
 
     reach = sorted((c for c in cands if c.reachable), key=lambda c: c.effort)
     for c in reach[: params.execution_checks]:  # the least-effort reachable stances, as executed
