@@ -52,7 +52,8 @@ class WbcParams:
     swing: PD = PD(600.0, 50.0)
     hand: PD = PD(200.0, 28.0)
     posture: PD = PD(40.0, 12.0)
-    leg_posture_kp_scale: float = 1.0  #: leg posture stiffness = this × posture.kp (damping unchanged)
+    leg_posture_kp_scale: float = 1.0  #: stand/walk: leg posture stiffness = this × posture.kp (damping unchanged)
+    leg_posture_kp_scale_step: float = 0.25  #: the same when stepping (wide, uneven stances are far from q0)
     weights: WbcWeights = field(default_factory=WbcWeights)
 
 

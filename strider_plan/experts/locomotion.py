@@ -615,7 +615,8 @@ class LocomotionExpert:
             q_ref[self.idx_arms] = self.arm_target
         qdd_ref = wp.posture.kp * (q_ref - q) - wp.posture.kd * qd
         # legs: stiffness scaled (their q0 is far from stance postures on uneven footholds)
-        qdd_ref[self.idx_legs] = wp.leg_posture_kp_scale * wp.posture.kp * (q_ref - q)[self.idx_legs] - wp.posture.kd * qd[self.idx_legs]
+        scale = wp.leg_posture_kp_scale_step if infer_mode(inp) == "step" else wp.leg_posture_kp_scale
+        qdd_ref[self.idx_legs] = scale * wp.posture.kp * (q_ref - q)[self.idx_legs] - wp.posture.kd * qd[self.idx_legs]
         for idx, wt, name in ((self.idx_legs, w.posture_legs, "posture_legs"), (self.idx_waist, w.posture_waist, "posture_waist"), (self.idx_arms, w.posture_arms, "posture_arms")):
             tasks.append(qp.joint_task(name, idx, qdd_ref[idx], wt))
         if w.ang_momentum > 0.0:
