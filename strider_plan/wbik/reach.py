@@ -56,6 +56,10 @@ class ReachParams:
     #: stance from which the hands reach best.
     miss_weight: float = 1.0
     grasp: GraspParams = GraspParams()
+    #: At most this many filter-accepted candidates get an IK solve, the closest first (see reach_ahead).
+    max_ik_candidates: int = 24
+    #: Ranking point in front of the stance centre (m), about where G1's hands work.
+    reach_ahead: float = 0.30
     #: Reachable stances (least effort first) checked by executing posture + torso-frame hands.
     execution_checks: int = 6
 
@@ -189,9 +193,15 @@ def select_stance(
         cands.append(StanceCandidate(st, float(yaw), ok, clear))
 
     g_by_heading: dict[float, Grasp] = {}
-    for c in cands:
-        if not (c.filter_ok and c.clear_of_object):
-            continue
+    # the IK runs on the most promising candidates only: ranked by the horizontal distance from a
+    # point reach_ahead in front of the stance centre to the object
+    ok = [c for c in cands if c.filter_ok and c.clear_of_object]
+
+    def _proxy(c: StanceCandidate) -> float:
+        mid = np.array([(c.stance.left.x + c.stance.right.x) / 2, (c.stance.left.y + c.stance.right.y) / 2])
+        return float(np.linalg.norm(mid + params.reach_ahead * rot_z(c.heading)[:2, 0] - o_xy))
+
+    for c in sorted(ok, key=_proxy)[: params.max_ik_candidates]:
         g = g_by_heading.setdefault(c.heading, grasp_frames(obj, grasp, c.heading, params.grasp))
         mid = np.array([(c.stance.left.x + c.stance.right.x) / 2, (c.stance.left.y + c.stance.right.y) / 2])
         ik.reset_standing(mid, c.heading, min(c.stance.left.z, c.stance.right.z))
