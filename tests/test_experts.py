@@ -196,6 +196,18 @@ SCENARIOS = __import__("pathlib").Path(__file__).resolve().parents[1] / "scenari
 
 
 @pytest.mark.slow
+def test_bullet_dodge_scenario_expert():
+    """Stepping stones with arm swings: no fall, wrist position MAE ≤ 2.5 cm (issue target)."""
+    from strider_plan.sim.runner import RunOptions, run
+
+    res = run(SCENARIOS / "bullet_dodge.yaml", RunOptions(lower="expert", upper="expert", progress=False))
+    s = res.report["summary"]
+    print("bullet_dodge summary", s)
+    assert not res.report["fell"], res.report["fall_reason"]
+    assert s["wrist_pos_mae_cm"] <= 2.5
+
+
+@pytest.mark.slow
 def test_flat_walk_scenario_expert():
     """strider-plan run scenarios/flat_walk.yaml --lower expert --upper expert: no fall."""
     from strider_plan.sim.runner import RunOptions, run
@@ -206,7 +218,6 @@ def test_flat_walk_scenario_expert():
 
 
 @pytest.mark.slow
-@pytest.mark.xfail(reason="known: the last step off the final stone can trip (experts README, 'What is left')", strict=False)
 def test_stepping_stones_scenario_expert():
     """Stepping stones: no fall, at least 8 steps, mean e_2D ≤ 10 mm and e_3D ≤ 15 mm (issue targets)."""
     from strider_plan.sim.runner import RunOptions, run

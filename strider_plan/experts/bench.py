@@ -148,7 +148,9 @@ def run_bench(cfg: RobotConfig | None = None, params: ExpertParams = ExpertParam
         b.steps(seq)
         b.stand(50)
         e3 = [td.e3d * 1e3 for td in b.r.touchdowns]
-        out.append(b.result(name, {"touched": len(e3), "e3d_mm_max": float(np.max(e3)) if e3 else float("nan")}))
+        b.stand(50)  # 2 s of standing after the steps in all
+        zf = min(b.r.expert.feet[s].pos[2] for s in ("left", "right"))
+        out.append(b.result(name, {"touched": len(e3), "e3d_mm_max": float(np.max(e3)) if e3 else float("nan"), "pelvis_above_feet_end": float(b.r.pelvis[2] - zf)}))
 
     secs = 4.0 if quick else 8.0
     for name, v in (("walk_0.4", (0.4, 0.0, 0.0)), ("walk_0.2_lat0.1", (0.2, 0.1, 0.0)), ("turn_0.5", (0.0, 0.0, 0.5)), ("walk_0.4_turn0.2", (0.4, 0.0, 0.2))):
