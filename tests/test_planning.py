@@ -273,3 +273,18 @@ def test_bench_job_and_summary():
     s = summarise(results, ("rrtconnect", "astar"))
     for m in s.values():
         assert m["success_rate"] == 1.0 and m["no_plan_correct_rate"] == 1.0 and m["valid_footholds_rate"] == 1.0
+
+
+@pytest.mark.slow
+def test_bench_ray_matches_local():
+    """The Ray backend runs the same seeded jobs as the local process pool: identical outcomes."""
+    pytest.importorskip("ray")
+    from strider_plan.bench.plan import run_local, run_ray
+    from strider_plan.bench.plan_suite import generate_suite
+
+    probs = [p for p in generate_suite("smoke", 0) if p.category in ("gap_crossable", "stepping_stones", "cliff")]
+    planners = ("rrtconnect", "astar")
+    a = run_local(probs, planners, 1, TL, 3, 2)
+    b = run_ray(probs, planners, 1, TL, 3, 2)
+    strip = lambda rs: [(r["name"], n, x["status"], x["footholds"]) for r in rs for n in planners for x in r["results"][n]]  # noqa: E731
+    assert strip(a) == strip(b)

@@ -5,7 +5,9 @@ worker with max_calls=1) builds the problem's terrain model, seeds OMPL with the
 runs every planner `trials` times, in a fixed order. Results therefore do not depend on which worker ran which job, so the local
 process backend and the Ray backend give identical statuses, steps and footholds (times differ,
 they are measured). Planning time is per plan on one core (each job is single-threaded),
-excluding the per-map terrain model, which is reported separately (`prep_ms`).
+excluding the per-map terrain model, which is reported separately (`prep_ms`): wall time
+(`time_*`, the plan's own `planning_time_s`) and process CPU time (`cpu_*`), which a busy
+machine inflates less. Times are over the solvable problems.
 
 Every planned foothold is re-checked with `verify_plan` (step model, filter, swing) against its
 stance foot; `valid_footholds_rate` must be 1.
@@ -46,9 +48,11 @@ def run_problem(problem: Problem, planners: tuple[str, ...], trials: int, time_l
     for name in planners:
         runs = []
         for _ in range(trials):
+            c0 = time.process_time()
             p = planner.plan(scen.start, problem.goal, planner=name)
+            cpu = time.process_time() - c0
             problems = verify_plan(p, planner.checker)
-            runs.append({"status": p.status, "time_ms": p.planning_time_s * 1e3, "steps": len(p.steps),
+            runs.append({"status": p.status, "time_ms": p.planning_time_s * 1e3, "cpu_ms": cpu * 1e3, "steps": len(p.steps),
                          "invalid_steps": len(problems), "fallback": "fallback" in p.message,
                          "footholds": [[s.side, round(s.x, 4), round(s.y, 4), round(s.yaw, 4)] for s in p.steps],
                          "message": p.message[:300]})
@@ -124,6 +128,7 @@ def summarise(results: list[dict], planners: tuple[str, ...]) -> dict:
         first = lambda r: r["results"][name][0]  # noqa: E731
         solved = [r for r in solv if first(r)["status"] == "solved"]
         times = [run["time_ms"] for r in solv for run in r["results"][name]]
+        cpu = [run["cpu_ms"] for r in solv for run in r["results"][name]]
         steps = [first(r)["steps"] for r in solved]
         all_steps = sum(run["steps"] for r in results for run in r["results"][name] if run["status"] == "solved")
         invalid = sum(run["invalid_steps"] for r in results for run in r["results"][name] if run["status"] == "solved")
@@ -136,6 +141,8 @@ def summarise(results: list[dict], planners: tuple[str, ...]) -> dict:
             "valid_footholds_rate": 1.0 - invalid / all_steps if all_steps else 1.0,
             "time_p50_ms": float(np.percentile(times, 50)) if times else float("nan"),
             "time_p95_ms": float(np.percentile(times, 95)) if times else float("nan"),
+            "cpu_p50_ms": float(np.percentile(cpu, 50)) if cpu else float("nan"),
+            "cpu_p95_ms": float(np.percentile(cpu, 95)) if cpu else float("nan"),
             "steps_mean": float(np.mean(steps)) if steps else float("nan"),
             "step_ratio_to_best": float(np.mean(ratio_best)) if ratio_best else float("nan"),
             "fallback_rate": float(np.mean([first(r)["fallback"] for r in solv])) if solv else 0.0,
@@ -156,11 +163,11 @@ def table(summary: dict, results: list[dict]) -> str:
     n_s = sum(r["solvable"] for r in results)
     head = (f"{len(results)} problems ({n_s} solvable, {len(results) - n_s} unsolvable); terrain model (once per map) "
             f"p50 {np.median(prep):.0f} ms, p95 {np.percentile(prep, 95):.0f} ms\n")
-    cols = ["planner", "success", "no_plan ok", "valid fh", "p50 ms", "p95 ms", "steps", "÷best", "t÷A*", "steps÷A*", "timeouts", "fallback"]
+    cols = ["planner", "success", "no_plan ok", "valid fh", "p50 ms", "p95 ms", "cpu p50", "cpu p95", "steps", "÷best", "t÷A*", "steps÷A*", "timeouts", "fallback"]
     rows = [cols]
     for name, m in summary.items():
         rows.append([name, f"{m['success_rate']:.1%}", f"{m['no_plan_correct_rate']:.1%}", f"{m['valid_footholds_rate']:.1%}",
-                     f"{m['time_p50_ms']:.1f}", f"{m['time_p95_ms']:.1f}", f"{m['steps_mean']:.1f}", f"{m['step_ratio_to_best']:.3f}",
+                     f"{m['time_p50_ms']:.1f}", f"{m['time_p95_ms']:.1f}", f"{m['cpu_p50_ms']:.1f}", f"{m['cpu_p95_ms']:.1f}", f"{m['steps_mean']:.1f}", f"{m['step_ratio_to_best']:.3f}",
                      f"{m.get('time_ratio_to_astar', float('nan')):.2f}", f"{m.get('step_ratio_to_astar', float('nan')):.3f}",
                      str(m["timeouts"]), f"{m['fallback_rate']:.0%}"])
     w = [max(len(r[i]) for r in rows) for i in range(len(cols))]

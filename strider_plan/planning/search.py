@@ -204,14 +204,18 @@ def footstep_search(
             chk = checker.check(stance, swing_from, sign, x[sub], y[sub], yaw[sub], with_swing=False)
             _count(rej, chk.reasons)
             ok = np.flatnonzero(chk.accepted)
-            if ok.size:
-                swh = checker.swing_heights(swing_from, x[sub[ok]], y[sub[ok]], chk.z[ok], yaw[sub[ok]])
+            cost_sub = step_cost(chk, sign, model, params)
+            while ok.size and n_got < params.keep_per_expansion:
+                # The swing check (the dearest part) runs on as many accepted candidates as are
+                # still wanted, best first; more only when some of them fail it.
+                take, ok = ok[: params.keep_per_expansion - n_got], ok[params.keep_per_expansion - n_got:]
+                swh = checker.swing_heights(swing_from, x[sub[take]], y[sub[take]], chk.z[take], yaw[sub[take]])
                 clear = swh <= model.max_swing_height
                 rej["swing_collision"] += int(np.count_nonzero(~clear))
-                ok = ok[clear]
-                got_i.append(sub[ok])
-                got_c.append((step_cost(chk, sign, model, params)[ok], chk.z[ok], swh[clear]))  # type: ignore[arg-type]
-                n_got += ok.size
+                take = take[clear]
+                got_i.append(sub[take])
+                got_c.append((cost_sub[take], chk.z[take], swh[clear]))  # type: ignore[arg-type]
+                n_got += take.size
             if n_got >= params.keep_per_expansion:
                 break
         if n_got == 0:

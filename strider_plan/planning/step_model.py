@@ -75,7 +75,10 @@ class StepModel:
     #: Vertical margin by which the swing sole clears the height map above an obstacle (m).
     swing_margin: float = 0.03
     #: Highest swing apex the step model allows; a step needing more is a swing collision (m).
-    max_swing_height: float = 0.30
+    #: Eq. 11's parabola reaches a riser's height only part-way through the swing, so stepping
+    #: up the largest allowed rise (step_up 0.25 m) from near its base needs an apex well above
+    #: step_up + swing_margin: 0.40 m leaves that room.
+    max_swing_height: float = 0.40
 
     def __post_init__(self) -> None:
         for f in fields(self):

@@ -33,7 +33,7 @@ def swing_horizontal(s: np.ndarray | float) -> np.ndarray:
 # --------------------------------------------------------------------------- clearance over the map
 
 #: Swing samples (interior values of s) and sole points per sample used by the collision check.
-SWING_SAMPLES = 24
+SWING_SAMPLES = 16
 #: Terrain under a sole point counts as an obstacle when it rises above the straight blend of
 #: the heights under that point at lift-off and touch-down by more than this (m): 1 cm, half the
 #: filter's ε, so a plain slope or an accepted foothold's own unevenness is not an obstacle.
@@ -85,7 +85,8 @@ def _obstacles(hm: object, start: np.ndarray, target: np.ndarray, sole: object, 
     c, sn = np.cos(poses[..., 2:3]), np.sin(poses[..., 2:3])
     px = poses[..., 0:1] + c * pts[:, 0] - sn * pts[:, 1]
     py = poses[..., 1:2] + sn * pts[:, 0] + c * pts[:, 1]
-    terrain = np.nan_to_num(hm.lookup_exact(px, py), nan=-np.inf)  # type: ignore[attr-defined]  (M, S+2, P)
+    terrain = hm.lookup_exact(px, py)  # type: ignore[attr-defined]  (M, S+2, P)
+    terrain[np.isnan(terrain)] = -np.inf
     blend = (1 - s)[None, :, None] * terrain[:, :1, :] + s[None, :, None] * terrain[:, -1:, :]
     blend = np.where(np.isfinite(blend), blend, np.inf)
     own = _over(px, py, start, sole) | _over(px, py, target, sole)
