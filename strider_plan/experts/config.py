@@ -54,6 +54,7 @@ class WbcParams:
     posture: PD = PD(40.0, 12.0)
     leg_posture_kp_scale: float = 1.0  #: stand/walk: leg posture stiffness = this × posture.kp (damping unchanged)
     leg_posture_kp_scale_step: float = 0.25  #: the same when stepping (wide, uneven stances are far from q0)
+    leg_posture_blend_time: float = 0.5  #: time constant (s) of the scale's return to the stand/walk value
     weights: WbcWeights = field(default_factory=WbcWeights)
 
 

@@ -145,6 +145,7 @@ class LocomotionExpert:
         self.lift_pending = {side: False for side in SIDES}
         self.v_avg: np.ndarray | None = None  #: low-passed pelvis velocity, heading frame
         self.z_ref: float | None = None  #: rate-limited pelvis height reference
+        self.leg_scale: float | None = None  #: current leg posture stiffness scale (blended)
         self._next_lift: float | None = None
         self.last_touchdown: tuple[str, float] | None = None
         self._next_target: FootState | None = None
@@ -615,7 +616,13 @@ class LocomotionExpert:
             q_ref[self.idx_arms] = self.arm_target
         qdd_ref = wp.posture.kp * (q_ref - q) - wp.posture.kd * qd
         # legs: stiffness scaled (their q0 is far from stance postures on uneven footholds)
-        scale = wp.leg_posture_kp_scale_step if infer_mode(inp) == "step" else wp.leg_posture_kp_scale
+        target = wp.leg_posture_kp_scale_step if infer_mode(inp) == "step" else wp.leg_posture_kp_scale
+        if self.leg_scale is None:
+            self.leg_scale = target
+        # softening is immediate; stiffening back (after a step) is blended
+        a = 1.0 if target < self.leg_scale else min(1.0, self.p.policy_dt / wp.leg_posture_blend_time)
+        self.leg_scale += a * (target - self.leg_scale)
+        scale = self.leg_scale
         qdd_ref[self.idx_legs] = scale * wp.posture.kp * (q_ref - q)[self.idx_legs] - wp.posture.kd * qd[self.idx_legs]
         for idx, wt, name in ((self.idx_legs, w.posture_legs, "posture_legs"), (self.idx_waist, w.posture_waist, "posture_waist"), (self.idx_arms, w.posture_arms, "posture_arms")):
             tasks.append(qp.joint_task(name, idx, qdd_ref[idx], wt))
