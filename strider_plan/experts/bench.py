@@ -1,7 +1,8 @@
 """Closed-loop benchmark of the experts (bare 50 Hz MuJoCo loop, G1, PD at the robot config's gains).
 
 ``python -m strider_plan.experts.bench`` (or ``strider-plan bench experts``) prints one line per case:
-standing pushes (100 N × 0.1 s on the pelvis every 45°: peak CoM excursion), discrete flat steps
+standing pushes (100 N × 0.1 s on the pelvis every 45°: peak CoM excursion), posture commands while
+standing (height −8 cm, torso pitch ±0.3 rad, torso yaw ±0.5 rad: MAE), discrete flat steps
 (touch-down e_2D), a step up and a step down (e_3D), walking (velocity tracking), pushes while
 walking (60 N × 0.1 s), and the per-tick cost of the expert (wall and CPU time) with the real-time
 factor of sim + expert. Timings are printed, never asserted.
@@ -124,6 +125,27 @@ def run_bench(cfg: RobotConfig | None = None, params: ExpertParams = ExpertParam
         peaks[f"peak_mm_{name}"] = 1e3 * peak
     b.stand(100)
     out.append(b.result("stand_push_100N", peaks))
+
+    # posture commands while standing (ramped over 1 s, errors over the following 1.5 s)
+    from strider_plan.frames import rpy_from_mat, wrap_angle
+
+    trunk = flat.site("trunk").id
+    for name, (dh, pitch, yaw) in (("posture_h-0.08", (-0.08, 0.0, 0.0)), ("posture_pitch+-0.3", (0.0, 0.3, 0.0)), ("posture_yaw+-0.5", (0.0, 0.0, 0.5))):
+        errs = []
+        for sign in (1.0, -1.0) if dh == 0.0 else (1.0,):
+            b = _Runner(cfg, flat, params)
+            for k in range(125):
+                a = min(1.0, k / 50)
+                c = b.cmd()
+                c[3] += a * dh
+                c[5], c[6] = a * sign * pitch, a * sign * yaw
+                b.r.tick(ExpertInput(c, np.zeros(2)))
+                if k >= 50:
+                    rt, rp = rpy_from_mat(b.r.data.site_xmat[trunk].reshape(3, 3)), rpy_from_mat(b.r.data.xmat[1].reshape(3, 3))
+                    zf = min(b.r.expert.feet[s].pos[2] for s in ("left", "right"))
+                    errs.append([b.r.pelvis[2] - zf - c[3], rt[1] - c[5], wrap_angle(rt[2] - rp[2] - c[6])])
+        e = np.abs(np.array(errs)).mean(0)
+        out.append(b.result(name, {"h_mae_cm": 100 * e[0], "pitch_mae_deg": float(np.degrees(e[1])), "yaw_mae_deg": float(np.degrees(e[2]))}))
 
     # discrete flat steps: 10 × 0.30 m at 1.0 s
     b = _Runner(cfg, flat, params)
