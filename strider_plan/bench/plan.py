@@ -27,7 +27,7 @@ import numpy as np
 
 from .plan_suite import SUITES, Problem, generate_suite
 
-DEFAULT_PLANNERS = ("rrtconnect", "rrtstar", "bitstar", "prmstar", "astar")
+DEFAULT_PLANNERS = ("rrtconnect", "rrtstar", "bitstar", "astar")
 #: The baseline that time and step ratios are taken against.
 BASELINE = "astar"
 

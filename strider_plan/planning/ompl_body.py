@@ -19,11 +19,13 @@ from .search import BodyPath
 from .terrain_model import TerrainModel
 
 #: OMPL planners by CLI name; the anytime ones refine until their budget runs out.
+#: PRM / PRM* are left out on purpose: they grow their roadmap in a second thread that calls the
+#: Python validity checker while `solve` holds the GIL, so under the nanobind bindings they
+#: deadlock (measured: a PRM* plan never returns).
 PLANNERS = {
     "rrtconnect": ("RRTConnect", False),
     "rrtstar": ("RRTstar", True),
     "bitstar": ("BITstar", True),
-    "prmstar": ("PRMstar", True),
     "informedrrtstar": ("InformedRRTstar", True),
     "rrt": ("RRT", False),
 }
@@ -55,8 +57,10 @@ class BodyPlanParams:
     #: Anytime planners also stop after this many state-validity checks, so their result does not
     #: depend on the machine's speed (a deterministic, seeded budget).
     anytime_checks: int = 4000
-    #: Goal tolerance in OMPL's SE(2) distance (m + weighted rad).
-    goal_tolerance: float = 0.05
+    #: Goal tolerance in OMPL's SE(2) distance (m + weighted rad). The path only guides the step
+    #: search (which places the exact goal footholds), so it may end this close to the goal;
+    #: a tight tolerance starves RRT*'s first solution.
+    goal_tolerance: float = 0.25
     #: Spacing of the returned, interpolated path (m).
     spacing: float = 0.05
     #: Motion check resolution as a fraction of the validity grid cell.
