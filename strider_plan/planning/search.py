@@ -57,7 +57,7 @@ class SearchParams:
     #: Guided candidates farther than this from their lane are dropped (m).
     corridor_halfwidth: float = 0.5
     #: Candidates pushed per expansion (best by f), after the swing check.
-    keep_per_expansion: int = 24
+    keep_per_expansion: int = 16
     #: Candidates run through the filter in the first chunk (later chunks double), best-first by
     #: their pre-filter cost.
     eval_chunk: int = 96

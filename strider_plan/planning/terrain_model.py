@@ -166,15 +166,19 @@ class TerrainModel:
         self._block_centres = np.stack([self.origin[0] + (ii + 0.5) * self.block_size,
                                         self.origin[1] + (jj + 0.5) * self.block_size], axis=1)
         self._block_lo_flat, self._block_hi_flat = lo[jj, ii], hi[jj, ii]
+        from scipy.spatial import cKDTree
+
+        self._block_tree = cKDTree(self._block_centres) if jj.size else None
 
     def near_components(self, x: float, y: float, z: float | None, with_c3: bool = True) -> set[int]:
         """Components holding a steppable block one step from a foot at (x, y) and height z
         (height ignored when `with_c3` is False or z is None)."""
-        d = np.hypot(self._block_centres[:, 0] - x, self._block_centres[:, 1] - y)
-        near = d <= self.model.reach + np.sqrt(0.5) * self.block_size
-        if with_c3 and z is not None:
+        if self._block_tree is None:
+            return set()
+        near = np.asarray(self._block_tree.query_ball_point([x, y], self.model.reach + np.sqrt(0.5) * self.block_size), dtype=np.int64)
+        if with_c3 and z is not None and near.size:
             zmax = self._zmax_relaxed
-            near &= (self._block_lo_flat - z <= zmax) & (z - self._block_hi_flat <= zmax)
+            near = near[(self._block_lo_flat[near] - z <= zmax) & (z - self._block_hi_flat[near] <= zmax)]
         labels = self.labels_c3 if with_c3 else self.labels_xy
         return set(np.unique(labels[near]).tolist())
 
