@@ -11,7 +11,7 @@ terrain:
     - {type: box, center: [3.05, -0.35], size: [0.36, 0.36], height: 0.50, yaw: 0.0}   # bin
     - {type: box, center: [2.75, -0.35], size: [0.20, 0.16], height: 0.04, yaw: 0.0}   # pedal
 objects:
-  - {name: trash, size: [0.08, 0.08, 0.08], mass: 0.2, pose: [1.1, 0.35, 0.04, 0.0]}
+  - {name: trash, size: [0.08, 0.08, 0.26], mass: 0.3, pose: [1.1, 0.35, 0.13, 0.0]}   # a bottle standing on the floor
 start: [0.0, 0.0, 0.0]
 tasks:
   - {type: walk, to: [0.7, 0.2, 0.0], speed: 0.3}
