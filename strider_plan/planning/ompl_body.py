@@ -120,8 +120,7 @@ def plan_body_path(tm: TerrainModel, start: tuple[float, float, float], goal: tu
     path = ss.getSolutionPath()
     if not anytime:  # shortcut RRTConnect's jagged path (anytime planners already optimise length)
         simp = og.PathSimplifier(si)
-        simp.ropeShortcutPath(path)
-        simp.reduceVertices(path)
+        simp.simplifyMax(path)
     pts = np.array([[path.getState(i).getX(), path.getState(i).getY(), path.getState(i).getYaw()] for i in range(path.getStateCount())])
     return _densify(pts, goal, params.spacing), f"body path: OMPL {cls_name}, {checks[0]} state checks"
 
