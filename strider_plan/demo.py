@@ -1,40 +1,69 @@
-"""`strider-plan demo`: the main job on one scenario, stage by stage, outputs in one folder."""
+"""`strider-plan demo`: the main job on one scenario, stage by stage, every output in one folder.
+
+The stages are the toolkit's own commands, run in-process in pipeline order, so the demo shows
+exactly what a user gets from each:
+
+1. `check`      validate the scenario;
+2. `show`       the foothold filter's verdicts over the terrain (filter.png);
+3. `plan`       the OMPL footstep plan of its `footsteps` tasks (plan.json, plan.png);
+4. `ik`         kinematic playback through the whole-body IK and the command generator (ik.json);
+5. `run`        MuJoCo with the model-based experts: metrics.json and the paper's Fig. 5 plot
+                (fig5.png), plus a video with `--video`.
+
+A stage that fails is reported and the demo goes on; the exit code is the first failure's.
+"""
 
 from __future__ import annotations
 
 import argparse
-import json
+import time
+import traceback
 from pathlib import Path
 
-from .scenario import load_scenario
+
+def stages(scenario: str, out: Path, video: bool, lower: str, upper: str) -> list[tuple[str, list[str]]]:
+    run = ["run", scenario, "--lower", lower, "--upper", upper, "--json", str(out / "metrics.json"), "--plot", str(out / "fig5.png"), "--no-progress"]
+    if video:
+        run += ["--video", str(out / "run.mp4")]
+    return [
+        ("validate the scenario", ["check", scenario]),
+        ("foothold filter over the terrain", ["show", scenario, "--png", str(out / "filter.png")]),
+        ("footstep plan (OMPL + filter)", ["plan", scenario, "--json", str(out / "plan.json"), "--png", str(out / "plan.png")]),
+        ("whole-body IK playback of the task list", ["ik", scenario, "--json", str(out / "ik.json")]),
+        ("MuJoCo run with the experts", run),
+    ]
 
 
-def _stage(name: str) -> None:
-    print(f"\n== {name}", flush=True)
-
-
-def run_demo(scenario: str, out: Path) -> int:
-    from .footholds.cli import filter_for, render_filter_map
+def run_demo(scenario: str, out: Path, video: bool = False, lower: str = "expert", upper: str = "expert") -> int:
+    from .cli import main
 
     out.mkdir(parents=True, exist_ok=True)
-    _stage("scenario")
-    scen = load_scenario(scenario)
-    print(f"{scenario}: {len(scen.terrain.features)} terrain features, {len(scen.objects)} objects, {len(scen.tasks)} tasks")
-
-    _stage("foothold filter")
-    args = argparse.Namespace(eps=None, z_max=None, kappa=None, c2=None, patch=None)
-    filt = filter_for(scen, args)
-    print(f"wrote {render_filter_map(scen, filt, out / 'filter.png')}")
-    (out / "summary.json").write_text(json.dumps({"scenario": scen.name}, indent=1))
-    return 0
+    results = []
+    for title, argv in stages(scenario, out, video, lower, upper):
+        print(f"\n== {title}: strider-plan {' '.join(argv)}", flush=True)
+        t0 = time.perf_counter()
+        try:
+            code = main(argv)
+        except Exception:  # a crash in one stage is reported in full, and the next stage still runs
+            traceback.print_exc()
+            code = 1
+        results.append((title, code, time.perf_counter() - t0))
+    print("\n== summary")
+    for title, code, dt in results:
+        print(f"  {'ok  ' if code == 0 else f'FAIL({code})'}  {dt:6.1f} s  {title}")
+    print(f"outputs in {out}/")
+    return next((code for _, code, _ in results if code), 0)
 
 
 def _demo(args: argparse.Namespace) -> int:
-    return run_demo(args.scenario, Path(args.out))
+    return run_demo(args.scenario, Path(args.out), args.video, args.lower, args.upper)
 
 
 def register(commands: argparse._SubParsersAction, bench: argparse._SubParsersAction) -> None:
     p = commands.add_parser("demo", help="the main job on a scenario: filter, plan, IK, simulation, metrics")
     p.add_argument("scenario", nargs="?", default="scenarios/stairs_box.yaml")
     p.add_argument("--out", default="out/demo")
+    p.add_argument("--video", action="store_true", help="also render run.mp4 (slow with software rendering)")
+    p.add_argument("--lower", default="expert", help="lower-body policy for the run stage")
+    p.add_argument("--upper", default="expert", help="upper-body policy for the run stage")
     p.set_defaults(func=_demo)
