@@ -98,7 +98,7 @@ class GeneratorParams:
     hand_turn_rate: float = 1.5
     #: Hold (s) once posture and hands have reached a reach/place pose.
     grasp_hold: float = 0.5
-    #: Bimanual carry: the object's centre in the torso frame (m), axes along the torso's.
+    #: Bimanual carry: the object's centre in the torso frame (m); the grasp frame (x along the approach) along the torso's axes.
     carry_offset: tuple[float, float, float] = (0.32, 0.0, -0.12)
     #: One-hand carry: the hand at its q0 torso-frame position plus this offset (m; y toward the
     #: midline), keeping the grasp's torso-frame orientation.
@@ -711,13 +711,15 @@ class CommandGenerator:
             self.reports[i].message = f"carry '{task.object}': no grasp of it (the reach before failed or is missing)"
             return [_Stand("no_grasp", self.p.settle_time)]
         ev = Event("attach", task.object, tuple(g.hands), {s: T.copy() for s, T in g.T_hand_object.items()})
-        # carry pose: the object at carry_offset in the torso frame, same grasp relative to it
+        # carry pose: the grasp frame (x along the approach, at the object's centre) at carry_offset
+        # in the torso frame, axes along the torso's, the hands as laid out in it. (Not the object's
+        # own axes: a box approached along its y axis would turn the hands by 90 degrees.)
         hands = dict(self._hand_nominal)
         if len(g.hands) > 1:
-            T_to = np.eye(4)
-            T_to[:3, 3] = self.p.carry_offset
-            for s, T_ho in g.T_hand_object.items():
-                hands[s] = T_to @ np.linalg.inv(T_ho)
+            T_tg = np.eye(4)
+            T_tg[:3, 3] = self.p.carry_offset
+            for s, H in g.hands_in_approach().items():
+                hands[s] = T_tg @ H
         else:
             (s,) = g.hands
             H = self._hand_target[s].copy()  # the grasp's torso-frame pose: keep its orientation

@@ -41,12 +41,23 @@ class GraspParams:
 
 @dataclass(frozen=True)
 class Grasp:
-    """World hand targets of one grasp and each hand's object pose in its frame (for carrying)."""
+    """World hand targets of one grasp and each hand's object pose in its frame (for carrying).
+
+    ``approach`` is the grasp frame (world 4x4) at the object's centre: x along the approach
+    heading the hands were laid out for, z up. A carry pose places *this* frame in the torso, so
+    the hands keep their layout (left hand left, fingers forward) whatever the object's own yaw.
+    """
 
     object: str
     hands: dict[str, np.ndarray]
     T_hand_object: dict[str, np.ndarray]
     style: str
+    approach: np.ndarray
+
+    def hands_in_approach(self) -> dict[str, np.ndarray]:
+        """Each hand's pose in the grasp frame ``approach``."""
+        inv = np.linalg.inv(self.approach)
+        return {s: inv @ T for s, T in self.hands.items()}
 
 
 def object_pose(obj: ObjectSpec) -> np.ndarray:
@@ -85,6 +96,7 @@ def grasp_frames(obj: ObjectSpec, grasp: str, heading: float, params: GraspParam
             palm = z + sgn * lat * (half_lat + params.standoff)
             hands[side] = pose(R, palm - R[:, 0] * params.palm_offset)
         style = "bimanual_side"
+        approach = pose(Rg, c)
     elif grasp in ("left", "right"):
         H = rot_z(heading)
         lat = H[:, 1]
@@ -94,7 +106,8 @@ def grasp_frames(obj: ObjectSpec, grasp: str, heading: float, params: GraspParam
         palm = c + sgn * lat * (half + params.standoff)
         hands[grasp] = pose(R, palm - R[:, 0] * params.palm_offset)
         style = "pinch"
+        approach = pose(H, c)
     else:
         raise ValueError(f"grasp must be 'both', 'left' or 'right', got {grasp!r}")
     T_ho = {s: np.linalg.inv(T) @ T_o for s, T in hands.items()}
-    return Grasp(obj.name, hands, T_ho, style)
+    return Grasp(obj.name, hands, T_ho, style, approach)
