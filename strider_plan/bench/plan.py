@@ -7,7 +7,8 @@ process backend and the Ray backend give identical statuses, steps and footholds
 they are measured). Planning time is per plan on one core (each job is single-threaded),
 excluding the per-map terrain model, which is reported separately (`prep_ms`): wall time
 (`time_*`, the plan's own `planning_time_s`) and process CPU time (`cpu_*`), which a busy
-machine inflates less. Times are over the solvable problems.
+machine inflates less. Times are over the solvable problems. The bench runs the planners with
+`clock="cpu"`, so their time limits (and so their outcomes) do not depend on the machine's load.
 
 Every planned foothold is re-checked with `verify_plan` (step model, filter, swing) against its
 stance foot; `valid_footholds_rate` must be 1.
@@ -41,7 +42,7 @@ def run_problem(problem: Problem, planners: tuple[str, ...], trials: int, time_l
     seed_ompl(seed)
     scen = parse_scenario(problem.scenario)
     t0 = time.perf_counter()
-    planner = FootstepPlanner.from_scenario(scen, PlannerParams(time_limit=time_limit))
+    planner = FootstepPlanner.from_scenario(scen, PlannerParams(time_limit=time_limit, clock="cpu"))
     prep = planner.terrain.build_time_s
     out: dict[str, Any] = {"name": problem.name, "category": problem.category, "solvable": problem.solvable,
                            "length_m": problem.length, "prep_ms": prep * 1e3, "build_ms": (time.perf_counter() - t0) * 1e3, "results": {}}

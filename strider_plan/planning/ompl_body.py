@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import time
 from dataclasses import dataclass
+from typing import Callable
 
 import numpy as np
 
@@ -68,7 +69,8 @@ class BodyPlanParams:
 
 
 def plan_body_path(tm: TerrainModel, start: tuple[float, float, float], goal: tuple[float, float, float],
-                   planner: str = "rrtconnect", params: BodyPlanParams = BodyPlanParams()) -> tuple[BodyPath | None, str]:
+                   planner: str = "rrtconnect", params: BodyPlanParams = BodyPlanParams(),
+                   clock: Callable[[], float] = time.perf_counter) -> tuple[BodyPath | None, str]:
     """A valid SE(2) pelvis path from `start` to `goal` (x, y, yaw), or (None, why)."""
     from ompl import base as ob
     from ompl import geometric as og
@@ -108,11 +110,11 @@ def plan_body_path(tm: TerrainModel, start: tuple[float, float, float], goal: tu
     ss.setPlanner(getattr(og, cls_name)(si))
     if anytime:
         ss.setOptimizationObjective(ob.PathLengthOptimizationObjective(si))
-    deadline = time.perf_counter() + params.time_budget
+    deadline = clock() + params.time_budget
     budget = params.anytime_checks
 
     def stop() -> bool:
-        return time.perf_counter() > deadline or (anytime and checks[0] >= budget)
+        return clock() > deadline or (anytime and checks[0] >= budget)
 
     ss.solve(ob.PlannerTerminationCondition(stop))
     if not ss.haveExactSolutionPath():

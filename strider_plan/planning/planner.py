@@ -18,7 +18,7 @@ from __future__ import annotations
 
 import time
 from dataclasses import dataclass, field, replace
-from typing import Sequence
+from typing import Callable, Literal, Sequence
 
 import numpy as np
 
@@ -56,11 +56,14 @@ class Waypoint:
 class PlannerParams:
     #: Planner name, one of PLANNER_NAMES.
     planner: str = "rrtconnect"
-    #: Wall-clock limit of one plan (s): past it the result is `timeout`.
+    #: Time limit of one plan (s, on `clock`): past it the result is `timeout`.
     time_limit: float = 2.0
     body: BodyPlanParams = BodyPlanParams()
     search: SearchParams = SearchParams()
     terrain: TerrainModelParams = TerrainModelParams()
+    #: Clock of `time_limit`: "wall" (real time, for a robot) or "cpu" (this process's CPU time,
+    #: for benchmarks on a shared machine, where wall time depends on the neighbours' load).
+    clock: Literal["wall", "cpu"] = "wall"
     #: Share of the time left that the guided step search may use before the unguided lattice
     #: search takes over (OMPL planners only).
     guided_share: float = 0.5
@@ -133,7 +136,8 @@ class FootstepPlanner:
         last waypoint). `first_side` forces the first swing foot (default: whichever is better)."""
         t0 = time.perf_counter()
         p = replace(self.params, **{k: v for k, v in (("planner", planner), ("time_limit", time_limit)) if v is not None})
-        deadline = t0 + p.time_limit
+        clock = time.perf_counter if p.clock == "wall" else time.process_time
+        deadline = clock() + p.time_limit
         stance = start if isinstance(start, Stance) else self.stance_at(start)
         self.body_paths = []
         rej = {name: 0 for name in REASON_NAMES.values()}
@@ -166,7 +170,7 @@ class FootstepPlanner:
             if why:
                 return FootstepPlan(self._start_of(start, stance, steps), steps, "no_plan", time.perf_counter() - t0, p.planner, rej,
                                     f"segment {k}: {why}")
-            res, msg = self._segment(stance, spec, body_goal, sides, p, deadline, rej)
+            res, msg = self._segment(stance, spec, body_goal, sides, p, deadline, rej, clock)
             messages.append(msg)
             if res.status != "solved":
                 return FootstepPlan(self._start_of(start, stance, steps), steps, res.status, time.perf_counter() - t0, p.planner, rej,
@@ -210,24 +214,24 @@ class FootstepPlanner:
         return ""
 
     def _segment(self, stance: Stance, spec: GoalSpec, body_goal: Pose2, sides: tuple[Side, ...], p: PlannerParams,
-                 deadline: float, rej: dict[str, int]) -> tuple[SearchResult, str]:
+                 deadline: float, rej: dict[str, int], clock: Callable[[], float]) -> tuple[SearchResult, str]:
         sp = p.search
         lattice_h = astar_heuristic(spec, self.model, sp)
         if p.planner == "astar":
-            return footstep_search(self.checker, stance, spec, lattice_h, sp, deadline, sides, rejections=rej), "A* footstep lattice"
+            return footstep_search(self.checker, stance, spec, lattice_h, sp, deadline, sides, rejections=rej, clock=clock), "A* footstep lattice"
         body_start = _body_of(stance)
         path, msg = plan_body_path(self.terrain, body_start, body_goal, p.planner,
-                                   replace(p.body, time_budget=min(p.body.time_budget, max(0.0, deadline - time.perf_counter()))))
+                                   replace(p.body, time_budget=min(p.body.time_budget, max(0.0, deadline - clock()))), clock)
         if path is not None:
             self.body_paths.append(path)
-            now = time.perf_counter()
+            now = clock()
             guided_deadline = now + p.guided_share * max(0.0, deadline - now)
             res = footstep_search(self.checker, stance, spec, guided_heuristic(path, spec, self.model, sp), sp, guided_deadline, sides,
-                                  corridor=True, rejections=rej)
+                                  corridor=True, rejections=rej, clock=clock)
             if res.status == "solved":
                 return res, f"{msg}; steps laid along it ({res.expansions} expansions)"
             msg = f"{msg}; steps could not be laid in its corridor ({res.message})"
-        res = footstep_search(self.checker, stance, spec, lattice_h, sp, deadline, sides, rejections=rej)
+        res = footstep_search(self.checker, stance, spec, lattice_h, sp, deadline, sides, rejections=rej, clock=clock)
         return res, f"{msg}; lattice search fallback ({res.expansions} expansions)"
 
     def _step(self, side: str, placed: np.ndarray, stance: np.ndarray, h: float) -> Step:

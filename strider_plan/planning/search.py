@@ -139,8 +139,9 @@ def footstep_search(
     first_sides: tuple[Side, ...] = ("left", "right"),
     corridor: bool = False,
     rejections: dict[str, int] | None = None,
+    clock: Callable[[], float] = time.perf_counter,
 ) -> SearchResult:
-    """Best-first search from `start` until `goal` holds; `deadline` is a `time.perf_counter()` time."""
+    """Best-first search from `start` until `goal` holds; `deadline` is a time on `clock`."""
     model = checker.model
     ldx, ldy, ldyaw = lattice(model, params)
     rej = rejections if rejections is not None else {}
@@ -164,7 +165,7 @@ def footstep_search(
         return SearchResult("solved", [], rej, 0, final=start)
     expansions = 0
     while open_:
-        if time.perf_counter() > deadline or expansions >= params.max_expansions:
+        if clock() > deadline or expansions >= params.max_expansions:
             return SearchResult("timeout", [], rej, expansions, f"search stopped after {expansions} expansions")
         _, _, ni = heapq.heappop(open_)
         node = nodes[ni]
