@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from strider_plan.footholds.filter import FilterParams, FootholdFilter
-from strider_plan.frames import geodesic_angle
+from strider_plan.frames import geodesic_angle, wrap_angle
 from strider_plan.robots import load_robot_config
 from strider_plan.scenario import load_scenario, parse_scenario
 from strider_plan.terrain.terrain import Terrain
@@ -147,9 +147,29 @@ def _check_reach(cfg, ik, scen, obj_name, grasp, robot_xy, posture):
 
 def test_reach_stance_stairs_box(cfg, ik):
     scen = load_scenario(SCENARIOS / "stairs_box.yaml")
-    res = _check_reach(cfg, ik, scen, "box", "both", (0.25, 0.0), Posture(0.62, 0.0, 0.35))
-    # the stance keeps the soles off the box
-    assert max(res.stance.left.x, res.stance.right.x) + cfg.feet.sole.l_f < 0.75 - 0.15
+    res = _check_reach(cfg, ik, scen, "box", "both", (0.5, 0.2), Posture(0.68, 0.0, 0.15))
+    # the box waits on a table beside the path: the stance keeps the soles off the table's footprint
+    from strider_plan.wbik.reach import _sole_clear
+    from strider_plan.wbik.solver import pose
+
+    table = next(f for f in scen.terrain.features if f.type == "box" and tuple(f.center) == (0.9, 0.85))
+    T_table = pose(np.eye(3), np.array([*table.center, 0.0]))
+    for side in ("left", "right"):
+        assert _sole_clear(cfg, res.stance.foot(side), T_table, np.asarray(table.size), 0.0), side
+
+
+def test_grasp_frame_keeps_the_hand_layout_for_any_box_yaw():
+    """The approach frame, not the object's axes, is what a carry places in the torso: a box
+    approached along its own y axis still has the left hand on the left, fingers forward."""
+    scen = load_scenario(SCENARIOS / "stairs_box.yaml")
+    box = scen.object("box")
+    for heading in (0.0, 1.32, -1.6, 3.0):
+        g = grasp_frames(box, "both", heading)
+        H = g.hands_in_approach()
+        assert H["left"][1, 3] > 0.1 and H["right"][1, 3] < -0.1
+        for s in ("left", "right"):
+            assert H[s][:3, 0] @ np.array([1.0, 0.0, 0.0]) == pytest.approx(1.0)  # fingers along the approach x
+        assert abs(wrap_angle(np.arctan2(g.approach[1, 0], g.approach[0, 0]) - heading)) <= np.pi / 4 + 1e-9
 
 
 def test_reach_stance_trash_pedal(cfg, ik):

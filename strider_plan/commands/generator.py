@@ -753,10 +753,11 @@ class CommandGenerator:
 
             feet = {"left": foot_T(st.left), "right": foot_T(st.right)}
             base = IKTargets(feet["left"], feet["right"], posture=Posture.from_array(self._posture_target), heading=heading,
-                             com_xy=support_centroid(self.cfg, feet, "both"))
+                             com_xy=support_centroid(self.cfg, feet, "both"), hands=ik.free_hand_targets(hands_w))
             ik.reset(self._measured_q())  # warm start: the robot as measured
-            ik.solve(replace(base, hands={s: HandTarget(T) for s, T in hands_w.items()}))
-            res = ik.solve(replace(base, hands={s: HandTarget(T) for s, T in hands_w.items()}, hard_feet=True))
+            placing = {**base.hands, **{s: HandTarget(T) for s, T in hands_w.items()}}  # a free hand stays at q0, as commanded
+            ik.solve(replace(base, hands=placing))
+            res = ik.solve(replace(base, hands=placing, hard_feet=True))
             rep = self.reports[i]
             rep.ik = res
             com = ik.robot.com_world()[:2].copy()

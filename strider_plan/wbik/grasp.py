@@ -11,7 +11,8 @@ Grasps (``grasp`` of a ``reach`` task):
   faces of the box that are most lateral to the heading, at the faces' centres (raised by
   ``side_height`` of the half height);
 * ``left`` / ``right`` — one-hand pinch of a small object: fingers pointing down, palm facing the
-  body midline, palm centre beside the object's centre on the hand's outer side.
+  body midline, palm centre beside the object on the hand's outer side, raised by
+  ``pinch_height`` of the half height.
 
 A foot on a pedal is not a grasp: it is an explicit foothold (a ``footsteps`` task's step).
 """
@@ -37,6 +38,9 @@ class GraspParams:
     standoff: float = 0.01
     #: Side grasp height above the face centre, as a fraction of the half height (0 = centre).
     side_height: float = 0.7
+    #: One-hand pinch height above the object's centre, as a fraction of the half height: a
+    #: standing bottle is held near its top, which keeps a floor pick out of a deep squat.
+    pinch_height: float = 0.7
 
 
 @dataclass(frozen=True)
@@ -103,7 +107,7 @@ def grasp_frames(obj: ObjectSpec, grasp: str, heading: float, params: GraspParam
         R = _hand_rot(np.array([0.0, 0.0, -1.0]), lat)  # fingers down, palm toward the midline
         sgn = 1.0 if grasp == "left" else -1.0
         half = 0.5 * float(np.max(size[:2]))
-        palm = c + sgn * lat * (half + params.standoff)
+        palm = c + sgn * lat * (half + params.standoff) + np.array([0.0, 0.0, params.pinch_height * 0.5 * size[2]])
         hands[grasp] = pose(R, palm - R[:, 0] * params.palm_offset)
         style = "pinch"
         approach = pose(H, c)

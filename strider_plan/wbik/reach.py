@@ -208,7 +208,8 @@ def select_stance(
         feet = {"left": foot_T(c.stance.left), "right": foot_T(c.stance.right)}
         tg = IKTargets(
             feet["left"], feet["right"], support="both", posture=request, heading=c.heading,
-            hands={s: HandTarget(T) for s, T in g.hands.items()}, com_xy=support_centroid(cfg, feet, "both"), hard_feet=False,
+            hands={**ik.free_hand_targets(g.hands), **{s: HandTarget(T) for s, T in g.hands.items()}},
+            com_xy=support_centroid(cfg, feet, "both"), hard_feet=False,
         )
         ik.solve(tg)  # soft feet from the standing warm start, then exact footholds
         c.ik = ik.solve(replace(tg, hard_feet=True))
@@ -221,7 +222,8 @@ def select_stance(
         g = g_by_heading[c.heading]
         assert c.ik is not None
         ik.reset(c.ik.q)
-        base = IKTargets(foot_T(c.stance.left), foot_T(c.stance.right), support="both", posture=c.ik.posture, heading=c.heading)
+        base = IKTargets(foot_T(c.stance.left), foot_T(c.stance.right), support="both", posture=c.ik.posture, heading=c.heading,
+                         hands=ik.free_hand_targets(g.hands))
         c.com_xy = ik.robot.com_world()[:2].copy()  # where the plan leans the CoM
         c.pelvis_R = ik.frame("pelvis")[:3, :3].copy()
         c.hands_torso, c.executed, c.world_residuals = torso_hand_targets(ik, base, g.hands, com_xy=c.com_xy)

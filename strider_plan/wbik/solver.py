@@ -93,11 +93,13 @@ class Posture:
 class PostureLimits:
     """The posture command range the lower policy accepts; IK posture outside it is infeasible.
 
-    Defaults: height from the scenario schema's bounds (PostureSpec: 0.3 < h < 1.0) capped at the
-    standing height, torso roll ±0.4, pitch −0.3..0.9 (forward bend), relative yaw ±0.8 rad.
+    Defaults: height from 0.45 m (the lower-body experts clamp commanded heights below it,
+    ``experts.config`` ``min_height``: their deepest balanced squat; the simulator's fall line is
+    0.35 m) to 0.80 m (above the standing height), torso roll ±0.4, pitch −0.3..0.9 (forward
+    bend), relative yaw ±0.8 rad.
     """
 
-    height: tuple[float, float] = (0.30, 0.80)
+    height: tuple[float, float] = (0.45, 0.80)
     roll: tuple[float, float] = (-0.4, 0.4)
     pitch: tuple[float, float] = (-0.3, 0.9)
     yaw: tuple[float, float] = (-0.8, 0.8)
@@ -351,6 +353,12 @@ class WholeBodyIK:
         self._lo, self._hi = lo[self._jq], hi[self._jq]
         self._build()
         self.reset()
+        #: Each hand's torso-frame pose at q0: where the upper policy holds a hand no task moves.
+        self.hands_q0_torso = {sd: np.linalg.inv(self.frame("trunk")) @ self.frame(f"{sd}_hand") for sd in SIDES}
+
+    def free_hand_targets(self, busy: "set[str] | dict | tuple | list") -> dict[str, HandTarget]:
+        """Torso-frame q0 targets of the hands not in ``busy``: a plan must hold them as executed."""
+        return {sd: HandTarget(self.hands_q0_torso[sd].copy(), "torso") for sd in SIDES if sd not in busy}
 
     # ---- setup
 
@@ -579,8 +587,9 @@ def torso_hand_targets(
     ``base`` (feet, support, posture) with the CoM at ``com_xy`` (default the support centroid;
     a reach passes the CoM its plan leaned to) and the hands as torso-frame targets — and the torso-frame targets are updated from the resulting torso pose until
     the world hands stop moving (a fixed point; ``rounds`` at most). Start from a solve with the
-    world hand targets (the warm start of ``ik``). Returns the targets, the last IK result and the
-    world residuals of each hand.
+    world hand targets (the warm start of ``ik``). Hand targets already in ``base.hands`` for other
+    hands (a free hand at its torso-frame q0 pose, as commanded) are kept. Returns the targets, the
+    last IK result and the world residuals of each hand.
     """
     feet = {s: base.foot(s) for s in SIDES}
     tg = replace(base, com_xy=support_centroid(ik.cfg, feet, base.support) if com_xy is None else np.asarray(com_xy))
@@ -599,7 +608,9 @@ def torso_hand_targets(
     best: tuple[float, dict, IKResult, dict] | None = None
     for k in range(rounds):
         hands_t = {s: np.linalg.inv(T_trunk) @ (reached[s] if k == 0 else H) for s, H in hands_world.items()}
-        res = ik.solve(replace(tg, hands={s: HandTarget(T, "torso") for s, T in hands_t.items()}), clamp_posture=False)
+        hands = {s: h for s, h in tg.hands.items() if s not in hands_t}  # e.g. a free hand held at q0
+        hands.update({s: HandTarget(T, "torso") for s, T in hands_t.items()})
+        res = ik.solve(replace(tg, hands=hands), clamp_posture=False)
         T_new = ik.frame("trunk")
         world = {}
         for s, H in hands_world.items():
