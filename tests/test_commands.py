@@ -20,12 +20,12 @@ SCENARIOS = Path(__file__).resolve().parents[1] / "scenarios"
 TOUCHDOWN_TOL = 0.01  # m, the issue's bound on any task residual at touchdown
 
 
-def _flat(tasks, objects=(), features=()):
+def _flat(tasks, objects=(), features=(), start=(0.0, 0.0, 0.0)):
     return parse_scenario({
         "name": "cmd",
         "terrain": {"resolution": 0.02, "size": [5.0, 3.0], "origin": [-1.0, -1.5], "features": list(features)},
         "objects": list(objects),
-        "start": [0.0, 0.0, 0.0],
+        "start": list(start),
         "tasks": list(tasks),
     })
 
@@ -209,6 +209,37 @@ def test_unreachable_reach_is_reported(cfg):
     assert not gen.reports[0].ok and gen.reports[0].message.startswith("unreachable")
     assert "nearest miss" in gen.reports[0].message
     assert not gen.reports[1].ok and "no grasp" in gen.reports[1].message
+
+
+def test_carry_residual_at_touchdown(cfg):
+    """A box on a table beside the path, approached along its own y axis, is carried over two
+    steps: at every touchdown the hands hold the carry pose (torso frame) within 1 cm."""
+    scen = _flat(
+        [
+            {"type": "reach", "object": "box", "grasp": "both", "posture": {"height": 0.68, "pitch": 0.15}},
+            {"type": "carry", "object": "box"},
+            {"type": "footsteps", "steps": [
+                {"side": "left", "xy": [0.95, 0.55], "yaw": 1.3},
+                {"side": "right", "xy": [1.15, 0.60], "yaw": 1.3},
+            ]},
+        ],
+        objects=[{"name": "box", "size": [0.30, 0.30, 0.25], "mass": 1.5, "pose": [0.9, 0.85, 0.525, 0.0]}],
+        features=[{"type": "box", "center": [0.9, 0.85], "size": [0.4, 0.4], "height": 0.40}],
+        start=(0.5, 0.2, 1.0),  # where stairs_box's walk ends: the bearing to the box is closest to its y axis
+    )
+    res = KinematicPlayback(scen, cfg).run()
+    assert res.done and all(f.ok for f in res.tasks), [(f.index, f.message) for f in res.tasks]
+    carry, steps = res.tasks[1], res.tasks[2]
+    assert carry.evaluated_ticks == 1 and carry.max_position_residual_m < TOUCHDOWN_TOL
+    td = [r for r in res.ticks if r.touchdown and r.task_index == 2]
+    assert len(td) == 2 and steps.evaluated_ticks == 2
+    assert max(r.hand_position for r in td) < TOUCHDOWN_TOL and max(r.hand_orientation for r in td) < np.deg2rad(5.0)
+    assert steps.max_position_residual_m < TOUCHDOWN_TOL
+    # the carry pose keeps the hands' layout in the torso: left on the left, right on the right
+    carried = res.generator._carry
+    assert carried is not None
+    for s, sgn in (("left", 1.0), ("right", -1.0)):
+        assert sgn * carried[s][1, 3] > 0.1
 
 
 @pytest.mark.slow

@@ -72,7 +72,7 @@ class TaskFigures:
     message: str
     #: Largest residual at the task's evaluation points: every touchdown (IK feet and hands
     #: against the command), the world hands against the grasp frames at the end of a reach, the
-    #: released object against ``at`` for a place.
+    #: hands against the carry pose at the end of a carry's lift.
     max_position_residual_m: float = 0.0
     max_orientation_residual_deg: float = 0.0
     evaluated_ticks: int = 0
@@ -272,6 +272,9 @@ class KinematicPlayback:
                 f.grasp_residual_m, f.grasp_residual_deg = max(gp), float(np.rad2deg(max(go)))
                 pos.append(max(gp))
                 ori.append(max(go))
+            if rep.type == "carry" and mine:  # the carry pose as held at the end of the lift
+                pos.append(mine[-1].hand_position)
+                ori.append(mine[-1].hand_orientation)
             task = self.scen.tasks[rep.index]
             if rep.type == "place" and mine and getattr(task, "at", None) is not None:
                 f.place_error_m = float(np.linalg.norm(mine[-1].objects[task.object][:3, 3] - np.asarray(task.at)))  # type: ignore[attr-defined]
