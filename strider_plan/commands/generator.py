@@ -581,6 +581,18 @@ class CommandGenerator:
             self._ik = WholeBodyIK(self.cfg)
         return self._ik
 
+    def _clamp_posture(self, p: np.ndarray) -> np.ndarray:
+        lo, hi = self.posture_limits().bounds()
+        return np.clip(p, lo, hi)
+
+    def posture_limits(self):
+        """The posture command range (the planning IK's ``IKParams.posture_limits``)."""
+        if self._ik is not None:
+            return self._ik.params.posture_limits
+        from ..wbik.solver import IKParams
+
+        return IKParams().posture_limits
+
     def heightmap(self):
         if self._hm is None:
             from ..terrain.terrain import Terrain
@@ -601,7 +613,7 @@ class CommandGenerator:
         return load_clip(self.scen.resolve(ref.file or ""))
 
     def _targets_reached(self) -> bool:
-        if self._posture_cmd is None or not np.allclose(self._posture_cmd, self._posture_target, atol=self.p.reach_tol[0]):
+        if self._posture_cmd is None or not np.allclose(self._posture_cmd, self._clamp_posture(self._posture_target), atol=self.p.reach_tol[0]):
             return False
         tgt = dict(self._hand_target)
         if self._carry is not None:
@@ -786,7 +798,7 @@ class CommandGenerator:
         self._events = []
         self._reset_step_state()
         if self._posture_cmd is None:
-            self._posture_cmd = self._posture_target.copy()
+            self._posture_cmd = self._clamp_posture(self._posture_target)
         while not self._done:
             if not self._queue:
                 if self._task >= 0:
@@ -825,6 +837,9 @@ class CommandGenerator:
                     hand_target[s] = smp.hands[s]
             ok = ~np.isnan(smp.posture)
             post_target[ok] = smp.posture[ok]
+        # the posture command stays inside the range the lower policy accepts (and the IK plans in):
+        # e.g. h >= 0.45 m, where the experts clamp; a reach planned at the range's edge lands on it
+        post_target = self._clamp_posture(post_target)
         # blend
         lim = np.array([p.posture_rate[0], *([p.posture_rate[1]] * 3)]) * p.dt
         self._posture_cmd = _rate_limit(self._posture_cmd, post_target, lim)

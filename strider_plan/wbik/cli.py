@@ -61,6 +61,11 @@ def _ik(args: argparse.Namespace) -> int:
             print(f"        {f.message}")
     if len(td):
         print(f"  touchdown foot residual: max {td.max() * 1000:.2f} mm over {len(td)} steps")
+    h = np.array([r.command[3] for r in res.ticks])
+    k = int(np.argmin(h))
+    lo = pb.ik.params.posture_limits.height[0]
+    print(f"  commanded pelvis height h: min {h[k]:.3f} m (task {res.ticks[k].task_index}, t = {res.ticks[k].t:.2f} s), max {h.max():.3f} m;"
+          f" command range from {lo:.2f} m: {'ok' if h[k] >= lo - pb.ik.params.posture_limits.tol else 'BELOW'}")
     print(f"  IK per tick ({args.iterations} iterations max, warm start): mean {st.mean():.3f} ms, median {np.median(st):.3f} ms, p95 {np.percentile(st, 95):.3f} ms")
     if args.json:
         doc = {
@@ -69,6 +74,7 @@ def _ik(args: argparse.Namespace) -> int:
             "ticks": len(res.ticks),
             "tasks": [f.to_json() for f in res.tasks],
             "touchdown_foot_residual_max_m": float(td.max()) if len(td) else None,
+            "commanded_height_m": {"min": float(h[k]), "min_task": res.ticks[k].task_index, "max": float(h.max())},
             "ik_tick_ms": {"mean": float(st.mean()), "median": float(np.median(st)), "p95": float(np.percentile(st, 95)), "max": float(st.max())},
         }
         Path(args.json).write_text(json.dumps(doc, indent=1, default=float))
