@@ -277,3 +277,21 @@ def test_step_postures_are_clamped_to_ik_reach(cfg):
     lim = gen.ik().params.posture_limits
     for p_ in tall:
         assert p_[0] <= lim.height[1] + lim.tol and p_[1] <= lim.roll[1] + lim.tol
+
+
+def test_commanded_height_stays_in_the_accepted_range(cfg):
+    """A posture request below the range (h = 0.35 m) is commanded at the range's edge, which is
+    where the lower-body experts clamp (their min_height)."""
+    from strider_plan.experts.config import GaitParams
+    from strider_plan.wbik.solver import IKParams
+
+    lo = IKParams().posture_limits.height[0]
+    assert lo == pytest.approx(GaitParams().min_height)
+    scen = _flat([{"type": "reach", "object": "bottle", "grasp": "right", "posture": {"height": 0.35, "pitch": 0.5}}],
+                 objects=[{"name": "bottle", "size": [0.08, 0.08, 0.26], "mass": 0.3, "pose": [1.1, 0.35, 0.13, 0.0]}],
+                 start=(0.7, 0.2, 0.0))
+    res = KinematicPlayback(scen, cfg).run()
+    assert res.tasks[0].ok, res.tasks[0].message
+    h = np.array([r.command[3] for r in res.ticks])
+    assert h.min() >= lo - 1e-9
+    assert h.min() < lo + 0.05  # the request did pull the command down to the edge
