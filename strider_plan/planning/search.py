@@ -54,6 +54,9 @@ class SearchParams:
     guided_weight: float = 3.0
     #: Penalty per metre of a foot's deviation from its lane beside the body path (guided only).
     w_lane: float = 2.0
+    #: Penalty per radian between a foot's yaw and the body path's heading beside it (guided), or
+    #: the goal yaw (lattice): without it nothing keeps the feet facing the way they walk.
+    w_heading: float = 0.1
     #: Guided candidates farther than this from their lane are dropped (m).
     corridor_halfwidth: float = 0.5
     #: Candidates pushed per expansion (best by f), after the swing check.
@@ -281,7 +284,9 @@ def astar_heuristic(goal: GoalSpec, model: object, params: SearchParams) -> Heur
         go = goal.feet.get(_other(side))
         if go is not None:
             d = d + np.hypot(other[0] - go.x, other[1] - go.y)
-        return scale * d, np.zeros(x.shape)
+        ref = g if g is not None else go
+        turn = params.w_heading * np.abs(wrap_angle(yaw - ref.yaw)) if ref is not None else np.zeros(x.shape)
+        return scale * d, turn
 
     return h
 
@@ -325,6 +330,7 @@ class LaneField:
         dist, (nj, ni) = ndimage.distance_transform_edt(~seed, return_indices=True)
         self.progress = q[index[nj, ni]]
         self.dist = dist * resolution
+        self._q = q
         self.shape = shape
 
     def lookup(self, x: np.ndarray, y: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -337,7 +343,8 @@ class LaneField:
 
 
 def guided_heuristic(path: BodyPath, goal: GoalSpec, model: object, params: SearchParams) -> Heuristic:
-    """Greedy progress along the body path plus a lane-deviation penalty; corridor via +inf."""
+    """Greedy progress along the body path plus penalties on a foot's deviation from its lane and
+    from the path's heading there; corridor via +inf."""
     stride = 2.0 * model.max_forward  # type: ignore[attr-defined]
     w2 = 0.5 * model.nominal_width  # type: ignore[attr-defined]
     scale = params.guided_weight * params.w_step / stride
@@ -351,12 +358,14 @@ def guided_heuristic(path: BodyPath, goal: GoalSpec, model: object, params: Sear
         return (length - prog) + np.minimum(dev, 1e3), dev
 
     def h(side: str, x: np.ndarray, y: np.ndarray, yaw: np.ndarray, other: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        rem_c, dev = remaining(side, x, y)
+        prog, dev = lanes[side].lookup(x, y)
+        rem_c = (length - prog) + np.minimum(dev, 1e3)
         rem_o, _ = remaining(_other(side), np.array([other[0]]), np.array([other[1]]))
         h_goal, _ = astar(side, x, y, yaw, other)
         hv = scale * (rem_c + rem_o[0]) + h_goal
-        extra = np.where(dev <= params.corridor_halfwidth, params.w_lane * dev, np.inf)
-        return hv, extra
+        heading = np.interp(prog, path.s, path.yaw)
+        extra = params.w_lane * dev + params.w_heading * np.abs(wrap_angle(yaw - heading))
+        return hv, np.where(dev <= params.corridor_halfwidth, extra, np.inf)
 
     return h
 
