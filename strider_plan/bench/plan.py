@@ -36,6 +36,7 @@ BASELINE = "astar"
 def run_problem(problem: Problem, planners: tuple[str, ...], trials: int, time_limit: float, seed: int) -> dict:
     """All planners on one problem, in this process (call it in a fresh one: OMPL's seed is global)."""
     from ..planning.ompl_body import seed_ompl
+    from ..planning.plan import FootstepPlan, final_stance
     from ..planning.planner import FootstepPlanner, PlannerParams, verify_plan
     from ..scenario import parse_scenario
 
@@ -57,6 +58,15 @@ def run_problem(problem: Problem, planners: tuple[str, ...], trials: int, time_l
                          "invalid_steps": len(problems), "fallback": "fallback" in p.message,
                          "footholds": [[s.side, round(s.x, 4), round(s.y, 4), round(s.yaw, 4)] for s in p.steps],
                          "message": p.message[:300]})
+        first = runs[0]
+        if first["status"] == "solved" and first["steps"] >= 2:  # replan from the stance half-way along the plan
+            p0 = planner.plan(scen.start, problem.goal, planner=name)
+            k = len(p0.steps) // 2
+            mid = final_stance(FootstepPlan(p0.start, p0.steps[:k], "solved", 0.0))
+            c0 = time.process_time()
+            rp = planner.replan(mid, problem.goal, next_side=p0.steps[k].side, planner=name)
+            first["replan"] = {"status": rp.status, "cpu_ms": (time.process_time() - c0) * 1e3, "time_ms": rp.planning_time_s * 1e3,
+                               "invalid_steps": len(verify_plan(rp, planner.checker))}
         out["results"][name] = runs
     return out
 
@@ -136,7 +146,7 @@ def summarise(results: list[dict], planners: tuple[str, ...]) -> dict:
         ratio_best = [first(r)["steps"] / best[r["name"]] for r in solved if best.get(r["name"])]
         m = {
             "success_rate": len(solved) / max(1, len(solv)),
-            "no_plan_correct_rate": sum(first(r)["status"] == "no_plan" for r in unsolv) / max(1, len(unsolv)),
+            "no_plan_correct_rate": sum(first(r)["status"] == "no_plan" for r in unsolv) / len(unsolv) if unsolv else float("nan"),
             "false_solved": sum(first(r)["status"] == "solved" for r in unsolv),
             "timeouts": sum(first(r)["status"] == "timeout" for r in results),
             "valid_footholds_rate": 1.0 - invalid / all_steps if all_steps else 1.0,
@@ -148,6 +158,12 @@ def summarise(results: list[dict], planners: tuple[str, ...]) -> dict:
             "step_ratio_to_best": float(np.mean(ratio_best)) if ratio_best else float("nan"),
             "fallback_rate": float(np.mean([first(r)["fallback"] for r in solv])) if solv else 0.0,
         }
+        rep = [first(r)["replan"] for r in solv if "replan" in first(r)]
+        if rep:
+            m["replan_success_rate"] = float(np.mean([x["status"] == "solved" for x in rep]))
+            m["replan_cpu_p50_ms"] = float(np.percentile([x["cpu_ms"] for x in rep], 50))
+            m["replan_cpu_p95_ms"] = float(np.percentile([x["cpu_ms"] for x in rep], 95))
+            m["replan_invalid_steps"] = int(sum(x["invalid_steps"] for x in rep))
         if BASELINE in planners:
             both = [r for r in solv if first(r)["status"] == "solved" and r["results"][BASELINE][0]["status"] == "solved"]
             if both:
@@ -173,6 +189,10 @@ def table(summary: dict, results: list[dict]) -> str:
                      str(m["timeouts"]), f"{m['fallback_rate']:.0%}"])
     w = [max(len(r[i]) for r in rows) for i in range(len(cols))]
     lines = ["  ".join(c.rjust(w[i]) if i else c.ljust(w[i]) for i, c in enumerate(r)) for r in rows]
+    for name, m in summary.items():
+        if "replan_cpu_p50_ms" in m:
+            lines.append(f"replan from mid-course ({name}): success {m['replan_success_rate']:.1%}, cpu p50 {m['replan_cpu_p50_ms']:.1f} ms, "
+                         f"p95 {m['replan_cpu_p95_ms']:.1f} ms, invalid steps {m['replan_invalid_steps']}")
     return head + "\n".join(lines)
 
 
