@@ -229,3 +229,30 @@ def test_stepping_stones_scenario_expert():
     assert s["e2d_mm_mean"] <= 10.0
     assert s["e3d_mm_mean"] <= 15.0
     assert not res.report["fell"], res.report["fall_reason"]
+
+
+def test_external_load_estimate(flat_model):
+    """A carried weight (foot forces short of m g) is estimated and applied at the holding hands;
+    a steady horizontal force only while standing."""
+    from strider_plan.experts.locomotion import LocomotionExpert
+
+    ex = LocomotionExpert(CFG, flat_model)
+    d = mujoco.MjData(flat_model)
+    mujoco.mj_forward(flat_model, d)
+    ex.qp.update(d.qpos, d.qvel)
+    ex.qp.com()
+    w = ex.qp.mass * 9.81
+    load = np.array([-20.0, 0.0, -14.7])  # weight of a 1.5 kg box, plus a 20 N push backward
+    feet = np.array([[0.0, 0.0, 0.5 * w], [0.0, 0.0, 0.5 * w]]) - 0.5 * load  # static: Σf = m g − F
+    ex.holding = ("left", "right")
+    for k in range(40):
+        f_hand, f_xy = ex._external_load(0.02 * k, np.zeros(3), feet, "stand")
+    np.testing.assert_allclose(ex.f_ext, load, atol=0.5)
+    assert f_hand == pytest.approx(-14.7, abs=0.5)
+    np.testing.assert_allclose(f_xy, load[:2], atol=0.5)
+    qfrc = ex._load_qfrc(f_hand, f_xy)
+    # the generalized force on the floating base carries the whole load
+    np.testing.assert_allclose(qfrc[:3], load, atol=0.5)
+    ex.holding = ()
+    f_hand, f_xy = ex._external_load(0.82, np.zeros(3), feet, "step")
+    assert f_hand is None and f_xy is None

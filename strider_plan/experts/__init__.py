@@ -13,7 +13,7 @@ Importing this package registers ``expert`` with ``strider_plan.sim.registry`` s
 from __future__ import annotations
 
 from .command import ExpertInput, infer_mode
-from .config import ExpertParams, GaitParams, WbcParams, WbcWeights
+from .config import ExpertParams, GaitParams, LoadParams, WbcParams, WbcWeights
 from .locomotion import LocomotionExpert
 from .policy import LowerExpertPolicy, UpperExpertPolicy, make_policy
 
@@ -21,6 +21,7 @@ __all__ = [
     "ExpertInput",
     "infer_mode",
     "ExpertParams",
+    "LoadParams",
     "GaitParams",
     "WbcParams",
     "WbcWeights",

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 
-__all__ = ["PD", "WbcWeights", "WbcParams", "GaitParams", "ExpertParams"]
+__all__ = ["PD", "WbcWeights", "WbcParams", "GaitParams", "LoadParams", "ExpertParams"]
 
 
 @dataclass(frozen=True)
@@ -99,7 +99,24 @@ class GaitParams:
 
 
 @dataclass(frozen=True)
+class LoadParams:
+    """External-load estimate (a disturbance observer on the robot's linear momentum):
+    F = m a_CoM − Σ f_feet − m g from the measured CoM acceleration and foot contact forces,
+    low-passed. Its vertical part is a carried object's weight (applied at the holding hands while
+    the command says an object is attached); its horizontal part is a steady push (a knee against a
+    table: applied at the CoM while standing, the DCM reference shifted so the CoP stays centred)."""
+
+    enabled: bool = True  #: estimate and compensate (needs the 3-D foot forces)
+    filter_tau: float = 0.15  #: low-pass time constant of the estimate (s)
+    max_vertical: float = 60.0  #: largest carried weight compensated (N)
+    max_horizontal: float = 80.0  #: largest horizontal force compensated (N)
+    horizontal_deadband: float = 5.0  #: horizontal estimates below this (N) are ignored (noise)
+    max_shift: float = 0.07  #: largest DCM-reference shift from the horizontal force (m)
+
+
+@dataclass(frozen=True)
 class ExpertParams:
     wbc: WbcParams = field(default_factory=WbcParams)
     gait: GaitParams = field(default_factory=GaitParams)
+    load: LoadParams = field(default_factory=LoadParams)
     policy_dt: float = 0.02  #: 50 Hz action period Δ of the predictive PD target

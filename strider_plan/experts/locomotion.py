@@ -152,6 +152,9 @@ class LocomotionExpert:
         self.last_mode: Mode = "stand"
         self.debug: ExpertDebug | None = None
         self.qp_failures = 0  #: ticks whose QP failed (the posture was held instead)
+        self.holding: tuple[str, ...] = ()  #: hands holding a carried object (set by the caller each tick)
+        self.f_ext = np.zeros(3)  #: low-passed external force estimate on the robot (N, world)
+        self._load_prev: tuple[float, np.ndarray] | None = None
 
     def _nominal_pelvis_com_offset(self) -> float:
         from strider_plan.robots.mujoco_model import mj_qpos_from_q0
@@ -266,9 +269,19 @@ class LocomotionExpert:
         the simulator's ``MjData`` (read only)."""
         return self.act_state(inp, float(data.time), data.qpos, data.qvel, self.foot_contact_force(data))
 
-    def act_state(self, inp: ExpertInput, t: float, qpos: np.ndarray, qvel: np.ndarray, sole_force: dict[str, float]) -> np.ndarray:
+    def act_state(
+        self,
+        inp: ExpertInput,
+        t: float,
+        qpos: np.ndarray,
+        qvel: np.ndarray,
+        sole_force: dict[str, float],
+        foot_force3: np.ndarray | None = None,
+    ) -> np.ndarray:
         """As :meth:`act`, from a MuJoCo ``qpos``/``qvel`` of this model and the vertical contact
-        force (N) on each sole."""
+        force (N) on each sole. ``foot_force3`` (2, 3): total contact force on each foot (world;
+        left, right) feeds the external-load estimate (:class:`~.config.LoadParams`); without it
+        no load is compensated."""
         g = self.p.gait
         qp = self.qp
         qp.update(qpos, qvel)
@@ -359,6 +372,15 @@ class LocomotionExpert:
         if self.ds_anchor is None or mode != self.prev_mode:
             self._anchor_ds(t, xi)
         xi_ref, xid_ref, p_ref = self._dcm_plan(mode, inp, t, period, omega, xi)
+        f_hand, f_xy = self._external_load(t, comv, foot_force3, mode)
+        if f_xy is not None:
+            # LIPM with a steady force F: c̈ = ω²(c − p) + F/m, so the DCM (and CoM) rest F/(mω²)
+            # ahead of the CoP: shift the reference, the CoP stays where it was planned
+            shift = -f_xy / (qp.mass * omega**2)
+            n = float(np.linalg.norm(shift))
+            if n > self.p.load.max_shift:
+                shift *= self.p.load.max_shift / n
+            xi_ref, p_ref = xi_ref + shift, p_ref + shift
         self.prev_mode = mode
         self.prev_xid_ref = xid_ref
         z_sup, z_low = self._support_height(p_ref)
@@ -377,10 +399,11 @@ class LocomotionExpert:
                 swing_ref.vel[2] = -g.descend_speed
         a_xy = omega**2 * (com[:2] - p_cmd)
 
-        tasks = self._tasks(inp, a_xy, z_sup, z_low, swing_ref, com)
+        tasks = self._tasks(inp, a_xy, z_sup, z_low, swing_ref, com, f_xy)
+        qfrc_ext = self._load_qfrc(f_hand, f_xy)
         try:
             free = [self.idx_waist, self.idx_arms] + [self._leg_idx[s] for s in SIDES if not stance[s]]
-            sol = qp.solve(stance, tasks, np.concatenate(free), self._load_caps(t, stance))
+            sol = qp.solve(stance, tasks, np.concatenate(free), self._load_caps(t, stance), qfrc_ext)
         except QPFailure:
             # No feasible solution (e.g. a fallen robot): hold the current posture, counted.
             self.qp_failures += 1
@@ -393,6 +416,46 @@ class LocomotionExpert:
         self.prev_phase = inp.phase.copy()
         self.prev_time = t
         return q_target
+
+    def _external_load(self, t: float, comv: np.ndarray, foot_force3: np.ndarray | None, mode: Mode) -> tuple[float | None, np.ndarray | None]:
+        """Update the external-force estimate F = m (a_CoM − g) − Σ f_feet (low-passed); return the
+        part compensated now: the vertical load at the holding hands (N, ≤ 0; None when nothing is
+        held) and the horizontal force at the CoM (N; None unless standing)."""
+        lp = self.p.load
+        if not lp.enabled or foot_force3 is None:
+            self.f_ext[:] = 0.0
+            self._load_prev = None
+            return None, None
+        if self._load_prev is not None and t > self._load_prev[0]:
+            t0, v0 = self._load_prev
+            acc = (comv - v0) / (t - t0)
+            raw = self.qp.mass * (acc + np.array([0.0, 0.0, 9.81])) - np.asarray(foot_force3, float).sum(axis=0)
+            k = min(1.0, (t - t0) / lp.filter_tau)
+            self.f_ext += k * (raw - self.f_ext)
+        self._load_prev = (t, comv.copy())
+        f_hand = float(np.clip(self.f_ext[2], -lp.max_vertical, 0.0)) if self.holding else None
+        f_xy = None
+        if mode == "stand":
+            f = self.f_ext[:2].copy()
+            n = float(np.linalg.norm(f))
+            if n > lp.horizontal_deadband:
+                f *= min(1.0, lp.max_horizontal / n)
+                f_xy = f
+        return f_hand, f_xy
+
+    def _load_qfrc(self, f_hand: float | None, f_xy: np.ndarray | None) -> np.ndarray | None:
+        """Generalized force (nv) of the compensated external load: the carried weight split over
+        the holding hands (``Jᵀ F`` at the hand sites), the horizontal force at the CoM."""
+        if f_hand is None and f_xy is None:
+            return None
+        qp = self.qp
+        out = np.zeros(qp.nv)
+        if f_hand is not None:
+            for side in self.holding:
+                out += qp.site(f"{side}_hand").J[2] * (f_hand / len(self.holding))
+        if f_xy is not None:
+            out += qp.com_jacobian()[:2].T @ f_xy
+        return out
 
     def _adapt_step(self, sw: ActiveSwing, dxi: np.ndarray, p_cmd: np.ndarray, omega: float, t_rem: float) -> None:
         """DCM step adaptation. Two parts: the DCM error projected to touch-down,
@@ -565,10 +628,10 @@ class LocomotionExpert:
 
     # ---------------------------------------------------------------- QP tasks
 
-    def _tasks(self, inp: ExpertInput, a_xy: np.ndarray, z_sup: float, z_low: float, swing_ref: SwingRef | None, com: np.ndarray) -> list[Task]:
+    def _tasks(self, inp: ExpertInput, a_xy: np.ndarray, z_sup: float, z_low: float, swing_ref: SwingRef | None, com: np.ndarray, f_xy: np.ndarray | None = None) -> list[Task]:
         qp, wp = self.qp, self.p.wbc
         w = wp.weights
-        tasks = [qp.com_xy_task(a_xy, w.com_xy)]
+        tasks = [qp.com_xy_task(a_xy, w.com_xy, f_xy)]
         # pelvis height above the support, capped by leg reach from the lower foot
         pel = qp.body_frame(self.cfg.base.link)
         z_cmd = z_sup + max(float(inp.command[H]), self.p.gait.min_height)

@@ -89,7 +89,8 @@ class LowerExpertPolicy(_ExpertBase):
         self.expert.arm_target = np.asarray(s.ctrl)[self._arms]
         inp = ExpertInput(c.command, c.phase, mode=c.mode if c.mode in ("stand", "walk", "step") else None)
         forces = {side: float(s.foot_force[k, 2]) for k, side in enumerate(SIDES)}
-        q_t = self.expert.act_state(inp, float(s.t), qpos, qvel, forces)
+        self.expert.holding = tuple(sorted({h for hands in c.attach.values() for h in hands}))
+        q_t = self.expert.act_state(inp, float(s.t), qpos, qvel, forces, np.asarray(s.foot_force, float))
         return self.bound.action_for(q_t[self.bound.idx])
 
 

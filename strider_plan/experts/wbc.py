@@ -138,6 +138,10 @@ class WholeBodyQP:
         mujoco.mj_jacSubtreeCom(self.model, self.data, self._jcom, 1)
         return self.data.subtree_com[1].copy(), self._jcom @ self.data.qvel
 
+    def com_jacobian(self) -> np.ndarray:
+        """CoM Jacobian (3, nv) at the last :meth:`com` call."""
+        return self._jcom
+
     def site(self, name: str) -> FrameState:
         """Cached :class:`FrameState` of a site."""
         fs = self.frames.get(name)
@@ -180,12 +184,16 @@ class WholeBodyQP:
         """``J q̈ + J̇ q̇ = a_des``."""
         return Task(name, J, np.asarray(a_des, float) - dJqd, weight, slice(0, self.nv))
 
-    def com_xy_task(self, a_des_xy: np.ndarray, weight: float) -> Task:
-        """Horizontal CoM acceleration through Newton's law: Σ f_xy / m = a_des (exact)."""
+    def com_xy_task(self, a_des_xy: np.ndarray, weight: float, f_ext_xy: np.ndarray | None = None) -> Task:
+        """Horizontal CoM acceleration through Newton's law: (Σ f_xy + f_ext_xy) / m = a_des (exact);
+        ``f_ext_xy``: a known horizontal external force (N) on the robot."""
         A = np.zeros((2, self.nf))
         A[0, 0::3] = 1.0 / self.mass
         A[1, 1::3] = 1.0 / self.mass
-        return Task("com_xy", A, np.asarray(a_des_xy, float), weight, slice(self.nv, self.nv + self.nf))
+        b = np.asarray(a_des_xy, float)
+        if f_ext_xy is not None:
+            b = b - np.asarray(f_ext_xy, float) / self.mass
+        return Task("com_xy", A, b, weight, slice(self.nv, self.nv + self.nf))
 
     def ang_momentum_task(self, com: np.ndarray, weight: float) -> Task:
         """Moment of the contact forces about the CoM toward zero (rows scaled by 1/m)."""
@@ -205,6 +213,7 @@ class WholeBodyQP:
         tasks: list[Task],
         limit_joints: np.ndarray | None = None,
         fz_max: dict[str, float] | None = None,
+        qfrc_ext: np.ndarray | None = None,
     ) -> WbcSolution:
         """Solve the QP for the given stance feet and tasks; :class:`QPFailure` if it fails.
 
@@ -212,6 +221,7 @@ class WholeBodyQP:
         (less a margin) over ``limit_horizon``; pass only joints no contact constrains (swing leg,
         waist, arms), so the bounds never contradict the contact equalities. ``fz_max`` caps the
         total normal force (N) of a stance foot (load ramps at lift-off and touch-down).
+        ``qfrc_ext`` (nv): known generalized external force (``Jᵀ F`` of a carried load or a push).
         """
         p, w = self.p, self.p.weights
         nv, nf, nj, nx, npts = self.nv, self.nf, self.nj, self.nx, self.npts
@@ -230,7 +240,7 @@ class WholeBodyQP:
             normals[i] = fs.rot[:, 2]
             tangents[i] = fs.rot[:, :2].T
         A_eq = [np.hstack([self._M, -Jc.T, -self.S.T])]
-        b_eq = [-self.h]
+        b_eq = [-self.h if qfrc_ext is None else qfrc_ext - self.h]
         for side in SIDES:
             if stance[side]:
                 fs = self.site(f"{side}_foot")
