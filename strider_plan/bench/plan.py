@@ -49,10 +49,12 @@ def run_problem(problem: Problem, planners: tuple[str, ...], trials: int, time_l
                            "length_m": problem.length, "prep_ms": prep * 1e3, "build_ms": (time.perf_counter() - t0) * 1e3, "results": {}}
     for name in planners:
         runs = []
+        plans = []
         for _ in range(trials):
             c0 = time.process_time()
             p = planner.plan(scen.start, problem.goal, planner=name)
             cpu = time.process_time() - c0
+            plans.append(p)
             problems = verify_plan(p, planner.checker)
             runs.append({"status": p.status, "time_ms": p.planning_time_s * 1e3, "cpu_ms": cpu * 1e3, "steps": len(p.steps),
                          "invalid_steps": len(problems), "fallback": "fallback" in p.message,
@@ -60,7 +62,7 @@ def run_problem(problem: Problem, planners: tuple[str, ...], trials: int, time_l
                          "message": p.message[:300]})
         first = runs[0]
         if first["status"] == "solved" and first["steps"] >= 2:  # replan from the stance half-way along the plan
-            p0 = planner.plan(scen.start, problem.goal, planner=name)
+            p0 = plans[0]
             k = len(p0.steps) // 2
             mid = final_stance(FootstepPlan(p0.start, p0.steps[:k], "solved", 0.0))
             c0 = time.process_time()
