@@ -222,7 +222,9 @@ def select_stance(
         g = g_by_heading[c.heading]
         assert c.ik is not None
         ik.reset(c.ik.q)
-        base = IKTargets(foot_T(c.stance.left), foot_T(c.stance.right), support="both", posture=c.ik.posture, heading=c.heading,
+        # executed at the posture as commanded: the reached one inside the command range
+        commanded = ik.params.posture_limits.clamp(c.ik.posture)
+        base = IKTargets(foot_T(c.stance.left), foot_T(c.stance.right), support="both", posture=commanded, heading=c.heading,
                          hands=ik.free_hand_targets(g.hands))
         c.com_xy = ik.robot.com_world()[:2].copy()  # where the plan leans the CoM
         c.pelvis_R = ik.frame("pelvis")[:3, :3].copy()
