@@ -11,6 +11,7 @@ needs a detected contact; the swing target keeps descending past φ = 0.7 until 
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import mujoco
@@ -39,6 +40,16 @@ __all__ = ["FootState", "ActiveSwing", "LocomotionExpert", "ExpertDebug", "rotat
 
 OTHER = {"left": "right", "right": "left"}
 _LAT_SIGN = {"left": 1.0, "right": -1.0}
+
+
+def _to_world_xy(x: float, y: float, origin: np.ndarray, yaw: float) -> np.ndarray:
+    """Scalar :func:`strider_plan.frames.frame_to_world_xy` (hot path: no array broadcasting)."""
+    c, s = math.cos(yaw), math.sin(yaw)
+    return np.array([origin[0] + c * x - s * y, origin[1] + s * x + c * y])
+
+
+def _clip(v: float, lo: float, hi: float) -> float:
+    return lo if v < lo else hi if v > hi else v
 
 
 def rotation_error(R_des: np.ndarray, R: np.ndarray) -> np.ndarray:
@@ -234,7 +245,7 @@ class LocomotionExpert:
 
     def foot_centre(self, f: FootState) -> np.ndarray:
         """ZMP reference point of a foot (xy): the sole centre ahead of the foot frame."""
-        return f.pos[:2] + self.p.gait.zmp_forward * np.array([np.cos(f.yaw), np.sin(f.yaw)])
+        return _to_world_xy(self.p.gait.zmp_forward, 0.0, f.pos, f.yaw)
 
     def _phase_rate(self, inp: ExpertInput, t: float, default: float) -> float:
         if inp.phase_rate is not None:
@@ -248,18 +259,18 @@ class LocomotionExpert:
     def walk_target(self, side: str, stance: FootState, v: np.ndarray, t_half: float) -> FootState:
         """Walking foothold of ``side`` relative to the stance foot for velocity command ``v``."""
         g, sm = self.p.gait, self.cfg.step_model
-        dyaw = float(np.clip(v[2] * t_half, -sm.max_yaw, sm.max_yaw))
+        dyaw = _clip(float(v[2]) * t_half, -sm.max_yaw, sm.max_yaw)
         sgn = _LAT_SIGN[side]
-        dx = float(np.clip(v[0] * t_half, -sm.max_backward, sm.max_forward))
-        dy = sgn * g.stance_width + v[1] * t_half
-        dy = sgn * float(np.clip(sgn * dy, sm.lateral_min, sm.lateral_max))
-        xy = frame_to_world_xy(np.array([dx, dy]), stance.pos[:2], stance.yaw + 0.5 * dyaw)
+        dx = _clip(float(v[0]) * t_half, -sm.max_backward, sm.max_forward)
+        dy = sgn * g.stance_width + float(v[1]) * t_half
+        dy = sgn * _clip(sgn * dy, sm.lateral_min, sm.lateral_max)
+        xy = _to_world_xy(dx, dy, stance.pos, stance.yaw + 0.5 * dyaw)
         return FootState(np.array([xy[0], xy[1], stance.pos[2]]), float(wrap_angle(stance.yaw + dyaw)))
 
     def step_target(self, side: str, stance: FootState, inp: ExpertInput) -> FootState:
         """Commanded foothold (x, y, z, ψ in the stance-foot frame) in the world."""
         x, y, z, yaw = inp.foot_target(side)
-        xy = frame_to_world_xy(np.array([x, y]), stance.pos[:2], stance.yaw)
+        xy = _to_world_xy(float(x), float(y), stance.pos, stance.yaw)
         return FootState(np.array([xy[0], xy[1], stance.pos[2] + z]), float(wrap_angle(stance.yaw + yaw)))
 
     # ---------------------------------------------------------------- the tick

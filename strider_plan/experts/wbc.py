@@ -107,6 +107,7 @@ class WholeBodyQP:
         self._jr = np.zeros((3, self.nv))
         self._jcom = np.zeros((3, self.nv))
         self.frames: dict[str, FrameState] = {}
+        self._eye_pts = np.eye(self.npts)
         self.diagnostics = False  #: record per-task residuals in each solution
         jr = model.jnt_range[[model.joint(j).id for j in cfg.joints]]
         margin = np.minimum(params.limit_margin, params.limit_margin_frac * (jr[:, 1] - jr[:, 0]))
@@ -260,9 +261,8 @@ class WholeBodyQP:
             t1, t2 = tangents[i]
             rows = np.vstack([t1 - p.mu * n, -t1 - p.mu * n, t2 - p.mu * n, -t2 - p.mu * n, -n])  # (5, 3)
             G = np.zeros((5 * npts, nx))
-            for j in range(npts):
-                k = nv + 3 * (i * npts + j)
-                G[5 * j : 5 * j + 5, k : k + 3] = rows
+            k0 = nv + 3 * npts * i
+            G[:, k0 : k0 + 3 * npts] = np.kron(self._eye_pts, rows)  # block-diagonal, one block per point
             G_rows.append(G)
             h_rows.append(np.tile([0.0, 0.0, 0.0, 0.0, -p.fz_min], npts))
             if fz_max is not None and side in fz_max:
