@@ -206,11 +206,11 @@ def plot(summary: dict, results: list[dict], out: Path) -> Path:
 
     names = list(summary)
     fig, axes = plt.subplots(1, 3, figsize=(15, 4.2))
-    times = [[run["time_ms"] for r in results if r["solvable"] for run in r["results"][n]] for n in names]
+    times = [[run["cpu_ms"] for r in results if r["solvable"] for run in r["results"][n]] for n in names]
     axes[0].boxplot(times, whis=(5, 95), showfliers=True)
     axes[0].set_xticks(range(1, len(names) + 1), names)
     axes[0].set_yscale("log")
-    axes[0].set_ylabel("planning time per plan (ms), solvable problems")
+    axes[0].set_ylabel("planning CPU time per plan (ms), solvable problems")
     axes[0].axhline(50, color="g", ls="--", lw=0.8, label="50 ms")
     axes[0].axhline(250, color="r", ls="--", lw=0.8, label="250 ms")
     axes[0].legend(fontsize=8)
@@ -227,13 +227,13 @@ def plot(summary: dict, results: list[dict], out: Path) -> Path:
     axes[1].set_ylabel("correct outcome rate")
     axes[1].legend(fontsize=7)
     for n in names:
-        pts = [(r["length_m"], r["results"][n][0]["time_ms"]) for r in results if r["solvable"] and r["results"][n][0]["status"] == "solved"]
+        pts = [(r["length_m"], r["results"][n][0]["cpu_ms"]) for r in results if r["solvable"] and r["results"][n][0]["status"] == "solved"]
         if pts:
             a = np.array(pts)
             axes[2].scatter(a[:, 0], a[:, 1], s=10, label=n)
     axes[2].set_yscale("log")
     axes[2].set_xlabel("course length (m)")
-    axes[2].set_ylabel("planning time (ms)")
+    axes[2].set_ylabel("planning CPU time (ms)")
     axes[2].legend(fontsize=7)
     fig.suptitle("strider-plan bench plan")
     fig.tight_layout()
