@@ -256,3 +256,16 @@ def test_external_load_estimate(flat_model):
     ex.holding = ()
     f_hand, f_xy = ex._external_load(0.82, np.zeros(3), feet, "step")
     assert f_hand is None and f_xy is None
+
+
+def test_step_down_012_then_stand(flat_model):
+    """0.12 m step down, the trailing foot 0.10 m ahead, then 2 s standing (it used to sink and fall)."""
+    terrain = make_terrain([{"type": "box", "center": [-0.2, 0.0], "size": [0.8, 1.2], "height": 0.12}], resolution=0.02)
+    r = Rollout(CFG, build_world(CFG, terrain, timestep=SIM_DT), ground_z=0.12)
+    _stand(r, 10)
+    _steps(r, [("left", 0.30, 0.24, -0.12, 0.0), ("right", 0.10, -0.24, 0.0, 0.0)])
+    _stand(r, 100)
+    assert not r.fallen
+    assert len(r.touchdowns) == 2
+    assert max(td.e3d for td in r.touchdowns) < 0.015
+    assert abs(r.pelvis[2] - H) < 0.03  # standing at the nominal height on the lower level

@@ -20,6 +20,7 @@ class WbcWeights:
     """Weights of the QP's least-squares tasks (rows are in m/s^2 or rad/s^2 units)."""
 
     com_xy: float = 30.0  #: horizontal CoM acceleration (through the contact forces)
+    com_xy_step_down: float = 60.0  #: the same while a discrete step goes down by GaitParams.step_down_drop or more (current or next swing): at 30 the CoM lags behind the stance heel on a 0.12 m step down; on stepping stones (drops ≤ 0.07 m) 60 falls
     pelvis_z: float = 10.0  #: pelvis height
     pelvis_rot: float = 5.0  #: pelvis orientation (level, heading)
     torso_rot: float = 5.0  #: torso orientation (roll, pitch, yaw commands)
@@ -72,6 +73,7 @@ class GaitParams:
     horizontal_end: float = 0.9  #: swing progress at which the foot is over its target (then descends)
     level_tolerance: float = 0.02  #: |Δz| below this is a level step (m)
     up_horizontal_start: float = 0.0  #: step up: the foot lifts alone until this progress (clears the riser)
+    step_down_drop: float = 0.10  #: a swing ending this much lower than it starts (m) uses WbcWeights.com_xy_step_down
     down_horizontal_end: float = 0.8  #: step down: the foot is over its target by this progress (clears the edge)
     rise_clearance_gain: float = 0.5  #: eq. 11 apex h = swing_clearance + gain · (target height above the stance sole)⁺
     velocity_gain: float = 1.0  #: walking step length uses v + k (v − v̄) (v̄: measured, low-passed)

@@ -639,10 +639,21 @@ class LocomotionExpert:
 
     # ---------------------------------------------------------------- QP tasks
 
+    def _stepping_down(self, inp: ExpertInput) -> bool:
+        """A discrete step down (by ``GaitParams.step_down_drop`` or more) is under way or next."""
+        if infer_mode(inp) != "step":
+            return False
+        tol = self.p.gait.step_down_drop
+        if self.swing is not None:
+            return float(self.swing.plan.start[2] - self.swing.plan.target[2]) >= tol
+        if self._next_side is not None and self._next_target is not None:
+            return float(self.feet[self._next_side].pos[2] - self._next_target.pos[2]) >= tol
+        return False
+
     def _tasks(self, inp: ExpertInput, a_xy: np.ndarray, z_sup: float, z_low: float, swing_ref: SwingRef | None, com: np.ndarray, f_xy: np.ndarray | None = None) -> list[Task]:
         qp, wp = self.qp, self.p.wbc
         w = wp.weights
-        tasks = [qp.com_xy_task(a_xy, w.com_xy, f_xy)]
+        tasks = [qp.com_xy_task(a_xy, w.com_xy_step_down if self._stepping_down(inp) else w.com_xy, f_xy)]
         # pelvis height above the support, capped by leg reach from the lower foot
         pel = qp.body_frame(self.cfg.base.link)
         z_cmd = z_sup + max(float(inp.command[H]), self.p.gait.min_height)
