@@ -9,7 +9,7 @@ terrain:
   origin: [-1.0, -2.0]
   features:
     - {type: box, center: [3.05, -0.35], size: [0.36, 0.36], height: 0.50, yaw: 0.0}   # bin
-    - {type: box, center: [2.75, -0.35], size: [0.20, 0.16], height: 0.04, yaw: 0.0}   # pedal
+    - {type: box, center: [2.71, -0.35], size: [0.30, 0.16], height: 0.04, yaw: 0.0}   # pedal, long enough for the sole
 objects:
   - {name: trash, size: [0.08, 0.08, 0.26], mass: 0.3, pose: [1.1, 0.35, 0.13, 0.0]}   # a bottle standing on the floor
 start: [0.0, 0.0, 0.0]
@@ -20,6 +20,6 @@ tasks:
   - {type: walk, to: [2.2, -0.25, 0.0], speed: 0.3}
   - type: footsteps
     steps:
-      - {side: right, xy: [2.72, -0.35], yaw: 0.0}
+      - {side: right, xy: [2.67, -0.35], yaw: 0.0}   # the sole on the pedal, toes short of the bin
   - {type: place, object: trash, at: [3.05, -0.35, 0.62]}
   - {type: stand, duration: 1.0}

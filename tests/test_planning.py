@@ -255,10 +255,17 @@ def test_scenario_explicit_steps():
     assert plans[0].start == pl.stance_at((0.6, 0.0, 0.0))  # the walk task moved the stance
     assert [(s.side, s.x, s.y) for s in plans[0].steps[-2:]] == [("right", 1.45, -0.3), ("left", 1.6, 0.1)]
     assert plans[0].steps[-2].z == pytest.approx(0.06)
-    # trash_pedal's pedal (0.20 m long) is shorter than the inflated sole: the filter refuses it.
+    # A pedal 0.20 m long is shorter than the inflated sole (0.216 m): the filter refuses it ...
+    short = parse_scenario({"name": "p", "terrain": {"size": [4.0, 3.0], "origin": [-1.0, -1.5], "features": [
+        {"type": "box", "center": [1.0, -0.12], "size": [0.20, 0.16], "height": 0.04}]},
+        "tasks": [{"type": "footsteps", "steps": [{"side": "right", "xy": [0.97, -0.12], "yaw": 0.0}]}]})
+    plans, _ = plan_scenario(FootstepPlanner.from_scenario(short, PlannerParams(time_limit=TL)), short)
+    assert plans[0].status == "no_plan" and "not steppable" in plans[0].message
+    # ... and trash_pedal's 0.30 m pedal takes the sole.
     tp = load_scenario("scenarios/trash_pedal.yaml")
     plans, _ = plan_scenario(FootstepPlanner.from_scenario(tp, PlannerParams(time_limit=TL)), tp)
-    assert plans[0].status == "no_plan" and "not steppable" in plans[0].message
+    assert plans[0].status == "solved", plans[0].message
+    recheck(FootstepPlanner.from_scenario(tp, PlannerParams(time_limit=TL)), plans[0])
 
 
 def test_bench_job_and_summary():
