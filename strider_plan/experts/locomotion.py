@@ -126,6 +126,9 @@ class LocomotionExpert:
         self._sole_geoms = {
             s: [g for g in range(model.ngeom) if model.geom(g).name.startswith(f"{s}_sole")] for s in SIDES
         }
+        self._geom_side = np.full(model.ngeom, -1)  #: index in SIDES of each sole geom, -1 elsewhere
+        for k, s in enumerate(SIDES):
+            self._geom_side[self._sole_geoms[s]] = k
         self._sole_body = {s: int(model.geom_bodyid[self._sole_geoms[s][0]]) for s in SIDES}
         # CoM below the pelvis at q0 (m): turns the pelvis-height command into ω.
         self._pelvis_com_offset = self._nominal_pelvis_com_offset()
@@ -225,13 +228,11 @@ class LocomotionExpert:
         out = {s: 0.0 for s in SIDES}
         if data.ncon == 0:
             return out
-        geoms = data.contact.geom[: data.ncon]
+        side = self._geom_side[data.contact.geom[: data.ncon]].max(axis=1)  # -1: no sole in the pair
         f6 = np.zeros(6)
-        for s in SIDES:
-            hit = np.isin(geoms, self._sole_geoms[s]).any(axis=1)
-            for i in np.flatnonzero(hit):
-                mujoco.mj_contactForce(self.model, data, int(i), f6)
-                out[s] += abs(f6[0] * data.contact.frame[i][2])
+        for i in np.flatnonzero(side >= 0):
+            mujoco.mj_contactForce(self.model, data, int(i), f6)
+            out[SIDES[side[i]]] += abs(f6[0] * data.contact.frame[i][2])
         return out
 
     def measured_feet(self) -> dict[str, FootState]:
@@ -297,6 +298,7 @@ class LocomotionExpert:
         qp = self.qp
         qp.update(qpos, qvel)
         mode = infer_mode(inp)
+        self._mode = mode  #: this tick's mode (read by the task builders)
         measured = self.measured_feet()
         pel = qp.body_frame(self.cfg.base.link)
         v_head = rot_z(-float(yaw_of_mat(pel.rot)))[:2, :2] @ pel.vel[:2]
@@ -641,7 +643,7 @@ class LocomotionExpert:
 
     def _stepping_down(self, inp: ExpertInput) -> bool:
         """A discrete step down (by ``GaitParams.step_down_drop`` or more) is under way or next."""
-        if infer_mode(inp) != "step":
+        if self._mode != "step":
             return False
         tol = self.p.gait.step_down_drop
         if self.swing is not None:
@@ -701,7 +703,7 @@ class LocomotionExpert:
             q_ref[self.idx_arms] = self.arm_target
         qdd_ref = wp.posture.kp * (q_ref - q) - wp.posture.kd * qd
         # legs: stiffness scaled (their q0 is far from stance postures on uneven footholds)
-        target = wp.leg_posture_kp_scale_step if infer_mode(inp) == "step" else wp.leg_posture_kp_scale
+        target = wp.leg_posture_kp_scale_step if self._mode == "step" else wp.leg_posture_kp_scale
         if self.leg_scale is None:
             self.leg_scale = target
         # softening is immediate; stiffening back (after a step) is blended

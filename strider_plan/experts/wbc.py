@@ -292,17 +292,25 @@ class WholeBodyQP:
         # Cost.
         P = np.zeros((nx, nx))
         q = np.zeros(nx)
+        # q̈ tasks (cols = all of q̈) are stacked into one product: Σ wᵢ AᵢᵀAᵢ = ÃᵀÃ, Ã = [√wᵢ Aᵢ]
+        qdd = [t for t in tasks if not t.diag and isinstance(t.cols, slice) and t.cols == slice(0, nv)]
+        if qdd:
+            sw = [np.sqrt(t.weight) for t in qdd]
+            A = np.vstack([w_ * t.A for w_, t in zip(sw, qdd)])
+            b = np.concatenate([w_ * t.b for w_, t in zip(sw, qdd)])
+            P[:nv, :nv] += A.T @ A
+            q[:nv] -= A.T @ b
         for t in tasks:
             c = t.cols
+            if not t.diag and isinstance(c, slice) and c == slice(0, nv):
+                continue
             if t.diag:
                 P[c, c] += t.weight
                 q[c] -= t.weight * t.b
             else:
                 P[c, c] += t.weight * (t.A.T @ t.A)
                 q[c] -= t.weight * (t.A.T @ t.b)
-        P[np.arange(nv), np.arange(nv)] += w.reg_qdd
-        P[np.arange(nv, nv + nf), np.arange(nv, nv + nf)] += w.reg_force
-        P[np.arange(nv + nf, nx), np.arange(nv + nf, nx)] += w.reg_tau
+        P.flat[:: nx + 1] += np.concatenate([np.full(nv, w.reg_qdd), np.full(nf, w.reg_force), np.full(nj, w.reg_tau)])
 
         x = qpsolvers.solve_qp(P, q, G, h, A_eq, b_eq, lb, ub, solver="daqp")
         if x is None or not np.all(np.isfinite(x)):
