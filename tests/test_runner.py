@@ -109,3 +109,12 @@ def test_cli_run_prints_and_writes_json(tmp_path, capsys):
     assert "fell: False" in out and "e2d_mm_mean" in out
     assert json.loads((tmp_path / "r.json").read_text())["summary"]["steps_commanded"] == 0
     assert main(["run", "scenarios/flat_walk.yaml", "--lower", "nope", "--duration", "0.1", "--no-progress"]) == 2
+
+
+def test_reset_noise_is_seeded():
+    """--reset-noise draws the initial state from the seed: the same seed repeats, another differs."""
+    scen = parse_scenario({"name": "n", "terrain": {"size": [3.0, 2.0], "origin": [-1.0, -1.0]}, "tasks": [{"type": "stand", "duration": 0.05}]})
+    start = lambda seed, k: run(scen, RunOptions(seed=seed, reset_noise=k, duration=0.02, progress=False)).pelvis[0]  # noqa: E731
+    assert np.array_equal(start(0, 0.0), start(1, 0.0))
+    assert np.array_equal(start(3, 1.0), start(3, 1.0))
+    assert not np.allclose(start(3, 1.0), start(4, 1.0))

@@ -15,7 +15,7 @@ from __future__ import annotations
 import importlib
 import json
 import time
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 
 import numpy as np
@@ -24,7 +24,7 @@ from strider_plan.planning.plan import FootPose
 from strider_plan.robots import SIDES, load_robot_config
 from strider_plan.scenario import Scenario, load_scenario
 from strider_plan.sim.card import CardError
-from strider_plan.sim.config import SimConfig
+from strider_plan.sim.config import ResetNoise, SimConfig
 from strider_plan.sim.env import MujocoEnv
 from strider_plan.sim.metrics import MetricsRecorder
 from strider_plan.sim.policy import Controller, Policy
@@ -50,6 +50,9 @@ class RunOptions:
     #: generator (strider_plan.commands) | scripted (sim.sources.ScriptedSource)
     commands: str = "generator"
     progress: bool = True
+    #: Reset noise scale: 0 = deterministic reset; 1 = ``RunOptions.noise`` as given (the seed draws it).
+    reset_noise: float = 0.0
+    noise: ResetNoise = field(default_factory=lambda: ResetNoise(joint_pos=0.02, joint_vel=0.05, base_xy=0.02, base_yaw=0.05, base_lin_vel=0.05))
 
 
 @dataclass
@@ -93,7 +96,12 @@ def run(scenario: str | Path | Scenario, opts: RunOptions = RunOptions()) -> Run
         raise CardError(f"policy {lower.card.name!r}: a kinematic policy must have role lower")
     if upper.card.mode == "kinematic":
         raise CardError(f"policy {upper.card.name!r}: kinematic mode is for the lower (whole-body) policy")
-    env = MujocoEnv(scen, cfg, sim_config_for([lower, upper]))
+    sim_cfg = sim_config_for([lower, upper])
+    if opts.reset_noise > 0.0:
+        n = opts.noise
+        k = opts.reset_noise
+        sim_cfg = replace(sim_cfg, reset_noise=ResetNoise(n.joint_pos * k, n.joint_vel * k, n.base_xy * k, n.base_yaw * k, n.base_lin_vel * k))
+    env = MujocoEnv(scen, cfg, sim_cfg)
     for pol in (lower, upper):
         b = pol.bound
         env.set_gains(b.kp[b.idx], b.kd[b.idx], b.joints)
