@@ -20,6 +20,22 @@ def make_filter(features, **params):
     return FootholdFilter(terrain.heightmap(), FilterParams(sole=G1_SOLE, **params)), terrain
 
 
+@pytest.fixture(scope="module")
+def cfg():
+    """The packaged G1 robot config."""
+    from strider_plan.robots import load_robot_config
+
+    return load_robot_config("g1")
+
+
+@pytest.fixture(scope="module")
+def ik(cfg):
+    """A placo whole-body IK on the G1 (one per test module, as each module had before)."""
+    from strider_plan.wbik import WholeBodyIK
+
+    return WholeBodyIK(cfg)
+
+
 @pytest.fixture
 def rng():
     return np.random.default_rng(0)

@@ -13,18 +13,7 @@ from strider_plan.commands.clips import (
     procedural_clip,
 )
 from strider_plan.frames import geodesic_angle
-from strider_plan.robots import load_robot_config
-from strider_plan.wbik import HandTarget, IKTargets, WholeBodyIK
-
-
-@pytest.fixture(scope="module")
-def cfg():
-    return load_robot_config("g1")
-
-
-@pytest.fixture(scope="module")
-def ik(cfg):
-    return WholeBodyIK(cfg)
+from strider_plan.wbik import HandTarget, IKTargets
 
 
 def _arm_trajectory(cfg, n=20):

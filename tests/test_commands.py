@@ -13,7 +13,6 @@ from strider_plan.commands.playback import KinematicPlayback
 from strider_plan.commands.state import MeasuredState, RobotKinematics
 from strider_plan.frames import relative_yaw, world_to_frame_xy
 from strider_plan.planning.swing import LIFT_OFF, TOUCH_DOWN, swing_height, swing_progress
-from strider_plan.robots import load_robot_config
 from strider_plan.scenario import load_scenario, parse_scenario
 
 SCENARIOS = Path(__file__).resolve().parents[1] / "scenarios"
@@ -28,11 +27,6 @@ def _flat(tasks, objects=(), features=(), start=(0.0, 0.0, 0.0)):
         "start": list(start),
         "tasks": list(tasks),
     })
-
-
-@pytest.fixture(scope="module")
-def cfg():
-    return load_robot_config("g1")
 
 
 @pytest.fixture(scope="module")

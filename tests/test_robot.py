@@ -42,11 +42,6 @@ RNG = np.random.default_rng(3)
 
 
 @pytest.fixture(scope="module")
-def cfg():
-    return load_robot_config("g1")
-
-
-@pytest.fixture(scope="module")
 def pmodel(cfg):
     return build_pinocchio(cfg)
 

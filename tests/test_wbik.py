@@ -9,14 +9,12 @@ import pytest
 
 from strider_plan.footholds.filter import FilterParams, FootholdFilter
 from strider_plan.frames import geodesic_angle, wrap_angle
-from strider_plan.robots import load_robot_config
 from strider_plan.scenario import load_scenario, parse_scenario
 from strider_plan.terrain.terrain import Terrain
 from strider_plan.wbik import (
     HandTarget,
     IKTargets,
     Posture,
-    WholeBodyIK,
     grasp_frames,
     object_pose,
     pose,
@@ -27,16 +25,6 @@ from strider_plan.wbik.solver import polygon_margin, support_polygon
 SCENARIOS = Path(__file__).resolve().parents[1] / "scenarios"
 HAND_POS_TOL = 0.01
 HAND_ORI_TOL = np.deg2rad(5.0)
-
-
-@pytest.fixture(scope="module")
-def cfg():
-    return load_robot_config("g1")
-
-
-@pytest.fixture(scope="module")
-def ik(cfg):
-    return WholeBodyIK(cfg)
 
 
 def _standing_feet(ik):
