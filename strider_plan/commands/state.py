@@ -39,7 +39,7 @@ from ..robots import SIDES, RobotConfig, build_pinocchio, pin_q
 
 Mode = Literal["stand", "walk", "step"]
 
-__all__ = ["Mode", "MeasuredState", "RobotKinematics", "SwingReference", "StepRecord", "Event", "CommandTick", "foot_pose_of"]
+__all__ = ["Mode", "MeasuredState", "RobotKinematics", "SwingReference", "CommandedStep", "StepRecord", "Event", "CommandTick", "foot_pose_of"]
 
 #: Frames the generator reads by FK.
 FK_FRAMES = ("pelvis", "trunk", "left_foot", "right_foot", "left_hand", "right_hand")
@@ -113,10 +113,10 @@ class SwingReference:
 
 
 @dataclass(frozen=True)
-class StepRecord:
-    """One commanded step (``CommandGenerator.commanded_steps``): side, world target, the
-    measured stance foot when it was commanded (its yaw-flattened frame is the command frame),
-    the time window and the scenario task it belongs to."""
+class CommandedStep:
+    """One commanded discrete step, as the metrics read it: side, world target, the measured
+    stance foot when it was commanded (its yaw-flattened frame is the command frame) and the
+    time window of the step."""
 
     index: int
     side: Side
@@ -124,6 +124,12 @@ class StepRecord:
     stance: FootPose
     t_start: float
     t_end: float
+
+
+@dataclass(frozen=True)
+class StepRecord(CommandedStep):
+    """A commanded step of ``CommandGenerator.commanded_steps``, with the scenario task it belongs to."""
+
     task_index: int
 
 

@@ -10,7 +10,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from strider_plan.planning.plan import FootPose, Side
+from strider_plan.commands.state import CommandedStep  # noqa: F401  (re-exported: the metrics' step record)
 
 __all__ = ["CHANNELS", "channel_index", "Posture", "CommandFrame", "CommandedStep"]
 
@@ -63,17 +63,3 @@ class CommandFrame:
         c = np.zeros(15)
         c[3] = height
         return CommandFrame(t=t, command=c, phase=np.zeros(2), mode="stand")
-
-
-@dataclass(frozen=True)
-class CommandedStep:
-    """One commanded discrete step, for the metrics: the swing side, its world target, the
-    stance foot's pose when it was commanded (its yaw-flattened frame is the command frame),
-    and the time window of the step."""
-
-    index: int
-    side: Side
-    target: FootPose
-    stance: FootPose
-    t_start: float
-    t_end: float

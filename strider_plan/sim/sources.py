@@ -323,7 +323,7 @@ class GeneratorSource:
 
     @property
     def commanded_steps(self) -> list[CommandedStep]:
-        return [CommandedStep(r.index, r.side, r.target, r.stance, r.t_start, r.t_end) for r in self.generator.commanded_steps]
+        return list(self.generator.commanded_steps)  # StepRecord is a CommandedStep
 
     @property
     def done(self) -> bool:
