@@ -13,7 +13,7 @@ from strider_plan.cli import main as cli_main
 from strider_plan.footholds.filter import FilterParams, FootholdFilter
 from strider_plan.frames import relative_yaw, world_to_frame_xy
 from strider_plan.planning import FootstepPlanner, PlannerParams, Waypoint, final_stance, verify_plan
-from strider_plan.planning.plan import FootstepPlan, Stance
+from strider_plan.planning.plan import FootPose, FootstepPlan, Stance
 from strider_plan.planning.step_model import REASON_SWING, StepModel, side_sign
 from strider_plan.planning.swing import SWING_SAMPLES, swing_min_clearance
 from strider_plan.robots import load_robot_config
@@ -295,3 +295,17 @@ def test_bench_ray_matches_local():
     b = run_ray(probs, planners, 1, TL, 3, 2)
     strip = lambda rs: [(r["name"], n, x["status"], x["footholds"]) for r in rs for n in planners for x in r["results"][n]]  # noqa: E731
     assert strip(a) == strip(b)
+
+
+def test_goal_off_the_start_lattice_is_reached():
+    """The lattice is anchored at the start stance: from a stance 1.5 mm off it, the exact goal
+    foothold lands in a grid cell that lattice feet also occupy and must not be pruned by them."""
+    from strider_plan.scenario import load_scenario
+
+    scen = load_scenario("scenarios/rough.yaml")
+    pl = FootstepPlanner.from_scenario(scen, PlannerParams(time_limit=TL))
+    x = -0.0015
+    start = Stance(FootPose(x, 0.1185, 0.0, 0.0), FootPose(x, -0.1185, 0.0, 0.0))
+    plan = pl.plan(start, (4.0, 0.0, 0.0))
+    assert plan.status == "solved", plan.message
+    recheck(pl, plan)

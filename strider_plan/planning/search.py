@@ -186,19 +186,6 @@ def footstep_search(
         n_lat = x.size
         if g_target is not None and np.hypot(g_target.x - sx, g_target.y - sy) <= model.reach + 1e-9:
             x, y, yaw = np.append(x, g_target.x), np.append(y, g_target.y), np.append(yaw, g_target.yaw)
-            # The goal foothold pulled into the step model's box (stance frame): where the lattice,
-            # anchored at the start stance, cannot land exactly on a goal just out of reach, this
-            # candidate brings the foot within one step of it instead of leaving the search to
-            # wander through near-goal lattice nodes.
-            gx, gy = g_target.x - sx, g_target.y - sy
-            u, v = c * gx + s * gy, -s * gx + c * gy
-            cu = float(np.clip(u, -model.max_backward, model.max_forward))
-            cv = sign * float(np.clip(sign * v, model.lateral_min, model.lateral_max))
-            cyaw = syaw + float(np.clip(wrap_angle(g_target.yaw - syaw), -model.max_yaw, model.max_yaw))
-            if abs(cu - u) > 1e-9 or abs(cv - v) > 1e-9:
-                x = np.append(x, sx + c * cu - s * cv)
-                y = np.append(y, sy + s * cu + c * cv)
-                yaw = np.append(yaw, cyaw)
         # Lazy, best-first evaluation: rank every candidate by its cost and heuristic without dz
         # (known before the filter runs), then run the filter on chunks in that order until
         # enough are accepted. Most expansions evaluate one chunk, not the whole lattice.
@@ -209,9 +196,8 @@ def footstep_search(
         f_est = node.g + pre + extra_all + h_all
         order = np.argsort(f_est, kind="stable")
         order = order[np.isfinite(f_est[order])]
-        if x.size > n_lat:  # the goal candidates (exact, and pulled into reach) are evaluated first
-            first = order >= n_lat
-            order = np.concatenate([order[first], order[~first]])
+        if x.size > n_lat and n_lat in order[params.eval_chunk:]:
+            order = np.concatenate([[n_lat], order[order != n_lat]])
         got_i: list[np.ndarray] = []
         got_c: list[np.ndarray] = []
         n_got = 0
