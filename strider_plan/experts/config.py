@@ -80,8 +80,8 @@ class GaitParams:
     velocity_filter_tau: float = 0.8  #: time constant of v̄ (s)
     adapt_until: float = 0.7  #: walking footholds follow the DCM error until this swing progress
     walk_ds_recursion: bool = False  #: walking double support: exact recursion (else the anchored Hermite)
-    adapt_gain: float = 1.0  #: weight of the projected DCM error in the step adaptation
-    adapt_cop_gain: float = 0.0  #: weight of the unrealisable-ZMP term in the step adaptation
+    adapt_gain: float = 1.0  #: weight of the projected DCM error (only with adapt_predict_steps = 0)
+    adapt_predict_steps: int = 8  #: sub-steps of the LIPM prediction of the touch-down DCM error under the clipped ankle law (0: the plain projection (ξ − ξ_ref) e^{ω t_rem}, which double-counts what the ankle removes)
     cop_margin: float = 0.015  #: ZMP beyond the sole less this margin (m) triggers step adaptation
     max_adapt: float = 0.15  #: largest DCM step adaptation (m)
     touchdown_depth: float = 0.003  #: the swing reference ends this far below the target (m)
@@ -96,6 +96,11 @@ class GaitParams:
     pelvis_z_rate_down: float = 1.0  #: max lowering rate (fast: a falling reach cap must be met)
     unload_time: float = 0.08  #: the foot about to lift is unloaded over this time (s)
     load_time: float = 0.04  #: a landed foot takes up load over this time (s)
+    start_shift_time: float = 0.3  #: a walk's first swing needs this much double support after the walk command (s): the generator starts walking 0.04 s before the right lift-off (DCM still between the feet, 0.12 m off the stance sole); an earlier lift-off is skipped and the left leads 0.42 s later
+    max_lift_delay: float = 0.0  #: step mode: the longest the lift-off gate holds a swing past its phase (s); 0 = gate off (0.15 with the thresholds below did not save the noisy stepping-stone seeds 0, 1, 5, 7 and made 1 and 7 land 44–140 mm off)
+    lift_stance_load: float = 0.6  #: step mode: the stance sole must carry this fraction of the weight to lift
+    lift_dcm_tol: tuple[float, float] = (0.04, 0.015)  #: step mode: |ξ − ξ_ref| (forward, lateral in the stance-foot frame, m) allowed at lift-off: the lateral ankle authority is ±2 cm, so a lateral error e at lift-off lands as ~e·e^{ωT} ≈ 5e
+    latest_touchdown: float = 0.85  #: step mode: a delayed swing ends by this phase (leaves a double support before the next step)
     settle_time: float = 0.4  #: double support to the feet's middle when no step follows (s)
     apex_min: float = 0.05  #: swing apex above the higher of start/target (walking) (m)
 

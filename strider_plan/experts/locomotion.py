@@ -153,10 +153,14 @@ class LocomotionExpert:
         self.ds_anchor: tuple[float, np.ndarray, np.ndarray] | None = None
         self.ds_next_side: str | None = None
         self.prev_mode: Mode | None = None
+        self.walk_t0: float | None = None  #: time the current walk began (from stand or step)
         self.prev_xid_ref = np.zeros(2)
         self.pending_anchor = False
         self._next_side: str | None = None
         self.lift_pending = {side: False for side in SIDES}
+        self.lift_cross_t: dict[str, float] = {}  #: time of each pending lift-off crossing
+        self.last_dxi = np.zeros(2)  #: ξ − ξ_ref of the previous tick (the lift-off gate reads it)
+        self.lift_delays: list[float] = []  #: step-mode lift-off delays applied by the gate (s)
         self.v_avg: np.ndarray | None = None  #: low-passed pelvis velocity, heading frame
         self.z_ref: float | None = None  #: rate-limited pelvis height reference
         self.leg_scale: float | None = None  #: current leg posture stiffness scale (blended)
@@ -309,6 +313,8 @@ class LocomotionExpert:
         contact_f = sole_force
         in_contact = {s: contact_f[s] > g.touchdown_force for s in SIDES}
 
+        if mode == "walk" and self.last_mode != "walk":
+            self.walk_t0 = t
         default_rate = 1.0 / (g.gait_period if mode == "walk" else g.step_duration)
         rate = self._phase_rate(inp, t, default_rate)
         period = 1.0 / rate
@@ -322,16 +328,19 @@ class LocomotionExpert:
                 continue
             if phase_prev[side] < LIFT_OFF <= phase_now[side] and self.last_mode in ("walk", "step"):
                 self.lift_pending[side] = True
+                self.lift_cross_t[side] = t
             if not (LIFT_OFF <= phase_now[side] < TOUCH_DOWN):
                 self.lift_pending[side] = False
         if self.swing is None:
             for side in SIDES:
                 if not self.lift_pending[side]:
                     continue
+                if mode == "step" and not self._lift_ready(side, t, contact_f):
+                    continue  # timing adaptation: the double support goes on
                 self.lift_pending[side] = False
                 # a lift-off delayed by a late touch-down keeps the gait's touch-down time
                 remaining = (TOUCH_DOWN - phase_now[side]) * period
-                if remaining < g.min_swing_time:
+                if remaining < g.min_swing_time or self._too_early_in_walk(mode, t, 0.0):
                     continue
                 stance = self.feet[OTHER[side]]
                 if mode == "walk":
@@ -354,6 +363,9 @@ class LocomotionExpert:
                 late = (phase_now[side] - LIFT_OFF) * period
                 if late <= self.p.policy_dt:  # on time: keep the exact clock
                     self.swing = ActiveSwing(plan, t - late, (TOUCH_DOWN - LIFT_OFF) * period, mode)
+                elif mode == "step":  # delayed by the gate: the full swing, touch-down later
+                    self.lift_delays.append(late)
+                    self.swing = ActiveSwing(plan, t, self._delayed_step_duration(phase_now[side], period), mode)
                 else:
                     self.swing = ActiveSwing(plan, t, remaining, mode)
                 break
@@ -403,7 +415,7 @@ class LocomotionExpert:
             sw = self.swing
             s = sw.progress(t)
             if sw.mode == "walk" and s < g.adapt_until:
-                self._adapt_step(sw, xi - xi_ref, p_cmd, omega, max(sw.t_lift + sw.duration - t, 0.0))
+                self._adapt_step(sw, xi, xi_ref, p_ref, p_cmd, omega, max(sw.t_lift + sw.duration - t, 0.0))
             swing_ref = sw.plan.ref(s, 1.0 / sw.duration)
             # end below the target so the sole is loaded by the planned touch-down
             swing_ref.pos[2] -= g.touchdown_depth * float(swing_horizontal(np.clip(s, 0.0, 1.0)))
@@ -426,6 +438,7 @@ class LocomotionExpert:
             return qp.q
         q_target = predictive_pd_target(qp.q, qp.qd, sol.qdd_joints, sol.tau, self.kp, self.kd, self.p.policy_dt)
         self.debug = ExpertDebug(mode, stance, p_ref, p_cmd, xi, xi_ref, com, swing_ref, sol, a_xy)
+        self.last_dxi = xi - xi_ref
         self.prev_phase = inp.phase.copy()
         self.prev_time = t
         return q_target
@@ -470,19 +483,42 @@ class LocomotionExpert:
             out += qp.com_jacobian()[:2].T @ f_xy
         return out
 
-    def _adapt_step(self, sw: ActiveSwing, dxi: np.ndarray, p_cmd: np.ndarray, omega: float, t_rem: float) -> None:
-        """DCM step adaptation. Two parts: the DCM error projected to touch-down,
-        ``adapt_gain`` (ξ − ξ_ref) e^{ω t_rem} (the ankle feedback already removes part of it, hence a
-        gain below 1), and what the ankle cannot do: the commanded ZMP beyond the stance sole (less a
-        margin), δp, drifts the DCM by δp (e^{ω t_rem} − 1). The walking foothold moves by their sum,
-        clipped, keeping the feet from crossing."""
-        g, sm, sole = self.p.gait, self.cfg.step_model, self.cfg.feet.sole
-        st = self.feet[OTHER[sw.plan.side]]
-        rel_p = world_to_frame_xy(p_cmd, st.pos[:2], st.yaw)
+    def _predict_dcm_error(self, xi: np.ndarray, xi_ref: np.ndarray, p_ref: np.ndarray, st: FootState, omega: float, t_rem: float) -> np.ndarray:
+        """DCM error (ξ − ξ_ref) at touch-down, ``t_rem`` from now, predicted by the LIPM under the
+        expert's own ankle law: p = p_ref + (1 + k/ω)(ξ − ξ_ref) clipped to the stance sole (less
+        ``cop_margin``), ξ_ref over the constant single-support ZMP p_ref. Where the clip is inactive the
+        error decays (rate k); where it saturates it grows (rate ω): the step then adapts only by what
+        the ankle cannot remove (``GaitParams.adapt_predict_steps`` exact sub-steps)."""
+        g, sole = self.p.gait, self.cfg.feet.sole
+        n = max(1, g.adapt_predict_steps)
+        E = math.exp(omega * t_rem / n)
+        c, s_ = math.cos(st.yaw), math.sin(st.yaw)
+        ox, oy = float(st.pos[0]), float(st.pos[1])
         m = g.cop_margin
-        clipped = np.array([np.clip(rel_p[0], -sole.l_r + m, sole.l_f - m), np.clip(rel_p[1], -sole.w + m, sole.w - m)])
-        dp = frame_to_world_xy(rel_p, st.pos[:2], st.yaw) - frame_to_world_xy(clipped, st.pos[:2], st.yaw)
-        d = g.adapt_gain * dxi * np.exp(omega * t_rem) + g.adapt_cop_gain * dp * (np.exp(omega * t_rem) - 1.0)
+        xlo, xhi, ylo, yhi = -sole.l_r + m, sole.l_f - m, -sole.w + m, sole.w - m
+        k = 1.0 + g.dcm_gain / omega
+        x, y = float(xi[0]), float(xi[1])
+        xr, yr = float(xi_ref[0]), float(xi_ref[1])
+        px0, py0 = float(p_ref[0]), float(p_ref[1])
+        for _ in range(n):
+            px, py = px0 + k * (x - xr) - ox, py0 + k * (y - yr) - oy
+            fx, fy = _clip(c * px + s_ * py, xlo, xhi), _clip(-s_ * px + c * py, ylo, yhi)
+            px, py = ox + c * fx - s_ * fy, oy + s_ * fx + c * fy
+            x, y = px + (x - px) * E, py + (y - py) * E
+            xr, yr = px0 + (xr - px0) * E, py0 + (yr - py0) * E
+        return np.array([x - xr, y - yr])
+
+    def _adapt_step(self, sw: ActiveSwing, xi: np.ndarray, xi_ref: np.ndarray, p_ref: np.ndarray, p_cmd: np.ndarray, omega: float, t_rem: float) -> None:
+        """DCM step adaptation in location: the walking foothold moves by the DCM error predicted at
+        touch-down (:meth:`_predict_dcm_error`, the ankle's share removed), clipped to ``max_adapt``,
+        keeping the feet from crossing. (``adapt_predict_steps = 0``: the older projection
+        ``adapt_gain`` (ξ − ξ_ref) e^{ω t_rem}, which counts the error the ankle removes a second time.)"""
+        g, sm = self.p.gait, self.cfg.step_model
+        st = self.feet[OTHER[sw.plan.side]]
+        if g.adapt_predict_steps > 0:
+            d = self._predict_dcm_error(xi, xi_ref, p_ref, st, omega, t_rem)
+        else:
+            d = g.adapt_gain * (xi - xi_ref) * np.exp(omega * t_rem)
         n = float(np.linalg.norm(d))
         if n > g.max_adapt:
             d *= g.max_adapt / n
@@ -534,6 +570,8 @@ class LocomotionExpert:
                 if phi < LIFT_OFF:
                     t0 = (LIFT_OFF - phi) * period
                     out.append((side, t0, t0 + sw_T, self.step_target(side, feet[OTHER[side]], inp)))
+                elif self.lift_pending[side]:  # held by the lift-off gate: lifts as soon as ready
+                    out.append((side, 0.0, self._delayed_step_duration(phi, period), self.step_target(side, feet[OTHER[side]], inp)))
         elif mode == "walk":
             v = inp.command[VEL]
             # lift-off times of each leg after now (or after the current swing)
@@ -543,6 +581,8 @@ class LocomotionExpert:
                 dt0 = ((LIFT_OFF - phi) % 1.0) * period
                 if self.swing is not None and self.swing.plan.side == side:
                     dt0 = (1.0 + LIFT_OFF - phi) * period if phi >= LIFT_OFF else dt0
+                elif self.swing is None and self._too_early_in_walk(mode, t, dt0):
+                    dt0 += period  # skipped: the other leg starts the walk
                 for k in range(self.p.gait.lookahead_steps):
                     lifts.append((dt0 + k * period, side))
             lifts.sort()
@@ -553,6 +593,32 @@ class LocomotionExpert:
                 out.append((side, t0, t0 + sw_T, tgt))
                 feet[side] = tgt
         return out
+
+    def _lift_ready(self, side: str, t: float, force: dict[str, float]) -> bool:
+        """Step-mode lift-off gate (timing adaptation): the swing of ``side`` starts once the stance
+        sole carries ``lift_stance_load`` of the weight and the DCM error (previous tick, stance-foot
+        frame) is within ``lift_dcm_tol``, or once it has waited ``max_lift_delay``."""
+        g = self.p.gait
+        if t - self.lift_cross_t.get(side, t) >= g.max_lift_delay - 1e-9:
+            return True
+        st = self.feet[OTHER[side]]
+        c, s_ = math.cos(st.yaw), math.sin(st.yaw)
+        ex, ey = float(self.last_dxi[0]), float(self.last_dxi[1])
+        fwd, lat = c * ex + s_ * ey, -s_ * ex + c * ey
+        loaded = force[OTHER[side]] >= g.lift_stance_load * self.qp.mass * 9.81
+        return loaded and abs(fwd) <= g.lift_dcm_tol[0] and abs(lat) <= g.lift_dcm_tol[1]
+
+    def _delayed_step_duration(self, phi: float, period: float) -> float:
+        """Swing time of a step lifted late by the gate: the nominal swing, ending by
+        ``latest_touchdown`` of the step's phase (the double support before the next step)."""
+        g = self.p.gait
+        return max(min((TOUCH_DOWN - LIFT_OFF) * period, (g.latest_touchdown - phi) * period), g.min_swing_time)
+
+    def _too_early_in_walk(self, mode: Mode, t: float, dt_lift: float) -> bool:
+        """A walking lift-off ``dt_lift`` from now would leave less than ``GaitParams.start_shift_time``
+        of double support since the walk began: that swing is skipped (timing adaptation at a start:
+        the DCM needs that long to move over the stance foot; the other leg then leads)."""
+        return mode == "walk" and self.walk_t0 is not None and t + dt_lift - self.walk_t0 < self.p.gait.start_shift_time
 
     def _anchor_ds(self, t: float, xi: np.ndarray) -> None:
         """Start a double-support DCM interpolation at the measured ξ (re-centring)."""
