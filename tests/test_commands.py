@@ -43,7 +43,7 @@ def mixed(cfg):
             ]},
             {"type": "stand", "duration": 0.3},
         ],
-        features=[{"type": "box", "center": [0.75, 0.1], "size": [0.3, 0.2], "height": 0.06}],
+        features=[{"type": "box", "center": [0.75, 0.15], "size": [0.3, 0.3], "height": 0.06}],  # wide enough for the yaw-inflated envelope (eq. 1) of the last step
     )
     pb = KinematicPlayback(scen, cfg)
     ticks, recs, meas = [], [], []
@@ -148,10 +148,43 @@ def test_clamp_against_crossing_and_yaw(cfg):
     assert clamp_step(cfg, "right", inside) == pytest.approx(inside)
 
 
-def test_generator_clamps_a_crossing_step(cfg):
-    # a right-foot target left of the left foot: the command keeps the legs uncrossed
+def test_explicit_crossing_step_is_refused(cfg):
+    # a right-foot target left of the left foot: the planner's step checker refuses it (reach)
+    from strider_plan.commands.generator import GeneratorError
+
     scen = _flat([{"type": "footsteps", "steps": [{"side": "right", "xy": [0.1, 0.2], "yaw": 0.6}]}])
-    pb = KinematicPlayback(scen, cfg)
+    with pytest.raises(GeneratorError, match=r"cmd: tasks\.0: explicit footstep rejected .*step 0 \(right to \(0\.100, 0\.200\), yaw 0\.60\): reach"):
+        KinematicPlayback(scen, cfg).run()
+
+
+def test_explicit_step_onto_an_edge_is_refused(cfg):
+    # the left sole half over the edge of a 0.10 m block: C1 and C2 fail, and the error says so
+    from strider_plan.commands.generator import GeneratorError
+
+    scen = _flat([{"type": "footsteps", "steps": [{"side": "left", "xy": [0.25, 0.12], "yaw": 0.0}]}],
+                 features=[{"type": "box", "center": [0.45, 0.12], "size": [0.4, 0.4], "height": 0.10}])
+    with pytest.raises(GeneratorError, match=r"tasks\.0: explicit footstep rejected by the footstep planner's step checker .*c1, c2") as e:
+        KinematicPlayback(scen, cfg).run()
+    assert "left to (0.250, 0.120)" in str(e.value)
+    # the same step fully on the block is accepted, and its swing is raised to clear the block's edge
+    ok = _flat([{"type": "footsteps", "steps": [{"side": "left", "xy": [0.35, 0.12], "yaw": 0.0}]}],
+               features=[{"type": "box", "center": [0.45, 0.12], "size": [0.4, 0.4], "height": 0.10}])
+    res = KinematicPlayback(ok, cfg).run()
+    plan = res.generator.reports[0].plan
+    assert plan is not None and plan.steps[0].z == pytest.approx(0.10, abs=1e-6)
+    assert plan.steps[0].swing_height > cfg.step_model.swing_clearance
+
+
+def test_generator_clamps_a_crossing_step(cfg):
+    # a plan (from the injected planner) whose target crosses the legs: the command keeps them uncrossed
+    from strider_plan.commands.generator import explicit_plan
+    from strider_plan.planning.plan import FootPose
+
+    def crossing(scen, start, goal, planner):
+        return explicit_plan(cfg, start, [("right", FootPose(0.1, 0.2, 0.0, 0.6))], 1.0)
+
+    scen = _flat([{"type": "footsteps", "goal": [0.1, 0.1, 0.0]}])
+    pb = KinematicPlayback(scen, cfg, planner=crossing)
     seen = []
     for _ in range(80):
         tick, _ = pb.step()
@@ -180,6 +213,13 @@ def test_trash_pedal_reach_carry_place_events(cfg):
     assert all(r.ok for r in reps), [(r.index, r.message) for r in reps]
     reach = reps[1]
     assert reach.stance is not None and reach.plan is not None and len(reach.plan.steps) >= 1
+    # every step the generator emitted passes the planner's own check (one checker for all)
+    from strider_plan.planning.planner import verify_plan
+
+    checker = pb.gen.checker()
+    for i in (1, 4):
+        assert verify_plan(reps[i].plan, checker) == [], (i, verify_plan(reps[i].plan, checker))
+    assert reach.plan.steps[-1].pose == reach.stance.foot(reach.plan.steps[-1].side)
     td = [r for _, r in ticks if r.touchdown]
     assert td and max(max(r.foot_position, r.hand_position) for r in td) < TOUCHDOWN_TOL
     # the pedal step landed on the pedal top
@@ -206,19 +246,20 @@ def test_unreachable_reach_is_reported(cfg):
 
 
 def test_carry_residual_at_touchdown(cfg):
-    """A box on a table beside the path, approached along its own y axis, is carried over two
-    steps: at every touchdown the hands hold the carry pose (torso frame) within 1 cm."""
+    """A box on a table beside the path (stairs_box's), approached along its own y axis, is
+    carried over two steps back from the table: at every touchdown the hands hold the carry pose
+    (torso frame) within 1 cm."""
     scen = _flat(
         [
-            {"type": "reach", "object": "box", "grasp": "both", "posture": {"height": 0.68, "pitch": 0.15}},
+            {"type": "reach", "object": "box", "grasp": "both", "posture": {"height": 0.72, "pitch": 0.35}},
             {"type": "carry", "object": "box"},
             {"type": "footsteps", "steps": [
-                {"side": "left", "xy": [0.95, 0.55], "yaw": 1.3},
-                {"side": "right", "xy": [1.15, 0.60], "yaw": 1.3},
+                {"side": "left", "xy": [0.64, 0.33], "yaw": 1.29},
+                {"side": "right", "xy": [0.87, 0.265], "yaw": 1.29},
             ]},
         ],
-        objects=[{"name": "box", "size": [0.30, 0.30, 0.25], "mass": 1.5, "pose": [0.9, 0.85, 0.525, 0.0]}],
-        features=[{"type": "box", "center": [0.9, 0.85], "size": [0.4, 0.4], "height": 0.40}],
+        objects=[{"name": "box", "size": [0.30, 0.30, 0.25], "mass": 1.5, "pose": [0.9, 0.81, 0.675, 0.0]}],
+        features=[{"type": "box", "center": [0.9, 0.85], "size": [0.4, 0.4], "height": 0.55}],
         start=(0.5, 0.2, 1.0),  # where stairs_box's walk ends: the bearing to the box is closest to its y axis
     )
     res = KinematicPlayback(scen, cfg).run()

@@ -109,9 +109,13 @@ def test_bimanual_grasp_frames_face_the_box():
 
 
 def _check_reach(cfg, ik, scen, obj_name, grasp, robot_xy, posture):
-    hm = Terrain.from_scenario(scen).heightmap()
+    from strider_plan.planning.planner import FootstepPlanner
+    from strider_plan.planning.step_model import reason_names, side_sign
+
+    planner = FootstepPlanner.from_scenario(scen)  # the planner's own height map and checker
+    hm = planner.hm
     obj = scen.object(obj_name)
-    res = select_stance(ik, hm, obj, grasp, np.array(robot_xy), posture)
+    res = select_stance(ik, hm, obj, grasp, np.array(robot_xy), posture, checker=planner.checker)
     assert res.reachable, res.message
     st = res.stance
     filt = FootholdFilter(hm, FilterParams.from_robot(cfg))
@@ -119,6 +123,14 @@ def _check_reach(cfg, ik, scen, obj_name, grasp, robot_xy, posture):
         f, o = st.foot(side), st.foot(other)
         fr = filt.evaluate(f.x, f.y, f.yaw - o.yaw, o.yaw, o.z)
         assert bool(fr.accepted), (side, fr.reason_names())
+        # the planner's step checker accepts each stance foot as a step beside the other
+        so = np.array([o.x, o.y, o.z, o.yaw])
+        chk = planner.checker.check(so, so, side_sign(side), np.array([f.x]), np.array([f.y]), np.array([f.yaw]), with_swing=False)
+        assert bool(chk.accepted[0]), (side, reason_names(int(chk.reasons[0])))
+        assert float(chk.z[0]) == pytest.approx(f.z)
+    # the legs of the reach pose and of the swings into the stance clear the terrain
+    assert res.best.legs is not None and res.best.legs.ok, res.best.legs
+    assert res.best.swing_legs is not None and res.best.swing_legs.ok, res.best.swing_legs
     # hands reach the grasp frames: check by FK of the chosen configuration
     ik.reset(res.best.ik.q)
     for side, T in res.grasp.hands.items():
@@ -135,7 +147,7 @@ def _check_reach(cfg, ik, scen, obj_name, grasp, robot_xy, posture):
 
 def test_reach_stance_stairs_box(cfg, ik):
     scen = load_scenario(SCENARIOS / "stairs_box.yaml")
-    res = _check_reach(cfg, ik, scen, "box", "both", (0.5, 0.2), Posture(0.68, 0.0, 0.15))
+    res = _check_reach(cfg, ik, scen, "box", "both", (0.5, 0.2), Posture(0.72, 0.0, 0.35))
     # the box waits on a table beside the path: the stance keeps the soles off the table's footprint
     from strider_plan.wbik.reach import _sole_clear
     from strider_plan.wbik.solver import pose
@@ -230,3 +242,41 @@ def test_meshcat_html_recording(tmp_path):
     text = out.read_text()
     assert text.lstrip().lower().startswith("<!doctype html") or "<html" in text[:2000].lower()
     assert "animation" in text and len(text) > 1_000_000  # meshes and the animation are embedded
+
+
+def test_leg_clearance_sees_a_knee_at_a_wall(cfg, ik):
+    """Standing with the toes 2 cm from a 0.5 m block, the knee (4 cm ahead of the toes at q0)
+    is inside the margin; 20 cm back, nothing is near any leg point."""
+    from strider_plan.wbik.clearance import LegClearanceParams, leg_clearance
+
+    toe = cfg.feet.sole.l_f
+    for gap, ok in ((0.02, False), (0.20, True)):
+        scen = parse_scenario({
+            "name": "wall", "terrain": {"resolution": 0.02, "size": [3.0, 2.0], "origin": [-1.0, -1.0], "features": [
+                {"type": "box", "center": [toe + gap + 0.2, 0.0], "size": [0.4, 1.0], "height": 0.5}]}})
+        hm = Terrain.from_scenario(scen).heightmap()
+        ik.reset()  # q0 standing at the origin, facing +x
+        lc = leg_clearance(cfg, ik.frame, hm, 0.0, LegClearanceParams())
+        assert lc.ok is ok, (gap, lc)
+        if not ok:
+            assert "knee" in lc.link and lc.clearance < 0.0
+
+
+def test_reach_rejects_a_stance_whose_knee_hits_the_table(cfg, ik):
+    """The previous stairs_box table (0.40 m, box 5 cm from its edge, a crouching posture, stances
+    at most 0.45 m back): every pose the IK finds bends a knee into the table's side, so the reach
+    is unreachable and says so (it used to be chosen, and the knee pushed G1 over in MuJoCo)."""
+    from strider_plan.wbik.reach import ReachParams
+
+    scen = parse_scenario({
+        "name": "low_table", "terrain": {"resolution": 0.02, "size": [3.0, 3.0], "origin": [-1.0, -1.5], "features": [
+            {"type": "box", "center": [0.9, 0.85], "size": [0.4, 0.4], "height": 0.40}]},
+        "objects": [{"name": "box", "size": [0.30, 0.30, 0.25], "mass": 1.5, "pose": [0.9, 0.85, 0.525, 0.0]}],
+    })
+    hm = Terrain.from_scenario(scen).heightmap()
+    res = select_stance(ik, hm, scen.object("box"), "both", np.array([0.5, 0.2]), Posture(0.68, 0.0, 0.15),
+                        ReachParams(distances=(0.20, 0.25, 0.30, 0.35, 0.40, 0.45)))
+    assert not res.reachable
+    assert "legs:" in res.message and "knee_link" in res.message
+    tried = [c for c in res.candidates if c.ik is not None]
+    assert tried and all(not c.legs_clear for c in tried if c.ik.feasible)

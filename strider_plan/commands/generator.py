@@ -22,13 +22,22 @@ Switching: a mode changes only at task boundaries; walk → anything passes thro
 cycles and a stand of ``settle_time``; steps run back to back, then the generator stands for
 ``settle_time``.
 
-Tasks: ``stand``, ``walk``, ``footsteps`` (explicit ``steps`` become a plan here; a ``goal`` is
+Tasks: ``stand``, ``walk``, ``footsteps`` (explicit ``steps`` become a plan here, each step
+checked by the footstep planner's :class:`~strider_plan.planning.step_model.StepChecker`: an
+invalid one is a :class:`GeneratorError` naming the task and the rejection reasons; a ``goal`` is
 planned by :func:`plan_to_goal`, the one entry to the footstep planner), ``reach`` (reach-aware
-stance selection, the steps to that stance, then posture and hands blended to the grasp),
+stance selection judged by the same checker, the steps to that stance — the direct transfer when
+the checker accepts every step of it, else planned by the planner through the stance's footholds
+as waypoints — then posture and hands blended to the grasp),
 ``carry`` (attach event, lift to the carry pose), ``place`` (hands to the place pose, release
 event, hands back), ``clip`` (hand-pose clip while standing; a walk/footsteps task may carry a
 clip too). Posture and hand targets are blended by rate limits (``posture_rate``,
 ``hand_speed``, ``hand_turn_rate``).
+
+One height map, one checker: :meth:`CommandGenerator.footstep_planner` is the scenario's
+:class:`~strider_plan.planning.planner.FootstepPlanner` (shared with :func:`plan_to_goal`); its
+height map is :meth:`CommandGenerator.heightmap` and its ``checker`` judges every foot the
+generator places. Nothing else may place a foot.
 """
 
 from __future__ import annotations
@@ -59,7 +68,8 @@ from ..scenario import (
 from .clips import Clip, load_clip, procedural_clip
 from .state import CommandTick, Event, MeasuredState, Mode, RobotKinematics, StepRecord, SwingReference, foot_pose_of
 
-__all__ = ["GeneratorParams", "GeneratorError", "TaskReport", "CommandGenerator", "plan_to_goal", "explicit_plan", "clamp_step"]
+__all__ = ["GeneratorParams", "GeneratorError", "TaskReport", "CommandGenerator", "plan_to_goal", "scenario_planner", "checked_plan",
+           "explicit_plan", "clamp_step"]
 
 
 class GeneratorError(ValueError):
@@ -142,17 +152,15 @@ PLANNER_TIME_LIMIT = 10.0
 
 
 def plan_to_goal(scen: Scenario, start: Stance, goal: tuple[float, float, float], planner: str | None = None) -> FootstepPlan:
-    """The footstep planner (issue 3, ``strider_plan.planning``), imported on use.
+    """The footstep planner (issue 3, ``strider_plan.planning``): a plan from ``start`` to the
+    pelvis pose ``goal`` with the named planner (default: the planner's default).
 
-    Raises :class:`GeneratorError` if the planner package is missing or the plan failed.
+    Raises :class:`GeneratorError` if the plan failed.
     """
     try:
-        from ..planning.planner import FootstepPlanner, PlannerParams
-    except ImportError as e:  # pragma: no cover - depends on the planner being installed
-        raise GeneratorError(f"footsteps with a goal need the footstep planner strider_plan.planning.planner ({e})") from None
-    params = PlannerParams(time_limit=PLANNER_TIME_LIMIT) if planner is None else PlannerParams(planner=planner, time_limit=PLANNER_TIME_LIMIT)
-    fp = _planner_cache(scen, params, FootstepPlanner)
-    plan = fp.plan(start, tuple(goal))
+        plan = scenario_planner(scen).plan(start, tuple(goal), planner=planner)
+    except ValueError as e:  # an unknown planner name
+        raise GeneratorError(f"footstep planner: {e}") from None
     if plan.status != "solved":
         raise GeneratorError(f"footstep planner: no plan to {tuple(round(v, 3) for v in goal)} ({plan.status}: {plan.message})")
     return plan
@@ -161,12 +169,16 @@ def plan_to_goal(scen: Scenario, start: Stance, goal: tuple[float, float, float]
 _PLANNERS: dict = {}
 
 
-def _planner_cache(scen: Scenario, params: object, cls: type) -> object:
-    key = (id(scen), params)
-    if key not in _PLANNERS:
+def scenario_planner(scen: Scenario):
+    """The scenario's FootstepPlanner (height map, filter and step model of its robot; planner
+    time limit PLANNER_TIME_LIMIT), built once per scenario object and shared by every user."""
+    from ..planning.planner import FootstepPlanner, PlannerParams
+
+    hit = _PLANNERS.get(id(scen))
+    if hit is None or hit[0] is not scen:  # the scenario is kept, so its id is not reused meanwhile
         _PLANNERS.clear()
-        _PLANNERS[key] = cls.from_scenario(scen, params)
-    return _PLANNERS[key]
+        hit = _PLANNERS[id(scen)] = (scen, FootstepPlanner.from_scenario(scen, PlannerParams(time_limit=PLANNER_TIME_LIMIT)))
+    return hit[1]
 
 
 def clamp_step(cfg: RobotConfig, side: str, rel: np.ndarray) -> np.ndarray:
@@ -190,8 +202,37 @@ def stance_relative(target: FootPose, stance: FootPose) -> StanceRelative:
     return StanceRelative(float(xy[0]), float(xy[1]), float(target.z - stance.z), float(relative_yaw(target.yaw, stance.yaw)))
 
 
+def checked_plan(checker, start: Stance, targets: list[tuple[str, FootPose]], duration: float,
+                 keep_z: bool = False) -> tuple[FootstepPlan, list[str]]:
+    """A FootstepPlan of given footholds, in order, each judged by the planner's ``checker``
+    (step model, (C1 ∨ C2) ∧ C3 against the stance foot of the moment, swing clearance): the
+    plan takes the checker's foothold height (``keep_z``: the target's own) and swing height.
+    Returns the plan and one problem per rejected step ("step 0 (right to (0.100, 0.200), yaw
+    0.60): reach"); a plan with problems must not be executed."""
+    from ..planning.step_model import reason_names, side_sign
+
+    feet = {"left": start.left, "right": start.right}
+    steps, problems = [], []
+    for k, (side, f) in enumerate(targets):
+        stance, frm = feet["right" if side == "left" else "left"], feet[side]
+        chk = checker.check(np.array([stance.x, stance.y, stance.z, stance.yaw]), np.array([frm.x, frm.y, frm.z, frm.yaw]),
+                            side_sign(side), np.array([f.x]), np.array([f.y]), np.array([f.yaw]))
+        if not chk.accepted[0]:
+            problems.append(f"step {k} ({side} to ({f.x:.3f}, {f.y:.3f}), yaw {f.yaw:.2f}): {', '.join(reason_names(int(chk.reasons[0])))}")
+            h = checker.model.swing_clearance
+        else:
+            h = float(chk.swing_height[0])
+            if not keep_z:
+                f = FootPose(f.x, f.y, float(chk.z[0]), f.yaw)
+        steps.append(Step(side, f.x, f.y, f.z, f.yaw, stance_relative(f, stance), h, duration))  # type: ignore[arg-type]
+        feet[side] = f
+    return FootstepPlan(start, steps, "solved", 0.0, planner="explicit"), problems
+
+
 def explicit_plan(cfg: RobotConfig, start: Stance, targets: list[tuple[str, FootPose]], duration: float, clearance: float | None = None) -> FootstepPlan:
-    """A FootstepPlan of given footholds, in order (the stance alternates as the steps say)."""
+    """A FootstepPlan of given footholds, in order (the stance alternates as the steps say),
+    *unchecked*: for tests and tools that build a plan by hand. The generator never executes
+    one; it uses :func:`checked_plan` or the planner."""
     h = cfg.step_model.swing_clearance if clearance is None else clearance
     feet = {"left": start.left, "right": start.right}
     steps = []
@@ -535,7 +576,7 @@ class CommandGenerator:
         self._swing: SwingReference | None = None
         self._height_ref = "left"
         self._ik = None
-        self._hm = None
+        self._fp = None
         self._reset_step_state()
 
     # ---- helpers
@@ -593,12 +634,41 @@ class CommandGenerator:
 
         return IKParams().posture_limits
 
-    def heightmap(self):
-        if self._hm is None:
-            from ..terrain.terrain import Terrain
+    def footstep_planner(self):
+        """The scenario's footstep planner (:func:`scenario_planner`), built on first use."""
+        if self._fp is None:
+            self._fp = scenario_planner(self.scen)
+        return self._fp
 
-            self._hm = Terrain.from_scenario(self.scen).heightmap()
-        return self._hm
+    def checker(self):
+        """The footstep planner's StepChecker: the one judge of every foothold the generator emits."""
+        return self.footstep_planner().checker
+
+    def heightmap(self):
+        """The footstep planner's height map (the one the checker judges footholds on)."""
+        return self.footstep_planner().hm
+
+    def _stance_transfer(self, start: Stance, goal: Stance) -> tuple[FootstepPlan | None, str]:
+        """Steps from ``start`` to the stance ``goal``: the direct transfer (:func:`transfer_steps`)
+        when the planner's checker accepts each of its steps, else the planner's own plan through
+        the goal footholds as waypoints (last-moved foot last). (None, why) when neither works."""
+        from ..planning.planner import Waypoint
+
+        try:
+            steps = transfer_steps(self.cfg, start, goal)
+        except GeneratorError as e:
+            steps, problems = [], [str(e)]
+        else:
+            plan, problems = checked_plan(self.checker(), start, steps, self.p.step_duration)
+            if not problems:
+                return plan, ""
+        order = [s for s, _ in steps[::-1]]
+        last = list(dict.fromkeys(order + ["right", "left"]))[:2][::-1]  # each foot once, the direct transfer's last foot last
+        wps = [Waypoint(s, goal.foot(s).x, goal.foot(s).y, goal.foot(s).yaw) for s in last]  # type: ignore[arg-type]
+        plan = self.footstep_planner().plan(start, waypoints=wps)
+        if plan.status != "solved":
+            return None, f"the direct transfer fails the step checker ({'; '.join(problems)}) and the planner found none ({plan.status}: {plan.message})"
+        return plan, ""
 
     def _posture_of(self, spec: PostureSpec | None) -> np.ndarray | None:
         if spec is None:
@@ -649,7 +719,9 @@ class CommandGenerator:
         p = self.p
         self._task_clip = None
         post = self._posture_of(getattr(task, "posture", None))
-        if post is not None:
+        if post is not None and not isinstance(task, ReachTask):
+            # a reach steps to its stance at the posture held so far (a crouch while stepping swings
+            # the knee forward, e.g. into the table the object stands on); its grasp pose sets the posture
             self._posture_target = post
         if isinstance(task, StandTask):
             return [_Stand("stand", task.duration)]
@@ -669,7 +741,10 @@ class CommandGenerator:
                     if not math.isfinite(z):
                         raise GeneratorError(f"{self.scen.name}: tasks.{i}: step at {sp.xy} lies off the height map")
                     tg.append((sp.side, FootPose(float(sp.xy[0]), float(sp.xy[1]), z, float(sp.yaw))))
-                plan = explicit_plan(self.cfg, start, tg, p.step_duration)
+                plan, problems = checked_plan(self.checker(), start, tg, p.step_duration, keep_z=any(sp.z is not None for sp in task.steps))
+                if problems:
+                    raise GeneratorError(f"{self.scen.name}: tasks.{i}: explicit footstep rejected by the footstep planner's "
+                                         f"step checker — {'; '.join(problems)}")
             else:
                 assert task.goal is not None
                 plan = self.planner(self.scen, start, tuple(task.goal), task.planner)
@@ -694,7 +769,8 @@ class CommandGenerator:
 
         obj = self.scen.object(task.object)
         post = self._posture_of(task.posture)
-        res = select_stance(self.ik(), self.heightmap(), obj, task.grasp, self._pelvis_pose(fr)[:2], None if post is None else Posture.from_array(post))
+        res = select_stance(self.ik(), self.heightmap(), obj, task.grasp, self._pelvis_pose(fr)[:2], None if post is None else Posture.from_array(post),
+                            checker=self.checker())
         rep = self.reports[i]
         rep.reach = res
         if not res.reachable:
@@ -703,10 +779,13 @@ class CommandGenerator:
             return [_Stand("unreachable", self.p.settle_time)]
         assert res.best is not None and res.best.ik is not None and res.grasp is not None
         rep.stance, rep.ik = res.stance, res.best.ik
-        steps = transfer_steps(self.cfg, self._stance(fr), res.stance)
         acts: list[_Action] = []
-        if steps:
-            plan = explicit_plan(self.cfg, self._stance(fr), steps, self.p.step_duration)
+        plan, why = self._stance_transfer(self._stance(fr), res.stance)
+        if plan is None:
+            rep.ok = False
+            rep.message = f"reach '{task.object}': no valid steps to the chosen stance: {why}"
+            return [_Stand("no_transfer", self.p.settle_time)]
+        if plan.steps:
             rep.plan = plan
             acts += [_Steps("adjust", plan), _Stand("settle", self.p.settle_time)]
         hands = dict(self._hand_target)
