@@ -14,6 +14,8 @@ mapped into it from ``SimState`` (base pose and twist, joints, sole forces).
 
 from __future__ import annotations
 
+import time
+from dataclasses import dataclass
 from typing import Literal
 
 import mujoco
@@ -28,7 +30,22 @@ from .command import ExpertInput
 from .config import ExpertParams
 from .locomotion import LocomotionExpert, rotation_error
 
-__all__ = ["LowerExpertPolicy", "UpperExpertPolicy", "make_policy", "state_to_mj", "ArmIKParams"]
+__all__ = ["LowerExpertPolicy", "UpperExpertPolicy", "make_policy", "state_to_mj", "ArmIKParams", "LIVE", "TickCounter"]
+
+
+
+@dataclass
+class TickCounter:
+    """Process time spent in one expert policy's ``act`` and its number of calls."""
+
+    role: str
+    cpu_s: float = 0.0
+    ticks: int = 0
+
+
+#: The counter of every expert policy created in this process, oldest first (the seeds sweep reads
+#: the ones a run created: per-tick CPU of the experts alone).
+LIVE: list[TickCounter] = []
 
 Role = Literal["lower", "upper"]
 
@@ -61,6 +78,12 @@ class _ExpertBase:
         self.cfg = cfg
         self.bound = bind_card(_card(role), cfg)
         self.model = build_mjmodel(cfg)
+        self.counter = TickCounter(role)
+        LIVE.append(self.counter)
+
+    def _count(self, c0: float) -> None:
+        self.counter.cpu_s += time.process_time() - c0
+        self.counter.ticks += 1
 
     @property
     def card(self):
@@ -84,6 +107,7 @@ class LowerExpertPolicy(_ExpertBase):
         self.expert.reset()
 
     def act(self, obs: np.ndarray, privileged) -> np.ndarray:
+        c0 = time.process_time()
         s, c = privileged.state, privileged.command
         qpos, qvel = state_to_mj(self.cfg, self.model, s)
         self.expert.arm_target = np.asarray(s.ctrl)[self._arms]
@@ -91,7 +115,9 @@ class LowerExpertPolicy(_ExpertBase):
         forces = {side: float(s.foot_force[k, 2]) for k, side in enumerate(SIDES)}
         self.expert.holding = tuple(sorted({h for hands in c.attach.values() for h in hands}))
         q_t = self.expert.act_state(inp, float(s.t), qpos, qvel, forces, np.asarray(s.foot_force, float))
-        return self.bound.action_for(q_t[self.bound.idx])
+        out = self.bound.action_for(q_t[self.bound.idx])
+        self._count(c0)
+        return out
 
 
 class ArmIKParams:
@@ -159,6 +185,7 @@ class UpperExpertPolicy(_ExpertBase):
         return np.clip(q, lo, hi)
 
     def act(self, obs: np.ndarray, privileged) -> np.ndarray:
+        c0 = time.process_time()
         s, c = privileged.state, privileged.command
         q = self.solve_ik(s, c.hand_pos, c.hand_R)
         # gravity (and velocity) torque at the target posture over kp, so the PD settles there
@@ -170,7 +197,9 @@ class UpperExpertPolicy(_ExpertBase):
         mujoco.mj_forward(m, d)
         tau = d.qfrc_bias[self.dof]
         q_t = q + tau / self.bound.kp
-        return self.bound.action_for(q_t[self.bound.idx])
+        out = self.bound.action_for(q_t[self.bound.idx])
+        self._count(c0)
+        return out
 
 
 def make_policy(role: str, cfg: RobotConfig, **kw):

@@ -1,0 +1,179 @@
+"""``strider-plan bench seeds``: the experts over seeds of scenarios with the sim's reset noise.
+
+Each job is one ``(scenario, seed)`` run of :func:`strider_plan.sim.runner.run` with
+``--lower expert --upper expert`` and ``RunOptions.reset_noise`` = ``--reset-noise`` (the runner's
+seeded reset noise, scale 1 = joints ±0.02 rad, ±0.05 rad/s, base ±0.02 m xy, ±0.05 rad yaw,
+±0.05 m/s). Jobs run in a process pool (``--workers``). Per scenario it prints falls/N and the
+means over the runs that define them: e_2D / e_3D at touch-down (mm), wrist position MAE (cm),
+velocity-tracking error (m/s), and each expert's CPU time per 50 Hz tick (lower, upper: ms of
+process time inside its ``act``; a loaded machine inflates it). Timings are printed, never asserted.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import time
+from concurrent.futures import ProcessPoolExecutor
+from dataclasses import asdict, dataclass
+from pathlib import Path
+
+import numpy as np
+
+__all__ = ["SeedJob", "SeedResult", "run_job", "run_sweep", "summarize", "format_table", "add_arguments", "run_from_args"]
+
+#: Per-run summary keys averaged per scenario (report key → column name).
+METRICS: dict[str, str] = {
+    "e2d_mm_mean": "e2d_mm",
+    "e3d_mm_mean": "e3d_mm",
+    "wrist_pos_mae_cm": "wrist_cm",
+    "vel_err_mean": "vel_err",
+}
+
+
+@dataclass(frozen=True)
+class SeedJob:
+    scenario: str  #: scenario name (``scenarios/<name>.yaml``) or a path to a scenario file
+    seed: int
+    reset_noise: float
+    scenario_dir: str = "scenarios"
+
+
+@dataclass
+class SeedResult:
+    scenario: str
+    seed: int
+    fell: bool
+    fall_time_s: float | None
+    fall_reason: str | None
+    sim_time_s: float
+    wall_s: float
+    steps_commanded: int
+    steps_touched: int
+    metrics: dict[str, float | None]
+    expert_cpu_ms_per_tick: dict[str, float] | None  #: per role (lower, upper)
+    ticks: int
+
+
+def _scenario_path(job: SeedJob) -> Path:
+    p = Path(job.scenario)
+    if p.suffix in (".yaml", ".yml"):
+        return p
+    p = Path(job.scenario_dir) / f"{job.scenario}.yaml"
+    if not p.is_file():
+        raise FileNotFoundError(f"bench seeds: no scenario file {p} (give a name under {job.scenario_dir}/ or a .yaml path)")
+    return p
+
+
+def run_job(job: SeedJob) -> SeedResult:
+    """One run of the experts (in a worker process)."""
+    from strider_plan.experts import policy as expert_policy
+    from strider_plan.sim.runner import RunOptions, run
+
+    t0 = time.perf_counter()
+    n0 = len(expert_policy.LIVE)
+    res = run(_scenario_path(job), RunOptions(lower="expert", upper="expert", seed=job.seed, reset_noise=job.reset_noise, progress=False))
+    created = expert_policy.LIVE[n0:]
+    ticks = max((p.ticks for p in created), default=0)
+    cpu = {role: sum(p.cpu_s for p in created if p.role == role) for role in ("lower", "upper")}
+    rep, summ = res.report, res.report["summary"]
+    return SeedResult(
+        scenario=rep["scenario"],
+        seed=job.seed,
+        fell=bool(rep["fell"]),
+        fall_time_s=rep.get("fall_time_s"),
+        fall_reason=rep.get("fall_reason"),
+        sim_time_s=float(rep["sim_time_s"]),
+        wall_s=time.perf_counter() - t0,
+        steps_commanded=int(summ.get("steps_commanded") or 0),
+        steps_touched=int(summ.get("steps_touched") or 0),
+        metrics={k: summ.get(k) for k in METRICS},
+        expert_cpu_ms_per_tick={role: 1e3 * c / ticks for role, c in cpu.items()} if ticks else None,
+        ticks=ticks,
+    )
+
+
+def run_sweep(scenarios: list[str], seeds: list[int], reset_noise: float, workers: int = 1, scenario_dir: str = "scenarios") -> list[SeedResult]:
+    """All ``(scenario, seed)`` jobs, in a process pool of ``workers`` (1: in this process)."""
+    jobs = [SeedJob(s, k, reset_noise, scenario_dir) for s in scenarios for k in seeds]
+    for j in jobs:
+        _scenario_path(j)  # fail before starting any worker
+    if workers <= 1:
+        return [run_job(j) for j in jobs]
+    with ProcessPoolExecutor(max_workers=workers) as ex:
+        return list(ex.map(run_job, jobs))
+
+
+def _mean(xs: list[float | None]) -> float | None:
+    v = [float(x) for x in xs if x is not None]
+    return float(np.mean(v)) if v else None
+
+
+def summarize(results: list[SeedResult]) -> dict[str, dict]:
+    """Per scenario: runs, falls, fall seeds, metric means over the runs that define them."""
+    out: dict[str, dict] = {}
+    for name in dict.fromkeys(r.scenario for r in results):
+        rs = [r for r in results if r.scenario == name]
+        row = {
+            "runs": len(rs),
+            "falls": sum(r.fell for r in rs),
+            "fall_seeds": [r.seed for r in rs if r.fell],
+            "steps_touched": _mean([r.steps_touched for r in rs]),
+            "steps_commanded": _mean([r.steps_commanded for r in rs]),
+        }
+        for k, col in METRICS.items():
+            row[col] = _mean([r.metrics.get(k) for r in rs])
+        for role in ("lower", "upper"):
+            row[f"cpu_ms_{role}"] = _mean([r.expert_cpu_ms_per_tick[role] if r.expert_cpu_ms_per_tick else None for r in rs])
+        out[name] = row
+    return out
+
+
+def format_table(summary: dict[str, dict], reset_noise: float) -> str:
+    def f(v: float | None, fmt: str) -> str:
+        return "-" if v is None else format(v, fmt)
+
+    lines = [
+        f"reset noise x{reset_noise:g}; means over the runs that define each figure",
+        f"{'scenario':<18} {'falls':>7} {'steps':>11} {'e2d_mm':>7} {'e3d_mm':>7} {'wrist_cm':>8} {'vel_err':>7} {'cpu_lo_ms':>9} {'cpu_up_ms':>9}  fall seeds",
+    ]
+    for name, r in summary.items():
+        steps = "-" if not r["steps_commanded"] else f"{r['steps_touched']:.1f}/{r['steps_commanded']:.1f}"
+        lines.append(
+            f"{name:<18} {r['falls']:>3}/{r['runs']:<3} {steps:>11} {f(r['e2d_mm'], '.1f'):>7} {f(r['e3d_mm'], '.1f'):>7} "
+            f"{f(r['wrist_cm'], '.2f'):>8} {f(r['vel_err'], '.3f'):>7} {f(r['cpu_ms_lower'], '.2f'):>9} {f(r['cpu_ms_upper'], '.2f'):>9}  {r['fall_seeds'] or ''}"
+        )
+    return "\n".join(lines)
+
+
+def add_arguments(ap: argparse.ArgumentParser) -> None:
+    ap.add_argument("--scenarios", default="flat_walk,stepping_stones,bullet_dodge", help="comma-separated scenario names (scenarios/NAME.yaml) or .yaml paths")
+    ap.add_argument("--seeds", type=int, default=10, help="seeds 0 .. N-1")
+    ap.add_argument("--seed0", type=int, default=0, help="first seed")
+    ap.add_argument("--reset-noise", type=float, default=1.0, help="scale of the runner's reset noise (0 = deterministic reset)")
+    ap.add_argument("--workers", type=int, default=1, help="worker processes")
+    ap.add_argument("--json", type=Path, help="write per-run results and the summary here")
+
+
+def run_from_args(args: argparse.Namespace) -> int:
+    scenarios = [s.strip() for s in args.scenarios.split(",") if s.strip()]
+    if not scenarios:
+        from strider_plan.cli import UserError
+
+        raise UserError("bench seeds: --scenarios is empty")
+    seeds = list(range(args.seed0, args.seed0 + args.seeds))
+    t0 = time.perf_counter()
+    try:
+        results = run_sweep(scenarios, seeds, args.reset_noise, args.workers)
+    except FileNotFoundError as e:
+        from strider_plan.cli import UserError
+
+        raise UserError(str(e)) from None
+    summary = summarize(results)
+    print(format_table(summary, args.reset_noise))
+    print(f"{len(results)} runs in {time.perf_counter() - t0:.0f} s wall, {args.workers} worker(s)")
+    if args.json:
+        args.json.parent.mkdir(parents=True, exist_ok=True)
+        args.json.write_text(json.dumps({"reset_noise": args.reset_noise, "seeds": seeds, "summary": summary, "runs": [asdict(r) for r in results]}, indent=1))
+        print(f"json: {args.json}")
+    return 0
