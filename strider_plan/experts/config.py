@@ -41,6 +41,8 @@ class WbcParams:
 
     mu: float = 0.7  #: friction coefficient of the 4-sided pyramids (below the sim's 1.0)
     fz_min: float = 2.0  #: minimum normal force per contact point in contact (N)
+    min_total_normal: float = 0.0  #: total vertical contact force ≥ this × weight while a foot is in stance (0 = off; 0.6 as a hard constraint made stepping_stones fall earlier: seeds 0, 1, 5, 7)
+    pelvis_z_acc: tuple[float, float] = (-4.0, 4.0)  #: bounds of the pelvis-height task acceleration (m/s²): a fast-falling reference (reach cap at 1 m/s, kd 25) asked for 60–280 N of 343 N of total normal force during long step-down swings; the lateral CoM acceleration (∝ f_z) collapsed with it and the DCM ran off (stepping_stones, noisy seed 5)
     contact_kd: float = 20.0  #: contact constraint J q̈ + J̇ q̇ = -contact_kd J q̇ (1/s), removes drift
     torque_margin: float = 0.95  #: fraction of the URDF effort the QP may use
     limit_margin: float = 0.05  #: joint-range margin (rad) kept by the q̈ bounds of unconstrained joints

@@ -734,6 +734,7 @@ class LocomotionExpert:
         dz = float(np.clip(z_des - self.z_ref, -g.pelvis_z_rate_down * dt, g.pelvis_z_rate * dt))
         self.z_ref += dz
         az = wp.pelvis_z.kp * (self.z_ref - pel.pos[2]) + wp.pelvis_z.kd * (dz / dt - pel.vel[2])
+        az = _clip(float(az), *wp.pelvis_z_acc)
         tasks.append(qp.qdd_task("pelvis_z", pel.J[2:3], pel.dJqd[2:3], np.array([az]), w.pelvis_z))
         # pelvis level, heading = mean foot yaw
         yl, yr = self.feet["left"].yaw, self.feet["right"].yaw
