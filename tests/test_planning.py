@@ -247,13 +247,13 @@ def test_scenario_explicit_steps():
     scen = parse_scenario({"name": "t", "terrain": {"size": [4.0, 3.0], "origin": [-1.0, -1.5], "features": [
         {"type": "box", "center": [1.5, -0.3], "size": [0.4, 0.3], "height": 0.06}]},
         "tasks": [{"type": "walk", "to": [0.6, 0.0, 0.0]},
-                  {"type": "footsteps", "steps": [{"side": "right", "xy": [1.45, -0.3], "yaw": 0.0}, {"side": "left", "xy": [1.6, 0.1], "yaw": 0.1}]}]})
+                  {"type": "footsteps", "steps": [{"side": "right", "xy": [1.45, -0.3], "yaw": 0.0}, {"side": "left", "xy": [1.6, 0.05], "yaw": 0.1}]}]})
     pl = FootstepPlanner.from_scenario(scen, PlannerParams(time_limit=TL))
     plans, _ = plan_scenario(pl, scen)
     assert len(plans) == 1 and plans[0].status == "solved", plans[0].message
     recheck(pl, plans[0])
     assert plans[0].start == pl.stance_at((0.6, 0.0, 0.0))  # the walk task moved the stance
-    assert [(s.side, s.x, s.y) for s in plans[0].steps[-2:]] == [("right", 1.45, -0.3), ("left", 1.6, 0.1)]
+    assert [(s.side, s.x, s.y) for s in plans[0].steps[-2:]] == [("right", 1.45, -0.3), ("left", 1.6, 0.05)]
     assert plans[0].steps[-2].z == pytest.approx(0.06)
     # A pedal 0.20 m long is shorter than the inflated sole (0.216 m): the filter refuses it ...
     short = parse_scenario({"name": "p", "terrain": {"size": [4.0, 3.0], "origin": [-1.0, -1.5], "features": [

@@ -172,7 +172,7 @@ class FootholdFilter:
             for k in out:
                 out[k][sl] = res[k]
             if heights is not None:
-                heights[sl] = np.stack([np.stack(row, axis=-1) for row in res["h"]], axis=-2)
+                heights[sl] = res["h"].transpose(2, 0, 1)
         fields = {k: v.reshape(shape) for k, v in out.items()}
         return FilterResult(**fields, heights=None if heights is None else heights.reshape(shape + (n, n)))
 
@@ -185,41 +185,33 @@ class FootholdFilter:
         # Candidate centre and the stance-frame axes in cell units.
         gx, gy = (x - hm.origin[0]) * inv, (y - hm.origin[1]) * inv
         ux, uy, vx, vy = cs * inv, sn * inv, -sn * inv, cs * inv
-        dxs = [-a * self._neg[i] + b * self._pos[i] for i in range(n)]
-        dys = [c * (self._pos[k] - self._neg[k]) for k in range(n)]
-        table = hm._flat  # conservative heights, NaN at index ny·nx
-        h: list[list[np.ndarray]] = []
-        for i in range(n):
-            row_x, row_y = gx + ux * dxs[i], gy + uy * dxs[i]
-            row = []
-            for k in range(n):
-                ci = np.floor(row_x + vx * dys[k]).astype(np.int64)
-                cj = np.floor(row_y + vy * dys[k]).astype(np.int64)
-                idx = cj * nx + ci
-                idx[(ci < 0) | (ci >= nx) | (cj < 0) | (cj >= ny)] = ny * nx
-                row.append(table[idx])
-            h.append(row)
-        samples = [v for row in h for v in row]
-        hmax = np.maximum.reduce(samples)
-        hmin = np.minimum.reduce(samples)
+        # All N×N samples at once, as arrays (N, N, M): sample (i, k) sits dxs[i] along the
+        # stance frame's x axis and dys[k] along its y axis.
+        dxs = -a * self._neg[:, None] + b * self._pos[:, None]  # (N, M)
+        dys = c * (self._pos - self._neg)[:, None]  # (N, M)
+        row_x, row_y = (gx + ux * dxs)[:, None, :], (gy + uy * dxs)[:, None, :]
+        ci = np.floor(row_x + vx * dys[None, :, :]).astype(np.int64)
+        cj = np.floor(row_y + vy * dys[None, :, :]).astype(np.int64)
+        idx = cj * nx + ci
+        idx[(ci < 0) | (ci >= nx) | (cj < 0) | (cj >= ny)] = ny * nx
+        h = hm._flat[idx]  # conservative heights (N, N, M), NaN off the map
+        flat = h.reshape(n * n, -1)
+        hmax = flat.max(axis=0)
+        hmin = flat.min(axis=0)
         off_map = np.isnan(hmax)
         c1 = (hmax - hmin) <= p.eps
-        twist = np.maximum.reduce([
-            np.abs(h[i + 1][k + 1] - h[i + 1][k] - h[i][k + 1] + h[i][k]) for i in range(n - 1) for k in range(n - 1)
-        ])
+        twist = np.abs(h[1:, 1:] - h[1:, :-1] - h[:-1, 1:] + h[:-1, :-1]).reshape((n - 1) ** 2, -1).max(axis=0)
         c2 = twist <= p.eps
-        if p.c2 == "planar":
+        if p.c2 == "planar" and n > 2:
             tol = p.eps
-            ab = a + b
-            for i in range(1, n - 1):  # columns: interior x offsets, a fraction of the way from −a to b
-                fx = (a * (1 - self._neg[i]) + b * self._pos[i]) / ab
-                for k in range(n):
-                    c2 &= np.abs(h[i][k] - h[0][k] - (h[n - 1][k] - h[0][k]) * fx) <= tol
-            for k in range(1, n - 1):  # rows: interior y offsets, evenly spaced from −c to c
-                fy = k / (n - 1)
-                for i in range(n):
-                    c2 &= np.abs(h[i][k] - h[i][0] - (h[i][n - 1] - h[i][0]) * fy) <= tol
-        dz = np.add.reduce(samples) / len(samples) - stance_height
+            # Columns: interior x offsets, a fraction fx of the way from −a to b.
+            fx = (a * (1 - self._neg[1:-1, None]) + b * self._pos[1:-1, None]) / (a + b)  # (N−2, M)
+            col = np.abs(h[1:-1] - h[:1] - (h[-1:] - h[:1]) * fx[:, None, :]) <= tol
+            # Rows: interior y offsets, evenly spaced from −c to c.
+            fy = (np.arange(1, n - 1) / (n - 1))[None, :, None]
+            row = np.abs(h[:, 1:-1] - h[:, :1] - (h[:, -1:] - h[:, :1]) * fy) <= tol
+            c2 &= col.reshape(-1, col.shape[-1]).all(axis=0) & row.reshape(-1, row.shape[-1]).all(axis=0)
+        dz = np.add.reduce(flat, axis=0) / (n * n) - stance_height
         c3 = np.abs(dz) <= p.z_max
         c1 &= ~off_map
         c2 &= ~off_map
@@ -229,5 +221,5 @@ class FootholdFilter:
         reasons = np.where(shape_ok, 0, REASON_C1 | REASON_C2) | np.where(c3, 0, REASON_C3)
         reasons = np.where(off_map, reasons | REASON_OFF_MAP, reasons)
         reasons = np.where(accepted, 0, reasons)
-        z = h[n // 2][n // 2]  # the centre sample: H(x, y)
+        z = h[n // 2, n // 2]  # the centre sample: H(x, y)
         return {"accepted": accepted, "c1": c1, "c2": c2, "c3": c3, "z": z, "dz": dz, "reasons": reasons, "h": h}

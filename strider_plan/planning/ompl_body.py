@@ -66,6 +66,11 @@ class BodyPlanParams:
     spacing: float = 0.05
     #: Motion check resolution as a fraction of the validity grid cell.
     check_fraction: float = 0.5
+    #: Shortcutting of a non-anytime planner's path: "max" (OMPL's simplifyMax: every
+    #: simplification to convergence), "reduce" (one reduceVertices pass: random vertex-pair
+    #: shortcuts), "rope" (ropeShortcutPath) or "none". Rope (default): on the bench suite the
+    #: same path lengths as "max" (within 1 %) for a quarter of its state checks.
+    simplify: str = "rope"
 
 
 def plan_body_path(tm: TerrainModel, start: tuple[float, float, float], goal: tuple[float, float, float],
@@ -122,7 +127,14 @@ def plan_body_path(tm: TerrainModel, start: tuple[float, float, float], goal: tu
     path = ss.getSolutionPath()
     if not anytime:  # shortcut RRTConnect's jagged path (anytime planners already optimise length)
         simp = og.PathSimplifier(si)
-        simp.simplifyMax(path)
+        if params.simplify == "max":
+            simp.simplifyMax(path)
+        elif params.simplify == "reduce":
+            simp.reduceVertices(path)
+        elif params.simplify == "rope":
+            simp.ropeShortcutPath(path)
+        elif params.simplify != "none":
+            raise ValueError(f"unknown simplify {params.simplify!r}; choose max, reduce, rope or none")
     pts = np.array([[path.getState(i).getX(), path.getState(i).getY(), path.getState(i).getYaw()] for i in range(path.getStateCount())])
     return _densify(pts, goal, params.spacing), f"body path: OMPL {cls_name}, {checks[0]} state checks"
 

@@ -48,6 +48,18 @@ class SearchParams:
     #: Cost per metre of swing apex above the step model's base clearance (prefers footholds
     #: that need no high swing, e.g. away from the next riser).
     w_swing: float = 2.0
+    #: Cost per metre that the terrain rises above a placed foot just ahead of its sole, along
+    #: the direction it travelled (beyond `toe_tolerance`): a foot parked with its toe against a
+    #: riser cannot lift off for its next step without an apex above the step model's limit
+    #: (eq. 11's parabola is low near lift-off), so such footholds are dead ends the search would
+    #: otherwise find by backtracking (on the bench's stairs it expanded 40 nodes where every
+    #: candidate failed the swing check).
+    w_toe: float = 8.0
+    #: Shifts of the sole along the travel direction at which the rise is sampled (m).
+    toe_ahead: tuple[float, ...] = (0.01, 0.03, 0.05)
+    #: Rise ahead of the toe that costs nothing (m): the filter's ε, so slopes and rough ground
+    #: are not penalised.
+    toe_tolerance: float = 0.02
     #: Weighted-A* inflation of the lattice planner's heuristic (1 = optimal step cost).
     astar_weight: float = 3.0
     #: Greedy weight of the guided search's path-progress heuristic.
@@ -57,6 +69,16 @@ class SearchParams:
     #: Penalty per radian between a foot's yaw and the body path's heading beside it (guided), or
     #: the goal yaw (lattice): without it nothing keeps the feet facing the way they walk.
     w_heading: float = 0.1
+    #: Penalty per radian² of the same angle: mild for the small turns a bending corridor needs,
+    #: strong for feet walking crabwise (on yawed stairs a 0.85 rad offset otherwise persisted
+    #: for a dozen steps, each then a sideways shuffle).
+    w_heading_sq: float = 0.3
+    #: Over this last stretch of the body path (m) the walking direction the guided search
+    #: follows turns into the goal yaw.
+    heading_blend: float = 0.5
+    #: Heading that sets the lanes and the heading penalty of the guided search: "tangent" (the
+    #: path's walking direction) or "state" (OMPL's state yaw).
+    lane_heading: str = "tangent"
     #: Guided candidates farther than this from their lane are dropped (m).
     corridor_halfwidth: float = 0.5
     #: Candidates pushed per expansion (best by f), after the swing check.
@@ -64,6 +86,9 @@ class SearchParams:
     #: Candidates run through the filter in the first chunk (later chunks double), best-first by
     #: their pre-filter cost.
     eval_chunk: int = 96
+    #: Growth factor of the swing-check batch after a batch in which some candidates failed it
+    #: (the first batch is just the candidates still wanted).
+    swing_batch_growth: int = 4
     #: Duplicate detection grid for placed feet (m, rad).
     dedupe_xy: float = 0.02
     dedupe_yaw: float = 0.05
@@ -121,8 +146,9 @@ def lattice(model: object, params: SearchParams) -> tuple[np.ndarray, np.ndarray
     dx = np.arange(-model.max_backward, model.max_forward + 1e-9, params.dx_step)  # type: ignore[attr-defined]
     dy = np.arange(model.lateral_min, model.lateral_max + 1e-9, params.dy_step)  # type: ignore[attr-defined]
     dyaw = np.array(params.yaw_fractions) * model.max_yaw  # type: ignore[attr-defined]
-    a, b, c = np.meshgrid(dx, dy, dyaw, indexing="ij")
-    return a.ravel(), b.ravel(), c.ravel()
+    a, b, c = (v.ravel() for v in np.meshgrid(dx, dy, dyaw, indexing="ij"))
+    inside = model.reach_ok(a, b, c, np.zeros(a.shape))  # type: ignore[attr-defined]  (the ellipse cuts the box's corners)
+    return a[inside], b[inside], c[inside]
 
 
 def step_cost(chk: object, sign: float, model: object, params: SearchParams) -> np.ndarray:
@@ -130,6 +156,23 @@ def step_cost(chk: object, sign: float, model: object, params: SearchParams) -> 
     return (params.w_step + params.w_height * np.abs(np.nan_to_num(chk.dz)) + params.w_yaw * np.abs(chk.dyaw)  # type: ignore[attr-defined]
             + params.w_width * np.abs(sign * chk.dy - model.nominal_width)  # type: ignore[attr-defined]
             + params.w_backward * np.maximum(0.0, -chk.dx))  # type: ignore[attr-defined]
+
+
+def toe_rise(hm: object, sole: object, x: np.ndarray, y: np.ndarray, yaw: np.ndarray, z: np.ndarray, ux: np.ndarray, uy: np.ndarray,
+             params: SearchParams) -> np.ndarray:
+    """How far the exact terrain rises above each placed foot where its sole would be a little
+    further on along its travel direction (ux, uy) (unit vectors: the step just taken), less
+    `toe_tolerance` (m, ≥ 0): the sole's 3×3 points shifted by each of `toe_ahead`."""
+    from .swing import _sole_points
+
+    pts = _sole_points(sole)
+    c, s = np.cos(yaw)[:, None], np.sin(yaw)[:, None]
+    px = x[:, None] + c * pts[:, 0] - s * pts[:, 1]  # (M, 9)
+    py = y[:, None] + s * pts[:, 0] + c * pts[:, 1]
+    d = np.asarray(params.toe_ahead)[:, None, None]  # (D, 1, 1)
+    hz = hm.lookup_exact(px[None] + d * ux[None, :, None], py[None] + d * uy[None, :, None])  # type: ignore[attr-defined]  (D, M, 9)
+    rise = np.max(np.where(np.isnan(hz), -np.inf, hz), axis=(0, 2)) - z
+    return np.maximum(0.0, rise - params.toe_tolerance)
 
 
 def footstep_search(
@@ -209,17 +252,22 @@ def footstep_search(
             _count(rej, chk.reasons)
             ok = np.flatnonzero(chk.accepted)
             cost_sub = step_cost(chk, sign, model, params)
+            batch = params.keep_per_expansion - n_got
             while ok.size and n_got < params.keep_per_expansion:
                 # The swing check (the dearest part) runs on as many accepted candidates as are
-                # still wanted, best first; more only when some of them fail it.
-                take, ok = ok[: params.keep_per_expansion - n_got], ok[params.keep_per_expansion - n_got:]
+                # still wanted, best first; when some fail it, the next batch is `swing_batch_growth`
+                # times larger (one call on many candidates costs little more than on a few). The
+                # survivors are the first clear ones in order, whatever the batch sizes.
+                take, ok = ok[:batch], ok[batch:]
                 swh = checker.swing_heights(swing_from, x[sub[take]], y[sub[take]], chk.z[take], yaw[sub[take]])
                 clear = swh <= model.max_swing_height
-                rej["swing_collision"] += int(np.count_nonzero(~clear))
-                take = take[clear]
-                got_i.append(sub[take])
-                got_c.append((cost_sub[take], chk.z[take], swh[clear]))  # type: ignore[arg-type]
-                n_got += take.size
+                ci = np.flatnonzero(clear)[: params.keep_per_expansion - n_got]
+                used = ci[-1] + 1 if n_got + ci.size >= params.keep_per_expansion else take.size
+                rej["swing_collision"] += int(np.count_nonzero(~clear[:used]))
+                got_i.append(sub[take[ci]])
+                got_c.append((cost_sub[take[ci]], chk.z[take[ci]], swh[ci]))  # type: ignore[arg-type]
+                n_got += ci.size
+                batch = max(batch, params.keep_per_expansion) * params.swing_batch_growth
             if n_got >= params.keep_per_expansion:
                 break
         if n_got == 0:
@@ -227,6 +275,12 @@ def footstep_search(
         idx = np.concatenate(got_i)
         cost, zs, sw = (np.concatenate([cz[j] for cz in got_c]) for j in range(3))  # type: ignore[index]
         extra, h = extra_all[idx], h_all[idx]
+        if params.w_toe:
+            tx, ty = x[idx] - swing_from[0], y[idx] - swing_from[1]
+            tn = np.hypot(tx, ty)
+            short = tn < 1e-6  # a foot turned in place travels along its heading
+            tx, ty = np.where(short, np.cos(yaw[idx]), tx / np.where(short, 1.0, tn)), np.where(short, np.sin(yaw[idx]), ty / np.where(short, 1.0, tn))
+            cost = cost + params.w_toe * toe_rise(checker.hm, checker.filter.params.sole, x[idx], y[idx], yaw[idx], zs, tx, ty, params)
         f = node.g + cost + extra + h + params.w_swing * (sw - model.swing_clearance)
         keep = np.argsort(f, kind="stable")[: params.keep_per_expansion]
         if x.size > n_lat and n_lat in idx and n_lat not in idx[keep]:  # the goal foothold is always kept
@@ -273,6 +327,12 @@ def _reconstruct(nodes: list[_Node], i: int, rej: dict[str, int], expansions: in
 # ---------------------------------------------------------------------------- heuristics
 
 
+def heading_cost(dyaw: np.ndarray, params: SearchParams) -> np.ndarray:
+    """Penalty on a foot's yaw away from the heading it should face (path heading or goal yaw)."""
+    d = np.abs(wrap_angle(dyaw))
+    return params.w_heading * d + params.w_heading_sq * d * d
+
+
 def astar_heuristic(goal: GoalSpec, model: object, params: SearchParams) -> Heuristic:
     """Remaining steps ≥ (sum of each foot's distance to its goal foothold) / (2 · max_forward):
     a walking step moves one foot at most one stride, 2 · max_forward."""
@@ -288,7 +348,7 @@ def astar_heuristic(goal: GoalSpec, model: object, params: SearchParams) -> Heur
         if go is not None:
             d = d + np.hypot(other[0] - go.x, other[1] - go.y)
         ref = g if g is not None else go
-        turn = params.w_heading * np.abs(wrap_angle(yaw - ref.yaw)) if ref is not None else np.zeros(x.shape)
+        turn = heading_cost(yaw - ref.yaw, params) if ref is not None else np.zeros(x.shape)
         return scale * d, turn
 
     return h
@@ -309,6 +369,19 @@ class BodyPath:
     @property
     def length(self) -> float:
         return float(self.s[-1])
+
+    def heading(self, blend: float) -> np.ndarray:
+        """Walking direction at each point (P,), unwrapped: the polyline's tangent, turning
+        linearly into the final pose's yaw over the last `blend` metres. OMPL's own yaw is only
+        a state the body validity accepted (in an open area any yaw is), not where it walks."""
+        if len(self.xy) < 2 or self.length < 1e-9:
+            return self.yaw.copy()
+        d = np.diff(self.xy, axis=0)
+        seg = np.arctan2(d[:, 1], d[:, 0])
+        tang = np.unwrap(np.concatenate([seg[:1], seg]))
+        end = self.yaw[-1] + 2 * np.pi * np.round((tang[-1] - self.yaw[-1]) / (2 * np.pi))
+        w = np.clip((self.s - (self.length - blend)) / max(blend, 1e-9), 0.0, 1.0)
+        return (1 - w) * tang + w * end
 
 
 class LaneField:
@@ -351,7 +424,8 @@ def guided_heuristic(path: BodyPath, goal: GoalSpec, model: object, params: Sear
     stride = 2.0 * model.max_forward  # type: ignore[attr-defined]
     w2 = 0.5 * model.nominal_width  # type: ignore[attr-defined]
     scale = params.guided_weight * params.w_step / stride
-    nl = np.stack([-np.sin(path.yaw), np.cos(path.yaw)], axis=1)  # left normal at each path point
+    heading_at = path.heading(params.heading_blend) if params.lane_heading == "tangent" else path.yaw
+    nl = np.stack([-np.sin(heading_at), np.cos(heading_at)], axis=1)  # left normal at each path point
     lanes = {side: LaneField(path.xy + sgn * w2 * nl, path.s, params.corridor_halfwidth + 0.05) for side, sgn in (("left", 1.0), ("right", -1.0))}
     length = path.length
     astar = astar_heuristic(goal, model, SearchParams(astar_weight=1.0, w_step=params.w_step))
@@ -366,8 +440,8 @@ def guided_heuristic(path: BodyPath, goal: GoalSpec, model: object, params: Sear
         rem_o, _ = remaining(_other(side), np.array([other[0]]), np.array([other[1]]))
         h_goal, _ = astar(side, x, y, yaw, other)
         hv = scale * (rem_c + rem_o[0]) + h_goal
-        heading = np.interp(prog, path.s, path.yaw)
-        extra = params.w_lane * dev + params.w_heading * np.abs(wrap_angle(yaw - heading))
+        heading = np.interp(prog, path.s, heading_at)
+        extra = params.w_lane * dev + heading_cost(yaw - heading, params)
         return hv, np.where(dev <= params.corridor_halfwidth, extra, np.inf)
 
     return h

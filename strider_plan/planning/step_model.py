@@ -24,6 +24,8 @@ from .swing import required_clearance
 #: Reason bits beyond the filter's (c1 = 1, c2 = 2, c3 = 4, off_map = 8).
 REASON_REACH = 16
 REASON_SWING = 32
+#: Shapes of the horizontal reach limit (`StepModel.reach_shape`).
+REACH_SHAPES = ("box", "ellipse")
 REASON_NAMES: dict[int, str] = {**FILTER_REASON_NAMES, REASON_REACH: "reach", REASON_SWING: "swing_collision"}
 
 _NOMINAL_WIDTH_CACHE: dict[str, float] = {}
@@ -79,33 +81,79 @@ class StepModel:
     #: up the largest allowed rise (step_up 0.25 m) from near its base needs an apex well above
     #: step_up + swing_margin: 0.40 m leaves that room.
     max_swing_height: float = 0.40
+    #: Shape of the horizontal reach limit (see `reach_ok`): "box" (dx and the lateral offset
+    #: each within their bounds) or "ellipse" (the box with its outer corners rounded off, so a
+    #: long step cannot also be a wide one).
+    reach_shape: str = "box"
 
     def __post_init__(self) -> None:
         for f in fields(self):
             v = getattr(self, f.name)
+            if isinstance(v, str):
+                continue
             if not np.isfinite(v) or v < 0:
                 raise ValueError(f"step model: {f.name} must be a finite number ≥ 0, got {v}")
+        if self.reach_shape not in REACH_SHAPES:
+            raise ValueError(f"step model: reach_shape must be one of {REACH_SHAPES}, got {self.reach_shape!r}")
         if not self.lateral_min < self.nominal_width < self.lateral_max:
             raise ValueError(f"step model: nominal_width {self.nominal_width} must lie in (lateral_min, lateral_max)")
 
     @classmethod
-    def from_robot(cls, cfg: object, **overrides: float | None) -> "StepModel":
+    def from_robot(cls, cfg: object, **overrides: float | str | None) -> "StepModel":
         """The robot config's `step_model` block plus the FK stance width, then `overrides`."""
         s = cfg.step_model  # type: ignore[attr-defined]
         base = cls(s.max_forward, s.max_backward, s.lateral_min, s.lateral_max, s.max_yaw, s.step_up, s.step_down,
-                   s.swing_clearance, nominal_stance_width(cfg))
+                   s.swing_clearance, nominal_stance_width(cfg), reach_shape=s.reach_shape)
         return replace(base, **{k: v for k, v in overrides.items() if v is not None})
 
     @property
     def reach(self) -> float:
-        """Largest horizontal distance between the stance foot and a swing target (m)."""
+        """Bound on the horizontal distance between the stance foot and a swing target (m): the
+        box's corner, which the ellipse lies inside."""
         return float(np.hypot(max(self.max_forward, self.max_backward), self.lateral_max))
 
+    def _ellipse_q(self, dx: np.ndarray, dy_side: np.ndarray) -> np.ndarray:
+        """(dx / a)² + (max(0, dy_side − w) / (lateral_max − w))², a = max_forward ahead and
+        max_backward behind, w the nominal width: ≤ 1 inside the rounded reach limit."""
+        ax = np.where(dx >= 0.0, self.max_forward, max(self.max_backward, 1e-9))
+        out = np.maximum(dy_side - self.nominal_width, 0.0) / (self.lateral_max - self.nominal_width)
+        return (dx / ax) ** 2 + out**2
+
     def reach_ok(self, dx: np.ndarray, dy_side: np.ndarray, dyaw: np.ndarray, dz: np.ndarray) -> np.ndarray:
-        """Step-model limits; `dy_side` is the lateral offset toward the swing side (> 0 = legs apart)."""
-        return ((dx <= self.max_forward + 1e-9) & (dx >= -self.max_backward - 1e-9)
-                & (dy_side >= self.lateral_min - 1e-9) & (dy_side <= self.lateral_max + 1e-9)
-                & (np.abs(dyaw) <= self.max_yaw + 1e-9) & (dz <= self.step_up) & (dz >= -self.step_down))
+        """Step-model limits; `dy_side` is the lateral offset toward the swing side (> 0 = legs apart).
+
+        Box: −max_backward ≤ dx ≤ max_forward, lateral_min ≤ dy_side ≤ lateral_max,
+        |dyaw| ≤ max_yaw, −step_down ≤ dz ≤ step_up. "ellipse" adds, for targets wider than the
+        nominal stance, the quarter ellipse centred on the nominal stance (0, w) through
+        (±max_forward/backward, w) and (0, lateral_max): full reach straight ahead or straight
+        out, but a diagonal (0.40, 0.40) step — 0.57 m, which gap crossings would exploit with
+        yawed feet — is out of reach. Inward of the nominal stance the box holds (lateral_min
+        keeps the legs from crossing; narrow steps keep their full length for corridors).
+        """
+        ok = ((dx <= self.max_forward + 1e-9) & (dx >= -self.max_backward - 1e-9)
+              & (dy_side >= self.lateral_min - 1e-9) & (dy_side <= self.lateral_max + 1e-9)
+              & (np.abs(dyaw) <= self.max_yaw + 1e-9) & (dz <= self.step_up) & (dz >= -self.step_down))
+        if self.reach_shape == "ellipse":
+            ok &= self._ellipse_q(np.asarray(dx, dtype=float), np.asarray(dy_side, dtype=float)) <= 1.0 + 1e-9
+        return ok
+
+    def clamp(self, rel: np.ndarray, sign: float) -> np.ndarray:
+        """The nearest-in-spirit target inside the step model for a swing target `rel` = (x, y, z,
+        yaw) in the stance-foot frame, `sign` = side_sign(swing side): each coordinate clipped to
+        the box, then (ellipse) pulled toward the nominal stance (0, w) onto the ellipse."""
+        out = np.asarray(rel, dtype=float).copy()
+        out[0] = np.clip(out[0], -self.max_backward, self.max_forward)
+        lat = float(np.clip(sign * out[1], self.lateral_min, self.lateral_max))
+        out[2] = np.clip(out[2], -self.step_down, self.step_up)
+        out[3] = np.clip(wrap_angle(out[3]), -self.max_yaw, self.max_yaw)
+        if self.reach_shape == "ellipse":
+            q = float(self._ellipse_q(np.asarray(out[0]), np.asarray(lat)))
+            if q > 1.0:
+                k = 1.0 / np.sqrt(q)
+                out[0] *= k
+                lat = self.nominal_width + k * (lat - self.nominal_width)
+        out[1] = sign * lat
+        return out
 
 
 def reason_names(bits: int) -> list[str]:

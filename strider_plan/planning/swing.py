@@ -71,16 +71,18 @@ def _over(px: np.ndarray, py: np.ndarray, foot: np.ndarray, sole: object) -> np.
 
 
 def _obstacles(hm: object, start: np.ndarray, target: np.ndarray, sole: object, samples: int, margin: float,
-               dilate: bool = False) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+               dilate: bool = False, pts: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Swing progress s (S,), straight line of the foot heights (M, S) and the height z_ref must
     reach at each sample (M, S): the highest obstacle plus its margin, −inf without obstacles.
 
     A sole point over the lift-off or touch-down footprint needs no margin there, only to stay
     above the ground it leaves or lands on, less `FOOTPRINT_SLACK` (otherwise no finite h could
-    bring the foot down).
+    bring the foot down). `pts` (P, 2) replaces the 3×3 sole points (a subset gives a lower
+    bound of the need, point by point the same numbers).
     """
     s = np.linspace(0.0, 1.0, samples + 2)
-    pts = _sole_points(sole)
+    if pts is None:
+        pts = _sole_points(sole)
     poses = swing_poses(start, target, s)  # (M, S+2, 3)
     c, sn = np.cos(poses[..., 2:3]), np.sin(poses[..., 2:3])
     px = poses[..., 0:1] + c * pts[:, 0] - sn * pts[:, 1]
@@ -89,17 +91,39 @@ def _obstacles(hm: object, start: np.ndarray, target: np.ndarray, sole: object, 
     terrain[np.isnan(terrain)] = -np.inf
     blend = (1 - s)[None, :, None] * terrain[:, :1, :] + s[None, :, None] * terrain[:, -1:, :]
     blend = np.where(np.isfinite(blend), blend, np.inf)
-    own = _over(px, py, start, sole) | _over(px, py, target, sole)
     if dilate:  # what a sole point passes over between its neighbouring samples, too (edges are steps)
-        terrain = np.maximum(terrain, np.maximum(np.roll(terrain, 1, axis=1), np.roll(terrain, -1, axis=1)))
-        own = own | np.roll(own, 1, axis=1) | np.roll(own, -1, axis=1)
-    need = np.where(terrain > blend + OBSTACLE_TOLERANCE, terrain + np.where(own, -FOOTPRINT_SLACK, margin), -np.inf).max(axis=2)
+        terrain = _dilate_samples(terrain)
+    need = np.full(terrain.shape[:2], -np.inf)
+    # Only swings with a point above its blend have obstacles; the footprint test runs on those.
+    above = terrain > blend + OBSTACLE_TOLERANCE
+    rows = np.flatnonzero(above.any(axis=(1, 2)))
+    if rows.size:
+        pr, qr = px[rows], py[rows]
+        own = _over(pr, qr, start[rows], sole) | _over(pr, qr, target[rows], sole)
+        if dilate:
+            own = _dilate_samples(own)
+        tr = terrain[rows]
+        need[rows] = np.where(above[rows], tr + np.where(own, -FOOTPRINT_SLACK, margin), -np.inf).max(axis=2)
     line = (1 - s)[None, :] * start[:, 2:3] + s[None, :] * target[:, 2:3]
     return s[1:-1], line[:, 1:-1], need[:, 1:-1]
 
 
+def _dilate_samples(a: np.ndarray) -> np.ndarray:
+    """Each interior sample (axis 1) combined (max / or) with its two neighbours; the two end
+    samples, which the callers drop, keep their own value."""
+    out = a.copy()
+    mid = out[:, 1:-1]
+    if a.dtype == bool:
+        mid |= a[:, :-2]
+        mid |= a[:, 2:]
+    else:
+        np.maximum(mid, a[:, :-2], out=mid)
+        np.maximum(mid, a[:, 2:], out=mid)
+    return out
+
+
 def required_clearance(hm: object, start: np.ndarray, target: np.ndarray, sole: object, base: float, margin: float,
-                       samples: int = SWING_SAMPLES) -> np.ndarray:
+                       samples: int = SWING_SAMPLES, screen_above: float | None = None) -> np.ndarray:
     """Eq. 11's h for each swing from `start` to `target` ((M, 4) arrays of x, y, z, yaw): the
     base clearance, raised until z_ref(s) clears every obstacle under the sole by `margin`.
 
@@ -108,11 +132,32 @@ def required_clearance(hm: object, start: np.ndarray, target: np.ndarray, sole: 
     a drop is none. At such a sample z_ref(s) ≥ obstacle + margin needs
     h ≥ (obstacle + margin − line(s)) / (4 s (1 − s)). Each sample takes the highest terrain of
     its two neighbouring samples as well, so an edge crossed between samples is not missed.
+
+    With `screen_above` (a limit, e.g. the highest allowed apex), the sole's front row is checked
+    first: its h is a lower bound of the full one, so a swing whose front row alone needs more
+    than the limit is returned with that bound (still above the limit) and the full 3×3 check
+    runs only on the rest. Swings at or below the limit get the exact h either way.
     """
     start, target = np.atleast_2d(start), np.atleast_2d(target)
-    s, line, need = _obstacles(hm, start, target, sole, samples, margin, dilate=True)
+    if screen_above is not None and start.shape[0] > 1:
+        h = _clearance(hm, start, target, sole, base, margin, samples, _front_points(sole))
+        rest = np.flatnonzero(h <= screen_above)
+        if rest.size:
+            h[rest] = _clearance(hm, start[rest], target[rest], sole, base, margin, samples, None)
+        return h
+    return _clearance(hm, start, target, sole, base, margin, samples, None)
+
+
+def _clearance(hm: object, start: np.ndarray, target: np.ndarray, sole: object, base: float, margin: float, samples: int,
+               pts: np.ndarray | None) -> np.ndarray:
+    s, line, need = _obstacles(hm, start, target, sole, samples, margin, dilate=True, pts=pts)
     h = (need - line) / (4.0 * s * (1.0 - s))[None, :]
     return np.maximum(base, h.max(axis=1, initial=-np.inf))
+
+
+def _front_points(sole: object) -> np.ndarray:
+    """The front row of `_sole_points` (toe: where a swing meets a riser)."""
+    return _sole_points(sole)[6:]
 
 
 def swing_min_clearance(hm: object, start: np.ndarray, target: np.ndarray, sole: object, h: np.ndarray, margin: float,

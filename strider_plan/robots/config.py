@@ -222,6 +222,9 @@ class StepModelConfig(_Model):
     step_up: float = Field(ge=0.0, description="max rise of the swing foot (m)")
     step_down: float = Field(ge=0.0, description="max drop of the swing foot (m)")
     swing_clearance: float = Field(gt=0.0, description="swing apex height h_clear (m)")
+    reach_shape: Literal["box", "ellipse"] = Field(
+        "box", description="horizontal reach limit: 'box' (x and y bounds alone) or 'ellipse' (outer corners rounded: "
+        "beyond the nominal stance width, (x/max_forward)^2 + ((|y|-w)/(lateral_max-w))^2 <= 1; max_backward behind)")
 
     @model_validator(mode="after")
     def _lateral_order(self) -> "StepModelConfig":

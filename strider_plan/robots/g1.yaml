@@ -142,6 +142,9 @@ step_model:
   step_up: 0.25
   step_down: 0.25
   swing_clearance: 0.08
+  # Rounded reach: a full 0.40 m stride straight ahead, 0.40 m apart straight out, but not both
+  # at once (beyond the nominal width the target stays inside the quarter ellipse through them).
+  reach_shape: ellipse
 
 mujoco:
   timestep: 0.002
