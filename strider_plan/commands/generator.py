@@ -108,6 +108,17 @@ class GeneratorParams:
     hand_turn_rate: float = 1.5
     #: Hold (s) once posture and hands have reached a reach/place pose.
     grasp_hold: float = 0.5
+    #: Hold (s) once a carry has lifted the object to the carry pose, before the next task: the lower
+    #: policy's load estimate settles on the new weight before a step shifts it onto one foot.
+    carry_hold: float = 1.0
+    #: A carry first lifts the grasped object straight up by this much (m, world z), then brings it
+    #: to the carry pose: it leaves the surface it stood on before it moves across it.
+    carry_lift: float = 0.10
+    #: The bimanual carry pose is raised (torso z, standing posture) until the object's bottom is
+    #: this far (m) above the highest terrain under its footprint at pick-up: a box taken from a
+    #: table is not carried along the table's edge. In MuJoCo (stairs_box) 5 cm was used up by the
+    #: arms' tracking sag under the load (~2 cm), the weld's sag (~1.7 cm) and the box's tilt (~1 cm).
+    carry_clearance: float = 0.10
     #: Bimanual carry: the object's centre in the torso frame (m); the grasp frame (x along the approach) along the torso's axes.
     carry_offset: tuple[float, float, float] = (0.32, 0.0, -0.12)
     #: One-hand carry: the hand at its q0 torso-frame position plus this offset (m; y toward the
@@ -147,8 +158,11 @@ class TaskReport:
 # --------------------------------------------------------------------------- plans
 
 
-#: Wall-clock budget (s) of one planner call from the generator.
+#: Budget (s) of one planner call from the generator, on this process's CPU clock: the simulation
+#: waits for the plan, and on a shared machine wall time measures the neighbours' load (stairs_box's
+#: course from the sideways reach stance needs ~4-5 s of CPU with rrtconnect at 89bdc7a).
 PLANNER_TIME_LIMIT = 10.0
+PLANNER_CLOCK = "cpu"
 
 
 def plan_to_goal(scen: Scenario, start: Stance, goal: tuple[float, float, float], planner: str | None = None) -> FootstepPlan:
@@ -171,13 +185,13 @@ _PLANNERS: dict = {}
 
 def scenario_planner(scen: Scenario):
     """The scenario's FootstepPlanner (height map, filter and step model of its robot; planner
-    time limit PLANNER_TIME_LIMIT), built once per scenario object and shared by every user."""
+    time limit PLANNER_TIME_LIMIT on PLANNER_CLOCK), built once per scenario object and shared by every user."""
     from ..planning.planner import FootstepPlanner, PlannerParams
 
     hit = _PLANNERS.get(id(scen))
     if hit is None or hit[0] is not scen:  # the scenario is kept, so its id is not reused meanwhile
         _PLANNERS.clear()
-        hit = _PLANNERS[id(scen)] = (scen, FootstepPlanner.from_scenario(scen, PlannerParams(time_limit=PLANNER_TIME_LIMIT)))
+        hit = _PLANNERS[id(scen)] = (scen, FootstepPlanner.from_scenario(scen, PlannerParams(time_limit=PLANNER_TIME_LIMIT, clock=PLANNER_CLOCK)))
     return hit[1]
 
 
@@ -469,6 +483,8 @@ class _Pose(_Action):
     #: The planned whole-body joints of the pose (cfg.joints order) and pelvis orientation, or None.
     joints: np.ndarray | None = None
     pelvis_R: np.ndarray | None = None
+    #: These hands become the carry pose (held through the following tasks until a place).
+    carry: bool = False
     _held: float = 0.0
     _t: float = 0.0
 
@@ -477,6 +493,8 @@ class _Pose(_Action):
             g._posture_target = self.posture.copy()
         if self.hands is not None:
             g._hand_target = {s: T.copy() for s, T in self.hands.items()}
+            if self.carry:
+                g._carry = {s: T.copy() for s, T in self.hands.items()}
         g._com_target = None if self.com_xy is None else np.asarray(self.com_xy, dtype=float).copy()
         g._ref_joints = None if self.joints is None else np.asarray(self.joints, dtype=float).copy()
         g._ref_pelvis_R = None if self.pelvis_R is None else np.asarray(self.pelvis_R, dtype=float).copy()
@@ -586,6 +604,8 @@ class CommandGenerator:
 
         m = _M(np.array([0.0, 0.0, self.cfg.pelvis_height]), np.array([1.0, 0.0, 0.0, 0.0]), self.cfg.q0_vector)
         fr = self.kin.frames(m)
+        #: Torso (trunk frame) height above the soles at q0 standing.
+        self._trunk_z0 = float(fr["trunk"][2, 3] - min(fr["left_foot"][2, 3], fr["right_foot"][2, 3]))
         return {s: np.linalg.inv(fr["trunk"]) @ fr[f"{s}_hand"] for s in SIDES}
 
     def _reset_step_state(self) -> None:
@@ -809,6 +829,7 @@ class CommandGenerator:
         if len(g.hands) > 1:
             T_tg = np.eye(4)
             T_tg[:3, 3] = self.p.carry_offset
+            T_tg[2, 3] = max(T_tg[2, 3], self._carry_height(task.object, g, fr))
             for s, H in g.hands_in_approach().items():
                 hands[s] = T_tg @ H
         else:
@@ -817,8 +838,30 @@ class CommandGenerator:
             off = np.array(self.p.carry_hand_offset) * np.array([1.0, 1.0 if s == "right" else -1.0, 1.0])
             H[:3, 3] = self._hand_nominal[s][:3, 3] + off
             hands[s] = H
-        self._carry = {s: T.copy() for s, T in hands.items()}
-        return [_Emit("attach", ev), _Pose("lift", self._nominal_posture.copy(), hands, 0.2, None)]
+        # lift straight up first (world z in the torso frame as measured now), posture unchanged
+        lifted = dict(self._hand_target)
+        up = fr["trunk"][:3, :3].T @ np.array([0.0, 0.0, self.p.carry_lift])
+        for s in g.hands:
+            lifted[s] = self._hand_target[s].copy()
+            lifted[s][:3, 3] += up
+        return [_Emit("attach", ev), _Pose("lift", None, lifted, 0.0, None, carry=True),
+                _Pose("carry", self._nominal_posture.copy(), hands, self.p.carry_hold, None, carry=True)]
+
+    def _carry_height(self, name: str, g, fr: dict) -> float:
+        """Torso-frame z of the grasp frame at which ``name``'s bottom clears the highest terrain
+        under its footprint by ``carry_clearance`` with the robot standing at its nominal posture
+        on its lower foot."""
+        from ..wbik.grasp import object_pose
+
+        obj = self.scen.object(name)
+        size = np.asarray(obj.size, dtype=float)
+        T_o = object_pose(obj)
+        hm = self.heightmap()
+        u, v = np.meshgrid(np.linspace(-0.5, 0.5, 7) * size[0], np.linspace(-0.5, 0.5, 7) * size[1])
+        pts = T_o[:2, :2] @ np.stack([u.ravel(), v.ravel()]) + T_o[:2, 3:4]
+        top = float(np.nanmax(hm.lookup_exact(pts[0], pts[1])))
+        sole = min(fr["left_foot"][2, 3], fr["right_foot"][2, 3])
+        return top + self.p.carry_clearance + 0.5 * size[2] - (sole + self._trunk_z0)
 
     def _expand_place(self, i: int, task: PlaceTask, fr: dict) -> list[_Action]:
         from dataclasses import replace
