@@ -75,8 +75,9 @@ class BodyPlanParams:
 
 def plan_body_path(tm: TerrainModel, start: tuple[float, float, float], goal: tuple[float, float, float],
                    planner: str = "rrtconnect", params: BodyPlanParams = BodyPlanParams(),
-                   clock: Callable[[], float] = time.perf_counter) -> tuple[BodyPath | None, str]:
-    """A valid SE(2) pelvis path from `start` to `goal` (x, y, yaw), or (None, why)."""
+                   clock: Callable[[], float] = time.perf_counter, region: np.ndarray | None = None) -> tuple[BodyPath | None, str]:
+    """A valid SE(2) pelvis path from `start` to `goal` (x, y, yaw), or (None, why). With
+    `region` (a block mask, `TerrainModel.region`) the pelvis also stays over it."""
     from ompl import base as ob
     from ompl import geometric as og
 
@@ -84,8 +85,9 @@ def plan_body_path(tm: TerrainModel, start: tuple[float, float, float], goal: tu
     if planner not in PLANNERS:
         raise ValueError(f"unknown OMPL planner {planner!r}; choose from {sorted(PLANNERS)}")
     cls_name, anytime = PLANNERS[planner]
+    body_ok = tm.body_checker(region)
     for name, pose in (("start", start), ("goal", goal)):
-        if not tm.body_ok(*pose):
+        if not body_ok(*pose):
             return None, f"body {name} pose {tuple(round(v, 3) for v in pose)} has no steppable footholds near both feet"
     space = ob.SE2StateSpace()
     bounds = ob.RealVectorBounds(2)
@@ -97,7 +99,6 @@ def plan_body_path(tm: TerrainModel, start: tuple[float, float, float], goal: tu
     space.setBounds(bounds)
     ss = og.SimpleSetup(space)
     checks = [0]
-    body_ok = tm.body_ok
 
     def valid(s: object) -> bool:
         checks[0] += 1

@@ -218,10 +218,12 @@ class FootstepPlanner:
         sp = p.search
         lattice_h = astar_heuristic(spec, self.model, sp)
         if p.planner == "astar":
-            return footstep_search(self.checker, stance, spec, lattice_h, sp, deadline, sides, rejections=rej, clock=clock), "A* footstep lattice"
+            res = footstep_search(self.checker, stance, spec, lattice_h, sp, deadline, sides, rejections=rej, clock=clock)
+            return res, f"A* footstep lattice ({res.expansions} expansions)"
         body_start = _body_of(stance)
+        region = self.terrain.region([(f.x, f.y, f.z) for f in (stance.left, stance.right)])
         path, msg = plan_body_path(self.terrain, body_start, body_goal, p.planner,
-                                   replace(p.body, time_budget=min(p.body.time_budget, max(0.0, deadline - clock()))), clock)
+                                   replace(p.body, time_budget=min(p.body.time_budget, max(0.0, deadline - clock()))), clock, region)
         if path is not None:
             self.body_paths.append(path)
             now = clock()

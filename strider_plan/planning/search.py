@@ -151,6 +151,13 @@ def lattice(model: object, params: SearchParams) -> tuple[np.ndarray, np.ndarray
     return a[inside], b[inside], c[inside]
 
 
+def _pre_cost(dx: np.ndarray | float, dy_side: np.ndarray | float, dyaw: np.ndarray | float, model: object, params: SearchParams) -> np.ndarray:
+    """The part of `step_cost` known before the filter runs (everything but the height change),
+    from stance-frame offsets (`dy_side` toward the swing side)."""
+    return (params.w_step + params.w_yaw * np.abs(dyaw) + params.w_width * np.abs(dy_side - model.nominal_width)  # type: ignore[attr-defined]
+            + params.w_backward * np.maximum(0.0, -np.asarray(dx)))
+
+
 def step_cost(chk: object, sign: float, model: object, params: SearchParams) -> np.ndarray:
     """Cost of each candidate step (vector), from its stance-frame offsets."""
     return (params.w_step + params.w_height * np.abs(np.nan_to_num(chk.dz)) + params.w_yaw * np.abs(chk.dyaw)  # type: ignore[attr-defined]
@@ -190,6 +197,7 @@ def footstep_search(
     """Best-first search from `start` until `goal` holds; `deadline` is a time on `clock`."""
     model = checker.model
     ldx, ldy, ldyaw = lattice(model, params)
+    lattice_pre = _pre_cost(ldx, ldy, ldyaw, model, params)  # the same for every node
     rej = rejections if rejections is not None else {}
     for name in REASON_NAMES.values():
         rej.setdefault(name, 0)
@@ -232,9 +240,10 @@ def footstep_search(
         # Lazy, best-first evaluation: rank every candidate by its cost and heuristic without dz
         # (known before the filter runs), then run the filter on chunks in that order until
         # enough are accepted. Most expansions evaluate one chunk, not the whole lattice.
-        dxw, dyw = x - sx, y - sy
-        pre = (params.w_step + params.w_yaw * np.abs(wrap_angle(yaw - syaw)) + params.w_width * np.abs(sign * (-s * dxw + c * dyw) - model.nominal_width)
-               + params.w_backward * np.maximum(0.0, -(c * dxw + s * dyw)))
+        pre = lattice_pre
+        if x.size > n_lat:  # the goal foothold's offsets in the stance-foot frame
+            gdx, gdy = g_target.x - sx, g_target.y - sy  # type: ignore[union-attr]
+            pre = np.append(pre, _pre_cost(c * gdx + s * gdy, sign * (-s * gdx + c * gdy), float(wrap_angle(g_target.yaw - syaw)), model, params))  # type: ignore[union-attr]
         h_all, extra_all = heuristic(side, x, y, yaw, stance)
         f_est = node.g + pre + extra_all + h_all
         order = np.argsort(f_est, kind="stable")

@@ -44,12 +44,21 @@ OBSTACLE_TOLERANCE = 0.01
 FOOTPRINT_SLACK = 0.02
 
 
+_SOLE_POINTS: dict[tuple[float, float, float], np.ndarray] = {}
+
+
 def _sole_points(sole: object) -> np.ndarray:
-    """3×3 points spanning the sole rectangle in the foot frame (rear, middle, front × right, centre, left)."""
-    xs = np.array([-sole.l_r, 0.5 * (sole.l_f - sole.l_r), sole.l_f])  # type: ignore[attr-defined]
-    ys = np.array([-sole.w, 0.0, sole.w])  # type: ignore[attr-defined]
-    gx, gy = np.meshgrid(xs, ys, indexing="ij")
-    return np.stack([gx.ravel(), gy.ravel()], axis=1)
+    """3×3 points spanning the sole rectangle in the foot frame (rear, middle, front × right,
+    centre, left); cached per sole (read-only)."""
+    key = (float(sole.l_r), float(sole.l_f), float(sole.w))  # type: ignore[attr-defined]
+    pts = _SOLE_POINTS.get(key)
+    if pts is None:
+        xs = np.array([-key[0], 0.5 * (key[1] - key[0]), key[1]])
+        ys = np.array([-key[2], 0.0, key[2]])
+        gx, gy = np.meshgrid(xs, ys, indexing="ij")
+        pts = _SOLE_POINTS[key] = np.stack([gx.ravel(), gy.ravel()], axis=1)
+        pts.flags.writeable = False
+    return pts
 
 
 def swing_poses(start: np.ndarray, target: np.ndarray, s: np.ndarray) -> np.ndarray:

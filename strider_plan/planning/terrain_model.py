@@ -8,6 +8,8 @@
    steppability map dilated by a rectangle of ± `foot_reach_along` along ψ and ± `foot_reach_across`
    across it. So the body may pass over a pit where only stones are steppable, or over a strip
    narrower than a step, while the feet land elsewhere — "the ground under the pelvis" never counts.
+   Per query, `region` also keeps the pelvis within two blocks of footholds reachable from the
+   start (shape alone would let it cross a gap's flat floor 1 m down).
 3. A reachability relaxation (`components`) that certifies `no_plan` quickly: coarse blocks of
    steppable cells joined when a step could link any foothold of one to any of the other (centres
    within the step model's reach plus the block diagonal, height intervals within C3's z_max).
@@ -19,6 +21,7 @@ from __future__ import annotations
 
 import time
 from dataclasses import dataclass
+from typing import Callable
 
 import numpy as np
 from scipy import ndimage
@@ -43,6 +46,11 @@ class TerrainModelParams:
     foot_reach_across: float = 0.06
     #: Blocks of the reachability relaxation, in steppability cells per side.
     block: int = 2
+    #: Dilation (blocks, 0.08 m each at the defaults) of the region the pelvis may cross
+    #: (`TerrainModel.region`): 2 bridges the unsteppable band round a crossable gap (the gap plus
+    #: about a sole each side, ≈ 0.3 m) and the space between stepping stones, and keeps the
+    #: pelvis off a gap floor 0.2 m beside a corridor.
+    region_dilate: int = 2
 
 
 class TerrainModel:
@@ -65,6 +73,7 @@ class TerrainModel:
         self.shape_ok = (res.c1 | res.c2) & np.isfinite(res.z)  # (K, ny, nx)
         self.mean_height = res.dz  # stance height 0: the patch mean
         self.body_valid = np.stack([self._body_valid(i) for i in range(k)])
+        self._valid_lists = self.body_valid.tolist()  # for `body_checker`
         self._reach_graph()
         self.build_time_s = time.perf_counter() - t0
 
@@ -102,6 +111,30 @@ class TerrainModel:
         j = np.floor((np.asarray(y) - self.origin[1]) / r).astype(np.int64)
         inside = (i >= 0) & (i < self.nx) & (j >= 0) & (j < self.ny)
         return np.clip(i, 0, self.nx - 1), np.clip(j, 0, self.ny - 1), inside
+
+    def body_checker(self, region: np.ndarray | None = None) -> Callable[[float, float, float], bool]:
+        """`body_ok` as a closure over nested lists (OMPL calls it per state, so Python-level
+        indexing beats numpy scalar access), optionally also requiring the pelvis inside
+        `region` (a block mask from `region`)."""
+        x0, y0 = self.origin
+        r, nx, ny = self.params.resolution, self.nx, self.ny
+        k_step, k_n = 2 * np.pi / self.params.yaw_bins, self.params.yaw_bins
+        valid = self._valid_lists
+        if region is None:
+            def ok(x: float, y: float, yaw: float) -> bool:
+                i, j = int((x - x0) / r), int((y - y0) / r)
+                return 0 <= i < nx and 0 <= j < ny and valid[int(round(yaw / k_step)) % k_n][j][i]
+            return ok
+        inv_b = 1.0 / self.block_size
+        nyb, nxb = region.shape
+        allowed = region.tolist()
+
+        def ok_in(x: float, y: float, yaw: float) -> bool:
+            i, j = int((x - x0) / r), int((y - y0) / r)
+            ib, jb = int((x - x0) * inv_b), int((y - y0) * inv_b)
+            return (0 <= i < nx and 0 <= j < ny and 0 <= ib < nxb and 0 <= jb < nyb and allowed[jb][ib]
+                    and valid[int(round(yaw / k_step)) % k_n][j][i])
+        return ok_in
 
     def body_ok(self, x: float, y: float, yaw: float) -> bool:
         """Body-pose validity for OMPL (scalar, called per state)."""
@@ -181,6 +214,28 @@ class TerrainModel:
             near = near[(self._block_lo_flat[near] - z <= zmax) & (z - self._block_hi_flat[near] <= zmax)]
         labels = self.labels_c3 if with_c3 else self.labels_xy
         return set(np.unique(labels[near]).tolist())
+
+    def region(self, starts: list[tuple[float, float, float]], dilate_blocks: int | None = None) -> np.ndarray:
+        """Blocks (ny_b, nx_b) in a C3 component one step from any start foot, dilated by
+        `dilate_blocks` (default `TerrainModelParams.region_dilate`): where the pelvis may go.
+
+        The body-validity map knows only the footholds' shape, so a gap's flat floor 1 m down is
+        as valid as the corridor beside it and OMPL happily routes the pelvis over it; keeping
+        the pelvis over (or within a block or two of) footholds reachable from the start keeps
+        the body path on the walkable surface. The dilation bridges gaps a step can cross and
+        the space between stepping stones."""
+        d = self.params.region_dilate if dilate_blocks is None else dilate_blocks
+        comps: set[int] = set()
+        for sx, sy, sz in starts:
+            comps |= self.near_components(sx, sy, sz, with_c3=True)
+        jj, ii = np.nonzero(self.block_ok)
+        mask = np.zeros(self.block_ok.shape, bool)
+        if comps:
+            keep = np.isin(self.labels_c3, np.fromiter(comps, np.int64))
+            mask[jj[keep], ii[keep]] = True
+        if d > 0:
+            mask = ndimage.binary_dilation(mask, structure=np.ones((3, 3), bool), iterations=d)
+        return mask
 
     def connected(self, starts: list[tuple[float, float, float]], goal: tuple[float, float, float], with_c3: bool = True) -> bool:
         """Whether the relaxation links any start foot to a foothold one step from `goal`, or a
