@@ -20,5 +20,6 @@ tasks:
   - {type: walk, to: [0.5, 0.2, 1.0], speed: 0.3}
   - {type: reach, object: box, grasp: both, posture: {height: 0.72, pitch: 0.35}}   # lean more than squat: the knees stay off the table
   - {type: carry, object: box}
+  - {type: walk, to: [0.75, 0.05, 0.0], speed: 0.2}   # back away from the table, turning to face the stairs
   - {type: footsteps, goal: [4.3, 0.0, 0.0]}
   - {type: stand, duration: 1.0}

@@ -148,13 +148,20 @@ def test_clamp_against_crossing_and_yaw(cfg):
     assert clamp_step(cfg, "right", inside) == pytest.approx(inside)
 
 
-def test_explicit_crossing_step_is_refused(cfg):
-    # a right-foot target left of the left foot: the planner's step checker refuses it (reach)
-    from strider_plan.commands.generator import GeneratorError
+def test_explicit_crossing_step_goes_through_the_planner(cfg):
+    # a right-foot target left of the left foot: the step checker refuses it as one step (reach),
+    # so the planner places it as a waypoint, moving the left foot out of the way first
+    from strider_plan.planning.planner import verify_plan
 
     scen = _flat([{"type": "footsteps", "steps": [{"side": "right", "xy": [0.1, 0.2], "yaw": 0.6}]}])
-    with pytest.raises(GeneratorError, match=r"cmd: tasks\.0: explicit footstep rejected .*step 0 \(right to \(0\.100, 0\.200\), yaw 0\.60\): reach"):
-        KinematicPlayback(scen, cfg).run()
+    res = KinematicPlayback(scen, cfg).run()
+    assert res.done and res.tasks[0].ok
+    gen = res.generator
+    plan = gen.reports[0].plan
+    assert plan.planner != "explicit" and len(plan.steps) >= 2
+    last = plan.steps[-1]
+    assert (last.side, last.x, last.y, last.yaw) == ("right", 0.1, 0.2, 0.6)
+    assert verify_plan(plan, gen.checker()) == []
 
 
 def test_explicit_step_onto_an_edge_is_refused(cfg):

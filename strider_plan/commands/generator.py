@@ -23,8 +23,10 @@ cycles and a stand of ``settle_time``; steps run back to back, then the generato
 ``settle_time``.
 
 Tasks: ``stand``, ``walk``, ``footsteps`` (explicit ``steps`` become a plan here, each step
-checked by the footstep planner's :class:`~strider_plan.planning.step_model.StepChecker`: an
-invalid one is a :class:`GeneratorError` naming the task and the rejection reasons; a ``goal`` is
+checked by the footstep planner's :class:`~strider_plan.planning.step_model.StepChecker`; steps
+the checker rejects from the stance as measured are placed by the planner as waypoints, with the
+steps in between it needs; where it cannot, a :class:`GeneratorError` names the task, the
+rejection reasons and the planner's; a ``goal`` is
 planned by :func:`plan_to_goal`, the one entry to the footstep planner), ``reach`` (reach-aware
 stance selection judged by the same checker, the steps to that stance — the direct transfer when
 the checker accepts every step of it, else planned by the planner through the stance's footholds
@@ -51,6 +53,7 @@ import pinocchio as pin
 
 from ..frames import frame_to_world_xy, relative_yaw, rot_z, world_to_frame_xy, wrap_angle, yaw_of_mat
 from ..planning.plan import FootPose, FootstepPlan, Stance, StanceRelative, Step
+from ..planning.planner import Waypoint
 from ..planning.swing import LIFT_OFF, TOUCH_DOWN, swing_height, swing_horizontal, swing_progress
 from ..robots import SIDES, RobotConfig, load_robot_config
 from ..scenario import (
@@ -232,7 +235,9 @@ def checked_plan(checker, start: Stance, targets: list[tuple[str, FootPose]], du
         chk = checker.check(np.array([stance.x, stance.y, stance.z, stance.yaw]), np.array([frm.x, frm.y, frm.z, frm.yaw]),
                             side_sign(side), np.array([f.x]), np.array([f.y]), np.array([f.yaw]))
         if not chk.accepted[0]:
-            problems.append(f"step {k} ({side} to ({f.x:.3f}, {f.y:.3f}), yaw {f.yaw:.2f}): {', '.join(reason_names(int(chk.reasons[0])))}")
+            other = "right" if side == "left" else "left"
+            problems.append(f"step {k} ({side} to ({f.x:.3f}, {f.y:.3f}), yaw {f.yaw:.2f}; {other} stance foot at ({stance.x:.3f}, {stance.y:.3f}), "
+                            f"yaw {stance.yaw:.2f}; {chk.dx[0]:+.3f} m ahead, {chk.dy[0]:+.3f} m left of it): {', '.join(reason_names(int(chk.reasons[0])))}")
             h = checker.model.swing_clearance
         else:
             h = float(chk.swing_height[0])
@@ -672,8 +677,6 @@ class CommandGenerator:
         """Steps from ``start`` to the stance ``goal``: the direct transfer (:func:`transfer_steps`)
         when the planner's checker accepts each of its steps, else the planner's own plan through
         the goal footholds as waypoints (last-moved foot last). (None, why) when neither works."""
-        from ..planning.planner import Waypoint
-
         try:
             steps = transfer_steps(self.cfg, start, goal)
         except GeneratorError as e:
@@ -685,9 +688,16 @@ class CommandGenerator:
         order = [s for s, _ in steps[::-1]]
         last = list(dict.fromkeys(order + ["right", "left"]))[:2][::-1]  # each foot once, the direct transfer's last foot last
         wps = [Waypoint(s, goal.foot(s).x, goal.foot(s).y, goal.foot(s).yaw) for s in last]  # type: ignore[arg-type]
-        plan = self.footstep_planner().plan(start, waypoints=wps)
+        plan, why = self._plan_through(start, wps)
+        if plan is None:
+            return None, f"the direct transfer fails the step checker ({'; '.join(problems)}) and {why}"
+        return plan, ""
+
+    def _plan_through(self, start: Stance, waypoints: list) -> tuple[FootstepPlan | None, str]:
+        """The footstep planner's plan from ``start`` through ``waypoints`` (in order), or (None, why)."""
+        plan = self.footstep_planner().plan(start, waypoints=waypoints)
         if plan.status != "solved":
-            return None, f"the direct transfer fails the step checker ({'; '.join(problems)}) and the planner found none ({plan.status}: {plan.message})"
+            return None, f"the planner found no plan ({plan.status}: {plan.message})"
         return plan, ""
 
     def _posture_of(self, spec: PostureSpec | None) -> np.ndarray | None:
@@ -763,8 +773,12 @@ class CommandGenerator:
                     tg.append((sp.side, FootPose(float(sp.xy[0]), float(sp.xy[1]), z, float(sp.yaw))))
                 plan, problems = checked_plan(self.checker(), start, tg, p.step_duration, keep_z=any(sp.z is not None for sp in task.steps))
                 if problems:
-                    raise GeneratorError(f"{self.scen.name}: tasks.{i}: explicit footstep rejected by the footstep planner's "
-                                         f"step checker — {'; '.join(problems)}")
+                    # not executable as given from the stance as measured: the planner places them as
+                    # waypoints, with the steps in between that it needs (or says why it cannot)
+                    plan, why = self._plan_through(start, [Waypoint(s, f.x, f.y, f.yaw) for s, f in tg])  # type: ignore[arg-type]
+                    if plan is None:
+                        raise GeneratorError(f"{self.scen.name}: tasks.{i}: explicit footstep rejected by the footstep planner's "
+                                             f"step checker — {'; '.join(problems)}; as waypoints of the planner: {why}")
             else:
                 assert task.goal is not None
                 plan = self.planner(self.scen, start, tuple(task.goal), task.planner)
