@@ -273,6 +273,12 @@ def test_carry_residual_at_touchdown(cfg):
     assert res.done and all(f.ok for f in res.tasks), [(f.index, f.message) for f in res.tasks]
     carry, steps = res.tasks[1], res.tasks[2]
     assert carry.evaluated_ticks == 1 and carry.max_position_residual_m < TOUCHDOWN_TOL
+    # the reach's stance transfer and the explicit carry steps all pass the planner's own check
+    from strider_plan.planning.planner import verify_plan
+
+    for i in (0, 2):
+        plan = res.generator.reports[i].plan
+        assert plan is not None and verify_plan(plan, res.generator.checker()) == [], i
     td = [r for r in res.ticks if r.touchdown and r.task_index == 2]
     assert len(td) == 2 and steps.evaluated_ticks == 2
     assert max(r.hand_position for r in td) < TOUCHDOWN_TOL and max(r.hand_orientation for r in td) < np.deg2rad(5.0)
