@@ -31,7 +31,8 @@ planned by :func:`plan_to_goal`, the one entry to the footstep planner), ``reach
 stance selection judged by the same checker, the steps to that stance — the direct transfer when
 the checker accepts every step of it, else planned by the planner through the stance's footholds
 as waypoints — then posture and hands blended to the grasp),
-``carry`` (attach event, lift to the carry pose), ``place`` (hands to the place pose, release
+``carry`` (attach event; lift straight up by ``carry_lift``; the carry pose, raised until the
+object clears the surface it was taken from by ``carry_clearance``; hold ``carry_hold``), ``place`` (hands to the place pose, release
 event, hands back), ``clip`` (hand-pose clip while standing; a walk/footsteps task may carry a
 clip too). Posture and hand targets are blended by rate limits (``posture_rate``,
 ``hand_speed``, ``hand_turn_rate``).
@@ -869,7 +870,7 @@ class CommandGenerator:
 
         obj = self.scen.object(name)
         size = np.asarray(obj.size, dtype=float)
-        T_o = object_pose(obj)
+        T_o = object_pose(obj)  # the scenario's pose: where it is picked up (a placed object is not carried again)
         hm = self.heightmap()
         u, v = np.meshgrid(np.linspace(-0.5, 0.5, 7) * size[0], np.linspace(-0.5, 0.5, 7) * size[1])
         pts = T_o[:2, :2] @ np.stack([u.ravel(), v.ravel()]) + T_o[:2, 3:4]

@@ -1,10 +1,12 @@
 """Whole-body IK (placo): posture and hand targets, grasp frames, reach-aware stance selection.
 
 Modules: ``solver`` (:class:`WholeBodyIK`, targets, residuals, verdict), ``grasp`` (grasp frames
-of scenario objects), ``reach`` (reach-aware stance selection), ``cli`` (``strider-plan ik``),
+of scenario objects), ``reach`` (reach-aware stance selection, judged by the footstep planner's
+step checker), ``clearance`` (thigh/shin clearance of a pose against the height map), ``cli`` (``strider-plan ik``),
 ``recording`` (meshcat / PNG playback of a scenario).
 """
 
+from .clearance import LegClearance, LegClearanceParams, leg_clearance
 from .grasp import Grasp, GraspParams, grasp_frames, object_pose
 from .reach import ReachParams, ReachResult, StanceCandidate, foot_T, select_stance
 from .solver import (
@@ -23,6 +25,7 @@ from .solver import (
 )
 
 __all__ = [
+    "LegClearance", "LegClearanceParams", "leg_clearance",
     "Grasp", "GraspParams", "grasp_frames", "object_pose",
     "ReachParams", "ReachResult", "StanceCandidate", "foot_T", "select_stance",
     "HandTarget", "IKParams", "IKResult", "IKTargets", "IKWeights", "Posture", "PostureLimits",
