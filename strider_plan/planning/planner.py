@@ -84,6 +84,8 @@ class FootstepPlanner:
         self.params = params
         self.checker = StepChecker(hm, filter_params, model)
         self.terrain = TerrainModel(self.checker.filter, model, params.terrain)
+        if params.search.w_toe:
+            self.checker.toe_rise(params.search.toe_ahead)  # per-map table, built with the terrain model
         #: The OMPL body paths the last `plan` call laid its steps along (for pictures).
         self.body_paths: list[BodyPath] = []
 
@@ -216,7 +218,7 @@ class FootstepPlanner:
     def _segment(self, stance: Stance, spec: GoalSpec, body_goal: Pose2, sides: tuple[Side, ...], p: PlannerParams,
                  deadline: float, rej: dict[str, int], clock: Callable[[], float]) -> tuple[SearchResult, str]:
         sp = p.search
-        lattice_h = astar_heuristic(spec, self.model, sp)
+        lattice_h = astar_heuristic(spec, self.model, sp, height=self.hm.lookup)
         if p.planner == "astar":
             res = footstep_search(self.checker, stance, spec, lattice_h, sp, deadline, sides, rejections=rej, clock=clock)
             return res, f"A* footstep lattice ({res.expansions} expansions)"

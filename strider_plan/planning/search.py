@@ -55,11 +55,15 @@ class SearchParams:
     #: otherwise find by backtracking (on the bench's stairs it expanded 40 nodes where every
     #: candidate failed the swing check).
     w_toe: float = 8.0
-    #: Shifts of the sole along the travel direction at which the rise is sampled (m).
+    #: Shifts of the sole along the travel direction at which the rise is sampled (m;
+    #: `planning.toe`, whole map cells).
     toe_ahead: tuple[float, ...] = (0.01, 0.03, 0.05)
     #: Rise ahead of the toe that costs nothing (m): the filter's ε, so slopes and rough ground
     #: are not penalised.
     toe_tolerance: float = 0.02
+    #: Candidates of an expansion whose toe cost is priced (the best by the rest of their
+    #: estimated f; wider than the first filter chunk so a riser can push them past it).
+    toe_candidates: int = 256
     #: Weighted-A* inflation of the lattice planner's heuristic (1 = optimal step cost).
     astar_weight: float = 3.0
     #: Greedy weight of the guided search's path-progress heuristic.
@@ -165,23 +169,6 @@ def step_cost(chk: object, sign: float, model: object, params: SearchParams) -> 
             + params.w_backward * np.maximum(0.0, -chk.dx))  # type: ignore[attr-defined]
 
 
-def toe_rise(hm: object, sole: object, x: np.ndarray, y: np.ndarray, yaw: np.ndarray, z: np.ndarray, ux: np.ndarray, uy: np.ndarray,
-             params: SearchParams) -> np.ndarray:
-    """How far the exact terrain rises above each placed foot where its sole would be a little
-    further on along its travel direction (ux, uy) (unit vectors: the step just taken), less
-    `toe_tolerance` (m, ≥ 0): the sole's 3×3 points shifted by each of `toe_ahead`."""
-    from .swing import _sole_points
-
-    pts = _sole_points(sole)
-    c, s = np.cos(yaw)[:, None], np.sin(yaw)[:, None]
-    px = x[:, None] + c * pts[:, 0] - s * pts[:, 1]  # (M, 9)
-    py = y[:, None] + s * pts[:, 0] + c * pts[:, 1]
-    d = np.asarray(params.toe_ahead)[:, None, None]  # (D, 1, 1)
-    hz = hm.lookup_exact(px[None] + d * ux[None, :, None], py[None] + d * uy[None, :, None])  # type: ignore[attr-defined]  (D, M, 9)
-    rise = np.max(np.where(np.isnan(hz), -np.inf, hz), axis=(0, 2)) - z
-    return np.maximum(0.0, rise - params.toe_tolerance)
-
-
 def footstep_search(
     checker: StepChecker,
     start: Stance,
@@ -198,6 +185,8 @@ def footstep_search(
     model = checker.model
     ldx, ldy, ldyaw = lattice(model, params)
     lattice_pre = _pre_cost(ldx, ldy, ldyaw, model, params)  # the same for every node
+    toe = checker.toe_rise(params.toe_ahead) if params.w_toe else None
+    sole = checker.filter.params.sole
     rej = rejections if rejections is not None else {}
     for name in REASON_NAMES.values():
         rej.setdefault(name, 0)
@@ -246,6 +235,15 @@ def footstep_search(
             pre = np.append(pre, _pre_cost(c * gdx + s * gdy, sign * (-s * gdx + c * gdy), float(wrap_angle(g_target.yaw - syaw)), model, params))  # type: ignore[union-attr]
         h_all, extra_all = heuristic(side, x, y, yaw, stance)
         f_est = node.g + pre + extra_all + h_all
+        toe_all = None
+        if toe is not None:  # the toe cost ranks candidates before the filter, too (see `toe`)
+            # Priced for the best `toe_candidates` by the rest of f (the others stay behind them).
+            near = np.arange(x.size) if x.size <= params.toe_candidates else np.argpartition(f_est, params.toe_candidates)[: params.toe_candidates]
+            tx, ty = x[near] - swing_from[0], y[near] - swing_from[1]
+            travel = np.where(np.hypot(tx, ty) < 1e-6, yaw[near], np.arctan2(ty, tx))  # turned in place: along its heading
+            toe_all = np.zeros(x.size)
+            toe_all[near] = params.w_toe * toe.rise(sole, x[near], y[near], yaw[near], checker.hm.lookup(x[near], y[near]), travel, params.toe_tolerance)
+            f_est = f_est + toe_all
         order = np.argsort(f_est, kind="stable")
         order = order[np.isfinite(f_est[order])]
         if x.size > n_lat and n_lat in order[params.eval_chunk:]:
@@ -261,14 +259,15 @@ def footstep_search(
             _count(rej, chk.reasons)
             ok = np.flatnonzero(chk.accepted)
             cost_sub = step_cost(chk, sign, model, params)
-            batch = params.keep_per_expansion - n_got
+            batch = first_batch = params.keep_per_expansion - n_got
             while ok.size and n_got < params.keep_per_expansion:
                 # The swing check (the dearest part) runs on as many accepted candidates as are
                 # still wanted, best first; when some fail it, the next batch is `swing_batch_growth`
                 # times larger (one call on many candidates costs little more than on a few). The
                 # survivors are the first clear ones in order, whatever the batch sizes.
                 take, ok = ok[:batch], ok[batch:]
-                swh = checker.swing_heights(swing_from, x[sub[take]], y[sub[take]], chk.z[take], yaw[sub[take]])
+                # After a batch with failures, more are likely: screen the next by the toe first.
+                swh = checker.swing_heights(swing_from, x[sub[take]], y[sub[take]], chk.z[take], yaw[sub[take]], screen=batch > first_batch)
                 clear = swh <= model.max_swing_height
                 ci = np.flatnonzero(clear)[: params.keep_per_expansion - n_got]
                 used = ci[-1] + 1 if n_got + ci.size >= params.keep_per_expansion else take.size
@@ -284,12 +283,8 @@ def footstep_search(
         idx = np.concatenate(got_i)
         cost, zs, sw = (np.concatenate([cz[j] for cz in got_c]) for j in range(3))  # type: ignore[index]
         extra, h = extra_all[idx], h_all[idx]
-        if params.w_toe:
-            tx, ty = x[idx] - swing_from[0], y[idx] - swing_from[1]
-            tn = np.hypot(tx, ty)
-            short = tn < 1e-6  # a foot turned in place travels along its heading
-            tx, ty = np.where(short, np.cos(yaw[idx]), tx / np.where(short, 1.0, tn)), np.where(short, np.sin(yaw[idx]), ty / np.where(short, 1.0, tn))
-            cost = cost + params.w_toe * toe_rise(checker.hm, checker.filter.params.sole, x[idx], y[idx], yaw[idx], zs, tx, ty, params)
+        if toe_all is not None:
+            cost = cost + toe_all[idx]
         f = node.g + cost + extra + h + params.w_swing * (sw - model.swing_clearance)
         keep = np.argsort(f, kind="stable")[: params.keep_per_expansion]
         if x.size > n_lat and n_lat in idx and n_lat not in idx[keep]:  # the goal foothold is always kept
@@ -342,11 +337,16 @@ def heading_cost(dyaw: np.ndarray, params: SearchParams) -> np.ndarray:
     return params.w_heading * d + params.w_heading_sq * d * d
 
 
-def astar_heuristic(goal: GoalSpec, model: object, params: SearchParams) -> Heuristic:
+def astar_heuristic(goal: GoalSpec, model: object, params: SearchParams,
+                    height: Callable[[np.ndarray, np.ndarray], np.ndarray] | None = None) -> Heuristic:
     """Remaining steps ≥ (sum of each foot's distance to its goal foothold) / (2 · max_forward):
-    a walking step moves one foot at most one stride, 2 · max_forward."""
+    a walking step moves one foot at most one stride, 2 · max_forward. With `height` (the map's
+    conservative lookup), also the height cost still to pay, w_height · |goal z − z| per foot:
+    each step pays w_height per metre its foot rises or drops. Both are lower bounds (up to the
+    conservative map's edge minimum), inflated by `astar_weight`."""
     stride = 2.0 * model.max_forward  # type: ignore[attr-defined]
     scale = params.astar_weight * params.w_step / stride
+    scale_z = params.astar_weight * params.w_height
 
     def h(side: str, x: np.ndarray, y: np.ndarray, yaw: np.ndarray, other: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         d = np.zeros(x.shape)
@@ -356,9 +356,15 @@ def astar_heuristic(goal: GoalSpec, model: object, params: SearchParams) -> Heur
         go = goal.feet.get(_other(side))
         if go is not None:
             d = d + np.hypot(other[0] - go.x, other[1] - go.y)
+        hv = scale * d
+        if height is not None:
+            if g is not None:
+                hv = hv + scale_z * np.nan_to_num(np.abs(g.z - height(x, y)))
+            if go is not None:
+                hv = hv + scale_z * abs(go.z - float(other[2]))
         ref = g if g is not None else go
         turn = heading_cost(yaw - ref.yaw, params) if ref is not None else np.zeros(x.shape)
-        return scale * d, turn
+        return hv, turn
 
     return h
 

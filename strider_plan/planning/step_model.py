@@ -12,6 +12,7 @@ apex. Every rejection names its reasons as bits, the filter's plus `REASON_REACH
 from __future__ import annotations
 
 from dataclasses import dataclass, fields, replace
+from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -20,6 +21,9 @@ from ..footholds.filter import FilterParams, FootholdFilter
 from ..frames import wrap_angle
 from ..terrain.heightmap import HeightMap
 from .swing import required_clearance
+
+if TYPE_CHECKING:
+    from .toe import ToeRise
 
 #: Reason bits beyond the filter's (c1 = 1, c2 = 2, c3 = 4, off_map = 8).
 REASON_REACH = 16
@@ -188,6 +192,16 @@ class StepChecker:
         self.hm = hm
         self.filter = FootholdFilter(hm, filter_params)
         self.model = model
+        self._toe: dict[tuple[float, ...], object] = {}
+
+    def toe_rise(self, ahead: tuple[float, ...]) -> "ToeRise":
+        """The map's `planning.toe.ToeRise` for these shifts, built once per checker."""
+        from .toe import ToeRise
+
+        key = tuple(float(a) for a in ahead)
+        if key not in self._toe:
+            self._toe[key] = ToeRise(self.hm, key)
+        return self._toe[key]  # type: ignore[return-value]
 
     def check(self, stance: np.ndarray, swing_from: np.ndarray, sign: float, x: np.ndarray, y: np.ndarray,
               yaw: np.ndarray, *, with_swing: bool = True) -> StepCheck:
@@ -214,15 +228,19 @@ class StepChecker:
             self.swing(out, swing_from, x, y, yaw, np.flatnonzero(accepted))
         return out
 
-    def swing_heights(self, swing_from: np.ndarray, x: np.ndarray, y: np.ndarray, z: np.ndarray, yaw: np.ndarray) -> np.ndarray:
+    def swing_heights(self, swing_from: np.ndarray, x: np.ndarray, y: np.ndarray, z: np.ndarray, yaw: np.ndarray,
+                      screen: bool = False) -> np.ndarray:
         """Eq. 11's h for swings from `swing_from` (x, y, z, yaw) to each target (x, y, z, yaw);
-        a value above `model.max_swing_height` means the swing cannot clear the map."""
+        a value above `model.max_swing_height` means the swing cannot clear the map. `screen`:
+        swings whose toe alone needs more than that limit get that lower bound instead of their
+        exact h (cheaper where many fail; the verdict is the same)."""
         if np.size(x) == 0:
             return np.zeros(0)
         m = self.model
         start = np.broadcast_to(np.asarray(swing_from, dtype=float), (np.size(x), 4))
         target = np.stack([np.ravel(x), np.ravel(y), np.ravel(z), np.ravel(yaw)], axis=1)
-        return required_clearance(self.hm, start, target, self.filter.params.sole, m.swing_clearance, m.swing_margin)
+        return required_clearance(self.hm, start, target, self.filter.params.sole, m.swing_clearance, m.swing_margin,
+                                  screen_above=m.max_swing_height if screen else None)
 
     def swing(self, chk: StepCheck, swing_from: np.ndarray, x: np.ndarray, y: np.ndarray, yaw: np.ndarray,
               idx: np.ndarray) -> None:

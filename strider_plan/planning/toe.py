@@ -1,0 +1,55 @@
+"""How far the ground rises just ahead of a foot along the way it travels: the dead-end test
+of the step search's toe cost (`SearchParams.w_toe`).
+
+A foot parked with its toe against a riser cannot lift off for its next step: eq. 11's parabola
+is low near lift-off, so the sole would meet the riser's nosing unless the apex exceeded the
+step model's limit. The search cannot see that until it expands the foot's next step, and on
+stairs it then expanded dozens of nodes whose every candidate failed the swing check. This
+module prices it in advance, for every lattice candidate of an expansion at once.
+
+`ToeRise` precomputes, per travel direction bin θ_k (K bins over 2π), the map
+M_k(p) = max over the shifts d ∈ `ahead` of the exact height at p + d·(cos θ_k, sin θ_k) (whole-
+cell shifts). A foot's rise is max over its sole's 3×3 points of M_k − its height z, less a
+tolerance, floored at 0.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ..terrain.heightmap import HeightMap
+from .swing import _sole_points
+
+
+class ToeRise:
+    """Directional max-ahead maps of one height map (see the module docstring)."""
+
+    def __init__(self, hm: HeightMap, ahead: tuple[float, ...], bins: int = 8) -> None:
+        self.hm, self.bins = hm, bins
+        ny, nx = hm.shape
+        grid = np.where(np.isnan(hm.grid), -np.inf, hm.grid)
+        maps = np.full((bins, ny, nx), -np.inf)
+        for k in range(bins):
+            u = np.array([np.cos(2 * np.pi * k / bins), np.sin(2 * np.pi * k / bins)])
+            for d in ahead:
+                di, dj = (int(v) for v in np.round(d * u / hm.resolution))
+                # maps[k][j, i] = max(.., grid[j + dj, i + di]) where inside
+                src = grid[max(dj, 0): ny + min(dj, 0), max(di, 0): nx + min(di, 0)]
+                dst = maps[k, max(-dj, 0): ny + min(-dj, 0), max(-di, 0): nx + min(-di, 0)]
+                np.maximum(dst, src, out=dst)
+        self._flat = np.append(maps.ravel(), -np.inf)  # trailing cell: off the map
+        self._cells = ny * nx
+
+    def rise(self, sole: object, x: np.ndarray, y: np.ndarray, yaw: np.ndarray, z: np.ndarray, direction: np.ndarray,
+             tolerance: float) -> np.ndarray:
+        """Rise ahead (m, ≥ 0, `tolerance` taken off) of feet at (x, y, yaw) and height z that
+        travel toward `direction` (rad); 0 where z is unknown."""
+        pts = _sole_points(sole)
+        c, s = np.cos(yaw)[:, None], np.sin(yaw)[:, None]
+        px = x[:, None] + c * pts[:, 0] - s * pts[:, 1]
+        py = y[:, None] + s * pts[:, 0] + c * pts[:, 1]
+        cell = self.hm.flat_index(px, py)  # (M, 9), ny·nx off the map
+        k = (np.round(np.asarray(direction) * (self.bins / (2 * np.pi))).astype(np.int64) % self.bins)[:, None]
+        idx = np.where(cell < self._cells, k * self._cells + cell, self.bins * self._cells)
+        r = self._flat[idx].max(axis=1) - z - tolerance
+        return np.where(np.isfinite(r), np.maximum(r, 0.0), 0.0)
