@@ -343,3 +343,27 @@ def test_commanded_height_stays_in_the_accepted_range(cfg):
     h = np.array([r.command[3] for r in res.ticks])
     assert h.min() >= lo - 1e-9
     assert h.min() < lo + 0.05  # the request did pull the command down to the edge
+
+
+def test_stance_transfer_falls_back_to_the_planner(cfg):
+    """The direct transfer to a stance 0.7 m ahead splits each foot's move halfway, onto the edge
+    of a low bar: the checker refuses that step, and the planner's plan through the goal stance's
+    footholds (every step valid) takes its place; a clear course keeps the direct transfer."""
+    from strider_plan.planning.plan import FootPose, Stance
+    from strider_plan.planning.planner import verify_plan
+
+    w = 0.1185
+    start = Stance(FootPose(0.0, w, 0.0, 0.0), FootPose(0.0, -w, 0.0, 0.0))
+    goal = Stance(FootPose(0.7, w, 0.0, 0.0), FootPose(0.7, -w, 0.0, 0.0))
+    for bar, planner in ((False, "explicit"), (True, "rrtconnect")):
+        feats = [{"type": "box", "center": [0.40, 0.0], "size": [0.14, 1.0], "height": 0.05}] if bar else []
+        gen = CommandGenerator(_flat([{"type": "stand", "duration": 0.1}], features=feats), cfg)
+        plan, why = gen._stance_transfer(start, goal)
+        assert plan is not None, why
+        assert plan.planner == planner
+        assert verify_plan(plan, gen.checker()) == []
+        feet = {"left": start.left, "right": start.right}
+        for st in plan.steps:
+            feet[st.side] = st.pose
+        for s in ("left", "right"):
+            assert (feet[s].x, feet[s].y) == pytest.approx((goal.foot(s).x, goal.foot(s).y), abs=1e-9)
