@@ -1,19 +1,24 @@
 """Best-first footstep search over a lattice of step candidates: the engine of both planners.
 
-A node is a stance (both feet) plus the side that swings next. Expanding a node evaluates every
+A node is a stance (both feet) plus the side that swings next. Expanding a node ranks every
 lattice candidate of the swing foot (forward × lateral × yaw offsets in the stance-foot frame,
-plus the goal's foothold for that side when present) in one `StepChecker.check` call, scores the
-accepted ones by step cost + heuristic, runs the swing-clearance check on the best
-`keep_per_expansion` and pushes the survivors.
+inside the step model, plus the goal's foothold for that side when present) by the cost known
+before the filter (step cost without dz, heuristic, toe cost), runs `StepChecker.check` on
+chunks in that order, runs the swing-clearance check on the accepted ones best first (in growing
+batches while some fail) until `keep_per_expansion` survive, and pushes them.
 
 * A* lattice planner (IHMC / ViGIR style): heuristic = a lower bound on the remaining steps from
-  the feet's distances to their goal footholds, weighted (`astar_weight`) for speed.
+  the feet's distances to their goal footholds plus the height change still to pay, weighted
+  (`astar_weight`) for speed.
 * OMPL-guided step laying: heuristic = remaining arc length along OMPL's body path, weighted
   greedily (`guided_weight`), with a penalty on the feet's deviation from their lanes (± w/2
-  beside the path) and candidates confined to a corridor around it. Where the corridor is easy
-  the search is nearly greedy (≈ one expansion per step); where it is tight it backtracks locally.
+  beside the path, across its walking direction) and from that direction, and candidates
+  confined to a corridor around it. Where the corridor is easy the search is nearly greedy
+  (≈ one expansion per step); where it is tight it backtracks locally.
 
-Both share the step model, filter, swing check and cost: only the heuristic differs.
+Both share the step model, filter, swing check and cost, including the toe cost
+(`planning.toe`): a foothold whose toe sits against a rise along its direction of travel costs
+extra, since the foot's next swing could not lift off there (the stairs' dead ends).
 """
 
 from __future__ import annotations
@@ -64,8 +69,11 @@ class SearchParams:
     #: Candidates of an expansion whose toe cost is priced (the best by the rest of their
     #: estimated f; wider than the first filter chunk so a riser can push them past it).
     toe_candidates: int = 256
-    #: Weighted-A* inflation of the lattice planner's heuristic (1 = optimal step cost).
-    astar_weight: float = 3.0
+    #: Weighted-A* inflation of the lattice planner's heuristic (1 = optimal step cost). On the
+    #: bench suite 5 expanded half the nodes of 3 (3269 vs 6104) for no more steps (1488 vs
+    #: 1496): the end-game plateau of the elliptical reach (landing both feet exactly on a yawed
+    #: goal stance) took weight 3 over a thousand expansions.
+    astar_weight: float = 5.0
     #: Greedy weight of the guided search's path-progress heuristic.
     guided_weight: float = 3.0
     #: Penalty per metre of a foot's deviation from its lane beside the body path (guided only).
