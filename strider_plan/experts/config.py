@@ -43,6 +43,7 @@ class WbcParams:
     fz_min: float = 2.0  #: minimum normal force per contact point in contact (N)
     min_total_normal: float = 0.0  #: total vertical contact force ≥ this × weight while a foot is in stance (0 = off; 0.6 as a hard constraint made stepping_stones fall earlier: seeds 0, 1, 5, 7)
     pelvis_z_acc: tuple[float, float] = (-4.0, 4.0)  #: bounds of the pelvis-height task acceleration (m/s²): a fast-falling reference (reach cap at 1 m/s, kd 25) asked for 60–280 N of 343 N of total normal force during long step-down swings; the lateral CoM acceleration (∝ f_z) collapsed with it and the DCM ran off (stepping_stones, noisy seed 5)
+    pelvis_z_acc_swing_only: bool = True  #: bound it only while a foot swings (double support may crouch fast for a long next step)
     contact_kd: float = 20.0  #: contact constraint J q̈ + J̇ q̇ = -contact_kd J q̇ (1/s), removes drift
     torque_margin: float = 0.95  #: fraction of the URDF effort the QP may use
     limit_margin: float = 0.05  #: joint-range margin (rad) kept by the q̈ bounds of unconstrained joints
@@ -68,6 +69,7 @@ class GaitParams:
     step_duration: float = 1.0  #: discrete step duration when the phase rate is unknown
     gait_period: float = 0.8  #: walking period (a left and a right swing) when unknown
     stance_width: float = 0.20  #: nominal lateral distance between the foot frames while walking
+    clip_cop_to_support: bool = False  #: project the ZMP command onto the stance soles' support polygon before a_CoM = ω²(c − p_cmd)
     dcm_gain: float = 3.0  #: k of p_cmd = p_ref + (1 + k/ω)(ξ − ξ_ref)
     zmp_forward: float = 0.035  #: ZMP reference ahead of the foot frame (sole centre: (l_f − l_r)/2)
     lookahead_steps: int = 4  #: walking footsteps planned ahead for the DCM reference
@@ -85,6 +87,10 @@ class GaitParams:
     adapt_gain: float = 1.0  #: weight of the projected DCM error (only with adapt_predict_steps = 0)
     adapt_predict_steps: int = 8  #: sub-steps of the LIPM prediction of the touch-down DCM error under the clipped ankle law (0: the plain projection (ξ − ξ_ref) e^{ω t_rem}, which double-counts what the ankle removes)
     cop_margin: float = 0.015  #: ZMP beyond the sole less this margin (m) triggers step adaptation
+    adapt_timing: bool = False  #: walking: also adapt the touch-down time when the step limits cut the foothold move
+    adapt_timing_tol: float = 0.1  #: ... when less than (1 − this) of the wanted move gets through
+    adapt_timing_min_error: float = 0.03  #: ... and the wanted move is at least this (m)
+    min_swing_remaining: float = 0.1  #: timing adaptation keeps at least this much of a swing (s)
     max_adapt: float = 0.15  #: largest DCM step adaptation (m)
     touchdown_depth: float = 0.003  #: the swing reference ends this far below the target (m)
     light_contact_force: float = 5.0  #: sole force (N) that ends a swing once its planned time is over

@@ -52,6 +52,51 @@ def _clip(v: float, lo: float, hi: float) -> float:
     return lo if v < lo else hi if v > hi else v
 
 
+def _convex_hull(pts: list[tuple[float, float]]) -> list[tuple[float, float]]:
+    """Counter-clockwise convex hull (Andrew's monotone chain; a few points, scalar code)."""
+    pts = sorted(set(pts))
+    if len(pts) <= 2:
+        return pts
+
+    def cross(o, a, b):
+        return (a[0] - o[0]) * (b[1] - o[1]) - (a[1] - o[1]) * (b[0] - o[0])
+
+    lower: list[tuple[float, float]] = []
+    for q in pts:
+        while len(lower) >= 2 and cross(lower[-2], lower[-1], q) <= 0.0:
+            lower.pop()
+        lower.append(q)
+    upper: list[tuple[float, float]] = []
+    for q in reversed(pts):
+        while len(upper) >= 2 and cross(upper[-2], upper[-1], q) <= 0.0:
+            upper.pop()
+        upper.append(q)
+    return lower[:-1] + upper[:-1]
+
+
+def _project_to_hull(x: float, y: float, pts: list[tuple[float, float]]) -> tuple[float, float]:
+    """(x, y) if inside the convex hull of ``pts``, else its nearest point on the hull's boundary."""
+    h = _convex_hull(pts)
+    n = len(h)
+    if n == 1:
+        return h[0]
+    inside = n >= 3
+    best, best_d = (x, y), math.inf
+    for i in range(n):
+        ax, ay = h[i]
+        bx, by = h[(i + 1) % n]
+        ex, ey = bx - ax, by - ay
+        if ex * (y - ay) - ey * (x - ax) < 0.0:
+            inside = False
+        L2 = ex * ex + ey * ey
+        u = 0.0 if L2 <= 0.0 else min(1.0, max(0.0, ((x - ax) * ex + (y - ay) * ey) / L2))
+        qx, qy = ax + u * ex, ay + u * ey
+        d = (qx - x) ** 2 + (qy - y) ** 2
+        if d < best_d:
+            best, best_d = (qx, qy), d
+    return (x, y) if inside else best
+
+
 def rotation_error(R_des: np.ndarray, R: np.ndarray) -> np.ndarray:
     """World-frame rotation vector taking ``R`` to ``R_des`` (log map of ``R_des Rᵀ``).
 
@@ -130,6 +175,7 @@ class LocomotionExpert:
         for k, s in enumerate(SIDES):
             self._geom_side[self._sole_geoms[s]] = k
         self._sole_body = {s: int(model.geom_bodyid[self._sole_geoms[s][0]]) for s in SIDES}
+        self._contact_xy = [(float(q[0]), float(q[1])) for q in cfg.feet.sole.contact_points]
         # CoM below the pelvis at q0 (m): turns the pelvis-height command into ω.
         self._pelvis_com_offset = self._nominal_pelvis_com_offset()
         # Leg reach: hip = anchor of each leg's first joint, ankle = foot-link origin.
@@ -160,6 +206,7 @@ class LocomotionExpert:
         self.lift_pending = {side: False for side in SIDES}
         self.lift_cross_t: dict[str, float] = {}  #: time of each pending lift-off crossing
         self.last_dxi = np.zeros(2)  #: ξ − ξ_ref of the previous tick (the lift-off gate reads it)
+        self.swing_shortened = 0  #: ticks at which timing adaptation shortened a walking swing
         self.lift_delays: list[float] = []  #: step-mode lift-off delays applied by the gate (s)
         self.v_avg: np.ndarray | None = None  #: low-passed pelvis velocity, heading frame
         self.z_ref: float | None = None  #: rate-limited pelvis height reference
@@ -410,12 +457,18 @@ class LocomotionExpert:
         self.prev_xid_ref = xid_ref
         z_sup, z_low = self._support_height(p_ref)
         p_cmd = zmp_command(xi, xi_ref, p_ref, omega, g.dcm_gain)
+        if g.clip_cop_to_support:
+            p_cmd = self._clip_to_support(p_cmd, stance)
         swing_ref = None
         if self.swing is not None:
             sw = self.swing
             s = sw.progress(t)
             if sw.mode == "walk" and s < g.adapt_until:
-                self._adapt_step(sw, xi, xi_ref, p_ref, p_cmd, omega, max(sw.t_lift + sw.duration - t, 0.0))
+                t_rem = max(sw.t_lift + sw.duration - t, 0.0)
+                ratio = self._adapt_step(sw, xi, xi_ref, p_ref, p_cmd, omega, t_rem)
+                if g.adapt_timing and ratio < 1.0 - g.adapt_timing_tol:
+                    self._shorten_swing(sw, t, s, t_rem, ratio, omega)
+                    s = sw.progress(t)
             swing_ref = sw.plan.ref(s, 1.0 / sw.duration)
             # end below the target so the sole is loaded by the planned touch-down
             swing_ref.pos[2] -= g.touchdown_depth * float(swing_horizontal(np.clip(s, 0.0, 1.0)))
@@ -483,6 +536,22 @@ class LocomotionExpert:
             out += qp.com_jacobian()[:2].T @ f_xy
         return out
 
+    def _clip_to_support(self, p: np.ndarray, stance: dict[str, bool]) -> np.ndarray:
+        """``p`` projected onto the support polygon: the convex hull of the stance soles' contact
+        points (``cfg.feet.sole.contact_points``, the QP's force points). A ZMP command outside it is
+        realisable only by angular momentum, which the posture and orientation tasks resist (the QP
+        then trades the CoM task away, even reversing the CoM acceleration)."""
+        pts = []
+        for side in SIDES:
+            if stance[side]:
+                f = self.feet[side]
+                c, s_ = math.cos(f.yaw), math.sin(f.yaw)
+                for x, y in self._contact_xy:
+                    pts.append((f.pos[0] + c * x - s_ * y, f.pos[1] + s_ * x + c * y))
+        if not pts:
+            return p
+        return np.asarray(_project_to_hull(float(p[0]), float(p[1]), pts))
+
     def _predict_dcm_error(self, xi: np.ndarray, xi_ref: np.ndarray, p_ref: np.ndarray, st: FootState, omega: float, t_rem: float) -> np.ndarray:
         """DCM error (ξ − ξ_ref) at touch-down, ``t_rem`` from now, predicted by the LIPM under the
         expert's own ankle law: p = p_ref + (1 + k/ω)(ξ − ξ_ref) clipped to the stance sole (less
@@ -508,26 +577,44 @@ class LocomotionExpert:
             xr, yr = px0 + (xr - px0) * E, py0 + (yr - py0) * E
         return np.array([x - xr, y - yr])
 
-    def _adapt_step(self, sw: ActiveSwing, xi: np.ndarray, xi_ref: np.ndarray, p_ref: np.ndarray, p_cmd: np.ndarray, omega: float, t_rem: float) -> None:
+    def _shorten_swing(self, sw: ActiveSwing, t: float, s: float, t_rem: float, ratio: float, omega: float) -> None:
+        """DCM step adaptation in timing: the foothold could move only ``ratio`` of the predicted
+        error (step limits); the error grows as e^{ω t}, so landing ln(1/ratio)/ω earlier leaves
+        what the foothold can take. The swing keeps its progress s (its clock is rescaled), its
+        remaining time stays ≥ ``GaitParams.min_swing_remaining``."""
+        g = self.p.gait
+        new_rem = max(t_rem + math.log(max(ratio, 1e-3)) / omega, g.min_swing_remaining)
+        if new_rem >= t_rem or s >= 1.0:
+            return
+        duration = new_rem / (1.0 - s)
+        sw.t_lift, sw.duration = t - s * duration, duration
+        self.swing_shortened += 1
+
+    def _adapt_step(self, sw: ActiveSwing, xi: np.ndarray, xi_ref: np.ndarray, p_ref: np.ndarray, p_cmd: np.ndarray, omega: float, t_rem: float) -> float:
         """DCM step adaptation in location: the walking foothold moves by the DCM error predicted at
         touch-down (:meth:`_predict_dcm_error`, the ankle's share removed), clipped to ``max_adapt``,
         keeping the feet from crossing. (``adapt_predict_steps = 0``: the older projection
-        ``adapt_gain`` (ξ − ξ_ref) e^{ω t_rem}, which counts the error the ankle removes a second time.)"""
+        ``adapt_gain`` (ξ − ξ_ref) e^{ω t_rem}, which counts the error the ankle removes a second time.)
+        Returns the fraction of the wanted move the limits let through (1: all of it)."""
         g, sm = self.p.gait, self.cfg.step_model
         st = self.feet[OTHER[sw.plan.side]]
         if g.adapt_predict_steps > 0:
             d = self._predict_dcm_error(xi, xi_ref, p_ref, st, omega, t_rem)
         else:
             d = g.adapt_gain * (xi - xi_ref) * np.exp(omega * t_rem)
-        n = float(np.linalg.norm(d))
-        if n > g.max_adapt:
-            d *= g.max_adapt / n
+        want = float(np.linalg.norm(d))
+        if want > g.max_adapt:
+            d = d * (g.max_adapt / want)
         xy = sw.nominal.pos[:2] + d
         rel = world_to_frame_xy(xy, st.pos[:2], st.yaw)
         sgn = _LAT_SIGN[sw.plan.side]
         rel[1] = sgn * float(np.clip(sgn * rel[1], sm.lateral_min, sm.lateral_max))
         rel[0] = float(np.clip(rel[0], -sm.max_backward, sm.max_forward))
         sw.plan.target[:2] = frame_to_world_xy(rel, st.pos[:2], st.yaw)
+        if want < g.adapt_timing_min_error:
+            return 1.0
+        got = float(np.linalg.norm(sw.plan.target[:2] - sw.nominal.pos[:2]))
+        return min(1.0, got / want)
 
     def _load_caps(self, t: float, stance: dict[str, bool]) -> dict[str, float]:
         """Normal-force caps (N) on a foot about to lift (ramping to zero at lift-off) and on a
@@ -734,7 +821,8 @@ class LocomotionExpert:
         dz = float(np.clip(z_des - self.z_ref, -g.pelvis_z_rate_down * dt, g.pelvis_z_rate * dt))
         self.z_ref += dz
         az = wp.pelvis_z.kp * (self.z_ref - pel.pos[2]) + wp.pelvis_z.kd * (dz / dt - pel.vel[2])
-        az = _clip(float(az), *wp.pelvis_z_acc)
+        if self.swing is not None or not wp.pelvis_z_acc_swing_only:
+            az = _clip(float(az), *wp.pelvis_z_acc)
         tasks.append(qp.qdd_task("pelvis_z", pel.J[2:3], pel.dJqd[2:3], np.array([az]), w.pelvis_z))
         # pelvis level, heading = mean foot yaw
         yl, yr = self.feet["left"].yaw, self.feet["right"].yaw

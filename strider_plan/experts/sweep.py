@@ -37,6 +37,7 @@ class SeedJob:
     seed: int
     reset_noise: float
     scenario_dir: str = "scenarios"
+    duration: float | None = None  #: stop after this many seconds (None: when the command stream is done)
 
 
 @dataclass
@@ -72,7 +73,7 @@ def run_job(job: SeedJob) -> SeedResult:
 
     t0 = time.perf_counter()
     n0 = len(expert_policy.LIVE)
-    res = run(_scenario_path(job), RunOptions(lower="expert", upper="expert", seed=job.seed, reset_noise=job.reset_noise, progress=False))
+    res = run(_scenario_path(job), RunOptions(lower="expert", upper="expert", seed=job.seed, reset_noise=job.reset_noise, progress=False, duration=job.duration))
     created = expert_policy.LIVE[n0:]
     ticks = max((p.ticks for p in created), default=0)
     cpu = {role: sum(p.cpu_s for p in created if p.role == role) for role in ("lower", "upper")}
