@@ -41,7 +41,6 @@ class WbcParams:
 
     mu: float = 0.7  #: friction coefficient of the 4-sided pyramids (below the sim's 1.0)
     fz_min: float = 2.0  #: minimum normal force per contact point in contact (N)
-    min_total_normal: float = 0.0  #: total vertical contact force ≥ this × weight while a foot is in stance (0 = off; 0.6 as a hard constraint made stepping_stones fall earlier: seeds 0, 1, 5, 7)
     pelvis_z_acc: tuple[float, float] = (-4.0, 4.0)  #: bounds of the pelvis-height task acceleration (m/s²): a fast-falling reference (reach cap at 1 m/s, kd 25) asked for 60–280 N of 343 N of total normal force during long step-down swings; the lateral CoM acceleration (∝ f_z) collapsed with it and the DCM ran off (stepping_stones, noisy seed 5)
     pelvis_z_acc_swing_only: bool = True  #: bound it only while a foot swings (double support may crouch fast for a long next step)
     contact_kd: float = 20.0  #: contact constraint J q̈ + J̇ q̇ = -contact_kd J q̇ (1/s), removes drift
@@ -69,7 +68,6 @@ class GaitParams:
     step_duration: float = 1.0  #: discrete step duration when the phase rate is unknown
     gait_period: float = 0.8  #: walking period (a left and a right swing) when unknown
     stance_width: float = 0.20  #: nominal lateral distance between the foot frames while walking
-    clip_cop_to_support: bool = False  #: project the ZMP command onto the stance soles' support polygon before a_CoM = ω²(c − p_cmd)
     dcm_gain: float = 3.0  #: k of p_cmd = p_ref + (1 + k/ω)(ξ − ξ_ref)
     zmp_forward: float = 0.035  #: ZMP reference ahead of the foot frame (sole centre: (l_f − l_r)/2)
     lookahead_steps: int = 4  #: walking footsteps planned ahead for the DCM reference

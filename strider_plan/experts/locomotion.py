@@ -52,51 +52,6 @@ def _clip(v: float, lo: float, hi: float) -> float:
     return lo if v < lo else hi if v > hi else v
 
 
-def _convex_hull(pts: list[tuple[float, float]]) -> list[tuple[float, float]]:
-    """Counter-clockwise convex hull (Andrew's monotone chain; a few points, scalar code)."""
-    pts = sorted(set(pts))
-    if len(pts) <= 2:
-        return pts
-
-    def cross(o, a, b):
-        return (a[0] - o[0]) * (b[1] - o[1]) - (a[1] - o[1]) * (b[0] - o[0])
-
-    lower: list[tuple[float, float]] = []
-    for q in pts:
-        while len(lower) >= 2 and cross(lower[-2], lower[-1], q) <= 0.0:
-            lower.pop()
-        lower.append(q)
-    upper: list[tuple[float, float]] = []
-    for q in reversed(pts):
-        while len(upper) >= 2 and cross(upper[-2], upper[-1], q) <= 0.0:
-            upper.pop()
-        upper.append(q)
-    return lower[:-1] + upper[:-1]
-
-
-def _project_to_hull(x: float, y: float, pts: list[tuple[float, float]]) -> tuple[float, float]:
-    """(x, y) if inside the convex hull of ``pts``, else its nearest point on the hull's boundary."""
-    h = _convex_hull(pts)
-    n = len(h)
-    if n == 1:
-        return h[0]
-    inside = n >= 3
-    best, best_d = (x, y), math.inf
-    for i in range(n):
-        ax, ay = h[i]
-        bx, by = h[(i + 1) % n]
-        ex, ey = bx - ax, by - ay
-        if ex * (y - ay) - ey * (x - ax) < 0.0:
-            inside = False
-        L2 = ex * ex + ey * ey
-        u = 0.0 if L2 <= 0.0 else min(1.0, max(0.0, ((x - ax) * ex + (y - ay) * ey) / L2))
-        qx, qy = ax + u * ex, ay + u * ey
-        d = (qx - x) ** 2 + (qy - y) ** 2
-        if d < best_d:
-            best, best_d = (qx, qy), d
-    return (x, y) if inside else best
-
-
 def rotation_error(R_des: np.ndarray, R: np.ndarray) -> np.ndarray:
     """World-frame rotation vector taking ``R`` to ``R_des`` (log map of ``R_des Rᵀ``).
 
@@ -175,7 +130,6 @@ class LocomotionExpert:
         for k, s in enumerate(SIDES):
             self._geom_side[self._sole_geoms[s]] = k
         self._sole_body = {s: int(model.geom_bodyid[self._sole_geoms[s][0]]) for s in SIDES}
-        self._contact_xy = [(float(q[0]), float(q[1])) for q in cfg.feet.sole.contact_points]
         # CoM below the pelvis at q0 (m): turns the pelvis-height command into ω.
         self._pelvis_com_offset = self._nominal_pelvis_com_offset()
         # Leg reach: hip = anchor of each leg's first joint, ankle = foot-link origin.
@@ -457,8 +411,6 @@ class LocomotionExpert:
         self.prev_xid_ref = xid_ref
         z_sup, z_low = self._support_height(p_ref)
         p_cmd = zmp_command(xi, xi_ref, p_ref, omega, g.dcm_gain)
-        if g.clip_cop_to_support:
-            p_cmd = self._clip_to_support(p_cmd, stance)
         swing_ref = None
         if self.swing is not None:
             sw = self.swing
@@ -535,22 +487,6 @@ class LocomotionExpert:
         if f_xy is not None:
             out += qp.com_jacobian()[:2].T @ f_xy
         return out
-
-    def _clip_to_support(self, p: np.ndarray, stance: dict[str, bool]) -> np.ndarray:
-        """``p`` projected onto the support polygon: the convex hull of the stance soles' contact
-        points (``cfg.feet.sole.contact_points``, the QP's force points). A ZMP command outside it is
-        realisable only by angular momentum, which the posture and orientation tasks resist (the QP
-        then trades the CoM task away, even reversing the CoM acceleration)."""
-        pts = []
-        for side in SIDES:
-            if stance[side]:
-                f = self.feet[side]
-                c, s_ = math.cos(f.yaw), math.sin(f.yaw)
-                for x, y in self._contact_xy:
-                    pts.append((f.pos[0] + c * x - s_ * y, f.pos[1] + s_ * x + c * y))
-        if not pts:
-            return p
-        return np.asarray(_project_to_hull(float(p[0]), float(p[1]), pts))
 
     def _predict_dcm_error(self, xi: np.ndarray, xi_ref: np.ndarray, p_ref: np.ndarray, st: FootState, omega: float, t_rem: float) -> np.ndarray:
         """DCM error (ξ − ξ_ref) at touch-down, ``t_rem`` from now, predicted by the LIPM under the

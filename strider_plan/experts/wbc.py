@@ -271,16 +271,6 @@ class WholeBodyQP:
                 G[0, k0 : k0 + 3 * npts] = np.tile(n, npts)
                 G_rows.append(G)
                 h_rows.append(np.array([max(float(fz_max[side]), npts * p.fz_min)]))
-        if p.min_total_normal > 0.0 and any(stance.values()):
-            # total vertical contact force ≥ this fraction of the weight: keeps the horizontal CoM
-            # authority (∝ f_z) the DCM law assumes while the pelvis height reference drops
-            G = np.zeros((1, nx))
-            for i, side in enumerate(SIDES):
-                if stance[side]:
-                    k0 = nv + 3 * npts * i
-                    G[0, k0 + 2 : k0 + 3 * npts : 3] = -1.0
-            G_rows.append(G)
-            h_rows.append(np.array([-p.min_total_normal * self.mass * 9.81]))
         G = np.vstack(G_rows) if G_rows else None
         h = np.concatenate(h_rows) if h_rows else None
 
