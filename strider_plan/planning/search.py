@@ -93,8 +93,10 @@ class SearchParams:
     lane_heading: str = "tangent"
     #: Guided candidates farther than this from their lane are dropped (m).
     corridor_halfwidth: float = 0.5
-    #: Candidates pushed per expansion (best by f), after the swing check.
-    keep_per_expansion: int = 16
+    #: Candidates pushed per expansion (best by f), after the swing check. On the bench suite 8
+    #: planned as well as 16 (the guided search: 1495 vs 1496 steps; A*: no timeout, 1818 vs
+    #: 2973 expansions, 1.7 % more steps) for half the swing checks and children.
+    keep_per_expansion: int = 8
     #: Candidates run through the filter in the first chunk (later chunks double), best-first by
     #: their pre-filter cost.
     eval_chunk: int = 96
