@@ -64,8 +64,10 @@ class BodyPlanParams:
     goal_tolerance: float = 0.25
     #: Spacing of the returned, interpolated path (m).
     spacing: float = 0.05
-    #: Motion check resolution as a fraction of the validity grid cell.
-    check_fraction: float = 0.5
+    #: Motion check resolution as a fraction of the validity grid cell: 1 checks every cell a
+    #: motion crosses along its length (a path only guides the step search, whose every foothold
+    #: is checked in full); 0.5 doubled the state checks for the same plans on the bench suite.
+    check_fraction: float = 1.0
     #: Shortcutting of a non-anytime planner's path: "max" (OMPL's simplifyMax: every
     #: simplification to convergence), "reduce" (one reduceVertices pass: random vertex-pair
     #: shortcuts), "rope" (ropeShortcutPath) or "none". Rope (default): on the bench suite the
