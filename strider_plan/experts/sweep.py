@@ -122,8 +122,10 @@ def summarize(results: list[SeedResult]) -> dict[str, dict]:
             "steps_touched": _mean([r.steps_touched for r in rs]),
             "steps_commanded": _mean([r.steps_commanded for r in rs]),
         }
+        ok = [r for r in rs if not r.fell]
         for k, col in METRICS.items():
             row[col] = _mean([r.metrics.get(k) for r in rs])
+            row[f"{col}_no_fall"] = _mean([r.metrics.get(k) for r in ok])
         for role in ("lower", "upper"):
             row[f"cpu_ms_{role}"] = _mean([r.expert_cpu_ms_per_tick[role] if r.expert_cpu_ms_per_tick else None for r in rs])
         out[name] = row
@@ -135,14 +137,18 @@ def format_table(summary: dict[str, dict], reset_noise: float) -> str:
         return "-" if v is None else format(v, fmt)
 
     lines = [
-        f"reset noise x{reset_noise:g}; means over the runs that define each figure",
-        f"{'scenario':<18} {'falls':>7} {'steps':>11} {'e2d_mm':>7} {'e3d_mm':>7} {'wrist_cm':>8} {'vel_err':>7} {'cpu_lo_ms':>9} {'cpu_up_ms':>9}  fall seeds",
+        f"reset noise x{reset_noise:g}; figures: mean over all runs | over the runs that did not fall",
+        f"{'scenario':<18} {'falls':>7} {'steps':>11} {'e2d_mm':>11} {'e3d_mm':>11} {'wrist_cm':>11} {'vel_err':>11} {'cpu_lo_ms':>9} {'cpu_up_ms':>9}  fall seeds",
     ]
     for name, r in summary.items():
+
+        def both(col: str, fmt: str, r: dict = r) -> str:
+            return f"{f(r[col], fmt)}|{f(r[col + '_no_fall'], fmt)}"
+
         steps = "-" if not r["steps_commanded"] else f"{r['steps_touched']:.1f}/{r['steps_commanded']:.1f}"
         lines.append(
-            f"{name:<18} {r['falls']:>3}/{r['runs']:<3} {steps:>11} {f(r['e2d_mm'], '.1f'):>7} {f(r['e3d_mm'], '.1f'):>7} "
-            f"{f(r['wrist_cm'], '.2f'):>8} {f(r['vel_err'], '.3f'):>7} {f(r['cpu_ms_lower'], '.2f'):>9} {f(r['cpu_ms_upper'], '.2f'):>9}  {r['fall_seeds'] or ''}"
+            f"{name:<18} {r['falls']:>3}/{r['runs']:<3} {steps:>11} {both('e2d_mm', '.1f'):>11} {both('e3d_mm', '.1f'):>11} "
+            f"{both('wrist_cm', '.2f'):>11} {both('vel_err', '.3f'):>11} {f(r['cpu_ms_lower'], '.2f'):>9} {f(r['cpu_ms_upper'], '.2f'):>9}  {r['fall_seeds'] or ''}"
         )
     return "\n".join(lines)
 
@@ -154,9 +160,14 @@ def add_arguments(ap: argparse.ArgumentParser) -> None:
     ap.add_argument("--reset-noise", type=float, default=1.0, help="scale of the runner's reset noise (0 = deterministic reset)")
     ap.add_argument("--workers", type=int, default=1, help="worker processes")
     ap.add_argument("--json", type=Path, help="write per-run results and the summary here")
+    ap.add_argument("--table", type=Path, metavar="JSON", help="only print the table of an earlier --json file (runs nothing)")
 
 
 def run_from_args(args: argparse.Namespace) -> int:
+    if args.table is not None:
+        d = json.loads(args.table.read_text())
+        print(format_table(summarize([SeedResult(**r) for r in d["runs"]]), d["reset_noise"]))
+        return 0
     scenarios = [s.strip() for s in args.scenarios.split(",") if s.strip()]
     if not scenarios:
         from strider_plan.cli import UserError
