@@ -76,3 +76,27 @@ def test_toe_screen_keeps_every_verdict():
     assert 0 < ok.sum() < m  # both kinds present
     assert np.array_equal(screened <= MODEL.max_swing_height, ok)
     assert np.array_equal(screened[ok], full[ok]) and np.all(screened <= full + 1e-12)
+
+
+@pytest.mark.parametrize("features", [
+    [{"type": "stairs", "start": [1.0, 0.0], "width": 1.6, "steps": 3, "tread": 0.30, "riser": 0.13}],
+    [{"type": "rough", "min": [0.5, -1.0], "max": [2.5, 1.0], "amplitude": 0.02, "seed": 4, "cell": 0.15}],
+    [{"type": "gap", "center": [1.5, 0.0], "length": 0.10, "width": 3.2, "floor": -1.0}],
+])
+def test_flat_swing_certificate_is_exact(features):
+    from strider_plan.planning.swing import FlatSwings
+
+    hm = make_terrain(features, resolution=0.02).heightmap()
+    rng = np.random.default_rng(5)
+    m = 600
+    start = np.c_[rng.uniform(-0.9, 2.9, m), rng.uniform(-1.4, 1.4, m), np.zeros(m), rng.uniform(-1.0, 1.0, m)]
+    target = start + np.c_[rng.uniform(-0.2, 0.7, m), rng.uniform(-0.3, 0.3, m), np.zeros(m), rng.uniform(-0.4, 0.4, m)]
+    start[:, 2], target[:, 2] = hm.lookup(start[:, 0], start[:, 1]), hm.lookup(target[:, 0], target[:, 1])
+    ok = np.isfinite(start[:, 2]) & np.isfinite(target[:, 2])
+    start, target = start[ok], target[ok]
+    flat = FlatSwings(hm, G1_SOLE)
+    cleared = flat.clear(start, target, 24)
+    assert 0.05 < cleared.mean() < 0.95  # both kinds present
+    full = required_clearance(hm, start, target, G1_SOLE, 0.08, 0.03)
+    assert np.all(full[cleared] == 0.08)  # certified swings really meet no obstacle
+    assert np.array_equal(required_clearance(hm, start, target, G1_SOLE, 0.08, 0.03, flat=flat), full)

@@ -85,7 +85,8 @@ class FootstepPlanner:
         self.checker = StepChecker(hm, filter_params, model)
         self.terrain = TerrainModel(self.checker.filter, model, params.terrain)
         if params.search.w_toe:
-            self.checker.toe_rise(params.search.toe_ahead)  # per-map table, built with the terrain model
+            self.checker.toe_rise(params.search.toe_ahead)  # per-map tables, built with the terrain model
+        self.checker.precompute_flat_swings()
         #: The OMPL body paths the last `plan` call laid its steps along (for pictures).
         self.body_paths: list[BodyPath] = []
 

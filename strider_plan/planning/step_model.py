@@ -20,7 +20,7 @@ from ..footholds.filter import REASON_NAMES as FILTER_REASON_NAMES
 from ..footholds.filter import FilterParams, FootholdFilter
 from ..frames import wrap_angle
 from ..terrain.heightmap import HeightMap
-from .swing import required_clearance
+from .swing import FlatSwings, required_clearance
 
 if TYPE_CHECKING:
     from .toe import ToeRise
@@ -116,7 +116,7 @@ class StepModel:
         box's corner, which the ellipse lies inside."""
         return float(np.hypot(max(self.max_forward, self.max_backward), self.lateral_max))
 
-    def _ellipse_q(self, dx: np.ndarray, dy_side: np.ndarray) -> np.ndarray:
+    def ellipse_q(self, dx: np.ndarray, dy_side: np.ndarray) -> np.ndarray:
         """(dx / a)² + (max(0, dy_side − w) / (lateral_max − w))², a = max_forward ahead and
         max_backward behind, w the nominal width: ≤ 1 inside the rounded reach limit."""
         ax = np.where(dx >= 0.0, self.max_forward, max(self.max_backward, 1e-9))
@@ -138,7 +138,7 @@ class StepModel:
               & (dy_side >= self.lateral_min - 1e-9) & (dy_side <= self.lateral_max + 1e-9)
               & (np.abs(dyaw) <= self.max_yaw + 1e-9) & (dz <= self.step_up) & (dz >= -self.step_down))
         if self.reach_shape == "ellipse":
-            ok &= self._ellipse_q(np.asarray(dx, dtype=float), np.asarray(dy_side, dtype=float)) <= 1.0 + 1e-9
+            ok &= self.ellipse_q(np.asarray(dx, dtype=float), np.asarray(dy_side, dtype=float)) <= 1.0 + 1e-9
         return ok
 
     def clamp(self, rel: np.ndarray, sign: float) -> np.ndarray:
@@ -151,7 +151,7 @@ class StepModel:
         out[2] = np.clip(out[2], -self.step_down, self.step_up)
         out[3] = np.clip(wrap_angle(out[3]), -self.max_yaw, self.max_yaw)
         if self.reach_shape == "ellipse":
-            q = float(self._ellipse_q(np.asarray(out[0]), np.asarray(lat)))
+            q = float(self.ellipse_q(np.asarray(out[0]), np.asarray(lat)))
             if q > 1.0:
                 k = 1.0 / np.sqrt(q)
                 out[0] *= k
@@ -193,6 +193,7 @@ class StepChecker:
         self.filter = FootholdFilter(hm, filter_params)
         self.model = model
         self._toe: dict[tuple[float, ...], object] = {}
+        self._flat: FlatSwings | None = None  # see precompute_flat_swings
 
     def toe_rise(self, ahead: tuple[float, ...]) -> "ToeRise":
         """The map's `planning.toe.ToeRise` for these shifts, built once per checker."""
@@ -240,7 +241,13 @@ class StepChecker:
         start = np.broadcast_to(np.asarray(swing_from, dtype=float), (np.size(x), 4))
         target = np.stack([np.ravel(x), np.ravel(y), np.ravel(z), np.ravel(yaw)], axis=1)
         return required_clearance(self.hm, start, target, self.filter.params.sole, m.swing_clearance, m.swing_margin,
-                                  screen_above=m.max_swing_height if screen else None)
+                                  screen_above=m.max_swing_height if screen else None, flat=self._flat)
+
+    def precompute_flat_swings(self) -> None:
+        """Build the map's `swing.FlatSwings` tables (tens of ms, once): from then on swings over
+        flat ground skip the full clearance check (same results)."""
+        if self._flat is None:
+            self._flat = FlatSwings(self.hm, self.filter.params.sole)
 
     def swing(self, chk: StepCheck, swing_from: np.ndarray, x: np.ndarray, y: np.ndarray, yaw: np.ndarray,
               idx: np.ndarray) -> None:

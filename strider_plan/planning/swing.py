@@ -131,8 +131,42 @@ def _dilate_samples(a: np.ndarray) -> np.ndarray:
     return out
 
 
+class FlatSwings:
+    """Certifies swings that pass over no obstacle at all, for a fraction of the full check.
+
+    Every sole point the check samples lies within r = (the farthest sole point from the foot
+    frame) of the foot frame at its sample, so the map cell it reads lies within r + √2·res of
+    the foot frame's cell. Tables of the highest and lowest exact height within that radius of
+    every cell (within a square holding it) bound all heights the check reads; if along the foot frame's samples the
+    highest minus the lowest is ≤ `OBSTACLE_TOLERANCE`, no point can rise above its blend by
+    more than that, the check finds no obstacle, and h is the base clearance — exactly what the
+    full check returns. Off the map, or where the bound is wider, the full check runs.
+    """
+
+    def __init__(self, hm: object, sole: object) -> None:
+        from scipy import ndimage
+
+        self.hm = hm
+        res = hm.resolution  # type: ignore[attr-defined]
+        reach = float(np.max(np.hypot(*_sole_points(sole).T))) + np.sqrt(2.0) * res
+        n = int(np.ceil(reach / res))
+        # A square of ± n cells holds the disc: looser bounds, but separable filters (ms, not tens).
+        grid = hm.grid  # type: ignore[attr-defined]
+        hi = ndimage.maximum_filter(np.where(np.isnan(grid), np.inf, grid), size=2 * n + 1, mode="constant", cval=np.inf)
+        lo = ndimage.minimum_filter(np.where(np.isnan(grid), -np.inf, grid), size=2 * n + 1, mode="constant", cval=-np.inf)
+        self._hi, self._lo = np.append(hi.ravel(), np.inf), np.append(lo.ravel(), -np.inf)  # trailing cell: off the map
+
+    def clear(self, start: np.ndarray, target: np.ndarray, samples: int) -> np.ndarray:
+        """(M,) True where the swing from `start` to `target` ((M, 4)) certainly meets no obstacle."""
+        w = swing_horizontal(np.linspace(0.0, 1.0, samples + 2))[None, :]
+        x = start[:, 0:1] + w * (target[:, 0:1] - start[:, 0:1])
+        y = start[:, 1:2] + w * (target[:, 1:2] - start[:, 1:2])
+        idx = self.hm.flat_index(x, y)  # type: ignore[attr-defined]
+        return (self._hi[idx].max(axis=1) - self._lo[idx].min(axis=1)) <= OBSTACLE_TOLERANCE
+
+
 def required_clearance(hm: object, start: np.ndarray, target: np.ndarray, sole: object, base: float, margin: float,
-                       samples: int = SWING_SAMPLES, screen_above: float | None = None) -> np.ndarray:
+                       samples: int = SWING_SAMPLES, screen_above: float | None = None, flat: FlatSwings | None = None) -> np.ndarray:
     """Eq. 11's h for each swing from `start` to `target` ((M, 4) arrays of x, y, z, yaw): the
     base clearance, raised until z_ref(s) clears every obstacle under the sole by `margin`.
 
@@ -142,12 +176,19 @@ def required_clearance(hm: object, start: np.ndarray, target: np.ndarray, sole: 
     h ≥ (obstacle + margin − line(s)) / (4 s (1 − s)). Each sample takes the highest terrain of
     its two neighbouring samples as well, so an edge crossed between samples is not missed.
 
+    With `flat` (the map's `FlatSwings`), swings it certifies get the base clearance unchecked.
     With `screen_above` (a limit, e.g. the highest allowed apex), the sole's front row is checked
     first: its h is a lower bound of the full one, so a swing whose front row alone needs more
     than the limit is returned with that bound (still above the limit) and the full 3×3 check
     runs only on the rest. Swings at or below the limit get the exact h either way.
     """
     start, target = np.atleast_2d(start), np.atleast_2d(target)
+    if flat is not None:  # swings over flat ground need no check (exactly: see FlatSwings)
+        h = np.full(start.shape[0], float(base))
+        rest = np.flatnonzero(~flat.clear(start, target, samples))
+        if rest.size:
+            h[rest] = required_clearance(hm, start[rest], target[rest], sole, base, margin, samples, screen_above)
+        return h
     if screen_above is not None and start.shape[0] > 1:
         h = _clearance(hm, start, target, sole, base, margin, samples, _front_points(sole))
         rest = np.flatnonzero(h <= screen_above)
