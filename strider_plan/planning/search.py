@@ -322,8 +322,12 @@ def footstep_search(
 
 
 def _count(rej: dict[str, int], reasons: np.ndarray) -> None:
-    for bit, name in REASON_NAMES.items():
-        rej[name] += int(np.count_nonzero(reasons & bit))
+    """Add each reason bit's count (one bincount over the uint8 reason codes)."""
+    counts = np.bincount(reasons.astype(np.uint8, copy=False), minlength=1)
+    for code in np.flatnonzero(counts[1:]) + 1:
+        for bit, name in REASON_NAMES.items():
+            if code & bit:
+                rej[name] += int(counts[code])
 
 
 def _reconstruct(nodes: list[_Node], i: int, rej: dict[str, int], expansions: int) -> SearchResult:
