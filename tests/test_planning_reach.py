@@ -63,7 +63,7 @@ def test_clamp_lands_inside_and_on_the_boundary():
             if MODEL.reach_ok(np.array(rel[0]), np.array(sgn * rel[1]), np.array(rel[3]), np.array(rel[2])):
                 assert c == pytest.approx(rel)
     c = MODEL.clamp(np.array([0.40, 0.40, 0.0, 0.0]), 1.0)
-    assert MODEL._ellipse_q(np.array(c[0]), np.array(c[1])) == pytest.approx(1.0)
+    assert MODEL.ellipse_q(np.array(c[0]), np.array(c[1])) == pytest.approx(1.0)
 
 
 def test_bad_reach_shape_is_refused():
