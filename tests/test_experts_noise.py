@@ -38,10 +38,11 @@ def test_flat_walk_noisy_seed5_step_adaptation():
 
 
 @pytest.mark.slow
-def test_stepping_stones_noisy_seed5():
-    """Stepping stones from a noisy reset (fell at 13.8–14.7 s: the reach cap's fast pelvis drop took
-    the normal force and the lateral CoM authority with it): no fall, touchdown targets met."""
-    res = _run("stepping_stones", 5, 1.0, None)
+def test_stepping_stones_noisy_seed1():
+    """Stepping stones from a noisy reset: no fall, touchdown targets met. Seed 1 fell (3.4–12 s)
+    without the pelvis-height acceleration bound while swinging (the reach cap's fast pelvis drop
+    took the normal force and the lateral CoM authority with it) on the plans of a05ce79."""
+    res = _run("stepping_stones", 1, 1.0, None)
     s = res.report["summary"]
     assert not res.report["fell"], (res.report["fall_time_s"], res.report["fall_reason"])
     assert s["steps_touched"] >= 8
