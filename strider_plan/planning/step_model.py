@@ -1,8 +1,9 @@
 """The step model: kinematic limits of one step, and the one check every planned foothold passes.
 
 `StepChecker.check` is the only gate through which the planners place a foot: a candidate is
-accepted when (1) it respects the step model in the stance-foot frame (reach box, legs never
-cross, yaw change, step up/down), (2) the three-criterion filter accepts it against the stance
+accepted when (1) it respects the step model in the stance-foot frame (reach box, its outer
+corners rounded off when `reach_shape` is "ellipse" as for the G1; legs never cross, yaw change,
+step up/down), (2) the three-criterion filter accepts it against the stance
 foot ((C1 ∨ C2) ∧ C3, `strider_plan.footholds.filter`), and (3) its swing, with eq. 11's clearance
 raised to clear the height map (`swing.required_clearance`), stays below the highest allowed
 apex. Every rejection names its reasons as bits, the filter's plus `REASON_REACH` and
