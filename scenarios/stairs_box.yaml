@@ -8,8 +8,8 @@ terrain:
   features:
     - {type: stairs, start: [1.8, 0.0], yaw: 0.0, width: 1.4, steps: 3, tread: 0.30, riser: 0.12}
     - {type: box, center: [3.0, 0.0], size: [0.6, 1.4], height: 0.36, yaw: 0.0}   # landing after the third tread
-    - {type: gap, center: [3.40, 0.0], length: 0.20, width: 3.0, yaw: 0.0, floor: -0.6}   # 0.20 m: the step model crosses about 0.22 m
-    - {type: box, center: [4.15, 0.0], size: [1.3, 1.4], height: 0.36, yaw: 0.0}   # far platform
+    - {type: gap, center: [3.37, 0.0], length: 0.14, width: 3.0, yaw: 0.0, floor: -0.6}   # crossed in one straight step (see gap.yaml)
+    - {type: box, center: [4.12, 0.0], size: [1.36, 1.4], height: 0.36, yaw: 0.0}   # far platform
     # table beside the path: 0.55 m, a workbench at G1's scale (1.3 m tall); a lower one made the
     # reach squat so deep that the knee bent into the table's side (the map has no knee room under it)
     - {type: box, center: [0.9, 0.85], size: [0.4, 0.4], height: 0.55, yaw: 0.0}

@@ -19,7 +19,7 @@ def test_footholds_records(tmp_path):
     pts.write_text(json.dumps([
         {"x": 1.95, "y": 0.0, "yaw": 0.0, "stance_height": 0.0},  # first tread
         {"x": 1.81, "y": 0.0},  # straddles the first nosing
-        {"x": 3.45, "y": 0.0},  # down in the gap
+        {"x": 3.0, "y": 1.0, "stance_height": 0.36},  # down beside the landing, 0.36 below the stance
         {"x": 2.55, "y": 0.0, "stance_height": 0.0},  # third tread, 0.36 above the stance
     ]))
     out = tmp_path / "r.json"
