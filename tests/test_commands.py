@@ -43,7 +43,7 @@ def mixed(cfg):
             ]},
             {"type": "stand", "duration": 0.3},
         ],
-        features=[{"type": "box", "center": [0.75, 0.15], "size": [0.3, 0.3], "height": 0.06}],  # wide enough for the yaw-inflated envelope (eq. 1) of the last step
+        features=[{"type": "box", "center": [0.75, 0.13], "size": [0.56, 0.34], "height": 0.06}],  # wide enough for the yaw-inflated envelope (eq. 1) of the last step; from x 0.47 and y -0.04 so the first and last steps stand wholly on it (the planner's 5x5 filter patch rejects a heel or an edge off the block)
     )
     pb = KinematicPlayback(scen, cfg)
     ticks, recs, meas = [], [], []
@@ -141,7 +141,7 @@ def test_touchdown_residuals_of_the_playback(mixed):
 def test_clamp_against_crossing_and_yaw(cfg):
     m = cfg.step_model
     out = clamp_step(cfg, "left", np.array([0.9, -0.05, 0.5, 1.2]))
-    assert out == pytest.approx([m.max_forward, m.lateral_min, m.step_up, m.max_yaw])
+    assert out == pytest.approx([m.forward_at_max_rise, m.lateral_min, m.step_up, m.max_yaw])  # forward reach falls with the rise
     out = clamp_step(cfg, "right", np.array([-0.9, 0.02, -0.6, -1.0]))
     assert out == pytest.approx([-m.max_backward, -m.lateral_min, -m.step_down, -m.max_yaw])
     inside = np.array([0.2, -0.25, 0.05, 0.1])

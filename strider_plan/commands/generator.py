@@ -202,17 +202,14 @@ def scenario_planner(scen: Scenario):
 def clamp_step(cfg: RobotConfig, side: str, rel: np.ndarray) -> np.ndarray:
     """Clamp a swing target (x, y, z, ψ) in the stance-foot frame to the step model.
 
-    x ∈ [−max_backward, max_forward]; the swing foot stays on its own side at lateral_min ≤ |y| ≤
-    lateral_max (legs never cross); z ∈ [−step_down, step_up]; |ψ| ≤ max_yaw.
+    The footstep planner's own `StepModel.clamp` (so a clamped target is never rejected with
+    `reach`): z ∈ [−step_down, step_up]; x ∈ [−max_backward, forward limit at that z]; the swing
+    foot stays on its own side at lateral_min ≤ |y| ≤ lateral_max (legs never cross); |ψ| ≤
+    max_yaw; with the elliptical reach, pulled onto the ellipse.
     """
-    m = cfg.step_model
-    out = np.asarray(rel, dtype=float).copy()
-    out[0] = np.clip(out[0], -m.max_backward, m.max_forward)
-    sgn = 1.0 if side == "left" else -1.0
-    out[1] = sgn * np.clip(sgn * out[1], m.lateral_min, m.lateral_max)
-    out[2] = np.clip(out[2], -m.step_down, m.step_up)
-    out[3] = np.clip(wrap_angle(out[3]), -m.max_yaw, m.max_yaw)
-    return out
+    from ..planning.step_model import StepModel, side_sign
+
+    return StepModel.from_robot(cfg).clamp(np.asarray(rel, dtype=float), side_sign(side))
 
 
 def stance_relative(target: FootPose, stance: FootPose) -> StanceRelative:

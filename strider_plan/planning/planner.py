@@ -64,6 +64,13 @@ class PlannerParams:
     #: Clock of `time_limit`: "wall" (real time, for a robot) or "cpu" (this process's CPU time,
     #: for benchmarks on a shared machine, where wall time depends on the neighbours' load).
     clock: Literal["wall", "cpu"] = "wall"
+    #: Patch samples per axis with which the planner runs the foothold filter (3, 5 or 7; None:
+    #: the robot config's `filter.samples`, the paper's 3). A 3×3 patch samples the sole at its
+    #: heel, centre and toe only, so it misses a narrow pit under the sole: on stepping_stones it
+    #: accepted a left foot at x = 0.57 whose sole spanned ground, 5 cm of pit and stone 1's rim
+    #: (C2 planar read heel 0, centre 0, toe 0.04 as a slope); the MuJoCo expert landed 29 mm high
+    #: there and fell. With 5×5 such footholds fail C1 and C2; plans stay accepted by the 3×3 filter.
+    filter_samples: int | None = 5
     #: Share of the time left that the guided step search may use before the unguided lattice
     #: search takes over (OMPL planners only).
     guided_share: float = 0.5
@@ -82,6 +89,8 @@ class FootstepPlanner:
         self.hm = hm
         self.model = model
         self.params = params
+        if params.filter_samples is not None:
+            filter_params = filter_params.with_(patch=params.filter_samples)
         self.checker = StepChecker(hm, filter_params, model)
         self.terrain = TerrainModel(self.checker.filter, model, params.terrain)
         if params.search.w_toe:

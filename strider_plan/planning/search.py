@@ -16,7 +16,8 @@ batches while some fail) until `keep_per_expansion` survive, and pushes them.
   confined to a corridor around it. Where the corridor is easy the search is nearly greedy
   (≈ one expansion per step); where it is tight it backtracks locally.
 
-Both share the step model, filter, swing check and cost, including the toe cost
+Both share the step model, filter, swing check and cost, including the comfort cost on steps
+longer than the step model's `comfort_forward` (`long_cost`) and the toe cost
 (`planning.toe`): a foothold whose toe sits against a rise along its direction of travel costs
 extra, since the foot's next swing could not lift off there (the stairs' dead ends).
 """
@@ -44,12 +45,25 @@ class SearchParams:
     yaw_fractions: tuple[float, ...] = (-1.0, -0.5, 0.0, 0.5, 1.0)
     #: Step cost: w_step per step, plus per metre of |dz|, per radian of |dyaw|, per metre of
     #: lateral distance from the nominal stance width, per metre stepped backward, per metre of
-    #: swing apex above the base clearance.
+    #: swing apex above the base clearance. w_yaw was 0.2: a yawed stance foot turns the wide
+    #: part of the (elliptical) reach into reach along x, and at 0.2 / rad (with w_heading 0.1)
+    #: turning a foot 0.4 rad cost 0.17 while it saved a shuffle or, with the comfort cost, up to
+    #: 2 (stairs_box: a 0.40 rad yawed foot on the landing to cross the gap; gap.yaml: 0.2 rad
+    #: feet over four steps). At 0.5 (and w_heading 0.5) the lattice search crosses gap.yaml in
+    #: one straight step and stairs_box's feet turn at most 0.2 rad; 1.0 made A* on stairs_box
+    #: search past its time limit for the one straight gap crossing.
     w_step: float = 1.0
     w_height: float = 1.0
-    w_yaw: float = 0.2
+    w_yaw: float = 0.5
     w_width: float = 1.0
     w_backward: float = 1.0
+    #: Comfort cost per metre of forward step (stance-foot frame) beyond the step model's
+    #: `comfort_forward` (0 or a model without it: none). It must exceed the rate at which the
+    #: inflated heuristics reward progress (a step of length L moves its foot 2L: A* 2 · 5 /
+    #: (2 · 0.40) = 12.5 per metre, the guided search ≈ 10), or greedy search still chains
+    #: maximal steps; at 20 a 0.40 m step costs 3 instead of 1, so flat ground is walked at the
+    #: comfortable length and long steps are left to gaps and stones that need them.
+    w_long: float = 20.0
     #: Cost per metre of swing apex above the step model's base clearance (prefers footholds
     #: that need no high swing, e.g. away from the next riser).
     w_swing: float = 2.0
@@ -79,8 +93,9 @@ class SearchParams:
     #: Penalty per metre of a foot's deviation from its lane beside the body path (guided only).
     w_lane: float = 2.0
     #: Penalty per radian between a foot's yaw and the body path's heading beside it (guided), or
-    #: the goal yaw (lattice): without it nothing keeps the feet facing the way they walk.
-    w_heading: float = 0.1
+    #: the goal yaw (lattice): without it nothing keeps the feet facing the way they walk (0.1
+    #: before the comfort cost; see w_yaw).
+    w_heading: float = 0.5
     #: Penalty per radian² of the same angle: mild for the small turns a bending corridor needs,
     #: strong for feet walking crabwise (on yawed stairs a 0.85 rad offset otherwise persisted
     #: for a dozen steps, each then a sideways shuffle).
@@ -165,18 +180,26 @@ def lattice(model: object, params: SearchParams) -> tuple[np.ndarray, np.ndarray
     return a[inside], b[inside], c[inside]
 
 
+def long_cost(dx: np.ndarray | float, model: object, params: SearchParams) -> np.ndarray:
+    """Comfort cost of forward steps `dx` (stance frame): w_long per metre beyond comfort_forward."""
+    comfort = getattr(model, "comfort_forward", None)
+    if comfort is None or not params.w_long:
+        return np.zeros(np.shape(dx))
+    return params.w_long * np.maximum(0.0, np.asarray(dx, dtype=float) - comfort)
+
+
 def _pre_cost(dx: np.ndarray | float, dy_side: np.ndarray | float, dyaw: np.ndarray | float, model: object, params: SearchParams) -> np.ndarray:
     """The part of `step_cost` known before the filter runs (everything but the height change),
     from stance-frame offsets (`dy_side` toward the swing side)."""
     return (params.w_step + params.w_yaw * np.abs(dyaw) + params.w_width * np.abs(dy_side - model.nominal_width)  # type: ignore[attr-defined]
-            + params.w_backward * np.maximum(0.0, -np.asarray(dx)))
+            + params.w_backward * np.maximum(0.0, -np.asarray(dx)) + long_cost(dx, model, params))
 
 
 def step_cost(chk: object, sign: float, model: object, params: SearchParams) -> np.ndarray:
     """Cost of each candidate step (vector), from its stance-frame offsets."""
     return (params.w_step + params.w_height * np.abs(np.nan_to_num(chk.dz)) + params.w_yaw * np.abs(chk.dyaw)  # type: ignore[attr-defined]
             + params.w_width * np.abs(sign * chk.dy - model.nominal_width)  # type: ignore[attr-defined]
-            + params.w_backward * np.maximum(0.0, -chk.dx))  # type: ignore[attr-defined]
+            + params.w_backward * np.maximum(0.0, -chk.dx) + long_cost(chk.dx, model, params))  # type: ignore[attr-defined]
 
 
 def footstep_search(
@@ -304,6 +327,15 @@ def footstep_search(
             i = int(idx[k])
             placed = np.array([x[i], y[i], zs[k], yaw[i]])
             g = node.g + float(cost[k] + extra[k]) + params.w_swing * (float(sw[k]) - model.swing_clearance)
+            left, right = (placed, node.right) if side == "left" else (node.left, placed)
+            child = _Node(left, right, _other(side), ni, g, side, float(sw[k]))
+            # A child that completes the goal ends the search before any duplicate pruning: the
+            # keys name the placed foot only, so an earlier placement on this goal foothold with
+            # the other foot elsewhere (lower g) would otherwise prune the one finishing move.
+            # With the comfort cost that end-game stalled A* on 15 % of the bench suite.
+            if i >= n_lat and at_goal(child):
+                nodes.append(child)
+                return _reconstruct(nodes, len(nodes) - 1, rej, expansions)
             # The exact goal foothold has a key of its own: in a shared grid cell a lattice foot
             # a millimetre off the goal would otherwise prune it, and the goal could never hold.
             key = ((side, "goal") if i == n_lat else
@@ -311,11 +343,7 @@ def footstep_search(
             if best_g.get(key, np.inf) <= g:
                 continue
             best_g[key] = g
-            left, right = (placed, node.right) if side == "left" else (node.left, placed)
-            child = _Node(left, right, _other(side), ni, g, side, float(sw[k]))
             nodes.append(child)
-            if i >= n_lat and at_goal(child):
-                return _reconstruct(nodes, len(nodes) - 1, rej, expansions)
             heapq.heappush(open_, (g + float(h[k]), counter, len(nodes) - 1))
             counter += 1
     return SearchResult("no_plan", [], rej, expansions, f"search exhausted after {expansions} expansions")

@@ -2,8 +2,8 @@
 
 `StepChecker.check` is the only gate through which the planners place a foot: a candidate is
 accepted when (1) it respects the step model in the stance-foot frame (reach box, its outer
-corners rounded off when `reach_shape` is "ellipse" as for the G1; legs never cross, yaw change,
-step up/down), (2) the three-criterion filter accepts it against the stance
+corners rounded off when `reach_shape` is "ellipse" as for the G1, the forward reach shrinking
+with the rise or drop; legs never cross, yaw change, step up/down), (2) the three-criterion filter accepts it against the stance
 foot ((C1 ∨ C2) ∧ C3, `strider_plan.footholds.filter`), and (3) its swing, with eq. 11's clearance
 raised to clear the height map (`swing.required_clearance`), stays below the highest allowed
 apex. Every rejection names its reasons as bits, the filter's plus `REASON_REACH` and
@@ -90,16 +90,30 @@ class StepModel:
     #: each within their bounds) or "ellipse" (the box with its outer corners rounded off, so a
     #: long step cannot also be a wide one).
     reach_shape: str = "box"
+    #: Forward reach at the largest rise / drop (|dz| = step_up / step_down) (m): the forward
+    #: limit falls linearly from max_forward at dz = 0 to this (None: no fall-off). A long step up
+    #: must also clear the riser with the swing leg and lift the body over a stance knee bent
+    #: far behind it; a long step down lands the body's whole drop on an extended leg. The MuJoCo
+    #: step expert fell on 0.365 m step-ups of 0.12 m (stairs_box), as planned by the box reach.
+    forward_at_max_rise: float | None = None
+    #: Forward step length beyond which the search charges its comfort cost (m,
+    #: `SearchParams.w_long`; None: no comfort length). Not a limit: longer steps stay legal where
+    #: the terrain needs them (a 0.14 m gap takes ~0.37 m).
+    comfort_forward: float | None = None
 
     def __post_init__(self) -> None:
         for f in fields(self):
             v = getattr(self, f.name)
-            if isinstance(v, str):
+            if isinstance(v, str) or v is None:
                 continue
             if not np.isfinite(v) or v < 0:
                 raise ValueError(f"step model: {f.name} must be a finite number ≥ 0, got {v}")
         if self.reach_shape not in REACH_SHAPES:
             raise ValueError(f"step model: reach_shape must be one of {REACH_SHAPES}, got {self.reach_shape!r}")
+        for name in ("forward_at_max_rise", "comfort_forward"):
+            v = getattr(self, name)
+            if v is not None and not 0.0 < v <= self.max_forward:
+                raise ValueError(f"step model: {name} must lie in (0, max_forward = {self.max_forward}], got {v}")
         if not self.lateral_min < self.nominal_width < self.lateral_max:
             raise ValueError(f"step model: nominal_width {self.nominal_width} must lie in (lateral_min, lateral_max)")
 
@@ -108,7 +122,8 @@ class StepModel:
         """The robot config's `step_model` block plus the FK stance width, then `overrides`."""
         s = cfg.step_model  # type: ignore[attr-defined]
         base = cls(s.max_forward, s.max_backward, s.lateral_min, s.lateral_max, s.max_yaw, s.step_up, s.step_down,
-                   s.swing_clearance, nominal_stance_width(cfg), reach_shape=s.reach_shape)
+                   s.swing_clearance, nominal_stance_width(cfg), reach_shape=s.reach_shape,
+                   forward_at_max_rise=s.forward_at_max_rise, comfort_forward=s.comfort_forward)
         return replace(base, **{k: v for k, v in overrides.items() if v is not None})
 
     @property
@@ -117,17 +132,28 @@ class StepModel:
         box's corner, which the ellipse lies inside."""
         return float(np.hypot(max(self.max_forward, self.max_backward), self.lateral_max))
 
-    def ellipse_q(self, dx: np.ndarray, dy_side: np.ndarray) -> np.ndarray:
-        """(dx / a)² + (max(0, dy_side − w) / (lateral_max − w))², a = max_forward ahead and
-        max_backward behind, w the nominal width: ≤ 1 inside the rounded reach limit."""
-        ax = np.where(dx >= 0.0, self.max_forward, max(self.max_backward, 1e-9))
+    def forward_limit(self, dz: np.ndarray | float) -> np.ndarray:
+        """Largest forward step at rise `dz` (m): max_forward on the level, falling linearly to
+        `forward_at_max_rise` at dz = step_up (up) or −step_down (down)."""
+        dz = np.asarray(dz, dtype=float)
+        if self.forward_at_max_rise is None:
+            return np.full(dz.shape, self.max_forward)
+        zmax = np.where(dz >= 0.0, max(self.step_up, 1e-9), max(self.step_down, 1e-9))
+        frac = np.clip(np.abs(dz) / zmax, 0.0, 1.0)
+        return self.max_forward - (self.max_forward - self.forward_at_max_rise) * frac
+
+    def ellipse_q(self, dx: np.ndarray, dy_side: np.ndarray, dz: np.ndarray | float = 0.0) -> np.ndarray:
+        """(dx / a)² + (max(0, dy_side − w) / (lateral_max − w))², a = `forward_limit(dz)` ahead
+        and max_backward behind, w the nominal width: ≤ 1 inside the rounded reach limit."""
+        ax = np.where(dx >= 0.0, self.forward_limit(dz), max(self.max_backward, 1e-9))
         out = np.maximum(dy_side - self.nominal_width, 0.0) / (self.lateral_max - self.nominal_width)
         return (dx / ax) ** 2 + out**2
 
     def reach_ok(self, dx: np.ndarray, dy_side: np.ndarray, dyaw: np.ndarray, dz: np.ndarray) -> np.ndarray:
         """Step-model limits; `dy_side` is the lateral offset toward the swing side (> 0 = legs apart).
 
-        Box: −max_backward ≤ dx ≤ max_forward, lateral_min ≤ dy_side ≤ lateral_max,
+        Box: −max_backward ≤ dx ≤ forward_limit(dz) (max_forward on the level, less for a long
+        rise or drop: `forward_at_max_rise`), lateral_min ≤ dy_side ≤ lateral_max,
         |dyaw| ≤ max_yaw, −step_down ≤ dz ≤ step_up. "ellipse" adds, for targets wider than the
         nominal stance, the quarter ellipse centred on the nominal stance (0, w) through
         (±max_forward/backward, w) and (0, lateral_max): full reach straight ahead or straight
@@ -135,24 +161,25 @@ class StepModel:
         yawed feet — is out of reach. Inward of the nominal stance the box holds (lateral_min
         keeps the legs from crossing; narrow steps keep their full length for corridors).
         """
-        ok = ((dx <= self.max_forward + 1e-9) & (dx >= -self.max_backward - 1e-9)
+        ok = ((dx <= self.forward_limit(dz) + 1e-9) & (dx >= -self.max_backward - 1e-9)
               & (dy_side >= self.lateral_min - 1e-9) & (dy_side <= self.lateral_max + 1e-9)
               & (np.abs(dyaw) <= self.max_yaw + 1e-9) & (dz <= self.step_up) & (dz >= -self.step_down))
         if self.reach_shape == "ellipse":
-            ok &= self.ellipse_q(np.asarray(dx, dtype=float), np.asarray(dy_side, dtype=float)) <= 1.0 + 1e-9
+            ok &= self.ellipse_q(np.asarray(dx, dtype=float), np.asarray(dy_side, dtype=float), dz) <= 1.0 + 1e-9
         return ok
 
     def clamp(self, rel: np.ndarray, sign: float) -> np.ndarray:
         """The nearest-in-spirit target inside the step model for a swing target `rel` = (x, y, z,
-        yaw) in the stance-foot frame, `sign` = side_sign(swing side): each coordinate clipped to
-        the box, then (ellipse) pulled toward the nominal stance (0, w) onto the ellipse."""
+        yaw) in the stance-foot frame, `sign` = side_sign(swing side): z clipped to the rise
+        limits, the rest to the box (forward: `forward_limit` at that z), then (ellipse) pulled
+        toward the nominal stance (0, w) onto the ellipse."""
         out = np.asarray(rel, dtype=float).copy()
-        out[0] = np.clip(out[0], -self.max_backward, self.max_forward)
-        lat = float(np.clip(sign * out[1], self.lateral_min, self.lateral_max))
         out[2] = np.clip(out[2], -self.step_down, self.step_up)
+        out[0] = np.clip(out[0], -self.max_backward, float(self.forward_limit(out[2])))
+        lat = float(np.clip(sign * out[1], self.lateral_min, self.lateral_max))
         out[3] = np.clip(wrap_angle(out[3]), -self.max_yaw, self.max_yaw)
         if self.reach_shape == "ellipse":
-            q = float(self.ellipse_q(np.asarray(out[0]), np.asarray(lat)))
+            q = float(self.ellipse_q(np.asarray(out[0]), np.asarray(lat), out[2]))
             if q > 1.0:
                 k = 1.0 / np.sqrt(q)
                 out[0] *= k

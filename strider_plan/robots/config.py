@@ -225,11 +225,22 @@ class StepModelConfig(_Model):
     reach_shape: Literal["box", "ellipse"] = Field(
         "box", description="horizontal reach limit: 'box' (x and y bounds alone) or 'ellipse' (outer corners rounded: "
         "beyond the nominal stance width, (x/max_forward)^2 + ((|y|-w)/(lateral_max-w))^2 <= 1; max_backward behind)")
+    forward_at_max_rise: float | None = Field(
+        None, gt=0.0, description="forward reach at |dz| = step_up / step_down (m): the forward limit falls linearly "
+        "from max_forward at dz = 0 to this (the swing leg must clear the riser, the stance knee lift the body); "
+        "None: no fall-off")
+    comfort_forward: float | None = Field(
+        None, gt=0.0, description="comfortable forward step length (m): the footstep search charges "
+        "SearchParams.w_long per metre beyond it (a cost, not a limit); None: no comfort cost")
 
     @model_validator(mode="after")
     def _lateral_order(self) -> "StepModelConfig":
         if self.lateral_min >= self.lateral_max:
             raise ValueError(f"lateral_min ({self.lateral_min}) must be < lateral_max ({self.lateral_max})")
+        for name in ("forward_at_max_rise", "comfort_forward"):
+            v = getattr(self, name)
+            if v is not None and v > self.max_forward:
+                raise ValueError(f"{name} ({v}) must be <= max_forward ({self.max_forward})")
         return self
 
 

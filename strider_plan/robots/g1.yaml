@@ -145,6 +145,13 @@ step_model:
   # Rounded reach: a full 0.40 m stride straight ahead, 0.40 m apart straight out, but not both
   # at once (beyond the nominal width the target stays inside the quarter ellipse through them).
   reach_shape: ellipse
+  # Forward reach shrinks with the rise / drop: 0.40 m on the level, 0.28 m at |dz| = 0.25 m
+  # (linear; 0.342 m at a 0.12 m stair riser). The MuJoCo step expert fell on 0.365 m step-ups
+  # of 0.12 m (stairs_box) and on 0.40 m steps onto stones 4 cm up (0.381 m allowed now).
+  forward_at_max_rise: 0.28
+  # Comfortable step length: the search pays for forward steps beyond it (SearchParams.w_long),
+  # so the full 0.40 m stride is planned only where the terrain needs it (gaps, stones).
+  comfort_forward: 0.30
 
 mujoco:
   timestep: 0.002

@@ -97,14 +97,19 @@ def swing_curve(start: FootPose, target: FootPose, h: float, samples: int) -> np
 def reach_details(m: StepModel, rel: StanceRelative, side: Side) -> list[str]:
     """Which step-model limits a stance-relative target exceeds, in words (the verdict is the checker's)."""
     lateral = side_sign(side) * rel.y
+    fwd = float(m.forward_limit(rel.z))
+    q = float(m.ellipse_q(np.asarray(rel.x), np.asarray(lateral), rel.z)) if m.reach_shape == "ellipse" else 0.0
+    in_box = -m.max_backward <= rel.x <= fwd and m.lateral_min <= lateral <= m.lateral_max
     checks = [
-        (rel.x > m.max_forward, f"forward {rel.x:.3f} > {m.max_forward} m"),
+        (rel.x > fwd, f"forward {rel.x:.3f} > {fwd:.3f} m" + (f" (max_forward {m.max_forward} m, less at a {abs(rel.z):.3f} m rise/drop)" if fwd < m.max_forward - 1e-9 else "")),
         (-rel.x > m.max_backward, f"backward {-rel.x:.3f} > {m.max_backward} m"),
         (lateral > m.lateral_max, f"lateral {lateral:.3f} > {m.lateral_max} m"),
         (lateral < m.lateral_min, f"legs crossing: {lateral:.3f} m toward the {side} side < {m.lateral_min} m"),
         (abs(rel.yaw) > m.max_yaw, f"yaw change {abs(rel.yaw):.3f} > {m.max_yaw} rad"),
         (rel.z > m.step_up, f"step up {rel.z:.3f} > {m.step_up} m"),
         (-rel.z > m.step_down, f"step down {-rel.z:.3f} > {m.step_down} m"),
+        (in_box and q > 1.0 + 1e-9, f"long and wide at once: outside the rounded reach (ellipse q {q:.2f} > 1: forward "
+                                    f"{rel.x:.3f} m and {lateral - m.nominal_width:.3f} m wider than the nominal stance)"),
     ]
     return [f"reach: {text}" for bad, text in checks if bad]
 

@@ -1,0 +1,118 @@
+"""Steps a humanoid walks comfortably: forward reach shrinking with the rise, a comfort cost on
+long steps, yaw only where needed, and the 0.14 m gaps still crossed in one straight step."""
+
+import numpy as np
+import pytest
+
+from strider_plan.commands.generator import clamp_step
+from strider_plan.footholds.filter import FilterParams
+from strider_plan.planning import FootstepPlanner, PlannerParams
+from strider_plan.planning.plan import StanceRelative
+from strider_plan.planning.search import SearchParams
+from strider_plan.planning.step_model import StepChecker, StepModel, reason_names, side_sign
+from strider_plan.robots import load_robot_config
+from strider_plan.viz.session import reach_details
+
+from .conftest import make_terrain
+from .test_planning import recheck
+
+CFG = load_robot_config("g1")
+MODEL = StepModel.from_robot(CFG)
+FPARAMS = FilterParams.from_robot(CFG)
+TL = 20.0  # generous: tests never depend on timing
+
+
+def _planner(features, planner="rrtconnect", **search):
+    hm = make_terrain(features, size=(5.0, 3.0), origin=(-1.0, -1.5), resolution=0.02).heightmap()
+    return FootstepPlanner(hm, FPARAMS, MODEL, PlannerParams(planner=planner, time_limit=TL, search=SearchParams(**search)))
+
+
+def test_g1_rise_and_comfort_are_configured():
+    s = CFG.step_model
+    assert MODEL.forward_at_max_rise == s.forward_at_max_rise == 0.28 and MODEL.comfort_forward == s.comfort_forward == 0.30
+    assert MODEL.forward_limit(0.0) == pytest.approx(MODEL.max_forward)
+    assert MODEL.forward_limit(MODEL.step_up) == pytest.approx(0.28) and MODEL.forward_limit(-MODEL.step_down) == pytest.approx(0.28)
+    assert MODEL.forward_limit(0.12) == pytest.approx(0.40 - 0.12 * 0.12 / 0.25)  # linear in |dz|
+
+
+def test_bad_rise_limit_is_refused():
+    with pytest.raises(ValueError, match="forward_at_max_rise"):
+        StepModel.from_robot(CFG, forward_at_max_rise=0.5)
+
+
+@pytest.fixture(scope="module")
+def box_checker():
+    """A 0.12 m box whose front face is at x = 0.20: targets beyond it stand 0.12 m up."""
+    hm = make_terrain([{"type": "box", "center": [1.2, 0.0], "size": [2.0, 3.0], "height": 0.12}],
+                      size=(4.0, 3.0), origin=(-1.0, -1.5), resolution=0.02).heightmap()
+    return StepChecker(hm, FPARAMS, MODEL)
+
+
+@pytest.mark.parametrize("side", ["left", "right"])
+def test_long_and_high_step_up_is_reach(box_checker, side):
+    sgn = side_sign(side)
+    stance = np.array([0.0, -sgn * 0.12, 0.0, 0.0])
+    frm = np.array([-0.30, sgn * 0.12, 0.0, 0.0])
+    y = stance[1] + sgn * MODEL.nominal_width
+    # 0.365 m up 0.12 m (what the box-reach planner chained on stairs_box): out of reach ...
+    chk = box_checker.check(stance, frm, sgn, np.array([0.365]), np.array([y]), np.array([0.0]))
+    assert chk.dz[0] == pytest.approx(0.12) and reason_names(int(chk.reasons[0])) == ["reach"]
+    # ... while the same length on the level and a shorter step up are fine.
+    assert bool(box_checker.check(stance, frm, sgn, np.array([0.33]), np.array([y]), np.array([0.0])).accepted[0])
+    flat = np.array([0.0, -sgn * 0.12, 0.12, 0.0])  # a stance foot on the box: 0.365 ahead is level
+    assert bool(box_checker.check(flat + [0.3, 0, 0, 0], flat + [0.0, 2 * sgn * 0.12, 0, 0], sgn,
+                                  np.array([0.665]), np.array([y]), np.array([0.0])).accepted[0])
+
+
+def test_clamp_step_is_the_planners_clamp():
+    """The command generator's clamp lands where the planner's reach accepts (never `reach`)."""
+    rng = np.random.default_rng(1)
+    for _ in range(100):
+        rel = np.array([rng.uniform(-0.5, 0.8), rng.uniform(-0.6, 0.6), rng.uniform(-0.4, 0.4), rng.uniform(-1, 1)])
+        for side in ("left", "right"):
+            sgn = side_sign(side)
+            c = clamp_step(CFG, side, rel)
+            assert c == pytest.approx(MODEL.clamp(rel, sgn))
+            assert MODEL.reach_ok(np.array(c[0]), np.array(sgn * c[1]), np.array(c[3]), np.array(c[2]))
+    c = clamp_step(CFG, "left", np.array([0.40, 0.237, 0.12, 0.0]))
+    assert c[0] == pytest.approx(float(MODEL.forward_limit(0.12)))
+
+
+def test_reach_details_words():
+    up = reach_details(MODEL, StanceRelative(0.365, 0.237, 0.12, 0.0), "left")
+    assert len(up) == 1 and "forward 0.365 >" in up[0] and "rise" in up[0]
+    diag = reach_details(MODEL, StanceRelative(0.40, 0.40, 0.0, 0.0), "left")
+    assert len(diag) == 1 and "rounded reach" in diag[0]
+    assert reach_details(MODEL, StanceRelative(0.30, 0.237, 0.0, 0.0), "left") == []
+
+
+@pytest.mark.parametrize("planner", ["rrtconnect", "astar"])
+def test_flat_course_prefers_comfortable_steps(planner):
+    pl = _planner([], planner)
+    plan = pl.plan((0.0, 0.0, 0.0), (3.0, 0.0, 0.0))
+    assert plan.status == "solved", plan.message
+    recheck(pl, plan)
+    dx = np.array([s.stance_relative.x for s in plan.steps])
+    assert dx.max() <= MODEL.comfort_forward + 1e-9, dx
+    assert all(abs(s.yaw) < 1e-9 for s in plan.steps)  # straight ahead: no yawed foothold
+    # Without the comfort cost the same course is walked in maximal strides.
+    greedy = _planner([], planner, w_long=0.0).plan((0.0, 0.0, 0.0), (3.0, 0.0, 0.0))
+    assert greedy.status == "solved" and max(s.stance_relative.x for s in greedy.steps) > MODEL.comfort_forward + 0.05
+
+
+@pytest.mark.parametrize("planner", ["rrtconnect", "astar"])
+def test_gap_is_one_straight_long_step(planner):
+    """scenarios/gap.yaml's 0.14 m gap: crossed by one step longer than comfortable, feet straight."""
+    pl = _planner([{"type": "gap", "center": [1.2, 0.0], "length": 0.14, "width": 3.2, "floor": -1.0}], planner)
+    plan = pl.plan((0.0, 0.0, 0.0), (2.2, 0.0, 0.0))
+    assert plan.status == "solved", plan.message
+    recheck(pl, plan)
+    assert all(s.z > -0.5 for s in plan.steps)  # nobody stepped into the gap
+    first = next(s for s in plan.steps if s.x > 1.27)  # the first foot beyond the gap
+    assert first.stance_relative.x > MODEL.comfort_forward  # the gap needs a long step ...
+    long_steps = [s for s in plan.steps if s.stance_relative.x > MODEL.comfort_forward + 1e-9]
+    assert len(long_steps) == 1, [round(s.stance_relative.x, 3) for s in plan.steps]  # ... one only
+    # The lattice search finds the straight crossing; the guided one may turn the feet a little
+    # (a yawed stance foot reaches farther along x: see SearchParams.w_yaw), never by max_yaw.
+    yaw_limit = 1e-9 if planner == "astar" else 0.5 * MODEL.max_yaw + 1e-9
+    assert all(abs(s.yaw) <= yaw_limit for s in plan.steps), [round(s.yaw, 2) for s in plan.steps]
