@@ -25,7 +25,7 @@ from .command import FOOT, ExpertInput
 from .config import ExpertParams
 from .rollout import Rollout, build_world
 
-__all__ = ["CaseResult", "run_bench", "main"]
+__all__ = ["CaseResult", "run_bench", "run_stairs", "STAIRS_FEATURES", "STAIRS_STEPS", "main"]
 
 
 @dataclass
@@ -98,6 +98,44 @@ class _Runner:
         c = np.array(self.r.expert_cpu_time) * 1e3
         wall = time.perf_counter() - self.wall0
         return CaseResult(case, self.r.fallen, figures, float(t.mean()), float(np.percentile(t, 95)), float(c.mean()), (self.r.data.time - self.sim0) / wall)
+
+
+#: The stairs case: a flat approach, 3 steps of 0.12 m riser / 0.30 m tread from x = STAIRS_START,
+#: a landing; the same course as ``tests/data/stairs_up.yaml``.
+STAIRS_START = 0.185  #: first riser (m): the start toes (foot frames at x = 0) 6 cm short of it
+STAIRS_FEATURES = [
+    {"type": "stairs", "start": [STAIRS_START, 0.0], "yaw": 0.0, "width": 1.4, "steps": 3, "tread": 0.30, "riser": 0.12},
+    {"type": "box", "center": [STAIRS_START + 0.9 + 0.4, 0.0], "size": [0.8, 1.4], "height": 0.36},
+]
+#: step-to footholds (side, world x, y, z): foot frames 0.035 m behind the tread centres (sole centres on them)
+STAIRS_STEPS = [(side, x, 0.12 if side == "left" else -0.12, z) for x, z in ((0.0, 0.0), (0.30, 0.12), (0.60, 0.24), (0.90, 0.36), (1.20, 0.36)) for side in ("left", "right")]
+
+
+def run_stairs(cfg: RobotConfig, params: ExpertParams = ExpertParams(), step_time: float = 1.4, timestep: float = 0.005) -> tuple["_Runner", list[float]]:
+    """Climb the stairs case (step-to, ``step_time`` s per step, from x = −0.30); returns the runner and
+    the touch-down errors (m) against the planned world footholds (the commands are relative to the
+    measured stance foot, so their own errors do not add up in ``Rollout.touchdowns``)."""
+    from strider_plan.frames import rot_z, wrap_angle
+    from strider_plan.scenario import parse_scenario
+    from strider_plan.terrain.terrain import Terrain
+
+    scen = parse_scenario({"name": "stairs", "terrain": {"resolution": 0.02, "size": [4.0, 2.0], "origin": [-1.0, -1.0], "features": STAIRS_FEATURES}})
+    b = _Runner(cfg, build_world(cfg, Terrain.from_scenario(scen), timestep=timestep), params, pose=(-0.30, 0.0, 0.0))
+    b.stand(10)
+    world_err: list[float] = []
+    for side, x, y, z in STAIRS_STEPS:
+        # the command: the planned world foothold in the measured stance-foot frame (as the generator does)
+        st = b.r.expert.feet["right" if side == "left" else "left"] if b.r.expert.feet else None
+        p0, yaw0 = (st.pos, st.yaw) if st is not None else (np.array([-0.30, -0.12 if side == "left" else 0.12, 0.0]), 0.0)
+        d = rot_z(-yaw0) @ (np.array([x, y, z]) - p0)
+        b.steps([(side, float(d[0]), float(d[1]), float(d[2]), float(wrap_angle(-yaw0)))], T=step_time)
+        target = np.array([x, y, z])
+        if b.r.fallen:
+            break
+        if b.r.touchdowns and b.r.touchdowns[-1].side == side:
+            world_err.append(float(np.linalg.norm(b.r.touchdowns[-1].measured[:3] - target)))
+    b.stand(50)
+    return b, world_err
 
 
 def run_bench(cfg: RobotConfig | None = None, params: ExpertParams = ExpertParams(), timestep: float = 0.005, quick: bool = False) -> list[CaseResult]:
@@ -173,6 +211,10 @@ def run_bench(cfg: RobotConfig | None = None, params: ExpertParams = ExpertParam
         b.stand(50)  # 2 s of standing after the steps in all
         zf = min(b.r.expert.feet[s].pos[2] for s in ("left", "right"))
         out.append(b.result(name, {"touched": len(e3), "e3d_mm_max": float(np.max(e3)) if e3 else float("nan"), "pelvis_above_feet_end": float(b.r.pelvis[2] - zf)}))
+
+    b, werr = run_stairs(cfg, params, timestep=timestep)
+    e3 = [td.e3d * 1e3 for td in b.r.touchdowns]
+    out.append(b.result("stairs_up_3x0.12_T1.4", {"touched": len(e3), "e3d_mm_max": float(np.max(e3)) if e3 else float("nan"), "tread_err_mm_max": 1e3 * float(np.max(werr)) if werr else float("nan")}))
 
     secs = 4.0 if quick else 8.0
     for name, v in (("walk_0.4", (0.4, 0.0, 0.0)), ("walk_0.2_lat0.1", (0.2, 0.1, 0.0)), ("turn_0.5", (0.0, 0.0, 0.5)), ("walk_0.4_turn0.2", (0.4, 0.0, 0.2))):

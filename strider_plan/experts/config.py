@@ -75,6 +75,11 @@ class GaitParams:
     horizontal_end: float = 0.9  #: swing progress at which the foot is over its target (then descends)
     level_tolerance: float = 0.02  #: |Δz| below this is a level step (m)
     up_horizontal_start: float = 0.0  #: step up: the foot lifts alone until this progress (clears the riser)
+    riser_rise: float = 0.10  #: a step up by this much or more (a stair riser) holds its forward move back until the sole clears the riser (no terrain map: the riser may stand right ahead of the toe); stepping stones (rises ≤ 0.08 m) keep the plain window (a lift-first window broke their long swings). Toe on the nosing without it: 0.12 m stairs fell at the 4th step (T 1.0 s) or the 2nd (T 1.4 s)
+    riser_min_swing: float = 0.45  #: ... only for swings this long or longer (s): with 0.4 s swings (1.0 s steps) the held-back trailing swing of the bench's 0.12 m step up fell (it passes with the plain window) and the stairs still fell at the 5th step; with it the 0.12 m stairs climb at 1.2–1.6 s per step (swings 0.48–0.64 s), without it they fall at 1.2 and 1.4 s
+    riser_gap: float = 0.04  #: ... assumed free distance ahead of the start toe (m): a tread-centred G1 sole (0.18 m) on a 0.30 m tread leaves 0.06 m
+    riser_margin: float = 0.03  #: ... the sole is this far above the target height before the foot moves more than riser_gap forward (m)
+    riser_horizontal_max: float = 0.5  #: ... latest swing progress at which the forward move starts (the window then ends at horizontal_end)
     step_down_drop: float = 0.10  #: a swing ending this much lower than it starts (m) uses WbcWeights.com_xy_step_down
     down_horizontal_end: float = 0.8  #: step down: the foot is over its target by this progress (clears the edge)
     rise_clearance_gain: float = 0.5  #: eq. 11 apex h = swing_clearance + gain · (target height above the stance sole)⁺

@@ -33,7 +33,7 @@ from .command import FOOT, PITCH, ROLL, VEL, YAW, ExpertInput, H, Mode, infer_mo
 from .config import ExpertParams
 from .dcm import ZmpSegment, dcm_reference, lipm_omega, zmp_command
 from .predictive_pd import predictive_pd_target
-from .swing import SwingPlan, SwingRef
+from .swing import SwingPlan, SwingRef, riser_window_start
 from .wbc import QPFailure, Task, WbcSolution, WholeBodyQP
 
 __all__ = ["FootState", "ActiveSwing", "LocomotionExpert", "ExpertDebug", "rotation_error"]
@@ -356,7 +356,12 @@ class LocomotionExpert:
                 rise = max(float(tgt.pos[2] - stance.pos[2]), 0.0)  # above the stance sole
                 clearance = self.cfg.step_model.swing_clearance + g.rise_clearance_gain * rise
                 window = (0.0, g.horizontal_end)
-                if rise > g.level_tolerance:  # above the stance sole: lift first, then move over the riser
+                if dz >= g.riser_rise and (TOUCH_DOWN - LIFT_OFF) * period >= g.riser_min_swing:  # a riser ahead: the forward move waits until the sole clears it
+                    dist = float(np.hypot(*(tgt.pos[:2] - start.pos[:2])))
+                    z_clear = float(tgt.pos[2]) + g.riser_margin
+                    s0 = riser_window_start(float(start.pos[2]), float(tgt.pos[2]), clearance, dist, g.riser_gap, z_clear, g.horizontal_end, g.riser_horizontal_max)
+                    window = (s0, g.horizontal_end)
+                elif rise > g.level_tolerance:  # above the stance sole: lift first, then move over the riser
                     window = (g.up_horizontal_start, g.horizontal_end)
                 elif dz < -g.level_tolerance:  # step down: move over the edge, then descend
                     window = (0.0, g.down_horizontal_end)

@@ -9,7 +9,7 @@ import numpy as np
 from strider_plan.frames import wrap_angle
 from strider_plan.planning.swing import swing_height, swing_horizontal
 
-__all__ = ["SwingPlan", "SwingRef"]
+__all__ = ["SwingPlan", "SwingRef", "riser_window_start"]
 
 
 @dataclass
@@ -64,3 +64,19 @@ class SwingPlan:
         acc[2] = (-8.0 * self.clearance * dw**2 + dzdw * ddw) * s_rate**2
         dyaw = float(wrap_angle(self.target_yaw - self.start_yaw))
         return SwingRef(pos, vel, acc, self.start_yaw + wh * dyaw, dwh * rh * dyaw)
+
+
+def riser_window_start(
+    z_start: float, z_target: float, clearance: float, distance: float, gap: float, z_clear: float, horizontal_end: float, s_max: float, samples: int = 101
+) -> float:
+    """Earliest start s0 of the horizontal window [s0, horizontal_end] such that the foot has moved
+    forward at most ``gap`` (of ``distance``) until its eq. 11 height reaches ``z_clear``: the toe stays
+    short of a riser ``gap`` ahead of it until the sole is above the riser's top. ``s_max`` if none."""
+    s = np.linspace(0.0, 1.0, samples)
+    z = swing_height(swing_horizontal(s), z_start, z_target, clearance)
+    low = (z < z_clear) & (np.arange(samples) < int(np.argmax(z)))  # still rising toward the apex
+    for s0 in np.linspace(0.0, s_max, 61):
+        wh = swing_horizontal(np.clip((s - s0) / (horizontal_end - s0), 0.0, 1.0))
+        if not np.any(low & (wh * distance > gap)):
+            return float(s0)
+    return float(s_max)
