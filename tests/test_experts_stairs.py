@@ -4,6 +4,7 @@ from pathlib import Path
 
 import numpy as np
 
+from strider_plan.experts.config import ExpertParams
 from strider_plan.experts.bench import STAIRS_FEATURES, STAIRS_STEPS, run_stairs
 from strider_plan.experts.swing import riser_window_start
 from strider_plan.robots import load_robot_config
@@ -46,3 +47,24 @@ def test_stairs_scenario_matches_the_bench_course():
     assert (st.type, list(st.start), st.steps, st.tread, st.riser) == ("stairs", ref["start"], ref["steps"], ref["tread"], ref["riser"])
     steps = scen.tasks[0].steps
     assert [(s.side, *s.xy) for s in steps] == [(side, x, y) for side, x, y, _ in STAIRS_STEPS]
+
+
+def test_stairs_up_carrying_a_known_payload():
+    """1.5 kg at both hands (a weight on the hand sites), its mass in the QP's dynamics."""
+    b, world_err = run_stairs(CFG, step_time=1.4, payload=1.5)
+    assert not b.r.fallen
+    assert len(world_err) == len(STAIRS_STEPS)
+    assert max(world_err) < 0.012, world_err
+
+
+def test_payload_in_the_qp_dynamics_holds_the_weight():
+    """Standing with 3 kg at the hands: with its mass modelled, the QP's foot forces carry robot + payload."""
+    from strider_plan.experts.bench import _Runner
+    from strider_plan.experts.rollout import build_world
+
+    b = _Runner(CFG, build_world(CFG), ExpertParams(), hand_load=3.0)
+    b.r.expert.holding, b.r.expert.payload_mass = ("left", "right"), 3.0
+    b.stand(50)
+    fz = b.r.expert.debug.solution.forces[:, :, 2].sum()
+    assert abs(fz - (b.r.expert.qp.mass + 3.0) * 9.81) < 15.0
+    assert not b.r.fallen

@@ -111,16 +111,23 @@ STAIRS_FEATURES = [
 STAIRS_STEPS = [(side, x, 0.12 if side == "left" else -0.12, z) for x, z in ((0.0, 0.0), (0.30, 0.12), (0.60, 0.24), (0.90, 0.36), (1.20, 0.36)) for side in ("left", "right")]
 
 
-def run_stairs(cfg: RobotConfig, params: ExpertParams = ExpertParams(), step_time: float = 1.4, timestep: float = 0.005) -> tuple["_Runner", list[float]]:
+def run_stairs(
+    cfg: RobotConfig, params: ExpertParams = ExpertParams(), step_time: float = 1.4, timestep: float = 0.005, payload: float = 0.0, payload_known: bool = True
+) -> tuple["_Runner", list[float]]:
     """Climb the stairs case (step-to, ``step_time`` s per step, from x = −0.30); returns the runner and
     the touch-down errors (m) against the planned world footholds (the commands are relative to the
-    measured stance foot, so their own errors do not add up in ``Rollout.touchdowns``)."""
+    measured stance foot, so their own errors do not add up in ``Rollout.touchdowns``). ``payload``:
+    a weight (kg) at both hands (``Rollout.hand_load``), modelled in the expert's QP when
+    ``payload_known`` (``LocomotionExpert.payload_mass``)."""
     from strider_plan.frames import rot_z, wrap_angle
     from strider_plan.scenario import parse_scenario
     from strider_plan.terrain.terrain import Terrain
 
     scen = parse_scenario({"name": "stairs", "terrain": {"resolution": 0.02, "size": [4.0, 2.0], "origin": [-1.0, -1.0], "features": STAIRS_FEATURES}})
-    b = _Runner(cfg, build_world(cfg, Terrain.from_scenario(scen), timestep=timestep), params, pose=(-0.30, 0.0, 0.0))
+    b = _Runner(cfg, build_world(cfg, Terrain.from_scenario(scen), timestep=timestep), params, pose=(-0.30, 0.0, 0.0), hand_load=payload)
+    if payload > 0.0:
+        b.r.expert.holding = ("left", "right")
+        b.r.expert.payload_mass = payload if payload_known else None
     b.stand(10)
     world_err: list[float] = []
     for side, x, y, z in STAIRS_STEPS:

@@ -172,6 +172,7 @@ class LocomotionExpert:
         self.debug: ExpertDebug | None = None
         self.qp_failures = 0  #: ticks whose QP failed (the posture was held instead)
         self.holding: tuple[str, ...] = ()  #: hands holding a carried object (set by the caller each tick)
+        self.payload_mass: float | None = None  #: known mass (kg) of the held object (privileged; set by the caller): modelled at the holding hands in the QP's dynamics instead of the estimated vertical load
         self.f_ext = np.zeros(3)  #: low-passed external force estimate on the robot (N, world)
         self._load_prev: tuple[float, np.ndarray] | None = None
 
@@ -302,6 +303,10 @@ class LocomotionExpert:
         g = self.p.gait
         qp = self.qp
         qp.update(qpos, qvel)
+        if self.holding and self.payload_mass:
+            for side in self.holding:
+                hs = qp.site(f"{side}_hand")
+                qp.add_point_mass(hs.J[:3], hs.dJqd[:3], self.payload_mass / len(self.holding))
         mode = infer_mode(inp)
         self._mode = mode  #: this tick's mode (read by the task builders)
         measured = self.measured_feet()
@@ -469,7 +474,8 @@ class LocomotionExpert:
             k = min(1.0, (t - t0) / lp.filter_tau)
             self.f_ext += k * (raw - self.f_ext)
         self._load_prev = (t, comv.copy())
-        f_hand = float(np.clip(self.f_ext[2], -lp.max_vertical, 0.0)) if self.holding else None
+        known = self.payload_mass is not None and self.payload_mass > 0.0  # in the dynamics already
+        f_hand = float(np.clip(self.f_ext[2], -lp.max_vertical, 0.0)) if self.holding and not known else None
         f_xy = None
         if mode == "stand":
             f = self.f_ext[:2].copy()

@@ -61,6 +61,7 @@ class Rollout:
     pose: tuple[float, float, float] = (0.0, 0.0, 0.0)
     fall_height: float = 0.35  #: pelvis below this above the lower foot = fall (m)
     ground_z: float = 0.0  #: height of the ground under the start pose (soles placed there)
+    hand_load: float = 0.0  #: a weight (kg) hung at the hands, split over both (world force −m g at the hand bodies; no inertia)
 
     def __post_init__(self) -> None:
         self.data = mujoco.MjData(self.model)
@@ -77,6 +78,7 @@ class Rollout:
         self.fallen = False
         self._push: tuple[np.ndarray, float] | None = None
         self._pelvis = self.model.body(self.cfg.base.link).id
+        self._hand_sites = [(self.model.site(f"{s}_hand").id, int(self.model.site(f"{s}_hand").bodyid[0])) for s in SIDES]
 
     def push(self, force: np.ndarray, duration: float) -> None:
         """Apply a world-frame force (N) on the pelvis for ``duration`` seconds from now."""
@@ -102,6 +104,11 @@ class Rollout:
                 self.data.xfrc_applied[self._pelvis, :3] = f if self.data.time < t_end else 0.0
                 if self.data.time >= t_end:
                     self._push = None
+            if self.hand_load > 0.0:  # the weight at each hand site: a force and its moment at the body's CoM
+                for sid, bid in self._hand_sites:
+                    f = np.array([0.0, 0.0, -0.5 * self.hand_load * 9.81])
+                    self.data.xfrc_applied[bid, :3] = f
+                    self.data.xfrc_applied[bid, 3:] = np.cross(self.data.site_xpos[sid] - self.data.xipos[bid], f)
             mujoco.mj_step(self.model, self.data)
         zfeet = min(self.expert.feet[s].pos[2] for s in SIDES) if self.expert.feet else 0.0
         R = self.data.xmat[self._pelvis].reshape(3, 3)

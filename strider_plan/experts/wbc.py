@@ -181,6 +181,12 @@ class WholeBodyQP:
 
     # ---------------------------------------------------------------- task helpers
 
+    def add_point_mass(self, J: np.ndarray, dJqd: np.ndarray, mass: float) -> None:
+        """A point mass rigidly held at a frame (linear Jacobian ``J`` (3, nv), ``J̇ q̇`` (3,)) in this
+        tick's dynamics: M += m JᵀJ, h += m Jᵀ (J̇ q̇ − g) (a known carried payload, privileged)."""
+        self._M += mass * J.T @ J
+        self.h += mass * J.T @ (np.asarray(dJqd, float) + np.array([0.0, 0.0, 9.81]))
+
     def qdd_task(self, name: str, J: np.ndarray, dJqd: np.ndarray, a_des: np.ndarray, weight: float) -> Task:
         """``J q̈ + J̇ q̇ = a_des``."""
         return Task(name, J, np.asarray(a_des, float) - dJqd, weight, slice(0, self.nv))
