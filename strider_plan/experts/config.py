@@ -108,7 +108,8 @@ class GaitParams:
     unload_time: float = 0.08  #: the foot about to lift is unloaded over this time (s)
     load_time: float = 0.04  #: a landed foot takes up load over this time (s)
     start_shift_time: float = 0.3  #: a walk's first swing needs this much double support after the walk command (s): the generator starts walking 0.04 s before the right lift-off (DCM still between the feet, 0.12 m off the stance sole); an earlier lift-off is skipped and the left leads 0.42 s later
-    max_lift_delay: float = 0.0  #: step mode: the longest the lift-off gate holds a swing past its phase (s); 0 = gate off (0.15 with the thresholds below did not save the noisy stepping-stone seeds 0, 1, 5, 7 and made 1 and 7 land 44–140 mm off)
+    max_lift_delay: float = 0.3  #: step mode: the longest the lift-off gate holds a swing past its phase (s); 0 = gate off. On (with lift_gate_max_stride): stairs_box no longer falls after the reach-stance steps (8.48 s -> 21.9 s; the DCM lagged 8 cm behind a 0.33 m wide stance transfer and ended behind the heels); applied to every stride it made the deterministic bullet_dodge fall (11.5 s) and the bench 0.12 m step down; noisy stones / bullet_dodge 4 seeds: same falls with and without (3/4, 4/4 at planner 42bd593)
+    lift_gate_max_stride: float = 0.35  #: step mode: only swings moving the foot at most this far (m) wait at the gate
     lift_stance_load: float = 0.6  #: step mode: the stance sole must carry this fraction of the weight to lift
     lift_dcm_tol: tuple[float, float] = (0.04, 0.015)  #: step mode: |ξ − ξ_ref| (forward, lateral in the stance-foot frame, m) allowed at lift-off: the lateral ankle authority is ±2 cm, so a lateral error e at lift-off lands as ~e·e^{ωT} ≈ 5e
     latest_touchdown: float = 0.85  #: step mode: a delayed swing ends by this phase (leaves a double support before the next step)

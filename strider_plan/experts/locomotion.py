@@ -341,7 +341,7 @@ class LocomotionExpert:
             for side in SIDES:
                 if not self.lift_pending[side]:
                     continue
-                if mode == "step" and not self._lift_ready(side, t, contact_f):
+                if mode == "step" and not self._lift_ready(side, t, contact_f, inp):
                     continue  # timing adaptation: the double support goes on
                 self.lift_pending[side] = False
                 # a lift-off delayed by a late touch-down keeps the gait's touch-down time
@@ -628,13 +628,16 @@ class LocomotionExpert:
                 feet[side] = tgt
         return out
 
-    def _lift_ready(self, side: str, t: float, force: dict[str, float]) -> bool:
+    def _lift_ready(self, side: str, t: float, force: dict[str, float], inp: ExpertInput) -> bool:
         """Step-mode lift-off gate (timing adaptation): the swing of ``side`` starts once the stance
         sole carries ``lift_stance_load`` of the weight and the DCM error (previous tick, stance-foot
         frame) is within ``lift_dcm_tol``, or once it has waited ``max_lift_delay``."""
         g = self.p.gait
         if t - self.lift_cross_t.get(side, t) >= g.max_lift_delay - 1e-9:
             return True
+        stride = float(np.hypot(*(self.step_target(side, self.feet[OTHER[side]], inp).pos[:2] - self.feet[side].pos[:2])))
+        if stride > g.lift_gate_max_stride:
+            return True  # long strides lift on time (a delay shortens their swing)
         st = self.feet[OTHER[side]]
         c, s_ = math.cos(st.yaw), math.sin(st.yaw)
         ex, ey = float(self.last_dxi[0]), float(self.last_dxi[1])
