@@ -102,7 +102,7 @@ def test_flat_course_prefers_comfortable_steps(planner):
 
 @pytest.mark.parametrize("planner", ["rrtconnect", "astar"])
 def test_gap_is_one_straight_long_step(planner):
-    """scenarios/gap.yaml's 0.14 m gap: crossed by one step longer than comfortable, feet straight."""
+    """scenarios/gap.yaml's 0.14 m gap: crossed by one step longer than comfortable, feet nearly straight."""
     pl = _planner([{"type": "gap", "center": [1.2, 0.0], "length": 0.14, "width": 3.2, "floor": -1.0}], planner)
     plan = pl.plan((0.0, 0.0, 0.0), (2.2, 0.0, 0.0))
     assert plan.status == "solved", plan.message
@@ -112,7 +112,6 @@ def test_gap_is_one_straight_long_step(planner):
     assert first.stance_relative.x > MODEL.comfort_forward  # the gap needs a long step ...
     long_steps = [s for s in plan.steps if s.stance_relative.x > MODEL.comfort_forward + 1e-9]
     assert len(long_steps) == 1, [round(s.stance_relative.x, 3) for s in plan.steps]  # ... one only
-    # The lattice search finds the straight crossing; the guided one may turn the feet a little
-    # (a yawed stance foot reaches farther along x: see SearchParams.w_yaw), never by max_yaw.
-    yaw_limit = 1e-9 if planner == "astar" else 0.5 * MODEL.max_yaw + 1e-9
-    assert all(abs(s.yaw) <= yaw_limit for s in plan.steps), [round(s.yaw, 2) for s in plan.steps]
+    # The feet may turn a little (a yawed stance foot reaches farther along x: see
+    # SearchParams.w_yaw), never by max_yaw (stairs_box's landing once took 0.40 rad).
+    assert all(abs(s.yaw) <= 0.5 * MODEL.max_yaw + 1e-9 for s in plan.steps), [round(s.yaw, 2) for s in plan.steps]

@@ -55,7 +55,11 @@ class SearchParams:
     w_step: float = 1.0
     w_height: float = 1.0
     w_yaw: float = 0.5
-    w_width: float = 1.0
+    #: w_width was 1.0 (0.09 for a 0.32 m-wide step): with the comfort cost the plans then
+    #: used lateral offsets 0.16-0.34 m freely, and the MuJoCo experts fell more (same expert
+    #: code, seed 0: bullet_dodge fell at 10.9 s at 1.0, walked all 15 steps at 4.0;
+    #: stairs_box 8.5 s vs 21.9 s; stepping_stones crossed every stone with both).
+    w_width: float = 4.0
     w_backward: float = 1.0
     #: Comfort cost per metre of forward step (stance-foot frame) beyond the step model's
     #: `comfort_forward` (0 or a model without it: none). It must exceed the rate at which the
