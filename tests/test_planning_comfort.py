@@ -115,3 +115,34 @@ def test_gap_is_one_straight_long_step(planner):
     # The feet may turn a little (a yawed stance foot reaches farther along x: see
     # SearchParams.w_yaw), never by max_yaw (stairs_box's landing once took 0.40 rad).
     assert all(abs(s.yaw) <= 0.5 * MODEL.max_yaw + 1e-9 for s in plan.steps), [round(s.yaw, 2) for s in plan.steps]
+
+
+def test_stair_over_stair_swing_is_reach_and_stairs_are_step_to():
+    """A swing from the floor over a stance foot on the first 0.12 m tread onto the second rises
+    0.24 m > max_swing_rise: rejected with "reach"; the same target from the first tread is fine,
+    and a planned flight of 0.12 m stairs puts each foot on every tread (high steps take
+    `high_step_duration` when it is set)."""
+    assert MODEL.max_swing_rise == CFG.step_model.max_swing_rise == 0.16
+    stairs = [{"type": "stairs", "start": [0.5, 0.0], "yaw": 0.0, "width": 3.0, "steps": 3, "tread": 0.30, "riser": 0.12},
+              {"type": "box", "center": [2.2, 0.0], "size": [1.6, 3.0], "height": 0.36, "yaw": 0.0}]
+    hm = make_terrain(stairs, size=(5.0, 3.0), origin=(-1.0, -1.5), resolution=0.02).heightmap()
+    chk = StepChecker(hm, FPARAMS, MODEL)
+    stance = np.array([0.65, -0.12, 0.12, 0.0])  # right foot on tread 1
+    y = np.array([0.13])
+    over = chk.check(stance, np.array([0.35, 0.12, 0.0, 0.0]), 1.0, np.array([0.95]), y, np.array([0.0]))
+    assert reason_names(int(over.reasons[0])) == ["reach"] and over.dz[0] == pytest.approx(0.12)
+    fine = chk.check(stance, np.array([0.65, 0.12, 0.12, 0.0]), 1.0, np.array([0.95]), y, np.array([0.0]))
+    assert fine.accepted[0]
+    model = StepModel.from_robot(CFG, high_step_duration=1.4)  # off in g1.yaml: see its comment
+    planner = FootstepPlanner(hm, FPARAMS, model, PlannerParams(time_limit=TL))
+    plan = planner.plan((0.0, 0.0, 0.0), (2.2, 0.0, 0.0))
+    assert plan.status == "solved"
+    recheck(planner, plan)
+    z = {"left": 0.0, "right": 0.0}
+    for s in plan.steps:
+        rise = s.z - z[s.side]
+        assert abs(rise) <= model.max_swing_rise + 1e-9
+        assert s.duration == pytest.approx(1.4 if abs(rise) >= model.high_step_rise else model.step_duration)
+        z[s.side] = s.z
+    for side in ("left", "right"):  # step-to: each foot on every tread
+        assert {0.12, 0.24, 0.36} <= {round(s.z, 2) for s in plan.steps if s.side == side}

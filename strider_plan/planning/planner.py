@@ -187,7 +187,10 @@ class FootstepPlanner:
             if res.status != "solved":
                 return FootstepPlan(self._start_of(start, stance, steps), steps, res.status, time.perf_counter() - t0, p.planner, rej,
                                     f"segment {k}: {res.message}; {msg}")
-            steps += [self._step(side, placed, st, h) for side, placed, st, h in res.nodes]
+            feet_z = {sd: stance.foot(sd).z for sd in ("left", "right")}
+            for side, placed, st, h in res.nodes:
+                steps.append(self._step(side, placed, st, h, float(placed[2]) - feet_z[side]))
+                feet_z[side] = float(placed[2])
             stance = res.final or stance
             last = res.nodes[-1][0] if res.nodes else None
             sides = (("right",) if last == "left" else ("left",)) if last else sides
@@ -248,11 +251,11 @@ class FootstepPlanner:
         res = footstep_search(self.checker, stance, spec, lattice_h, sp, deadline, sides, rejections=rej, clock=clock)
         return res, f"{msg}; lattice search fallback ({res.expansions} expansions)"
 
-    def _step(self, side: str, placed: np.ndarray, stance: np.ndarray, h: float) -> Step:
+    def _step(self, side: str, placed: np.ndarray, stance: np.ndarray, h: float, swing_rise: float) -> Step:
         x, y, z, yaw = (float(v) for v in placed)
         rel = world_to_frame_xy(np.array([x, y]), stance[:2], stance[3])
         return Step(side, x, y, z, yaw, StanceRelative(float(rel[0]), float(rel[1]), z - float(stance[2]), float(relative_yaw(yaw, stance[3]))),
-                    float(h), self.model.step_duration)  # type: ignore[arg-type]
+                    float(h), self.model.duration(swing_rise))  # type: ignore[arg-type]
 
 
 def _body_of(stance: Stance) -> Pose2:

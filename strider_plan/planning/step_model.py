@@ -3,7 +3,8 @@
 `StepChecker.check` is the only gate through which the planners place a foot: a candidate is
 accepted when (1) it respects the step model in the stance-foot frame (reach box, its outer
 corners rounded off when `reach_shape` is "ellipse" as for the G1, the forward reach shrinking
-with the rise or drop; legs never cross, yaw change, step up/down), (2) the three-criterion filter accepts it against the stance
+with the rise or drop; legs never cross, yaw change, step up/down, the swing foot's own rise),
+(2) the three-criterion filter accepts it against the stance
 foot ((C1 ∨ C2) ∧ C3, `strider_plan.footholds.filter`), and (3) its swing, with eq. 11's clearance
 raised to clear the height map (`swing.required_clearance`), stays below the highest allowed
 apex. Every rejection names its reasons as bits, the filter's plus `REASON_REACH` and
@@ -100,6 +101,19 @@ class StepModel:
     #: `SearchParams.w_long`; None: no comfort length). Not a limit: longer steps stay legal where
     #: the terrain needs them (a 0.14 m gap takes ~0.37 m).
     comfort_forward: float | None = None
+    #: Largest rise / drop of the swing foot's own path, lift-off to touch-down (m; None: no
+    #: limit). The stance-relative limits above let a foot swing from the floor over a stance
+    #: foot on the first 0.12 m tread onto the second (+0.24 m over 0.60 m); the MuJoCo step
+    #: expert landed that swing 66 mm long and fell. 0.16 m makes stairs of risers above 0.08 m
+    #: step-to (each foot onto every tread) and keeps single steps up to 0.16 m (the bench's
+    #: stairs rise ≤ 0.15 m per tread). Rejected with reason "reach".
+    max_swing_rise: float | None = None
+    #: Steps whose swing foot rises or drops at least `high_step_rise` (m) take
+    #: `high_step_duration` (s) instead of `step_duration` (None: all steps take step_duration).
+    #: The step expert climbs 0.12 m stairs step-to at 1.2-1.6 s per step and falls at 1.0 s
+    #: (the trailing step up saturates the stance knee, strider_plan/experts/README.md).
+    high_step_rise: float = 0.08
+    high_step_duration: float | None = None
 
     def __post_init__(self) -> None:
         for f in fields(self):
@@ -114,6 +128,8 @@ class StepModel:
             v = getattr(self, name)
             if v is not None and not 0.0 < v <= self.max_forward:
                 raise ValueError(f"step model: {name} must lie in (0, max_forward = {self.max_forward}], got {v}")
+        if self.high_step_duration is not None and self.high_step_duration <= 0.0:
+            raise ValueError(f"step model: high_step_duration must be > 0, got {self.high_step_duration}")
         if not self.lateral_min < self.nominal_width < self.lateral_max:
             raise ValueError(f"step model: nominal_width {self.nominal_width} must lie in (lateral_min, lateral_max)")
 
@@ -123,7 +139,8 @@ class StepModel:
         s = cfg.step_model  # type: ignore[attr-defined]
         base = cls(s.max_forward, s.max_backward, s.lateral_min, s.lateral_max, s.max_yaw, s.step_up, s.step_down,
                    s.swing_clearance, nominal_stance_width(cfg), reach_shape=s.reach_shape,
-                   forward_at_max_rise=s.forward_at_max_rise, comfort_forward=s.comfort_forward)
+                   forward_at_max_rise=s.forward_at_max_rise, comfort_forward=s.comfort_forward,
+                   max_swing_rise=s.max_swing_rise, high_step_rise=s.high_step_rise, high_step_duration=s.high_step_duration)
         return replace(base, **{k: v for k, v in overrides.items() if v is not None})
 
     @property
@@ -148,6 +165,19 @@ class StepModel:
         ax = np.where(dx >= 0.0, self.forward_limit(dz), max(self.max_backward, 1e-9))
         out = np.maximum(dy_side - self.nominal_width, 0.0) / (self.lateral_max - self.nominal_width)
         return (dx / ax) ** 2 + out**2
+
+    def swing_rise_ok(self, swing_rise: np.ndarray) -> np.ndarray:
+        """`max_swing_rise` on the swing foot's own height change (lift-off to touch-down)."""
+        if self.max_swing_rise is None:
+            return np.ones(np.shape(swing_rise), dtype=bool)
+        return np.abs(swing_rise) <= self.max_swing_rise + 1e-9
+
+    def duration(self, swing_rise: float, base: float | None = None) -> float:
+        """Duration of a step whose swing foot rises / drops `swing_rise` (m): `high_step_duration`
+        for a high one, else `base` (default `step_duration`)."""
+        if self.high_step_duration is not None and abs(swing_rise) >= self.high_step_rise - 1e-9:
+            return max(self.high_step_duration, base or 0.0)
+        return self.step_duration if base is None else base
 
     def reach_ok(self, dx: np.ndarray, dy_side: np.ndarray, dyaw: np.ndarray, dz: np.ndarray) -> np.ndarray:
         """Step-model limits; `dy_side` is the lateral offset toward the swing side (> 0 = legs apart).
@@ -248,7 +278,8 @@ class StepChecker:
         dyaw = wrap_angle(yaw - syaw)
         res = self.filter.evaluate(x, y, dyaw, syaw, sz)
         dz = res.z - sz
-        reach = self.model.reach_ok(dx, sign * dy, dyaw, np.nan_to_num(dz, nan=0.0))
+        reach = (self.model.reach_ok(dx, sign * dy, dyaw, np.nan_to_num(dz, nan=0.0))
+                 & self.model.swing_rise_ok(np.nan_to_num(res.z - float(swing_from[2]), nan=0.0)))
         reasons = res.reasons.astype(np.uint8) | np.where(reach, 0, REASON_REACH).astype(np.uint8)
         accepted = res.accepted & reach
         h = np.full(x.shape, np.nan)

@@ -232,6 +232,12 @@ class StepModelConfig(_Model):
     comfort_forward: float | None = Field(
         None, gt=0.0, description="comfortable forward step length (m): the footstep search charges "
         "SearchParams.w_long per metre beyond it (a cost, not a limit); None: no comfort cost")
+    max_swing_rise: float | None = Field(
+        None, gt=0.0, description="largest rise / drop of the swing foot's own path, lift-off to touch-down (m): "
+        "stairs whose two risers exceed it are climbed step-to; None: no limit")
+    high_step_rise: float = Field(0.08, gt=0.0, description="swing rise / drop (m) from which a step takes high_step_duration")
+    high_step_duration: float | None = Field(
+        None, gt=0.0, description="duration (s) of a step whose swing foot rises / drops >= high_step_rise; None: step_duration")
 
     @model_validator(mode="after")
     def _lateral_order(self) -> "StepModelConfig":

@@ -152,6 +152,16 @@ step_model:
   # Comfortable step length: the search pays for forward steps beyond it (SearchParams.w_long),
   # so the full 0.40 m stride is planned only where the terrain needs it (gaps, stones).
   comfort_forward: 0.30
+  # The swing foot's own rise / drop, lift-off to touch-down: at most 0.16 m, so 0.12 m stairs are
+  # climbed step-to (a swing from the floor onto the second tread, +0.24 m over 0.60 m, landed
+  # 66 mm long in MuJoCo and fell).
+  max_swing_rise: 0.16
+  # Longer steps for high swings are available but off: the step expert climbs 0.12 m stairs at
+  # 1.2-1.6 s per step in its bench loop, yet 1.2 / 1.4 / 1.6 / 2.0 s did not save stairs_box (it
+  # falls after the first tread either way), and one 1.4 s step in bullet_dodge shifted its arm
+  # swings onto a later stride, which then fell.
+  high_step_rise: 0.10
+  high_step_duration: null
 
 mujoco:
   timestep: 0.002
