@@ -77,6 +77,7 @@ class GaitParams:
     up_horizontal_start: float = 0.0  #: step up: the foot lifts alone until this progress (clears the riser)
     riser_rise: float = 0.10  #: a step up by this much or more (a stair riser) holds its forward move back until the sole clears the riser (no terrain map: the riser may stand right ahead of the toe); stepping stones (rises ≤ 0.08 m) keep the plain window (a lift-first window broke their long swings). Toe on the nosing without it: 0.12 m stairs fell at the 4th step (T 1.0 s) or the 2nd (T 1.4 s)
     riser_min_swing: float = 0.45  #: ... only for swings this long or longer (s): with 0.4 s swings (1.0 s steps) the held-back trailing swing of the bench's 0.12 m step up fell (it passes with the plain window) and the stairs still fell at the 5th step; with it the 0.12 m stairs climb at 1.2–1.6 s per step (swings 0.48–0.64 s), without it they fall at 1.2 and 1.4 s
+    riser_trailing: bool = True  #: ... a trailing step-to swing (up by riser_rise or more onto the stance foot's level) gets the riser window at any swing time: with the plain window at 0.4 s swings stairs_box's trailing toe hit the first riser (x 1.8) at z 0.08, the reaction lifted the pelvis 0.23 m and both feet left the ground (fall at 21.9 s)
     riser_gap: float = 0.04  #: ... assumed free distance ahead of the start toe (m): a tread-centred G1 sole (0.18 m) on a 0.30 m tread leaves 0.06 m
     riser_margin: float = 0.03  #: ... the sole is this far above the target height before the foot moves more than riser_gap forward (m)
     riser_horizontal_max: float = 0.5  #: ... latest swing progress at which the forward move starts (the window then ends at horizontal_end)
@@ -131,6 +132,7 @@ class LoadParams:
     max_horizontal: float = 80.0  #: largest horizontal force compensated (N)
     horizontal_deadband: float = 5.0  #: horizontal estimates below this (N) are ignored (noise)
     max_shift: float = 0.07  #: largest DCM-reference shift from the horizontal force (m)
+    use_known_mass: bool = False  #: runner: model the held object's mass from the command (``CommandFrame.attach_mass``, privileged) as a point mass at the hands instead of the estimate. Off: stairs_box with it fell at 20.00 s (flat step 6, a 0.24 m lateral stance change: ξ ran 0.15 m off sideways by lift-off, ZMP command saturated beyond the swing foot) vs 22.06 s with the estimate
 
 
 @dataclass(frozen=True)

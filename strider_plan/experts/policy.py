@@ -114,6 +114,9 @@ class LowerExpertPolicy(_ExpertBase):
         inp = ExpertInput(c.command, c.phase, mode=c.mode if c.mode in ("stand", "walk", "step") else None)
         forces = {side: float(s.foot_force[k, 2]) for k, side in enumerate(SIDES)}
         self.expert.holding = tuple(sorted({h for hands in c.attach.values() for h in hands}))
+        if self.expert.p.load.use_known_mass:
+            mass = sum(c.attach_mass.get(o, 0.0) for o, hands in c.attach.items() if hands)  # known (privileged) carried mass
+            self.expert.payload_mass = mass if mass > 0.0 else None
         q_t = self.expert.act_state(inp, float(s.t), qpos, qvel, forces, np.asarray(s.foot_force, float))
         out = self.bound.action_for(q_t[self.bound.idx])
         self._count(c0)

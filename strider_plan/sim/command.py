@@ -57,6 +57,7 @@ class CommandFrame:
     posture: Posture | None = None
     step: int | None = None
     attach: dict[str, list[str]] = field(default_factory=dict)  # object -> hands holding it
+    attach_mass: dict[str, float] = field(default_factory=dict)  # held object -> its mass (kg, privileged: the scenario's ObjectSpec.mass)
 
     @staticmethod
     def standing(t: float, height: float) -> "CommandFrame":

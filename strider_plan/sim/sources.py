@@ -307,6 +307,7 @@ class GeneratorSource:
         params = GeneratorParams(rate=1.0 / policy_dt)
         self.cfg = cfg
         self.kinematic = kinematic
+        self._mass = {o.name: float(o.mass) for o in scen.objects}
         self.playback = None
         self.gen = None
         if posture or kinematic:
@@ -360,4 +361,5 @@ class GeneratorSource:
             posture=posture,
             step=tick.step_index,
             attach={k: list(v) for k, v in tick.attached.items()},
+            attach_mass={k: self._mass[k] for k in tick.attached},
         )
