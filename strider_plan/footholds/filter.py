@@ -132,6 +132,10 @@ def _unit_offsets(n: int) -> tuple[np.ndarray, np.ndarray]:
     return neg, pos
 
 
+#: FilterResult's per-candidate fields and their dtypes.
+_FIELDS = (("accepted", bool), ("c1", bool), ("c2", bool), ("c3", bool), ("z", float), ("dz", float), ("reasons", np.uint8))
+
+
 class FootholdFilter:
     """(C1 ∨ C2) ∧ C3 on a height map, for arrays of candidates.
 
@@ -163,8 +167,11 @@ class FootholdFilter:
         flat = [a.ravel() for a in arrays]
         m = flat[0].size
         n = self.params.patch
-        out = {k: np.empty(m, dtype) for k, dtype in
-               (("accepted", bool), ("c1", bool), ("c2", bool), ("c3", bool), ("z", float), ("dz", float), ("reasons", np.uint8))}
+        out = {k: np.empty(m, dtype) for k, dtype in _FIELDS}
+        if m <= self.chunk:  # one chunk (the planners' case): its arrays are the result
+            res = self._evaluate_chunk(*flat)
+            fields = {k: np.asarray(res[k], dtype).reshape(shape) for k, dtype in _FIELDS}
+            return FilterResult(**fields, heights=res["h"].transpose(2, 0, 1).reshape(shape + (n, n)).copy() if keep_heights else None)
         heights = np.empty((m, n, n)) if keep_heights else None
         for s0 in range(0, m, self.chunk):
             sl = slice(s0, min(m, s0 + self.chunk))
@@ -193,7 +200,8 @@ class FootholdFilter:
         ci = np.floor(row_x + vx * dys[None, :, :]).astype(np.int64)
         cj = np.floor(row_y + vy * dys[None, :, :]).astype(np.int64)
         idx = cj * nx + ci
-        idx[(ci < 0) | (ci >= nx) | (cj < 0) | (cj >= ny)] = ny * nx
+        # Off the map: a negative index reads as a huge unsigned one, so two comparisons do.
+        np.putmask(idx, (ci.view(np.uint64) >= nx) | (cj.view(np.uint64) >= ny), ny * nx)
         h = hm._flat[idx]  # conservative heights (N, N, M), NaN off the map
         flat = h.reshape(n * n, -1)
         hmax = flat.max(axis=0)

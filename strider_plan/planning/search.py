@@ -33,7 +33,7 @@ import numpy as np
 
 from .plan import FootPose, Side, Stance
 from ..frames import wrap_angle
-from .step_model import REASON_NAMES, StepChecker, side_sign
+from .step_model import REASON_NAMES, StepChecker, nan_to_zero, side_sign
 
 
 @dataclass(frozen=True)
@@ -201,7 +201,7 @@ def _pre_cost(dx: np.ndarray | float, dy_side: np.ndarray | float, dyaw: np.ndar
 
 def step_cost(chk: object, sign: float, model: object, params: SearchParams) -> np.ndarray:
     """Cost of each candidate step (vector), from its stance-frame offsets."""
-    return (params.w_step + params.w_height * np.abs(np.nan_to_num(chk.dz)) + params.w_yaw * np.abs(chk.dyaw)  # type: ignore[attr-defined]
+    return (params.w_step + params.w_height * np.abs(nan_to_zero(chk.dz)) + params.w_yaw * np.abs(chk.dyaw)  # type: ignore[attr-defined]
             + params.w_width * np.abs(sign * chk.dy - model.nominal_width)  # type: ignore[attr-defined]
             + params.w_backward * np.maximum(0.0, -chk.dx) + long_cost(chk.dx, model, params))  # type: ignore[attr-defined]
 
@@ -285,6 +285,11 @@ def footstep_search(
         order = order[np.isfinite(f_est[order])]
         if x.size > n_lat and n_lat in order[params.eval_chunk:]:
             order = np.concatenate([[n_lat], order[order != n_lat]])
+        # The step model's reach test needs only the target's map height (`StepChecker.reach_screen`:
+        # exactly `check`'s verdict), so candidates out of reach never reach the filter; they are
+        # counted with reason "reach" up to where the chunks below stop.
+        in_reach = checker.reach_screen(stance, swing_from, sign, x[order], y[order], yaw[order])
+        order = order[in_reach]
         got_i: list[np.ndarray] = []
         got_c: list[np.ndarray] = []
         n_got = 0
@@ -292,7 +297,7 @@ def footstep_search(
         while c0 < order.size:  # chunks double, so a node whose candidates mostly fail costs few filter calls
             sub = order[c0:c0 + chunk]
             c0, chunk = c0 + chunk, 2 * chunk
-            chk = checker.check(stance, swing_from, sign, x[sub], y[sub], yaw[sub], with_swing=False)
+            chk = checker.check(stance, swing_from, sign, x[sub], y[sub], yaw[sub], with_swing=False, screened=True)
             _count(rej, chk.reasons)
             ok = np.flatnonzero(chk.accepted)
             cost_sub = step_cost(chk, sign, model, params)
@@ -315,6 +320,7 @@ def footstep_search(
                 batch = max(batch, params.keep_per_expansion) * params.swing_batch_growth
             if n_got >= params.keep_per_expansion:
                 break
+        rej["reach"] += _reach_rejections(in_reach, c0)
         if n_got == 0:
             continue
         idx = np.concatenate(got_i)
@@ -327,9 +333,11 @@ def footstep_search(
         if x.size > n_lat and n_lat in idx and n_lat not in idx[keep]:  # the goal foothold is always kept
             keep = np.append(keep, int(np.flatnonzero(idx == n_lat)[0]))
         idx, cost, zs, extra, h, sw = idx[keep], cost[keep], zs[keep], extra[keep], h[keep], sw[keep]
+        poses = np.stack([x[idx], y[idx], zs, yaw[idx]], axis=1)
+        cells = np.rint(poses[:, [0, 1, 3]] / np.array([params.dedupe_xy, params.dedupe_xy, params.dedupe_yaw])).astype(np.int64).tolist()
         for k in range(idx.size):
             i = int(idx[k])
-            placed = np.array([x[i], y[i], zs[k], yaw[i]])
+            placed = poses[k]
             g = node.g + float(cost[k] + extra[k]) + params.w_swing * (float(sw[k]) - model.swing_clearance)
             left, right = (placed, node.right) if side == "left" else (node.left, placed)
             child = _Node(left, right, _other(side), ni, g, side, float(sw[k]))
@@ -343,7 +351,7 @@ def footstep_search(
             # The exact goal foothold has a key of its own: in a shared grid cell a lattice foot
             # a millimetre off the goal would otherwise prune it, and the goal could never hold.
             key = ((side, "goal") if i == n_lat else
-                   (side, round(placed[0] / params.dedupe_xy), round(placed[1] / params.dedupe_xy), round(placed[3] / params.dedupe_yaw)))
+                   (side, *cells[k]))
             if best_g.get(key, np.inf) <= g:
                 continue
             best_g[key] = g
@@ -351,6 +359,15 @@ def footstep_search(
             heapq.heappush(open_, (g + float(h[k]), counter, len(nodes) - 1))
             counter += 1
     return SearchResult("no_plan", [], rej, expansions, f"search exhausted after {expansions} expansions")
+
+
+def _reach_rejections(in_reach: np.ndarray, evaluated: int) -> int:
+    """Candidates screened out by reach ahead of the `evaluated`-th in-reach one (all when the
+    chunks ran through every in-reach candidate)."""
+    passed = np.flatnonzero(in_reach)
+    if evaluated >= passed.size:
+        return int(in_reach.size - passed.size)
+    return int(passed[evaluated - 1] + 1 - evaluated)
 
 
 def _count(rej: dict[str, int], reasons: np.ndarray) -> None:
@@ -405,7 +422,7 @@ def astar_heuristic(goal: GoalSpec, model: object, params: SearchParams,
         hv = scale * d
         if height is not None:
             if g is not None:
-                hv = hv + scale_z * np.nan_to_num(np.abs(g.z - height(x, y)))
+                hv = hv + scale_z * nan_to_zero(np.abs(g.z - height(x, y)))
             if go is not None:
                 hv = hv + scale_z * abs(go.z - float(other[2]))
         ref = g if g is not None else go

@@ -162,7 +162,11 @@ class StepModel:
     def ellipse_q(self, dx: np.ndarray, dy_side: np.ndarray, dz: np.ndarray | float = 0.0) -> np.ndarray:
         """(dx / a)² + (max(0, dy_side − w) / (lateral_max − w))², a = `forward_limit(dz)` ahead
         and max_backward behind, w the nominal width: ≤ 1 inside the rounded reach limit."""
-        ax = np.where(dx >= 0.0, self.forward_limit(dz), max(self.max_backward, 1e-9))
+        return self._ellipse_q(dx, dy_side, self.forward_limit(dz))
+
+    def _ellipse_q(self, dx: np.ndarray, dy_side: np.ndarray, forward: np.ndarray) -> np.ndarray:
+        """`ellipse_q` with the forward limit `forward_limit(dz)` already known."""
+        ax = np.where(dx >= 0.0, forward, max(self.max_backward, 1e-9))
         out = np.maximum(dy_side - self.nominal_width, 0.0) / (self.lateral_max - self.nominal_width)
         return (dx / ax) ** 2 + out**2
 
@@ -191,11 +195,12 @@ class StepModel:
         yawed feet — is out of reach. Inward of the nominal stance the box holds (lateral_min
         keeps the legs from crossing; narrow steps keep their full length for corridors).
         """
-        ok = ((dx <= self.forward_limit(dz) + 1e-9) & (dx >= -self.max_backward - 1e-9)
+        forward = self.forward_limit(dz)
+        ok = ((dx <= forward + 1e-9) & (dx >= -self.max_backward - 1e-9)
               & (dy_side >= self.lateral_min - 1e-9) & (dy_side <= self.lateral_max + 1e-9)
               & (np.abs(dyaw) <= self.max_yaw + 1e-9) & (dz <= self.step_up) & (dz >= -self.step_down))
         if self.reach_shape == "ellipse":
-            ok &= self.ellipse_q(np.asarray(dx, dtype=float), np.asarray(dy_side, dtype=float), dz) <= 1.0 + 1e-9
+            ok &= self._ellipse_q(np.asarray(dx, dtype=float), np.asarray(dy_side, dtype=float), forward) <= 1.0 + 1e-9
         return ok
 
     def clamp(self, rel: np.ndarray, sign: float) -> np.ndarray:
@@ -216,6 +221,12 @@ class StepModel:
                 lat = self.nominal_width + k * (lat - self.nominal_width)
         out[1] = sign * lat
         return out
+
+
+def nan_to_zero(a: np.ndarray) -> np.ndarray:
+    """NaN → 0 (np.nan_to_num's result for the finite-or-NaN heights of a map, without its overhead)."""
+    a = np.asarray(a, dtype=float)
+    return np.where(np.isnan(a), 0.0, a)
 
 
 def reason_names(bits: int) -> list[str]:
@@ -263,30 +274,57 @@ class StepChecker:
         return self._toe[key]  # type: ignore[return-value]
 
     def check(self, stance: np.ndarray, swing_from: np.ndarray, sign: float, x: np.ndarray, y: np.ndarray,
-              yaw: np.ndarray, *, with_swing: bool = True) -> StepCheck:
+              yaw: np.ndarray, *, with_swing: bool = True, screened: bool = False) -> StepCheck:
         """Candidates (x, y, yaw) (world) for the swing foot now at `swing_from` = (x, y, z, yaw),
         beside the stance foot `stance` = (x, y, z, yaw); `sign` = side_sign(swing side).
 
         The swing clearance is computed only for candidates that pass the other checks; with
-        `with_swing=False` it is skipped (the caller runs `swing` on the few it keeps).
+        `with_swing=False` it is skipped (the caller runs `swing` on the few it keeps). With
+        `screened=True` the caller guarantees that every candidate passed `reach_screen` (the
+        same verdict), and the step-model test is not run again.
         """
         x, y, yaw = (np.asarray(v, dtype=float).ravel() for v in (x, y, yaw))
         sx, sy, sz, syaw = (float(v) for v in stance)
-        c, s = np.cos(syaw), np.sin(syaw)
-        dxw, dyw = x - sx, y - sy
-        dx, dy = c * dxw + s * dyw, -s * dxw + c * dyw
-        dyaw = wrap_angle(yaw - syaw)
+        dx, dy, dyaw = self._offsets(stance, x, y, yaw)
         res = self.filter.evaluate(x, y, dyaw, syaw, sz)
         dz = res.z - sz
-        reach = (self.model.reach_ok(dx, sign * dy, dyaw, np.nan_to_num(dz, nan=0.0))
-                 & self.model.swing_rise_ok(np.nan_to_num(res.z - float(swing_from[2]), nan=0.0)))
-        reasons = res.reasons.astype(np.uint8) | np.where(reach, 0, REASON_REACH).astype(np.uint8)
-        accepted = res.accepted & reach
+        if screened:
+            reasons, accepted = res.reasons.astype(np.uint8), res.accepted.copy()
+        else:
+            reach = self._reach(dx, dy, dyaw, dz, res.z, swing_from, sign)
+            reasons = res.reasons.astype(np.uint8) | np.where(reach, 0, REASON_REACH).astype(np.uint8)
+            accepted = res.accepted & reach
         h = np.full(x.shape, np.nan)
         out = StepCheck(accepted, reasons, res.z, dx, dy, dz, dyaw, h)
         if with_swing and accepted.any():
             self.swing(out, swing_from, x, y, yaw, np.flatnonzero(accepted))
         return out
+
+    @staticmethod
+    def _offsets(stance: np.ndarray, x: np.ndarray, y: np.ndarray, yaw: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Candidates' (dx, dy, dyaw) in the stance-foot frame."""
+        sx, sy, _, syaw = (float(v) for v in stance)
+        c, s = np.cos(syaw), np.sin(syaw)
+        dxw, dyw = x - sx, y - sy
+        return c * dxw + s * dyw, -s * dxw + c * dyw, wrap_angle(yaw - syaw)
+
+    def _reach(self, dx: np.ndarray, dy: np.ndarray, dyaw: np.ndarray, dz: np.ndarray, z: np.ndarray,
+               swing_from: np.ndarray, sign: float) -> np.ndarray:
+        """The step model's verdict (reach box / ellipse at the rise, swing foot's own rise); NaN
+        heights (off the map, which the filter rejects) count as level."""
+        return (self.model.reach_ok(dx, sign * dy, dyaw, nan_to_zero(dz))
+                & self.model.swing_rise_ok(nan_to_zero(z - float(swing_from[2]))))
+
+    def reach_screen(self, stance: np.ndarray, swing_from: np.ndarray, sign: float, x: np.ndarray, y: np.ndarray,
+                     yaw: np.ndarray) -> np.ndarray:
+        """`check`'s step-model verdict alone, for a fraction of its cost: the target height it
+        tests is the map's conservative H(x, y), which is exactly the filter's centre sample, so a
+        candidate this rejects is rejected by `check` with reason "reach", and one it passes
+        passes `check`'s reach test (the filter and swing checks still apply)."""
+        x, y, yaw = (np.asarray(v, dtype=float).ravel() for v in (x, y, yaw))
+        dx, dy, dyaw = self._offsets(stance, x, y, yaw)
+        z = self.hm.lookup(x, y)
+        return self._reach(dx, dy, dyaw, z - float(stance[2]), z, swing_from, sign)
 
     def swing_heights(self, swing_from: np.ndarray, x: np.ndarray, y: np.ndarray, z: np.ndarray, yaw: np.ndarray,
                       screen: bool = False) -> np.ndarray:
@@ -297,7 +335,8 @@ class StepChecker:
         if np.size(x) == 0:
             return np.zeros(0)
         m = self.model
-        start = np.broadcast_to(np.asarray(swing_from, dtype=float), (np.size(x), 4))
+        start = np.empty((np.size(x), 4))
+        start[:] = np.asarray(swing_from, dtype=float)
         target = np.stack([np.ravel(x), np.ravel(y), np.ravel(z), np.ravel(yaw)], axis=1)
         return required_clearance(self.hm, start, target, self.filter.params.sole, m.swing_clearance, m.swing_margin,
                                   screen_above=m.max_swing_height if screen else None, flat=self._flat)

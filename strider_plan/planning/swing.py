@@ -6,6 +6,8 @@ A step's phase φ runs over [0, 1): prepare (double support) [0, 0.3), swing (si
 
 from __future__ import annotations
 
+import functools
+
 import numpy as np
 
 #: Phase at which the swing foot lifts off and touches down.
@@ -61,6 +63,22 @@ def _sole_points(sole: object) -> np.ndarray:
     return pts
 
 
+@functools.lru_cache(maxsize=None)
+def _progress(samples: int) -> np.ndarray:
+    """The check's swing progress values: `samples` interior ones plus both ends (read-only)."""
+    s = np.linspace(0.0, 1.0, samples + 2)
+    s.flags.writeable = False
+    return s
+
+
+@functools.lru_cache(maxsize=None)
+def _progress_weights(samples: int) -> np.ndarray:
+    """`swing_horizontal` at `_progress(samples)` (read-only)."""
+    w = swing_horizontal(_progress(samples))
+    w.flags.writeable = False
+    return w
+
+
 def swing_poses(start: np.ndarray, target: np.ndarray, s: np.ndarray) -> np.ndarray:
     """Horizontal foot pose (x, y, yaw) along the swing at progress `s`: (M, S, 3) for (M, 4) ends."""
     w = swing_horizontal(s)[None, :]
@@ -89,7 +107,7 @@ def _obstacles(hm: object, start: np.ndarray, target: np.ndarray, sole: object, 
     bring the foot down). `pts` (P, 2) replaces the 3×3 sole points (a subset gives a lower
     bound of the need, point by point the same numbers).
     """
-    s = np.linspace(0.0, 1.0, samples + 2)
+    s = _progress(samples)
     if pts is None:
         pts = _sole_points(sole)
     poses = swing_poses(start, target, s)  # (M, S+2, 3)
@@ -158,7 +176,7 @@ class FlatSwings:
 
     def clear(self, start: np.ndarray, target: np.ndarray, samples: int) -> np.ndarray:
         """(M,) True where the swing from `start` to `target` ((M, 4)) certainly meets no obstacle."""
-        w = swing_horizontal(np.linspace(0.0, 1.0, samples + 2))[None, :]
+        w = _progress_weights(samples)[None, :]
         x = start[:, 0:1] + w * (target[:, 0:1] - start[:, 0:1])
         y = start[:, 1:2] + w * (target[:, 1:2] - start[:, 1:2])
         idx = self.hm.flat_index(x, y)  # type: ignore[attr-defined]

@@ -81,7 +81,8 @@ class HeightMap:
         ny, nx = self.grid.shape
         i = np.floor((np.asarray(x) - self.origin[0]) * (1.0 / self.resolution)).astype(np.int64)
         j = np.floor((np.asarray(y) - self.origin[1]) * (1.0 / self.resolution)).astype(np.int64)
-        inside = (i >= 0) & (i < nx) & (j >= 0) & (j < ny)
+        # A negative index reads as a huge unsigned one: two comparisons test both bounds.
+        inside = (i.view(np.uint64) < nx) & (j.view(np.uint64) < ny)
         return np.where(inside, j * nx + i, ny * nx)
 
     def lookup(self, x: np.ndarray, y: np.ndarray) -> np.ndarray:
