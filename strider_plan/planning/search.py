@@ -272,6 +272,7 @@ def footstep_search(
             pre = np.append(pre, _pre_cost(c * gdx + s * gdy, sign * (-s * gdx + c * gdy), float(wrap_angle(g_target.yaw - syaw)), model, params))  # type: ignore[union-attr]
         h_all, extra_all = heuristic(side, x, y, yaw, stance)
         f_est = node.g + pre + extra_all + h_all
+        z_map = checker.hm.lookup(x, y)  # conservative H(x, y): the toe cost's and the reach screen's target height
         toe_all = None
         if toe is not None:  # the toe cost ranks candidates before the filter, too (see `toe`)
             # Priced for the best `toe_candidates` by the rest of f (the others stay behind them).
@@ -279,7 +280,7 @@ def footstep_search(
             tx, ty = x[near] - swing_from[0], y[near] - swing_from[1]
             travel = np.where(np.hypot(tx, ty) < 1e-6, yaw[near], np.arctan2(ty, tx))  # turned in place: along its heading
             toe_all = np.zeros(x.size)
-            toe_all[near] = params.w_toe * toe.rise(sole, x[near], y[near], yaw[near], checker.hm.lookup(x[near], y[near]), travel, params.toe_tolerance)
+            toe_all[near] = params.w_toe * toe.rise(sole, x[near], y[near], yaw[near], z_map[near], travel, params.toe_tolerance)
             f_est = f_est + toe_all
         order = np.argsort(f_est, kind="stable")
         order = order[np.isfinite(f_est[order])]
@@ -288,7 +289,7 @@ def footstep_search(
         # The step model's reach test needs only the target's map height (`StepChecker.reach_screen`:
         # exactly `check`'s verdict), so candidates out of reach never reach the filter; they are
         # counted with reason "reach" up to where the chunks below stop.
-        in_reach = checker.reach_screen(stance, swing_from, sign, x[order], y[order], yaw[order])
+        in_reach = checker.reach_screen(stance, swing_from, sign, x[order], y[order], yaw[order], z_map[order])
         order = order[in_reach]
         got_i: list[np.ndarray] = []
         got_c: list[np.ndarray] = []
@@ -407,11 +408,27 @@ def astar_heuristic(goal: GoalSpec, model: object, params: SearchParams,
     conservative lookup), also the height cost still to pay, w_height · |goal z − z| per foot:
     each step pays w_height per metre its foot rises or drops. Both are lower bounds (up to the
     conservative map's edge minimum), inflated by `astar_weight`."""
+    bound = _steps_bound(goal, model, params, height)
+
+    def h(side: str, x: np.ndarray, y: np.ndarray, yaw: np.ndarray, other: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        hv = bound(side, x, y, other)
+        g = goal.feet.get(side)
+        go = goal.feet.get(_other(side))
+        ref = g if g is not None else go
+        turn = heading_cost(yaw - ref.yaw, params) if ref is not None else np.zeros(x.shape)
+        return hv, turn
+
+    return h
+
+
+def _steps_bound(goal: GoalSpec, model: object, params: SearchParams,
+                 height: Callable[[np.ndarray, np.ndarray], np.ndarray] | None) -> Callable[[str, np.ndarray, np.ndarray, np.ndarray], np.ndarray]:
+    """`astar_heuristic`'s h without its heading term (see there)."""
     stride = 2.0 * model.max_forward  # type: ignore[attr-defined]
     scale = params.astar_weight * params.w_step / stride
     scale_z = params.astar_weight * params.w_height
 
-    def h(side: str, x: np.ndarray, y: np.ndarray, yaw: np.ndarray, other: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    def bound(side: str, x: np.ndarray, y: np.ndarray, other: np.ndarray) -> np.ndarray:
         d = np.zeros(x.shape)
         g = goal.feet.get(side)
         if g is not None:
@@ -425,11 +442,9 @@ def astar_heuristic(goal: GoalSpec, model: object, params: SearchParams,
                 hv = hv + scale_z * nan_to_zero(np.abs(g.z - height(x, y)))
             if go is not None:
                 hv = hv + scale_z * abs(go.z - float(other[2]))
-        ref = g if g is not None else go
-        turn = heading_cost(yaw - ref.yaw, params) if ref is not None else np.zeros(x.shape)
-        return hv, turn
+        return hv
 
-    return h
+    return bound
 
 
 @dataclass
@@ -506,7 +521,7 @@ def guided_heuristic(path: BodyPath, goal: GoalSpec, model: object, params: Sear
     nl = np.stack([-np.sin(heading_at), np.cos(heading_at)], axis=1)  # left normal at each path point
     lanes = {side: LaneField(path.xy + sgn * w2 * nl, path.s, params.corridor_halfwidth + 0.05) for side, sgn in (("left", 1.0), ("right", -1.0))}
     length = path.length
-    astar = astar_heuristic(goal, model, SearchParams(astar_weight=1.0, w_step=params.w_step))
+    astar = _steps_bound(goal, model, SearchParams(astar_weight=1.0, w_step=params.w_step), None)
 
     def remaining(side: str, x: np.ndarray, y: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         prog, dev = lanes[side].lookup(x, y)
@@ -516,7 +531,7 @@ def guided_heuristic(path: BodyPath, goal: GoalSpec, model: object, params: Sear
         prog, dev = lanes[side].lookup(x, y)
         rem_c = (length - prog) + np.minimum(dev, 1e3)
         rem_o, _ = remaining(_other(side), np.array([other[0]]), np.array([other[1]]))
-        h_goal, _ = astar(side, x, y, yaw, other)
+        h_goal = astar(side, x, y, other)
         hv = scale * (rem_c + rem_o[0]) + h_goal
         heading = np.interp(prog, path.s, heading_at)
         extra = params.w_lane * dev + heading_cost(yaw - heading, params)

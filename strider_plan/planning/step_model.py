@@ -316,14 +316,15 @@ class StepChecker:
                 & self.model.swing_rise_ok(nan_to_zero(z - float(swing_from[2]))))
 
     def reach_screen(self, stance: np.ndarray, swing_from: np.ndarray, sign: float, x: np.ndarray, y: np.ndarray,
-                     yaw: np.ndarray) -> np.ndarray:
+                     yaw: np.ndarray, z: np.ndarray | None = None) -> np.ndarray:
         """`check`'s step-model verdict alone, for a fraction of its cost: the target height it
         tests is the map's conservative H(x, y), which is exactly the filter's centre sample, so a
         candidate this rejects is rejected by `check` with reason "reach", and one it passes
-        passes `check`'s reach test (the filter and swing checks still apply)."""
+        passes `check`'s reach test (the filter and swing checks still apply). `z`: those
+        heights when the caller has already read them (`hm.lookup(x, y)`)."""
         x, y, yaw = (np.asarray(v, dtype=float).ravel() for v in (x, y, yaw))
         dx, dy, dyaw = self._offsets(stance, x, y, yaw)
-        z = self.hm.lookup(x, y)
+        z = self.hm.lookup(x, y) if z is None else np.asarray(z, dtype=float).ravel()
         return self._reach(dx, dy, dyaw, z - float(stance[2]), z, swing_from, sign)
 
     def swing_heights(self, swing_from: np.ndarray, x: np.ndarray, y: np.ndarray, z: np.ndarray, yaw: np.ndarray,
