@@ -362,7 +362,8 @@ class LocomotionExpert:
                 clearance = self.cfg.step_model.swing_clearance + g.rise_clearance_gain * rise
                 window = (0.0, g.horizontal_end)
                 trailing = rise <= g.level_tolerance  # a step-to swing onto the stance foot's level
-                if dz >= g.riser_rise and (g.riser_trailing if trailing else g.riser_leading and (TOUCH_DOWN - LIFT_OFF) * period >= g.riser_min_swing):  # a riser ahead: the forward move waits until the sole clears it
+                long_swing = (TOUCH_DOWN - LIFT_OFF) * period >= g.riser_min_swing
+                if dz >= g.riser_rise and ((g.riser_trailing or long_swing) if trailing else g.riser_leading and long_swing):  # a riser ahead: the forward move waits until the sole clears it
                     dist = float(np.hypot(*(tgt.pos[:2] - start.pos[:2])))
                     z_clear = float(tgt.pos[2]) + g.riser_margin
                     s0 = riser_window_start(float(start.pos[2]), float(tgt.pos[2]), clearance, dist, g.riser_gap, z_clear, g.horizontal_end, g.riser_horizontal_max)
