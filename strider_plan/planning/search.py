@@ -114,8 +114,11 @@ class SearchParams:
     corridor_halfwidth: float = 0.5
     #: Candidates pushed per expansion (best by f), after the swing check. On the bench suite 8
     #: planned as well as 16 (the guided search: 1495 vs 1496 steps; A*: no timeout, 1818 vs
-    #: 2973 expansions, 1.7 % more steps) for half the swing checks and children.
-    keep_per_expansion: int = 8
+    #: 2973 expansions, 1.7 % more steps) for half the swing checks and children; 6 plans the
+    #: suite in the same step counts (20.3 a plan, rrtconnect) for ~4 % less CPU (one core:
+    #: p50 49.4 vs 51.4 ms) and leaves the MuJoCo outcomes of bullet_dodge, stepping_stones and
+    #: stairs_box unchanged.
+    keep_per_expansion: int = 6
     #: Candidates run through the filter in the first chunk (later chunks double), best-first by
     #: their pre-filter cost.
     eval_chunk: int = 96
