@@ -150,12 +150,19 @@ def test_step_up(flat_model):
     assert min(r.expert.feet[s].pos[2] for s in ("left", "right")) > 0.09  # both feet up
 
 
-def test_step_down(flat_model):
-    terrain = make_terrain([{"type": "box", "center": [-0.2, 0.0], "size": [0.8, 1.2], "height": 0.10}], resolution=0.02)
-    r = Rollout(CFG, build_world(CFG, terrain, timestep=SIM_DT), ground_z=0.10)
+def _step_down(height: float, stand_after: int) -> Rollout:
+    """From a box `height` high, the left foot 0.30 m ahead onto the ground, the right foot
+    0.10 m ahead of it, then `stand_after` standing ticks."""
+    terrain = make_terrain([{"type": "box", "center": [-0.2, 0.0], "size": [0.8, 1.2], "height": height}], resolution=0.02)
+    r = Rollout(CFG, build_world(CFG, terrain, timestep=SIM_DT), ground_z=height)
     _stand(r, 10)
-    _steps(r, [("left", 0.30, 0.24, -0.10, 0.0), ("right", 0.10, -0.24, 0.0, 0.0)])
-    _stand(r, 25)
+    _steps(r, [("left", 0.30, 0.24, -height, 0.0), ("right", 0.10, -0.24, 0.0, 0.0)])
+    _stand(r, stand_after)
+    return r
+
+
+def test_step_down(flat_model):
+    r = _step_down(0.10, 25)
     assert not r.fallen
     assert len(r.touchdowns) == 2
     assert max(td.e3d for td in r.touchdowns) < 0.015
@@ -260,11 +267,7 @@ def test_external_load_estimate(flat_model):
 
 def test_step_down_012_then_stand(flat_model):
     """0.12 m step down, the trailing foot 0.10 m ahead, then 2 s standing (it used to sink and fall)."""
-    terrain = make_terrain([{"type": "box", "center": [-0.2, 0.0], "size": [0.8, 1.2], "height": 0.12}], resolution=0.02)
-    r = Rollout(CFG, build_world(CFG, terrain, timestep=SIM_DT), ground_z=0.12)
-    _stand(r, 10)
-    _steps(r, [("left", 0.30, 0.24, -0.12, 0.0), ("right", 0.10, -0.24, 0.0, 0.0)])
-    _stand(r, 100)
+    r = _step_down(0.12, 100)
     assert not r.fallen
     assert len(r.touchdowns) == 2
     assert max(td.e3d for td in r.touchdowns) < 0.015

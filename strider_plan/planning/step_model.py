@@ -284,7 +284,7 @@ class StepChecker:
         same verdict), and the step-model test is not run again.
         """
         x, y, yaw = (np.asarray(v, dtype=float).ravel() for v in (x, y, yaw))
-        sx, sy, sz, syaw = (float(v) for v in stance)
+        sz, syaw = float(stance[2]), float(stance[3])
         dx, dy, dyaw = self._offsets(stance, x, y, yaw)
         res = self.filter.evaluate(x, y, dyaw, syaw, sz)
         dz = res.z - sz
