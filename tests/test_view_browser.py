@@ -192,7 +192,8 @@ def test_click_footholds_plan_and_save(page, tmp_path: Path) -> None:
     r = click_world(b, TREAD1[0], -0.12, 0.12)
     assert r["status"] == 200 and r["data"]["accepted"], r
     n_steps = r["data"]["sequence_length"]
-    assert b.js("document.querySelectorAll('#sequence li').length") == n_steps
+    # The page redraws its sequence list after the answer arrives: wait for it (it raced under load).
+    assert b.wait(f"document.querySelectorAll('#sequence li').length === {n_steps}", timeout=10.0)
 
     # A stair nosing: rejected, a red marker, and the page names C1 and C2.
     r = click_world(b, NOSING2[0], 0.12, 0.18)
