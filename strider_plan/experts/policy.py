@@ -21,7 +21,6 @@ from typing import Literal
 import mujoco
 import numpy as np
 
-from strider_plan.frames import mat_to_quat_wxyz
 from strider_plan.robots import RobotConfig
 from strider_plan.robots.config import SIDES
 from strider_plan.robots.mujoco_model import build_mjmodel, mj_base_dof_adr, mj_base_qpos_adr, mj_dof_adr, mj_joint_qpos_adr
@@ -30,7 +29,7 @@ from .command import ExpertInput
 from .config import ExpertParams
 from .locomotion import LocomotionExpert, rotation_error
 
-__all__ = ["LowerExpertPolicy", "UpperExpertPolicy", "make_policy", "state_to_mj", "ArmIKParams", "LIVE", "TickCounter"]
+__all__ = ["LowerExpertPolicy", "UpperExpertPolicy", "make_policy", "state_to_mj", "StateMap", "ArmIKParams", "LIVE", "TickCounter"]
 
 
 
@@ -57,18 +56,34 @@ def _card(role: Role):
     return card.model_copy(update={"notes": "model-based expert (whole-body inverse-dynamics QP / arm IK)"})
 
 
+class StateMap:
+    """Maps a :class:`~strider_plan.sim.state.SimState` into ``qpos``/``qvel`` of the robot-only
+    ``model`` (addresses looked up once: the per-tick path does no name lookups)."""
+
+    def __init__(self, cfg: RobotConfig, model: mujoco.MjModel) -> None:
+        self.qpos0 = model.qpos0.copy()
+        self.nv = model.nv
+        self.b, self.bv = mj_base_qpos_adr(cfg, model), mj_base_dof_adr(cfg, model)
+        self.qadr, self.dof = mj_joint_qpos_adr(cfg, model), mj_dof_adr(cfg, model)
+        self._quat = np.empty(4)
+
+    def __call__(self, state) -> tuple[np.ndarray, np.ndarray]:
+        qpos = self.qpos0.copy()
+        qvel = np.zeros(self.nv)
+        b, bv = self.b, self.bv
+        qpos[b : b + 3] = state.base_pos
+        mujoco.mju_mat2Quat(self._quat, np.ascontiguousarray(state.base_R, dtype=float).ravel())  # wxyz, as mat_to_quat_wxyz
+        qpos[b + 3 : b + 7] = self._quat
+        qpos[self.qadr] = state.q
+        qvel[bv : bv + 3] = state.base_lin_vel
+        qvel[bv + 3 : bv + 6] = state.base_ang_vel
+        qvel[self.dof] = state.qd
+        return qpos, qvel
+
+
 def state_to_mj(cfg: RobotConfig, model: mujoco.MjModel, state) -> tuple[np.ndarray, np.ndarray]:
     """``qpos``/``qvel`` of the robot-only ``model`` from a :class:`~strider_plan.sim.state.SimState`."""
-    qpos = model.qpos0.copy()
-    qvel = np.zeros(model.nv)
-    b, bv = mj_base_qpos_adr(cfg, model), mj_base_dof_adr(cfg, model)
-    qpos[b : b + 3] = state.base_pos
-    qpos[b + 3 : b + 7] = mat_to_quat_wxyz(state.base_R)
-    qpos[mj_joint_qpos_adr(cfg, model)] = state.q
-    qvel[bv : bv + 3] = state.base_lin_vel
-    qvel[bv + 3 : bv + 6] = state.base_ang_vel
-    qvel[mj_dof_adr(cfg, model)] = state.qd
-    return qpos, qvel
+    return StateMap(cfg, model)(state)
 
 
 class _ExpertBase:
@@ -78,6 +93,7 @@ class _ExpertBase:
         self.cfg = cfg
         self.bound = bind_card(_card(role), cfg)
         self.model = build_mjmodel(cfg)
+        self.state_map = StateMap(cfg, self.model)
         self.counter = TickCounter(role)
         LIVE.append(self.counter)
 
@@ -109,7 +125,7 @@ class LowerExpertPolicy(_ExpertBase):
     def act(self, obs: np.ndarray, privileged) -> np.ndarray:
         c0 = time.process_time()
         s, c = privileged.state, privileged.command
-        qpos, qvel = state_to_mj(self.cfg, self.model, s)
+        qpos, qvel = self.state_map(s)
         self.expert.arm_target = np.asarray(s.ctrl)[self._arms]
         inp = ExpertInput(c.command, c.phase, mode=c.mode if c.mode in ("stand", "walk", "step") else None)
         forces = {side: float(s.foot_force[k, 2]) for k, side in enumerate(SIDES)}
@@ -156,6 +172,10 @@ class UpperExpertPolicy(_ExpertBase):
             self.arm[side] = np.array([j.index(n) for n in cfg.upper_joints if int(self.model.jnt_bodyid[self.model.joint(n).id]) in chain])
         self._jp = np.zeros((3, self.model.nv))
         self._jr = np.zeros((3, self.model.nv))
+        self._bias = np.zeros(self.model.nv)
+        self._hand_site = {side: self.model.site(f"{side}_hand").id for side in SIDES}
+        self._q_lo, self._q_hi = self.model.jnt_range[[self.model.joint(n).id for n in cfg.joints]].T.copy()
+        self._eye6 = np.eye(6)
 
     def reset(self) -> None:
         pass
@@ -163,7 +183,7 @@ class UpperExpertPolicy(_ExpertBase):
     def solve_ik(self, state, hand_pos: np.ndarray | None, hand_R: np.ndarray | None) -> np.ndarray:
         """Arm joints (``cfg.joints`` vector) reaching the hand targets from ``state``."""
         m, d = self.model, self.data
-        qpos, _ = state_to_mj(self.cfg, m, state)
+        qpos, _ = self.state_map(state)
         q = np.asarray(state.q, float).copy()
         if hand_pos is None:
             q[self.bound.idx] = self.cfg.q0_vector[self.bound.idx]
@@ -174,7 +194,7 @@ class UpperExpertPolicy(_ExpertBase):
             mujoco.mj_kinematics(m, d)
             mujoco.mj_comPos(m, d)
             for k, side in enumerate(SIDES):
-                sid = m.site(f"{side}_hand").id
+                sid = self._hand_site[side]
                 mujoco.mj_jacSite(m, d, self._jp, self._jr, sid)
                 idx = self.arm[side]
                 J = np.vstack([self._jp[:, self.dof[idx]], self.p.rot_weight * self._jr[:, self.dof[idx]]])
@@ -182,10 +202,9 @@ class UpperExpertPolicy(_ExpertBase):
                 R = d.site_xmat[sid].reshape(3, 3)
                 er = rotation_error(hand_R[k], R) if hand_R is not None else np.zeros(3)
                 err = np.concatenate([e, self.p.rot_weight * er])
-                dq = J.T @ np.linalg.solve(J @ J.T + self.p.damping**2 * np.eye(6), self.p.gain * err)
+                dq = J.T @ np.linalg.solve(J @ J.T + self.p.damping**2 * self._eye6, self.p.gain * err)
                 q[idx] += np.clip(dq, -self.p.max_step, self.p.max_step)
-        lo, hi = m.jnt_range[[m.joint(n).id for n in self.cfg.joints]].T
-        return np.clip(q, lo, hi)
+        return np.clip(q, self._q_lo, self._q_hi)
 
     def act(self, obs: np.ndarray, privileged) -> np.ndarray:
         c0 = time.process_time()
@@ -193,12 +212,16 @@ class UpperExpertPolicy(_ExpertBase):
         q = self.solve_ik(s, c.hand_pos, c.hand_R)
         # gravity (and velocity) torque at the target posture over kp, so the PD settles there
         m, d = self.model, self.data
-        qpos, qvel = state_to_mj(self.cfg, m, s)
+        qpos, _ = self.state_map(s)
         d.qpos[:] = qpos
         d.qpos[self.qadr] = q
         d.qvel[:] = 0.0
-        mujoco.mj_forward(m, d)
-        tau = d.qfrc_bias[self.dof]
+        # static bias torques at the target: RNE without acceleration (= qfrc_bias at q̇ = 0)
+        mujoco.mj_kinematics(m, d)
+        mujoco.mj_comPos(m, d)
+        mujoco.mj_comVel(m, d)
+        mujoco.mj_rne(m, d, 0, self._bias)
+        tau = self._bias[self.dof]
         q_t = q + tau / self.bound.kp
         out = self.bound.action_for(q_t[self.bound.idx])
         self._count(c0)
