@@ -1,15 +1,17 @@
 """Whole-body inverse-dynamics QP on MuJoCo's own dynamics (``mj_fullM``, ``qfrc_bias``, Jacobians).
 
-Variables ``x = [q̈ (nv), f (3 per sole contact point, 4 per foot), τ (nj)]``:
+Variables ``x = [q̈ (nv), f (3 per sole contact point, 4 per foot)]``; the joint torques are
+eliminated through the actuated rows of the dynamics, ``τ = (M q̈ + h − Σ J_iᵀ f_i)[joints]``:
 
-* equality: ``M q̈ + h = Sᵀ τ + Σ J_iᵀ f_i`` and, for each stance foot, ``J q̈ + J̇ q̇ = −k J q̇``
-  (6-D, foot site);
+* equality: the floating base's rows of ``M q̈ + h = Sᵀ τ + Σ J_iᵀ f_i`` and, for each stance foot,
+  ``J q̈ + J̇ q̇ = −k J q̇`` (6-D, foot site);
 * inequality: 4-sided friction pyramids of coefficient μ in the foot frame, a minimum normal force,
-  torque bounds; forces of feet not in contact are bounded to zero;
-* cost: weighted least-squares tasks (:class:`Task`) plus small regularisers.
+  two-sided torque bounds on the affine ``τ(x)``; forces of feet not in contact are bounded to zero;
+* cost: weighted least-squares tasks (:class:`Task`) plus small regularisers (on q̈, f and τ(x)).
 
-Solved with qpsolvers' DAQP backend. The state comes from a private ``MjData`` (``mj_forward`` on
-the copied ``qpos``/``qvel``), so the caller's data is never modified.
+Solved with DAQP (dense dual active set) directly: 59 variables and 18–30 equality rows instead of
+88 and 47–59 with τ as variables (the same optimum). The state comes from a private
+``MjData`` (``mj_forward`` on the copied ``qpos``/``qvel``), so the caller's data is never modified.
 """
 
 from __future__ import annotations
@@ -18,7 +20,7 @@ from dataclasses import dataclass, field
 
 import mujoco
 import numpy as np
-import qpsolvers
+import daqp
 
 from strider_plan.robots.config import SIDES, RobotConfig
 from strider_plan.robots.mujoco_model import mj_actuator_ids, mj_dof_adr, mj_joint_qpos_adr
@@ -98,9 +100,8 @@ class WholeBodyQP:
         self.contact_pts = np.asarray(cfg.feet.sole.contact_points, dtype=float)  # (4, 3) foot frame
         self.npts = len(self.contact_pts)
         self.nf = 2 * self.npts * 3
-        self.nx = self.nv + self.nf + self.nj
-        self.S = np.zeros((self.nj, self.nv))
-        self.S[np.arange(self.nj), self.dof] = 1.0
+        self.nx = self.nv + self.nf  #: QP variables: q̈ and the contact forces (τ is eliminated)
+        self._base_dof = np.setdiff1d(np.arange(self.nv), self.dof)  #: floating-base dofs (unactuated rows)
         self.mass = float(model.body_subtreemass[1])
         self._M = np.zeros((self.nv, self.nv))
         self._jp = np.zeros((3, self.nv))
@@ -231,11 +232,12 @@ class WholeBodyQP:
         ``qfrc_ext`` (nv): known generalized external force (``Jᵀ F`` of a carried load or a push).
         """
         p, w = self.p, self.p.weights
-        nv, nf, nj, nx, npts = self.nv, self.nf, self.nj, self.nx, self.npts
-        iF = slice(nv, nv + nf)
-        iT = slice(nv + nf, nx)
+        nv, nf, npts = self.nv, self.nf, self.npts
+        nx = nv + nf  # τ is eliminated: τ = (M q̈ + h − Jᵀ f − qfrc_ext)[joints]
+        iF = slice(nv, nx)
+        dof, base = self.dof, self._base_dof
 
-        # Dynamics: M q̈ − Σ Jᵢᵀ fᵢ − Sᵀ τ = −h
+        # Contact Jacobians of the 4 points of each foot, normals and tangents (foot frames).
         Jc = np.zeros((nf, nv))
         normals = np.zeros((2, 3))
         tangents = np.zeros((2, 2, 3))
@@ -246,8 +248,14 @@ class WholeBodyQP:
             Jc[3 * npts * i : 3 * npts * (i + 1)] = Jp.reshape(3 * npts, nv)
             normals[i] = fs.rot[:, 2]
             tangents[i] = fs.rot[:, :2].T
-        A_eq = [np.hstack([self._M, -Jc.T, -self.S.T])]
-        b_eq = [-self.h if qfrc_ext is None else qfrc_ext - self.h]
+        rhs = -self.h if qfrc_ext is None else qfrc_ext - self.h  # M q̈ − Jᵀ f − Sᵀ τ = rhs
+        # torques as an affine map of x: τ = T x + t0
+        T = np.hstack([self._M[dof], -Jc[:, dof].T])
+        t0 = -rhs[dof]
+
+        # Equalities: the floating base's rows of the dynamics; each stance foot's 6-D contact.
+        A_eq = [np.hstack([self._M[base], -Jc[:, base].T])]
+        b_eq = [rhs[base]]
         for side in SIDES:
             if stance[side]:
                 fs = self.site(f"{side}_foot")
@@ -258,7 +266,8 @@ class WholeBodyQP:
         A_eq = np.vstack(A_eq)
         b_eq = np.concatenate(b_eq)
 
-        # Friction pyramids and minimum normal force, per contact point of stance feet.
+        # Inequalities (upper bounds): friction pyramids and minimum normal force per contact
+        # point of stance feet, foot load caps; torque bounds are two-sided rows on T x.
         G_rows, h_rows = [], []
         for i, side in enumerate(SIDES):
             if not stance[side]:
@@ -273,23 +282,19 @@ class WholeBodyQP:
             h_rows.append(np.tile([0.0, 0.0, 0.0, 0.0, -p.fz_min], npts))
             if fz_max is not None and side in fz_max:
                 G = np.zeros((1, nx))
-                k0 = nv + 3 * npts * i
                 G[0, k0 : k0 + 3 * npts] = np.tile(n, npts)
                 G_rows.append(G)
                 h_rows.append(np.array([max(float(fz_max[side]), npts * p.fz_min)]))
-        G = np.vstack(G_rows) if G_rows else None
-        h = np.concatenate(h_rows) if h_rows else None
 
         lb = np.full(nx, -1e6)
         ub = np.full(nx, 1e6)
-        lb[iT], ub[iT] = -self.tau_max, self.tau_max
         if limit_joints is not None and len(limit_joints):
-            T = p.limit_horizon
-            q, qd = self.data.qpos[self.qadr[limit_joints]], self.data.qvel[self.dof[limit_joints]]
-            lo = 2.0 * (self.q_lo[limit_joints] - q - qd * T) / T**2
-            hi = 2.0 * (self.q_hi[limit_joints] - q - qd * T) / T**2
+            Th = p.limit_horizon
+            q, qd = self.data.qpos[self.qadr[limit_joints]], self.data.qvel[dof[limit_joints]]
+            lo = 2.0 * (self.q_lo[limit_joints] - q - qd * Th) / Th**2
+            hi = 2.0 * (self.q_hi[limit_joints] - q - qd * Th) / Th**2
             lo, hi = np.minimum(lo, hi), np.maximum(lo, hi)  # outside the range: allow the way back
-            lb[self.dof[limit_joints]], ub[self.dof[limit_joints]] = lo, hi
+            lb[dof[limit_joints]], ub[dof[limit_joints]] = lo, hi
         for i, side in enumerate(SIDES):
             if not stance[side]:
                 sl = slice(nv + 3 * npts * i, nv + 3 * npts * (i + 1))
@@ -316,13 +321,24 @@ class WholeBodyQP:
             else:
                 P[c, c] += t.weight * (t.A.T @ t.A)
                 q[c] -= t.weight * (t.A.T @ t.b)
-        P.flat[:: nx + 1] += np.concatenate([np.full(nv, w.reg_qdd), np.full(nf, w.reg_force), np.full(nj, w.reg_tau)])
+        P.flat[:: nx + 1] += np.concatenate([np.full(nv, w.reg_qdd), np.full(nf, w.reg_force)])
+        P += w.reg_tau * (T.T @ T)  # ‖τ‖² regulariser through τ = T x + t0
+        q += w.reg_tau * (T.T @ t0)
 
-        x = qpsolvers.solve_qp(P, q, G, h, A_eq, b_eq, lb, ub, solver="daqp")
-        if x is None or not np.all(np.isfinite(x)):
-            raise QPFailure(f"whole-body QP failed (stance={stance}, tasks={[t.name for t in tasks]})")
+        # DAQP: simple bounds first, then equality rows (sense 5), then general two-sided rows.
+        n_eq = len(b_eq)
+        A_all = np.vstack([A_eq, T, *G_rows])
+        h_all = np.concatenate(h_rows) if h_rows else np.zeros(0)
+        bu = np.concatenate([ub, b_eq, self.tau_max - t0, h_all])
+        bl = np.concatenate([lb, b_eq, -self.tau_max - t0, np.full(len(h_all), -1e30)])
+        sense = np.zeros(len(bu), dtype=np.intc)
+        sense[nx : nx + n_eq] = 5
+        x, _, flag, _ = daqp.solve(P, q, A_all, bu, bl, sense)
+        if flag < 1 or not np.all(np.isfinite(x)):
+            raise QPFailure(f"whole-body QP failed (DAQP exit {flag}; stance={stance}, tasks={[t.name for t in tasks]})")
         qdd = x[:nv]
-        sol = WbcSolution(qdd, x[iF].reshape(2, npts, 3), x[iT], qdd[self.dof])
+        tau = T @ x + t0
+        sol = WbcSolution(qdd, x[iF].reshape(2, npts, 3), tau, qdd[dof])
         if self.diagnostics:
             sol.residuals = {t.name: float(np.linalg.norm(t.residual(x))) for t in tasks}
         return sol
