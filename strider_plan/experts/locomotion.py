@@ -445,7 +445,9 @@ class LocomotionExpert:
         qfrc_ext = self._load_qfrc(f_hand, f_xy)
         try:
             free = [self.idx_waist, self.idx_arms] + [self._leg_idx[s] for s in SIDES if not stance[s]]
-            sol = qp.solve(stance, tasks, np.concatenate(free), self._load_caps(t, stance), qfrc_ext)
+            a_up = self.p.wbc.com_z_acc_max_swing
+            fz_max = qp.mass * (9.81 + a_up) if a_up is not None and self.swing is not None else None
+            sol = qp.solve(stance, tasks, np.concatenate(free), self._load_caps(t, stance), qfrc_ext, fz_max)
         except QPFailure:
             # No feasible solution (e.g. a fallen robot): hold the current posture, counted.
             self.qp_failures += 1

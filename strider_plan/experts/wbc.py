@@ -222,6 +222,7 @@ class WholeBodyQP:
         limit_joints: np.ndarray | None = None,
         fz_max: dict[str, float] | None = None,
         qfrc_ext: np.ndarray | None = None,
+        fz_total_max: float | None = None,
     ) -> WbcSolution:
         """Solve the QP for the given stance feet and tasks; :class:`QPFailure` if it fails.
 
@@ -230,6 +231,8 @@ class WholeBodyQP:
         waist, arms), so the bounds never contradict the contact equalities. ``fz_max`` caps the
         total normal force (N) of a stance foot (load ramps at lift-off and touch-down).
         ``qfrc_ext`` (nv): known generalized external force (``Jᵀ F`` of a carried load or a push).
+        ``fz_total_max`` caps the vertical (world z) contact force summed over the stance feet (N):
+        the CoM's upward acceleration.
         """
         p, w = self.p, self.p.weights
         nv, nf, npts = self.nv, self.nf, self.npts
@@ -285,6 +288,13 @@ class WholeBodyQP:
                 G[0, k0 : k0 + 3 * npts] = np.tile(n, npts)
                 G_rows.append(G)
                 h_rows.append(np.array([max(float(fz_max[side]), npts * p.fz_min)]))
+        if fz_total_max is not None and any(stance.values()):
+            G = np.zeros((1, nx))
+            for i, side in enumerate(SIDES):
+                if stance[side]:
+                    G[0, nv + 3 * npts * i + 2 : nv + 3 * npts * (i + 1) : 3] = 1.0
+            G_rows.append(G)
+            h_rows.append(np.array([max(float(fz_total_max), npts * p.fz_min)]))
 
         lb = np.full(nx, -1e6)
         ub = np.full(nx, 1e6)
