@@ -1,0 +1,70 @@
+"""The whole-body QP with the torques eliminated: its solution satisfies the full rigid-body
+dynamics (all nv rows, MuJoCo's M and bias), the torque bounds and the contact model."""
+
+import mujoco
+import numpy as np
+import pytest
+
+from strider_plan.experts.config import WbcParams
+from strider_plan.experts.wbc import WholeBodyQP
+from strider_plan.robots import build_mjmodel, load_robot_config
+from strider_plan.robots.config import SIDES
+from strider_plan.robots.mujoco_model import mj_qpos_from_q0
+
+CFG = load_robot_config("g1")
+
+
+@pytest.fixture(scope="module")
+def qp() -> WholeBodyQP:
+    model = build_mjmodel(CFG)
+    qp = WholeBodyQP(CFG, model, WbcParams())
+    rng = np.random.default_rng(3)
+    qpos = mj_qpos_from_q0(CFG, model)
+    qvel = np.zeros(model.nv)
+    qvel[6:] = rng.uniform(-0.3, 0.3, model.nv - 6)  # bias forces with velocity terms
+    qp.update(qpos, qvel)
+    return qp
+
+
+def _contact_jacobian(qp: WholeBodyQP) -> np.ndarray:
+    rows = []
+    for side in SIDES:
+        fs = qp.site(f"{side}_foot")
+        for p in qp.contact_pts:
+            r = fs.rot @ p
+            rows.append(fs.J[:3] - np.cross(r, fs.J[3:].T).T)
+    return np.vstack(rows)
+
+
+@pytest.mark.parametrize("stance", [{"left": True, "right": True}, {"left": True, "right": False}])
+def test_solution_satisfies_full_dynamics_and_bounds(qp: WholeBodyQP, stance: dict[str, bool]) -> None:
+    com, _ = qp.com()
+    pel = qp.body_frame(CFG.base.link)
+    tasks = [qp.com_xy_task(np.array([0.5, -0.3]), 30.0),
+             qp.qdd_task("pelvis_z", pel.J[2:3], pel.dJqd[2:3], np.array([1.0]), 10.0),
+             qp.joint_task("posture", np.arange(CFG.nj), -0.5 * qp.qd, 0.05)]
+    sol = qp.solve(stance, tasks)
+    M = np.zeros((qp.nv, qp.nv))
+    mujoco.mj_fullM(qp.model, qp.data, M)
+    tau_full = np.zeros(qp.nv)
+    tau_full[qp.dof] = sol.tau
+    f = sol.forces.reshape(-1)
+    residual = M @ sol.qdd + qp.data.qfrc_bias - tau_full - _contact_jacobian(qp).T @ f
+    assert np.abs(residual).max() < 1e-6 * max(1.0, np.abs(qp.data.qfrc_bias).max())
+    assert np.all(np.abs(sol.tau) <= qp.tau_max + 1e-6)
+    for i, side in enumerate(SIDES):
+        F = sol.forces[i]
+        if not stance[side]:
+            assert np.abs(F).max() < 1e-9
+            continue
+        n = qp.site(f"{side}_foot").rot[:, 2]
+        fn = F @ n
+        assert np.all(fn >= qp.p.fz_min - 1e-6)
+        ft = np.linalg.norm(F - np.outer(fn, n), axis=1)
+        assert np.all(ft <= np.sqrt(2.0) * qp.p.mu * fn + 1e-6)  # inside the 4-sided pyramid
+    # the stance feet do not accelerate (contact equality, up to the drift term)
+    for side in SIDES:
+        if stance[side]:
+            fs = qp.site(f"{side}_foot")
+            acc = fs.J @ sol.qdd + fs.dJqd
+            assert np.allclose(acc, -qp.p.contact_kd * fs.vel, atol=1e-6)
