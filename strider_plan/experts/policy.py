@@ -21,6 +21,7 @@ from typing import Literal
 import mujoco
 import numpy as np
 
+from strider_plan.frames import mat_to_quat_wxyz
 from strider_plan.robots import RobotConfig
 from strider_plan.robots.config import SIDES
 from strider_plan.robots.mujoco_model import build_mjmodel, mj_base_dof_adr, mj_base_qpos_adr, mj_dof_adr, mj_joint_qpos_adr
@@ -65,15 +66,15 @@ class StateMap:
         self.nv = model.nv
         self.b, self.bv = mj_base_qpos_adr(cfg, model), mj_base_dof_adr(cfg, model)
         self.qadr, self.dof = mj_joint_qpos_adr(cfg, model), mj_dof_adr(cfg, model)
-        self._quat = np.empty(4)
 
     def __call__(self, state) -> tuple[np.ndarray, np.ndarray]:
         qpos = self.qpos0.copy()
         qvel = np.zeros(self.nv)
         b, bv = self.b, self.bv
         qpos[b : b + 3] = state.base_pos
-        mujoco.mju_mat2Quat(self._quat, np.ascontiguousarray(state.base_R, dtype=float).ravel())  # wxyz, as mat_to_quat_wxyz
-        qpos[b + 3 : b + 7] = self._quat
+        # frames.mat_to_quat_wxyz, not mju_mat2Quat: the two differ at round-off, and that alone
+        # moved the deterministic stairs_box fall from 21.9 s to 14.1 s (the experts are knife-edge)
+        qpos[b + 3 : b + 7] = mat_to_quat_wxyz(state.base_R)
         qpos[self.qadr] = state.q
         qvel[bv : bv + 3] = state.base_lin_vel
         qvel[bv + 3 : bv + 6] = state.base_ang_vel
