@@ -57,8 +57,11 @@ def test_long_and_high_step_up_is_reach(box_checker, side):
     # 0.365 m up 0.12 m (what the box-reach planner chained on stairs_box): out of reach ...
     chk = box_checker.check(stance, frm, sgn, np.array([0.365]), np.array([y]), np.array([0.0]))
     assert chk.dz[0] == pytest.approx(0.12) and reason_names(int(chk.reasons[0])) == ["reach"]
-    # ... while the same length on the level and a shorter step up are fine.
-    assert bool(box_checker.check(stance, frm, sgn, np.array([0.33]), np.array([y]), np.array([0.0])).accepted[0])
+    # ... while a shorter step up from beside the stance foot is fine (from 0.30 m behind it, the
+    # 0.63 m high swing is out of reach by max_high_stride: test_high_swing_travel_is_reach) ...
+    beside = np.array([0.0, sgn * 0.12, 0.0, 0.0])
+    assert bool(box_checker.check(stance, beside, sgn, np.array([0.33]), np.array([y]), np.array([0.0])).accepted[0])
+    # ... and so is the same length on the level.
     flat = np.array([0.0, -sgn * 0.12, 0.12, 0.0])  # a stance foot on the box: 0.365 ahead is level
     assert bool(box_checker.check(flat + [0.3, 0, 0, 0], flat + [0.0, 2 * sgn * 0.12, 0, 0], sgn,
                                   np.array([0.665]), np.array([y]), np.array([0.0])).accepted[0])
@@ -146,3 +149,19 @@ def test_stair_over_stair_swing_is_reach_and_stairs_are_step_to():
         z[s.side] = s.z
     for side in ("left", "right"):  # step-to: each foot on every tread
         assert {0.12, 0.24, 0.36} <= {round(s.z, 2) for s in plan.steps if s.side == side}
+
+
+@pytest.mark.parametrize("side", ["left", "right"])
+def test_high_swing_travel_is_reach(box_checker, side):
+    """A swing rising high_step_rise or more travels at most max_high_stride (stairs go step-to);
+    the same travel on the level is fine."""
+    assert MODEL.max_high_stride is not None and MODEL.high_step_rise <= 0.12
+    sgn = side_sign(side)
+    stance = np.array([0.45, -sgn * 0.12, 0.12, 0.0])  # stance foot on the 0.12 m box (face at x = 0.20)
+    frm = np.array([0.05, sgn * 0.12, 0.0, 0.0])  # swing foot on the floor, toe short of the face
+    y = stance[1] + sgn * MODEL.nominal_width
+    chk = box_checker.check(stance, frm, sgn, np.array([0.75]), np.array([y]), np.array([0.0]))
+    assert chk.dz[0] == pytest.approx(0.0) and reason_names(int(chk.reasons[0])) == ["reach"]  # 0.70 m, +0.12 m
+    assert bool(box_checker.check(stance, frm, sgn, np.array([0.45]), np.array([y]), np.array([0.0])).accepted[0])  # step-to: 0.40 m
+    level, frm_level = np.array([-0.40, -sgn * 0.12, 0.0, 0.0]), np.array([-0.80, sgn * 0.12, 0.0, 0.0])
+    assert bool(box_checker.check(level, frm_level, sgn, np.array([-0.10]), np.array([y]), np.array([0.0])).accepted[0])  # 0.70 m level

@@ -114,6 +114,12 @@ class StepModel:
     #: (the trailing step up saturates the stance knee, strider_plan/experts/README.md).
     high_step_rise: float = 0.08
     high_step_duration: float | None = None
+    #: Largest horizontal travel of a swing whose foot rises or drops at least `high_step_rise`
+    #: (m, lift-off to touch-down; None: no limit). On stairs_box's 0.12 m stairs the plan went
+    #: from the second tread past the foot on the third onto the landing (0.64 m, +0.12 m) and the
+    #: step expert fell there (29.8 s); with 0.45 m that foot joins the other on the third tread
+    #: first. Rejected with reason "reach".
+    max_high_stride: float | None = None
 
     def __post_init__(self) -> None:
         for f in fields(self):
@@ -140,7 +146,8 @@ class StepModel:
         base = cls(s.max_forward, s.max_backward, s.lateral_min, s.lateral_max, s.max_yaw, s.step_up, s.step_down,
                    s.swing_clearance, nominal_stance_width(cfg), reach_shape=s.reach_shape,
                    forward_at_max_rise=s.forward_at_max_rise, comfort_forward=s.comfort_forward,
-                   max_swing_rise=s.max_swing_rise, high_step_rise=s.high_step_rise, high_step_duration=s.high_step_duration)
+                   max_swing_rise=s.max_swing_rise, high_step_rise=s.high_step_rise, high_step_duration=s.high_step_duration,
+                   max_high_stride=s.max_high_stride)
         return replace(base, **{k: v for k, v in overrides.items() if v is not None})
 
     @property
@@ -170,11 +177,14 @@ class StepModel:
         out = np.maximum(dy_side - self.nominal_width, 0.0) / (self.lateral_max - self.nominal_width)
         return (dx / ax) ** 2 + out**2
 
-    def swing_rise_ok(self, swing_rise: np.ndarray) -> np.ndarray:
-        """`max_swing_rise` on the swing foot's own height change (lift-off to touch-down)."""
-        if self.max_swing_rise is None:
-            return np.ones(np.shape(swing_rise), dtype=bool)
-        return np.abs(swing_rise) <= self.max_swing_rise + 1e-9
+    def swing_rise_ok(self, swing_rise: np.ndarray, travel: np.ndarray | None = None) -> np.ndarray:
+        """`max_swing_rise` on the swing foot's own height change (lift-off to touch-down) and,
+        with its horizontal `travel` given, `max_high_stride` on high swings."""
+        rise = np.abs(np.asarray(swing_rise, dtype=float))
+        ok = np.ones(rise.shape, dtype=bool) if self.max_swing_rise is None else rise <= self.max_swing_rise + 1e-9
+        if self.max_high_stride is not None and travel is not None:
+            ok &= (rise < self.high_step_rise - 1e-9) | (np.asarray(travel, dtype=float) <= self.max_high_stride + 1e-9)
+        return ok
 
     def duration(self, swing_rise: float, base: float | None = None) -> float:
         """Duration of a step whose swing foot rises / drops `swing_rise` (m): `high_step_duration`
@@ -291,7 +301,7 @@ class StepChecker:
         if screened:
             reasons, accepted = res.reasons.astype(np.uint8), res.accepted.copy()
         else:
-            reach = self._reach(dx, dy, dyaw, dz, res.z, swing_from, sign)
+            reach = self._reach(dx, dy, dyaw, dz, res.z, swing_from, sign, x, y)
             reasons = res.reasons.astype(np.uint8) | np.where(reach, 0, REASON_REACH).astype(np.uint8)
             accepted = res.accepted & reach
         h = np.full(x.shape, np.nan)
@@ -309,11 +319,13 @@ class StepChecker:
         return c * dxw + s * dyw, -s * dxw + c * dyw, wrap_angle(yaw - syaw)
 
     def _reach(self, dx: np.ndarray, dy: np.ndarray, dyaw: np.ndarray, dz: np.ndarray, z: np.ndarray,
-               swing_from: np.ndarray, sign: float) -> np.ndarray:
-        """The step model's verdict (reach box / ellipse at the rise, swing foot's own rise); NaN
-        heights (off the map, which the filter rejects) count as level."""
+               swing_from: np.ndarray, sign: float, x: np.ndarray, y: np.ndarray) -> np.ndarray:
+        """The step model's verdict (reach box / ellipse at the rise, swing foot's own rise and, for
+        a high swing, its travel from `swing_from` to (x, y)); NaN heights (off the map, which the
+        filter rejects) count as level."""
+        travel = np.hypot(x - float(swing_from[0]), y - float(swing_from[1])) if self.model.max_high_stride is not None else None
         return (self.model.reach_ok(dx, sign * dy, dyaw, nan_to_zero(dz))
-                & self.model.swing_rise_ok(nan_to_zero(z - float(swing_from[2]))))
+                & self.model.swing_rise_ok(nan_to_zero(z - float(swing_from[2])), travel))
 
     def reach_screen(self, stance: np.ndarray, swing_from: np.ndarray, sign: float, x: np.ndarray, y: np.ndarray,
                      yaw: np.ndarray, z: np.ndarray | None = None) -> np.ndarray:
@@ -325,7 +337,7 @@ class StepChecker:
         x, y, yaw = (np.asarray(v, dtype=float).ravel() for v in (x, y, yaw))
         dx, dy, dyaw = self._offsets(stance, x, y, yaw)
         z = self.hm.lookup(x, y) if z is None else np.asarray(z, dtype=float).ravel()
-        return self._reach(dx, dy, dyaw, z - float(stance[2]), z, swing_from, sign)
+        return self._reach(dx, dy, dyaw, z - float(stance[2]), z, swing_from, sign, x, y)
 
     def swing_heights(self, swing_from: np.ndarray, x: np.ndarray, y: np.ndarray, z: np.ndarray, yaw: np.ndarray,
                       screen: bool = False) -> np.ndarray:

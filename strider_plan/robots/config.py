@@ -238,6 +238,9 @@ class StepModelConfig(_Model):
     high_step_rise: float = Field(0.08, gt=0.0, description="swing rise / drop (m) from which a step takes high_step_duration")
     high_step_duration: float | None = Field(
         None, gt=0.0, description="duration (s) of a step whose swing foot rises / drops >= high_step_rise; None: step_duration")
+    max_high_stride: float | None = Field(
+        None, gt=0.0, description="largest horizontal travel (m) of a swing whose foot rises / drops >= high_step_rise "
+        "(lift-off to touch-down): such steps go step-to instead of past the other foot; None: no limit")
 
     @model_validator(mode="after")
     def _lateral_order(self) -> "StepModelConfig":

@@ -156,12 +156,15 @@ step_model:
   # climbed step-to (a swing from the floor onto the second tread, +0.24 m over 0.60 m, landed
   # 66 mm long in MuJoCo and fell).
   max_swing_rise: 0.16
-  # Longer steps for high swings are available but off: the step expert climbs 0.12 m stairs at
-  # 1.2-1.6 s per step in its bench loop, yet 1.2 / 1.4 / 1.6 / 2.0 s did not save stairs_box (it
-  # falls after the first tread either way), and one 1.4 s step in bullet_dodge shifted its arm
-  # swings onto a later stride, which then fell.
-  high_step_rise: 0.10
-  high_step_duration: null
+  # Swings rising / dropping 0.11 m or more (0.12 m stair risers; not the stones' 0.10 m of
+  # bullet_dodge, whose plans and runs stay as they were) take 1.6 s instead of 1.0 s and travel at
+  # most 0.45 m, so stairs are climbed step-to all the way. The step expert climbs 0.12 m stairs
+  # at 1.2-1.6 s per step and falls at 1.0 s (the 0.4 s trailing swing's toe hits the riser);
+  # stairs_box with these: all three treads with the box (13 of 14 steps), fall at 29.8 s on the
+  # landing from a 0.64 m swing tread 2 -> landing (+0.12 m) without the stride limit.
+  high_step_rise: 0.11
+  high_step_duration: 1.6
+  max_high_stride: 0.45
 
 mujoco:
   timestep: 0.002
