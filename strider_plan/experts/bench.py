@@ -2,7 +2,8 @@
 
 ``python -m strider_plan.experts.bench`` (or ``strider-plan bench experts``) prints one line per case:
 standing pushes (100 N × 0.1 s on the pelvis every 45°: peak CoM excursion), posture commands while
-standing (height −8 cm, torso pitch ±0.3 rad, torso yaw ±0.5 rad: MAE), discrete flat steps
+standing (height −8 cm, torso pitch ±0.3 rad, torso yaw ±0.5 rad: MAE) and while stepping (the same
+commands over 8 flat steps: MAE, printed beside the paper's Table I), discrete flat steps
 (touch-down e_2D), a step up and a step down (e_3D), walking (velocity tracking), pushes while
 walking (60 N × 0.1 s), and the per-tick cost of the expert (wall and CPU time) with the real-time
 factor of sim + expert. Timings are printed, never asserted.
@@ -25,7 +26,7 @@ from .command import FOOT, ExpertInput
 from .config import ExpertParams
 from .rollout import Rollout, build_world
 
-__all__ = ["CaseResult", "run_bench", "run_stairs", "STAIRS_FEATURES", "STAIRS_STEPS", "main"]
+__all__ = ["CaseResult", "run_bench", "run_stairs", "STAIRS_FEATURES", "STAIRS_STEPS", "PAPER_TABLE1_POSTURE", "main"]
 
 
 @dataclass
@@ -46,16 +47,41 @@ class CaseResult:
         )
 
 
+#: The paper's Table I (real robot, LD-PPO): body-posture tracking MAE, height (cm), roll, pitch, yaw (deg).
+PAPER_TABLE1_POSTURE = {"h_cm": 3.428, "roll_deg": 0.998, "pitch_deg": 0.964, "yaw_deg": 4.582}
+
+
 class _Runner:
     def __init__(self, cfg: RobotConfig, model, params: ExpertParams, **kw) -> None:
         self.r = Rollout(cfg, model, params, **kw)
         self.h = cfg.pelvis_height
         self.wall0, self.sim0 = time.perf_counter(), self.r.data.time
+        #: posture command offsets (dh, roll, pitch, torso yaw) added to every command; its
+        #: tracking errors are recorded each tick while ``track_posture`` is set
+        self.posture = np.zeros(4)
+        self.track_posture = False
+        self.posture_errs: list[list[float]] = []
+        self._trunk = model.site("trunk").id
 
     def cmd(self) -> np.ndarray:
         c = np.zeros(15)
-        c[3] = self.h
+        c[3] = self.h + self.posture[0]
+        c[4:7] = self.posture[1:]
         return c
+
+    def _record_posture(self, c: np.ndarray) -> None:
+        """Errors of the posture channels (height above the lower sole, torso roll and pitch in
+        the world, torso yaw relative to the pelvis) against command ``c``."""
+        from strider_plan.frames import rpy_from_mat, wrap_angle
+
+        d = self.r.data
+        rt, rp = rpy_from_mat(d.site_xmat[self._trunk].reshape(3, 3)), rpy_from_mat(d.xmat[1].reshape(3, 3))
+        zf = min(self.r.expert.feet[s].pos[2] for s in ("left", "right"))
+        self.posture_errs.append([self.r.pelvis[2] - zf - c[3], rt[0] - c[4], rt[1] - c[5], wrap_angle(rt[2] - rp[2] - c[6])])
+
+    def posture_mae(self) -> dict[str, float]:
+        e = np.abs(np.array(self.posture_errs)).mean(0)
+        return {"h_mae_cm": 100 * float(e[0]), "roll_mae_deg": float(np.degrees(e[1])), "pitch_mae_deg": float(np.degrees(e[2])), "yaw_mae_deg": float(np.degrees(e[3]))}
 
     def stand(self, n: int) -> None:
         for _ in range(n):
@@ -74,6 +100,8 @@ class _Runner:
                 ph = np.zeros(2)
                 ph[0 if side == "left" else 1] = i / n
                 self.r.tick(ExpertInput(c, ph, phase_rate=1.0 / T))
+                if self.track_posture:
+                    self._record_posture(c)
 
     def walk(self, v, seconds: float, period: float = 0.8, push: tuple[float, np.ndarray] | None = None) -> np.ndarray:
         """Walk; returns the pelvis velocity (heading frame: vx, vy, vyaw) of each tick after 1 s."""
@@ -192,6 +220,27 @@ def run_bench(cfg: RobotConfig | None = None, params: ExpertParams = ExpertParam
         e = np.abs(np.array(errs)).mean(0)
         out.append(b.result(name, {"h_mae_cm": 100 * e[0], "pitch_mae_deg": float(np.degrees(e[1])), "yaw_mae_deg": float(np.degrees(e[2]))}))
 
+    # posture commands while stepping: h −8 cm, torso pitch ±0.3 rad, torso yaw ±0.5 rad (ramped in
+    # over 1 s of standing), 8 flat steps of 0.25 m each way; errors over the steps of both runs
+    errs, e2d, fell = [], [], False
+    for sign in (1.0, -1.0):
+        b = _Runner(cfg, flat, params)
+        b.stand(10)
+        for k in range(1, 51):
+            b.posture = (k / 50) * np.array([-0.08, 0.0, sign * 0.3, sign * 0.5])
+            b.stand(1)
+        b.track_posture = True
+        b.steps([(("left", "right")[k % 2], 0.25, 0.22 if k % 2 == 0 else -0.22, 0.0, 0.0) for k in range(8)])
+        b.track_posture = False
+        b.stand(25)
+        errs += b.posture_errs
+        e2d += [td.e2d * 1e3 for td in b.r.touchdowns]
+        fell |= b.r.fallen
+    b.posture_errs = errs
+    res = b.result("posture_stepping", {"touched": len(e2d), "e2d_mm_mean": float(np.mean(e2d)) if e2d else float("nan"), **b.posture_mae()})
+    res.fell = fell
+    out.append(res)
+
     # discrete flat steps: 10 × 0.30 m at 1.0 s
     b = _Runner(cfg, flat, params)
     b.stand(10)
@@ -259,6 +308,8 @@ def run_from_args(args: argparse.Namespace) -> int:
     res = run_bench(timestep=args.timestep, quick=args.quick)
     for r in res:
         print(r.line(), flush=True)
+    p = PAPER_TABLE1_POSTURE
+    print(f"paper Table I (real robot, LD-PPO) posture MAE: h {p['h_cm']} cm, roll {p['roll_deg']} deg, pitch {p['pitch_deg']} deg, yaw {p['yaw_deg']} deg", flush=True)
     if args.json:
         args.json.write_text(json.dumps([asdict(r) for r in res], indent=1))
     return 0
