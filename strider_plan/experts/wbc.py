@@ -104,11 +104,11 @@ class WholeBodyQP:
         self._base_dof = np.setdiff1d(np.arange(self.nv), self.dof)  #: floating-base dofs (unactuated rows)
         self.mass = float(model.body_subtreemass[1])
         self._M = np.zeros((self.nv, self.nv))
-        self._jp = np.zeros((3, self.nv))
-        self._jr = np.zeros((3, self.nv))
         self._jcom = np.zeros((3, self.nv))
         self.frames: dict[str, FrameState] = {}
-        self._eye_pts = np.eye(self.npts)
+        # (row, column) of each entry of the block-diagonal friction rows: 5 × 3 per contact point
+        self._blk_r = np.repeat(np.arange(5 * self.npts), 3)
+        self._blk_c = np.tile(np.tile(np.arange(3), 5), self.npts) + np.repeat(3 * np.arange(self.npts), 15)
         self.diagnostics = False  #: record per-task residuals in each solution
         jr = model.jnt_range[[model.joint(j).id for j in cfg.joints]]
         margin = np.minimum(params.limit_margin, params.limit_margin_frac * (jr[:, 1] - jr[:, 0]))
@@ -152,10 +152,9 @@ class WholeBodyQP:
             sid = m.site(name).id
             body = int(m.site_bodyid[sid])
             pos = d.site_xpos[sid].copy()
-            mujoco.mj_jac(m, d, self._jp, self._jr, pos, body)
-            J = np.vstack([self._jp, self._jr])
-            mujoco.mj_jacDot(m, d, self._jp, self._jr, pos, body)
-            dJ = np.vstack([self._jp, self._jr])
+            J, dJ = np.empty((6, self.nv)), np.empty((6, self.nv))
+            mujoco.mj_jac(m, d, J[:3], J[3:], pos, body)  # row blocks of a C-ordered array: contiguous
+            mujoco.mj_jacDot(m, d, dJ[:3], dJ[3:], pos, body)
             fs = FrameState(pos, d.site_xmat[sid].reshape(3, 3).copy(), J @ d.qvel, J, dJ @ d.qvel)
             self.frames[name] = fs
         return fs
@@ -168,10 +167,9 @@ class WholeBodyQP:
             m, d = self.model, self.data
             b = m.body(name).id
             pos = d.xpos[b].copy()
-            mujoco.mj_jac(m, d, self._jp, self._jr, pos, b)
-            J = np.vstack([self._jp, self._jr])
-            mujoco.mj_jacDot(m, d, self._jp, self._jr, pos, b)
-            dJ = np.vstack([self._jp, self._jr])
+            J, dJ = np.empty((6, self.nv)), np.empty((6, self.nv))
+            mujoco.mj_jac(m, d, J[:3], J[3:], pos, b)
+            mujoco.mj_jacDot(m, d, dJ[:3], dJ[3:], pos, b)
             fs = FrameState(pos, d.xmat[b].reshape(3, 3).copy(), J @ d.qvel, J, dJ @ d.qvel)
             self.frames[key] = fs
         return fs
@@ -280,7 +278,7 @@ class WholeBodyQP:
             rows = np.vstack([t1 - p.mu * n, -t1 - p.mu * n, t2 - p.mu * n, -t2 - p.mu * n, -n])  # (5, 3)
             G = np.zeros((5 * npts, nx))
             k0 = nv + 3 * npts * i
-            G[:, k0 : k0 + 3 * npts] = np.kron(self._eye_pts, rows)  # block-diagonal, one block per point
+            G[self._blk_r, k0 + self._blk_c] = np.tile(rows.ravel(), npts)  # block-diagonal, one block per point
             G_rows.append(G)
             h_rows.append(np.tile([0.0, 0.0, 0.0, 0.0, -p.fz_min], npts))
             if fz_max is not None and side in fz_max:
