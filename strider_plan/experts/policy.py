@@ -136,6 +136,12 @@ class LowerExpertPolicy(_ExpertBase):
         self.expert = LocomotionExpert(cfg, self.model, params)
         self.expert.kp, self.expert.kd = self.bound.kp, self.bound.kd
         self._arms = self.expert.idx_arms
+        self.trace: list[dict] | None = None  #: per-tick internals (:mod:`.trace`) once :meth:`start_trace` is called
+
+    def start_trace(self) -> list[dict]:
+        """Record one :func:`strider_plan.experts.trace.record` row per tick from now on."""
+        self.trace = []
+        return self.trace
 
     def reset(self) -> None:
         self.expert.reset()
@@ -154,6 +160,10 @@ class LowerExpertPolicy(_ExpertBase):
         q_t = self.expert.act_state(inp, float(s.t), qpos, qvel, forces, np.asarray(s.foot_force, float))
         out = self.bound.action_for(q_t[self.bound.idx])
         self._count(c0)
+        if self.trace is not None:
+            from .trace import record
+
+            self.trace.append(record(self.expert, float(s.t), inp.phase, inp.command, forces))
         return out
 
 

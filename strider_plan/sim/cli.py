@@ -19,7 +19,7 @@ def _run(args: argparse.Namespace) -> int:
     opts = RunOptions(
         lower=args.lower, upper=args.upper, seed=args.seed, json=args.json, video=args.video, plot=args.plot,
         viewer=args.viewer, duration=args.duration, max_time=args.max_time, commands=args.commands, progress=not args.no_progress,
-        reset_noise=args.reset_noise,
+        reset_noise=args.reset_noise, trace=args.trace,
     )  # fmt: skip
     try:
         res = run(args.scenario, opts)
@@ -97,6 +97,8 @@ def register(commands: argparse._SubParsersAction, bench: argparse._SubParsersAc
     p.add_argument("--reset-noise", type=float, default=0.0, metavar="K",
                    help="reset noise scale (0: deterministic; 1: joints 0.02 rad, 0.05 rad/s, base 0.02 m, 0.05 rad, 0.05 m/s; drawn by --seed)")
     p.add_argument("--json", type=Path, help="write the metrics JSON here")
+    p.add_argument("--trace", type=Path, help="write the lower expert's per-tick internals here (DCM, ZMP, QP forces and CoP, swing); "
+                   "print a window with python -m strider_plan.experts.trace FILE --from T0 --to T1")
     p.add_argument("--video", type=Path, help="write an offscreen-rendered mp4 here (MUJOCO_GL=egl|osmesa)")
     p.add_argument("--plot", type=Path, help="write the overhead foothold plot (Fig. 5) here")
     p.add_argument("--viewer", action="store_true", help="MuJoCo passive viewer (meshcat when there is no display)")

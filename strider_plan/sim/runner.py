@@ -40,6 +40,8 @@ class RunOptions:
     upper: str = "hold"
     seed: int = 0
     json: Path | None = None
+    #: Write the lower policy's per-tick internals here (a policy with ``start_trace``: the expert).
+    trace: Path | None = None
     video: Path | None = None
     plot: Path | None = None
     viewer: bool = False
@@ -96,6 +98,11 @@ def run(scenario: str | Path | Scenario, opts: RunOptions = RunOptions()) -> Run
         raise CardError(f"policy {lower.card.name!r}: a kinematic policy must have role lower")
     if upper.card.mode == "kinematic":
         raise CardError(f"policy {upper.card.name!r}: kinematic mode is for the lower (whole-body) policy")
+    trace = None
+    if opts.trace is not None:
+        if not hasattr(lower, "start_trace"):
+            raise CardError(f"--trace: the lower policy {lower.card.name!r} records no trace (the expert does)")
+        trace = lower.start_trace()
     sim_cfg = sim_config_for([lower, upper])
     if opts.reset_noise > 0.0:
         n = opts.noise
@@ -192,6 +199,11 @@ def run(scenario: str | Path | Scenario, opts: RunOptions = RunOptions()) -> Run
     res = RunResult(report, env, touchdowns, np.array(pelvis), np.array(pelvis_cmd) if pelvis_cmd else None)
     if video is not None:
         res.files["video"] = video.close()
+    if trace is not None:
+        tp = Path(opts.trace)
+        tp.parent.mkdir(parents=True, exist_ok=True)
+        tp.write_text(json.dumps(trace))
+        res.files["trace"] = tp
     if opts.json is not None:
         p = Path(opts.json)
         p.parent.mkdir(parents=True, exist_ok=True)
