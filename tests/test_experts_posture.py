@@ -3,8 +3,6 @@
 figures (bench: h 1.6 cm, roll 0.29°, pitch 0.53°, yaw 0.90° over eight steps each way; the
 paper's Table I, real robot: 3.43 cm, 1.00°, 0.96°, 4.58°)."""
 
-import numpy as np
-
 from strider_plan.experts.bench import _Runner
 from strider_plan.experts.config import ExpertParams
 from strider_plan.experts.rollout import build_world
@@ -16,9 +14,7 @@ CFG = load_robot_config("g1")
 def test_posture_held_while_stepping() -> None:
     b = _Runner(CFG, build_world(CFG), ExpertParams())
     b.stand(10)
-    for k in range(1, 51):
-        b.posture = (k / 50) * np.array([-0.08, 0.0, 0.3, 0.5])
-        b.stand(1)
+    b.ramp_posture([-0.08, 0.0, 0.3, 0.5])
     b.track_posture = True
     b.steps([(("left", "right")[k % 2], 0.25, 0.22 if k % 2 == 0 else -0.22, 0.0, 0.0) for k in range(4)])
     assert not b.r.fallen

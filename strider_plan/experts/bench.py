@@ -87,7 +87,17 @@ class _Runner:
         for _ in range(n):
             if self.r.fallen:
                 return
-            self.r.tick(ExpertInput(self.cmd(), np.zeros(2)))
+            c = self.cmd()
+            self.r.tick(ExpertInput(c, np.zeros(2)))
+            if self.track_posture:
+                self._record_posture(c)
+
+    def ramp_posture(self, target, n: int = 50) -> None:
+        """Stand while the posture offsets (dh, roll, pitch, torso yaw) ramp linearly to ``target``
+        over ``n`` ticks."""
+        for k in range(1, n + 1):
+            self.posture = (k / n) * np.asarray(target, dtype=float)
+            self.stand(1)
 
     def steps(self, seq, T: float = 1.0) -> None:
         n = int(round(T / self.r.params.policy_dt))
@@ -200,25 +210,19 @@ def run_bench(cfg: RobotConfig | None = None, params: ExpertParams = ExpertParam
     out.append(b.result("stand_push_100N", peaks))
 
     # posture commands while standing (ramped over 1 s, errors over the following 1.5 s)
-    from strider_plan.frames import rpy_from_mat, wrap_angle
-
-    trunk = flat.site("trunk").id
     for name, (dh, pitch, yaw) in (("posture_h-0.08", (-0.08, 0.0, 0.0)), ("posture_pitch+-0.3", (0.0, 0.3, 0.0)), ("posture_yaw+-0.5", (0.0, 0.0, 0.5))):
         errs = []
         for sign in (1.0, -1.0) if dh == 0.0 else (1.0,):
             b = _Runner(cfg, flat, params)
+            target = np.array([dh, 0.0, sign * pitch, sign * yaw])
             for k in range(125):
-                a = min(1.0, k / 50)
-                c = b.cmd()
-                c[3] += a * dh
-                c[5], c[6] = a * sign * pitch, a * sign * yaw
-                b.r.tick(ExpertInput(c, np.zeros(2)))
-                if k >= 50:
-                    rt, rp = rpy_from_mat(b.r.data.site_xmat[trunk].reshape(3, 3)), rpy_from_mat(b.r.data.xmat[1].reshape(3, 3))
-                    zf = min(b.r.expert.feet[s].pos[2] for s in ("left", "right"))
-                    errs.append([b.r.pelvis[2] - zf - c[3], rt[1] - c[5], wrap_angle(rt[2] - rp[2] - c[6])])
-        e = np.abs(np.array(errs)).mean(0)
-        out.append(b.result(name, {"h_mae_cm": 100 * e[0], "pitch_mae_deg": float(np.degrees(e[1])), "yaw_mae_deg": float(np.degrees(e[2]))}))
+                b.posture = min(1.0, k / 50) * target
+                b.track_posture = k >= 50
+                b.stand(1)
+            errs += b.posture_errs
+        b.posture_errs = errs
+        mae = b.posture_mae()
+        out.append(b.result(name, {key: mae[key] for key in ("h_mae_cm", "pitch_mae_deg", "yaw_mae_deg")}))
 
     # posture commands while stepping: h −8 cm, torso pitch ±0.3 rad, torso yaw ±0.5 rad (ramped in
     # over 1 s of standing), 8 flat steps of 0.25 m each way; errors over the steps of both runs
@@ -226,9 +230,7 @@ def run_bench(cfg: RobotConfig | None = None, params: ExpertParams = ExpertParam
     for sign in (1.0, -1.0):
         b = _Runner(cfg, flat, params)
         b.stand(10)
-        for k in range(1, 51):
-            b.posture = (k / 50) * np.array([-0.08, 0.0, sign * 0.3, sign * 0.5])
-            b.stand(1)
+        b.ramp_posture([-0.08, 0.0, sign * 0.3, sign * 0.5])
         b.track_posture = True
         b.steps([(("left", "right")[k % 2], 0.25, 0.22 if k % 2 == 0 else -0.22, 0.0, 0.0) for k in range(8)])
         b.track_posture = False

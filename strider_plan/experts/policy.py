@@ -187,12 +187,12 @@ class UpperExpertPolicy(_ExpertBase):
         super().__init__(cfg, "upper")
         self.p = params
         self.data = mujoco.MjData(self.model)
-        self.dof = mj_dof_adr(cfg, self.model)
-        self.qadr = mj_joint_qpos_adr(cfg, self.model)
+        self.dof, self.qadr = self.state_map.dof, self.state_map.qadr
         j = cfg.joints
         self.arm = {}
+        self._hand_site = {side: self.model.site(f"{side}_hand").id for side in SIDES}
         for side in SIDES:
-            sid = self.model.site(f"{side}_hand").id
+            sid = self._hand_site[side]
             chain, b = set(), int(self.model.site_bodyid[sid])
             while b > 0:
                 chain.add(b)
@@ -201,7 +201,6 @@ class UpperExpertPolicy(_ExpertBase):
         self._jp = np.zeros((3, self.model.nv))
         self._jr = np.zeros((3, self.model.nv))
         self._bias = np.zeros(self.model.nv)
-        self._hand_site = {side: self.model.site(f"{side}_hand").id for side in SIDES}
         self._q_lo, self._q_hi = self.model.jnt_range[[self.model.joint(n).id for n in cfg.joints]].T.copy()
         self._eye6 = np.eye(6)
 
