@@ -225,7 +225,6 @@ def test_flat_walk_scenario_expert():
 
 
 @pytest.mark.slow
-@pytest.mark.xfail(reason="issue 6 target not met yet: crosses the 8 stones, falls at 14.6 s in the final shuffle (experts README)", strict=False)
 def test_stepping_stones_scenario_expert():
     """Stepping stones: no fall, at least 8 steps, mean e_2D ≤ 10 mm and e_3D ≤ 15 mm (issue targets)."""
     from strider_plan.sim.runner import RunOptions, run
@@ -237,6 +236,19 @@ def test_stepping_stones_scenario_expert():
     assert s["e2d_mm_mean"] <= 10.0
     assert s["e3d_mm_mean"] <= 15.0
     assert not res.report["fell"], res.report["fall_reason"]
+
+
+@pytest.mark.slow
+def test_stairs_box_scenario_expert():
+    """stairs_box: reach stance, box picked up, 0.12 m stairs climbed with it, gap crossed; no fall."""
+    from strider_plan.sim.runner import RunOptions, run
+
+    res = run(SCENARIOS / "stairs_box.yaml", RunOptions(lower="expert", upper="expert", progress=False))
+    s = res.report["summary"]
+    print("stairs_box summary", s, "fell", res.report["fell"])
+    assert not res.report["fell"], res.report["fall_reason"]
+    assert s["steps_touched"] == s["steps_commanded"] >= 20
+    assert s["e3d_mm_mean"] <= 15.0
 
 
 def test_external_load_estimate(flat_model):

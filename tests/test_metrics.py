@@ -98,3 +98,29 @@ def test_stance_flicker_before_lift_off_is_not_a_touchdown():
     rec.add(sample(1.70, [1, 1], (0.31, 0.12, 0.0, 0.0)))  # the touchdown
     (r,) = rec.step_records(steps)
     assert r["t_touchdown"] == 1.70 and r["e2d_mm"] == pytest.approx(10.0)
+
+
+def test_aborted_lift_in_place_is_not_a_touchdown():
+    """The lift-off gate unloads the foot, holds and reloads it where it stood: the real landing counts."""
+    target = FootPose(0.30, 0.12, 0.12, 0.0)
+    steps = [CommandedStep(0, "left", target, FootPose(0.0, -0.12, 0.0, 0.0), 1.0, 2.6)]
+    rec = MetricsRecorder()
+    rec.add(sample(1.40, [1, 1], (0.0, 0.12, 0.0, 0.0)))
+    rec.add(sample(1.48, [0, 1], (0.0, 0.12, 0.0, 0.0)))  # unloaded by the gate
+    rec.add(sample(1.54, [0, 1], (0.001, 0.12, 0.0, 0.0)))
+    rec.add(sample(1.60, [1, 1], (0.002, 0.12, 0.0, 0.0)))  # reloaded in place: aborted lift
+    rec.add(sample(1.80, [0, 1], (0.05, 0.12, 0.05, 0.0)))  # the lift-off
+    rec.add(sample(2.30, [1, 1], (0.305, 0.12, 0.12, 0.0)))  # the touchdown
+    (r,) = rec.step_records(steps)
+    assert r["t_touchdown"] == 2.30 and r["e2d_mm"] == pytest.approx(5.0)
+
+
+def test_step_in_place_still_counts():
+    target = FootPose(0.0, 0.12, 0.0, 0.3)  # a turn on the spot
+    steps = [CommandedStep(0, "left", target, FootPose(0.0, -0.12, 0.0, 0.0), 1.0, 2.0)]
+    rec = MetricsRecorder()
+    rec.add(sample(1.30, [0, 1], (0.0, 0.12, 0.02, 0.1)))
+    rec.add(sample(1.40, [0, 1], (0.0, 0.12, 0.03, 0.2)))
+    rec.add(sample(1.70, [1, 1], (0.004, 0.12, 0.0, 0.3)))
+    (r,) = rec.step_records(steps)
+    assert r["t_touchdown"] == 1.70 and r["e2d_mm"] == pytest.approx(4.0)

@@ -59,6 +59,7 @@ class WbcParams:
     leg_posture_kp_scale: float = 1.0  #: stand/walk: leg posture stiffness = this × posture.kp (damping unchanged)
     leg_posture_kp_scale_step: float = 0.25  #: the same when stepping (wide, uneven stances are far from q0)
     leg_posture_blend_time: float = 0.5  #: time constant (s) of the scale's return to the stand/walk value
+    leg_posture_kd_step: float = 35.0  #: damping (1/s) of the legs' posture task when stepping, q̈_ref = scale·kp (q0 − q) − kd q̇ (stand/walk, waist and arms: posture.kd; blended with the stiffness scale). Noisy seeds (20, reset noise ×1) fall, bullet_dodge / stepping_stones / stairs_box: kd 12 10/10, 6/10, 10/10 (10 seeds); 20: 3/10, 3/10; 30: 6/20, 1/20, 1/20; 35: 2/20, 2/20, 1/20; 40: 6/20, 3/20; 45: 6/10, 5/10; 0 and 3: 10/10 both. In walking 35 made the bench's walk_0.4 and a 60 N push from behind fall
     weights: WbcWeights = field(default_factory=WbcWeights)
 
 
@@ -115,7 +116,7 @@ class GaitParams:
     lift_gate_max_stride: float = 0.35  #: step mode: only swings moving the foot at most this far (m) wait at the gate
     lift_stance_load: float = 0.6  #: step mode: the stance sole must carry this fraction of the weight to lift
     lift_dcm_tol: tuple[float, float] = (0.04, 0.015)  #: step mode: |ξ − ξ_ref| (forward, lateral in the stance-foot frame, m) allowed at lift-off: the lateral ankle authority is ±2 cm, so a lateral error e at lift-off lands as ~e·e^{ωT} ≈ 5e
-    latest_touchdown: float = 0.85  #: step mode: a delayed swing ends by this phase (leaves a double support before the next step)
+    latest_touchdown: float = 1.0  #: step mode: a swing delayed by the gate ends by this phase (1.0: it keeps its full duration unless lifted after φ = 0.6, and lands by the next step's start). At 0.85 a swing held the full max_lift_delay in a 1.0 s step had 0.1 s left to the nominal touch-down, under min_swing_time: the step was skipped (stepping_stones, deterministic, the last shuffle; planning it at 0.25 s made that run fall). Noisy seeds (20, ×1; leg_posture_kd_step 35) fall, bullet_dodge / stepping_stones / stairs_box: 2, 2, 1 with 1.0 and 2, 2, 1 with 0.85, with every commanded step touched at 1.0
     settle_time: float = 0.4  #: double support to the feet's middle when no step follows (s)
     apex_min: float = 0.05  #: swing apex above the higher of start/target (walking) (m)
 

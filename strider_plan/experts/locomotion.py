@@ -344,8 +344,10 @@ class LocomotionExpert:
                 if mode == "step" and not self._lift_ready(side, t, contact_f, inp):
                     continue  # timing adaptation: the double support goes on
                 self.lift_pending[side] = False
-                # a lift-off delayed by a late touch-down keeps the gait's touch-down time
-                remaining = (TOUCH_DOWN - phase_now[side]) * period
+                # a lift-off delayed by a late touch-down keeps the gait's touch-down time; one held
+                # by the step-mode gate may land as late as latest_touchdown
+                end = g.latest_touchdown if mode == "step" else TOUCH_DOWN
+                remaining = (end - phase_now[side]) * period
                 if remaining < g.min_swing_time or self._too_early_in_walk(mode, t, 0.0):
                     continue
                 stance = self.feet[OTHER[side]]
@@ -819,7 +821,11 @@ class LocomotionExpert:
         a = 1.0 if target < self.leg_scale else min(1.0, self.p.policy_dt / wp.leg_posture_blend_time)
         self.leg_scale += a * (target - self.leg_scale)
         scale = self.leg_scale
-        qdd_ref[self.idx_legs] = scale * wp.posture.kp * (q_ref - q)[self.idx_legs] - wp.posture.kd * qd[self.idx_legs]
+        # damping follows the same blend between the stand/walk and the stepping values
+        span = wp.leg_posture_kp_scale_step - wp.leg_posture_kp_scale
+        frac = float(np.clip((scale - wp.leg_posture_kp_scale) / span, 0.0, 1.0)) if span != 0.0 else float(self._mode == "step")
+        kd = wp.posture.kd + frac * (wp.leg_posture_kd_step - wp.posture.kd)
+        qdd_ref[self.idx_legs] = scale * wp.posture.kp * (q_ref - q)[self.idx_legs] - kd * qd[self.idx_legs]
         for idx, wt, name in ((self.idx_legs, w.posture_legs, "posture_legs"), (self.idx_waist, w.posture_waist, "posture_waist"), (self.idx_arms, w.posture_arms, "posture_arms")):
             tasks.append(qp.joint_task(name, idx, qdd_ref[idx], wt))
         if w.ang_momentum > 0.0:

@@ -105,6 +105,11 @@ class MetricsRecorder:
     lift_off_slack: float = 0.15
     #: Seconds the foot must stay unloaded for a lift-off (2 policy steps at 50 Hz).
     min_air_time: float = 0.04
+    #: A re-contact within this horizontal distance (m) of where the foot stood when the window
+    #: opened is an aborted lift, not the touchdown (unless the target itself lies that close):
+    #: the step expert's lift-off gate unloads the foot, holds it while the DCM settles and
+    #: reloads it in place (stairs_box's step-to swings onto a tread, 60 ms unloaded).
+    aborted_lift_radius: float = 0.02
     samples: list[Sample] = field(default_factory=list)
 
     def record(self, state: SimState, command: CommandFrame) -> None:
@@ -117,13 +122,20 @@ class MetricsRecorder:
         k = _SIDE[st.side]
         t0 = st.t_start + LIFT_OFF * (st.t_end - st.t_start) - self.lift_off_slack
         air_since: float | None = None
+        start: np.ndarray | None = None  # where the foot stood when the window opened
+        r = self.aborted_lift_radius
         for smp in self.samples:
             if smp.t < t0 or smp.t > st.t_end + self.touchdown_grace:
                 continue
+            if start is None:
+                start = smp.foot_pos[k, :2].copy()
+                in_place = float(np.hypot(st.target.x - start[0], st.target.y - start[1])) < r
             if not smp.contact[k]:
                 air_since = smp.t if air_since is None else air_since
             elif air_since is not None and smp.t - air_since >= self.min_air_time - 1e-9:
-                return smp
+                if in_place or float(np.linalg.norm(smp.foot_pos[k, :2] - start)) >= r:
+                    return smp
+                air_since = None  # an aborted lift: the foot is back where it stood
             else:
                 air_since = None
         return None
