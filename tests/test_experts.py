@@ -203,7 +203,6 @@ SCENARIOS = __import__("pathlib").Path(__file__).resolve().parents[1] / "scenari
 
 
 @pytest.mark.slow
-@pytest.mark.xfail(reason="issue 6 target not met: the deterministic run falls at 12.7 s on its 10th step (stance foot spinning, experts README Session 4); 6 of 40 noisy seeds fall", strict=False)
 def test_bullet_dodge_scenario_expert():
     """Stepping stones with arm swings: no fall, wrist position MAE ≤ 2.5 cm (issue target)."""
     from strider_plan.sim.runner import RunOptions, run

@@ -127,8 +127,10 @@ class _ExpertBase:
 class LowerExpertPolicy(_ExpertBase):
     """Stand / walk / step expert: :class:`~strider_plan.experts.locomotion.LocomotionExpert`.
 
-    The QP also plans the arms: it assumes they follow the targets the upper policy applied last
-    (``SimState.ctrl``), so the legs compensate whatever the arms do.
+    The QP also plans the arms: it assumes they follow the upper policy's targets in
+    ``SimState.ctrl``, so the legs compensate whatever the arms do. The runner lets the upper
+    policy act first and hands over its new targets; with last tick's (the lower acting first)
+    the deterministic bullet_dodge fell at 12.7 s, and noisy falls were the same within noise.
     """
 
     def __init__(self, cfg: RobotConfig, params: ExpertParams = ExpertParams()) -> None:

@@ -6,7 +6,8 @@ default) or the sim layer's own :class:`~strider_plan.sim.sources.ScriptedSource
 (``RunOptions.commands = "scripted"``). The run lasts until the generator reports all tasks done
 (``RunOptions.max_time`` at most) or ``RunOptions.duration``. The lower
 and upper policies resolve through :mod:`strider_plan.sim.registry`; joints neither drives are
-held at the reset posture. A kinematic lower policy (``replay``) writes the IK posture into qpos.
+held at the reset posture; each tick the upper policy acts first and the lower one reads the upper's
+new targets in ``SimState.ctrl``. A kinematic lower policy (``replay``) writes the IK posture into qpos.
 A run that falls stops there and still writes its metrics (``fell: true``, ``fall_time_s``).
 """
 
@@ -145,9 +146,14 @@ def run(scenario: str | Path | Scenario, opts: RunOptions = RunOptions()) -> Run
             break
         cmd = source.frame(state)
         target = env.q_nominal.copy()
-        for c in ctls:
-            idx, q = c.act(state, cmd)
-            target[idx] = q
+        # the upper policy acts first; the lower one sees the arms' targets of this tick in
+        # state.ctrl (the lower expert balances the arm motion it is about to get)
+        idx, q = ctls[1].act(state, cmd)
+        target[idx] = q
+        ctrl = state.ctrl.copy()
+        ctrl[idx] = q
+        idx, q = ctls[0].act(replace(state, ctrl=ctrl), cmd)
+        target[idx] = q
         for obj, hands in cmd.attach.items():
             held = env.attached(obj)
             for s in SIDES:

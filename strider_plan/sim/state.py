@@ -29,7 +29,7 @@ class SimState:
     q: np.ndarray  # (nj,)
     qd: np.ndarray  # (nj,)
     q_nominal: np.ndarray  # (nj,) posture the robot was reset to (before noise)
-    ctrl: np.ndarray  # (nj,) PD targets applied now
+    ctrl: np.ndarray  # (nj,) PD targets applied now (the runner hands the lower policy the upper's new ones)
     foot_pos: np.ndarray  # (2, 3) foot (sole) frames
     foot_R: np.ndarray  # (2, 3, 3)
     foot_force: np.ndarray  # (2, 3) total contact force on each foot, world frame
