@@ -29,6 +29,7 @@ from strider_plan.robots.mujoco_model import build_mjmodel, mj_base_dof_adr, mj_
 from .command import ExpertInput
 from .config import ExpertParams
 from .locomotion import LocomotionExpert, rotation_error
+from .trace import record as trace_row
 
 __all__ = ["LowerExpertPolicy", "UpperExpertPolicy", "make_policy", "state_to_mj", "StateMap", "ArmIKParams", "LIVE", "TickCounter"]
 
@@ -163,9 +164,7 @@ class LowerExpertPolicy(_ExpertBase):
         out = self.bound.action_for(q_t[self.bound.idx])
         self._count(c0)
         if self.trace is not None:
-            from .trace import record
-
-            self.trace.append(record(self.expert, float(s.t), inp.phase, inp.command, forces))
+            self.trace.append(trace_row(self.expert, float(s.t), inp.phase, inp.command, forces))
         return out
 
 

@@ -123,6 +123,7 @@ class MetricsRecorder:
         t0 = st.t_start + LIFT_OFF * (st.t_end - st.t_start) - self.lift_off_slack
         air_since: float | None = None
         start: np.ndarray | None = None  # where the foot stood when the window opened
+        in_place = False  # the target itself lies within aborted_lift_radius of start
         r = self.aborted_lift_radius
         for smp in self.samples:
             if smp.t < t0 or smp.t > st.t_end + self.touchdown_grace:

@@ -117,8 +117,8 @@ def run(scenario: str | Path | Scenario, opts: RunOptions = RunOptions()) -> Run
     kinematic = lower.card.mode == "kinematic"
     needs_posture = kinematic or "replay" in (lower.card.name, upper.card.name)
     source = make_source(scen, env, opts.commands, needs_posture, kinematic)
-    ctls = [Controller(p, env.hm, env.config.height_scan_n, env.config.height_scan_spacing) for p in (lower, upper)]
-    for c in ctls:
+    lower_ctl, upper_ctl = (Controller(p, env.hm, env.config.height_scan_n, env.config.height_scan_spacing) for p in (lower, upper))
+    for c in (lower_ctl, upper_ctl):
         c.reset(state.t)
     rec = MetricsRecorder()
     video = None
@@ -148,11 +148,11 @@ def run(scenario: str | Path | Scenario, opts: RunOptions = RunOptions()) -> Run
         target = env.q_nominal.copy()
         # the upper policy acts first; the lower one sees the arms' targets of this tick in
         # state.ctrl (the lower expert balances the arm motion it is about to get)
-        idx, q = ctls[1].act(state, cmd)
+        idx, q = upper_ctl.act(state, cmd)
         target[idx] = q
         ctrl = state.ctrl.copy()
         ctrl[idx] = q
-        idx, q = ctls[0].act(replace(state, ctrl=ctrl), cmd)
+        idx, q = lower_ctl.act(replace(state, ctrl=ctrl), cmd)
         target[idx] = q
         for obj, hands in cmd.attach.items():
             held = env.attached(obj)
