@@ -7,6 +7,12 @@ commanded one p_cmd, the CoM, the QP's normal force per foot, its CoP (from the 
 forces), its horizontal CoM acceleration against the commanded one, the floating base's q̈ and the
 joints at their torque limit. ``python -m strider_plan.experts.trace out/trace.json --from 10
 --to 11`` prints the rows of a time window.
+
+Each row also holds what the QP plans for its tick against what the tick then does: the CoM
+acceleration Σf/m + g and the arm joints' q̈ (the QP's model of the upper policy's arms) next to the
+measured CoM and arm velocities. ``--fidelity`` compares them over the trace (:func:`fidelity`):
+per channel, the correlation and least-squares gain of the realised mean acceleration over each
+tick against the plan.
 """
 
 from __future__ import annotations
@@ -19,7 +25,7 @@ import numpy as np
 
 from strider_plan.robots.config import SIDES
 
-__all__ = ["record", "format_rows", "main"]
+__all__ = ["record", "format_rows", "fidelity", "format_fidelity", "main"]
 
 
 def _r(v, nd: int = 3) -> list[float]:
@@ -46,6 +52,8 @@ def record(expert, t: float, phase: np.ndarray, command: np.ndarray, sole_force:
                a_des=_r(d.a_com_des[:2], 2), a_qp=_r(F[:, :2].sum(0) / expert.qp.mass, 2),
                qp_fz=[round(float(x), 1) for x in np.asarray(sol.forces)[:, :, 2].sum(axis=1)],
                qdd_base=_r(sol.qdd[:6], 2),
+               comv=_r(expert.qp.com()[1]), a_plan=_r(F.sum(0) / expert.qp.mass - np.array([0.0, 0.0, 9.81])),
+               qd_arms=_r(expert.qp.qd[expert.idx_arms]), qdd_arms=_r(sol.qdd[expert.qp.dof[expert.idx_arms]], 2),
                tau_limit=[expert.cfg.joints[k] for k in np.flatnonzero(np.abs(sol.tau) >= 0.98 * expert.qp.tau_max)])
     if fz.sum() > 1.0:
         row["qp_cop"] = _r((pts[:, :2] * fz[:, None]).sum(0) / fz.sum())
@@ -67,17 +75,56 @@ def format_rows(rows: list[dict], t0: float = 0.0, t1: float = float("inf"), eve
     return "\n".join(out)
 
 
+def fidelity(rows: list[dict]) -> dict[str, dict[str, float]]:
+    """Planned against realised accelerations, per channel: ``com_x/y/z`` (the QP's Σf/m + g) and
+    ``arm_k`` (the QP's q̈ of the k-th joint of the robot config's ``groups.arms``). Realised: the
+    mean over the tick, (v(t_next) − v(t)) / Δt, for ticks followed by the next one (Δt ≤ 1.5 × the
+    median). Returns corr, gain (least squares realised ≈ gain · planned), rms_plan, rms_real, ticks."""
+    rows = [r for r in rows if "comv" in r]
+    if len(rows) < 3:
+        raise ValueError(f"fidelity needs at least 3 traced ticks with QP rows, got {len(rows)}")
+    t = np.array([r["t"] for r in rows])
+    dt = np.diff(t)
+    ok = dt <= 1.5 * np.median(dt)
+    out: dict[str, dict[str, float]] = {}
+    for key_v, key_a, names in (("comv", "a_plan", ["com_x", "com_y", "com_z"]), ("qd_arms", "qdd_arms", None)):
+        v, a = np.array([r[key_v] for r in rows]), np.array([r[key_a] for r in rows])
+        real, plan = (np.diff(v, axis=0) / dt[:, None])[ok], a[:-1][ok]
+        for k in range(v.shape[1]):
+            x, y = plan[:, k], real[:, k]
+            sx, sy = float(x.std()), float(y.std())
+            out[names[k] if names else f"arm_{k}"] = {
+                "corr": float(np.corrcoef(x, y)[0, 1]) if sx > 0.0 and sy > 0.0 else float("nan"),
+                "gain": float(x @ y / (x @ x)) if x @ x > 0.0 else float("nan"),
+                "rms_plan": sx, "rms_real": sy, "ticks": int(ok.sum())}
+    return out
+
+
+def format_fidelity(stats: dict[str, dict[str, float]]) -> str:
+    lines = [f"{'channel':8s} {'corr':>6s} {'gain':>6s} {'rms_plan':>9s} {'rms_real':>9s}   (m/s², rad/s²; {next(iter(stats.values()))['ticks']} ticks)"]
+    for name, s in stats.items():
+        lines.append(f"{name:8s} {s['corr']:6.2f} {s['gain']:6.2f} {s['rms_plan']:9.2f} {s['rms_real']:9.2f}")
+    return "\n".join(lines)
+
+
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description="print rows of an expert trace (strider-plan run --trace)")
     ap.add_argument("trace", type=Path)
     ap.add_argument("--from", dest="t0", type=float, default=0.0, help="first time (s)")
     ap.add_argument("--to", dest="t1", type=float, default=float("inf"), help="last time (s)")
     ap.add_argument("--every", type=int, default=1, help="print every N-th tick")
+    ap.add_argument("--fidelity", action="store_true", help="instead: the QP's planned CoM and arm accelerations against the realised ones over the window")
     a = ap.parse_args(argv)
     try:
         rows = json.loads(a.trace.read_text())
     except (OSError, json.JSONDecodeError) as e:
         ap.exit(2, f"{a.trace}: cannot read an expert trace ({e})\n")
+    if a.fidelity:
+        try:
+            print(format_fidelity(fidelity([r for r in rows if a.t0 <= r["t"] <= a.t1])))
+        except ValueError as e:
+            ap.exit(2, f"{a.trace}: {e}\n")
+        return 0
     print(format_rows(rows, a.t0, a.t1, a.every))
     return 0
 
