@@ -51,10 +51,15 @@ feet:
     l_r: 0.055
     l_f: 0.125
     w: 0.035
-    # The URDF contact-sphere centres, moved down onto the sole plane (foot frame).
+    # The whole-body QP's contact points (foot frame, on the sole plane): the corners of the
+    # collision box below, 5 mm inside it. The URDF's heel spheres sit at y = ±0.025 (its toe
+    # spheres at ±0.03); as the QP's points they left a fifth of the heel's lateral CoP range
+    # unused and the noisy expert runs fell more often (20 seeds each, bullet_dodge /
+    # stepping_stones / stairs_box: 2 / 2 / 1 falls at ±0.025, 1 / 0 / 0 at ±0.03, 1 / 1 / 2
+    # with the corners 2 mm inside; strider_plan/experts/README.md, Session 5).
     contact_points:
-      - [-0.05, 0.025, 0.0]
-      - [-0.05, -0.025, 0.0]
+      - [-0.05, 0.03, 0.0]
+      - [-0.05, -0.03, 0.0]
       - [0.12, 0.03, 0.0]
       - [0.12, -0.03, 0.0]
     # MuJoCo foot collision: one box spanning the sole rectangle (4 corner contacts on flat
