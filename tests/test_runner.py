@@ -118,3 +118,14 @@ def test_reset_noise_is_seeded():
     assert np.array_equal(start(0, 0.0), start(1, 0.0))
     assert np.array_equal(start(3, 1.0), start(3, 1.0))
     assert not np.allclose(start(3, 1.0), start(4, 1.0))
+
+
+def test_the_seed_seeds_ompl(monkeypatch):
+    """The run's seed also seeds OMPL (the body path under the footstep plan), before it plans."""
+    import strider_plan.sim.runner as runner
+
+    seen = []
+    monkeypatch.setattr(runner, "seed_ompl", seen.append)
+    scen = parse_scenario({"name": "n", "terrain": {"size": [3.0, 2.0], "origin": [-1.0, -1.0]}, "tasks": [{"type": "stand", "duration": 0.05}]})
+    run(scen, RunOptions(seed=7, duration=0.02, progress=False))
+    assert seen == [7]

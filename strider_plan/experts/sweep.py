@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import multiprocessing
 import time
 from concurrent.futures import ProcessPoolExecutor
 from dataclasses import asdict, dataclass
@@ -95,13 +96,14 @@ def run_job(job: SeedJob) -> SeedResult:
 
 
 def run_sweep(scenarios: list[str], seeds: list[int], reset_noise: float, workers: int = 1, scenario_dir: str = "scenarios") -> list[SeedResult]:
-    """All ``(scenario, seed)`` jobs, in a process pool of ``workers`` (1: in this process)."""
+    """All ``(scenario, seed)`` jobs in a pool of ``workers`` processes, each job in a fresh one
+    (OMPL takes the run's seed only in a process that has not drawn from it yet: reproducible)."""
     jobs = [SeedJob(s, k, reset_noise, scenario_dir) for s in scenarios for k in seeds]
     for j in jobs:
         _scenario_path(j)  # fail before starting any worker
-    if workers <= 1:
-        return [run_job(j) for j in jobs]
-    with ProcessPoolExecutor(max_workers=workers) as ex:
+    ctx = multiprocessing.get_context("forkserver")
+    ctx.set_forkserver_preload(["strider_plan.sim.runner", "strider_plan.experts.policy"])
+    with ProcessPoolExecutor(max_workers=max(1, workers), mp_context=ctx, max_tasks_per_child=1) as ex:
         return list(ex.map(run_job, jobs))
 
 

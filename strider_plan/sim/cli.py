@@ -93,7 +93,7 @@ def register(commands: argparse._SubParsersAction, bench: argparse._SubParsersAc
     p.add_argument("scenario", type=Path)
     p.add_argument("--lower", default="hold", help="lower policy: expert | hold | replay | NAME (policies/NAME) | PATH (card or its folder)")
     p.add_argument("--upper", default="hold", help="upper policy: expert | hold | replay | NAME | PATH")
-    p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--seed", type=int, default=0, help="draws the reset noise and seeds OMPL (the footstep plan's body path): the same seed, the same run")
     p.add_argument("--reset-noise", type=float, default=0.0, metavar="K",
                    help="reset noise scale (0: deterministic; 1: joints 0.02 rad, 0.05 rad/s, base 0.02 m, 0.05 rad, 0.05 m/s; drawn by --seed)")
     p.add_argument("--json", type=Path, help="write the metrics JSON here")

@@ -21,6 +21,7 @@ from pathlib import Path
 
 import numpy as np
 
+from strider_plan.planning.ompl_body import seed_ompl
 from strider_plan.planning.plan import FootPose
 from strider_plan.robots import SIDES, load_robot_config
 from strider_plan.scenario import Scenario, load_scenario
@@ -39,6 +40,10 @@ __all__ = ["RunOptions", "RunResult", "run", "make_source", "sim_config_for"]
 class RunOptions:
     lower: str = "hold"
     upper: str = "hold"
+    #: Draws the reset noise and seeds OMPL (the footstep plan's body path). OMPL's RNG is global
+    #: to the process and takes a seed only before its first draw: a fresh process per run (as
+    #: ``strider-plan run`` and ``bench seeds`` give) is reproducible; later runs in one process
+    #: continue its sequence.
     seed: int = 0
     json: Path | None = None
     #: Write the lower policy's per-tick internals here (a policy with ``start_trace``: the expert).
@@ -91,6 +96,7 @@ def make_source(scen: Scenario, env: MujocoEnv, commands: str, posture: bool, ki
 
 
 def run(scenario: str | Path | Scenario, opts: RunOptions = RunOptions()) -> RunResult:
+    seed_ompl(opts.seed)
     scen = scenario if isinstance(scenario, Scenario) else load_scenario(scenario)
     cfg = load_robot_config(scen.robot)
     lower = resolve_policy(opts.lower, "lower", cfg)
