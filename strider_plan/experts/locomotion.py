@@ -100,6 +100,7 @@ class ExpertDebug:
     xi: np.ndarray
     xi_ref: np.ndarray
     com: np.ndarray
+    comv: np.ndarray  #: CoM velocity (world) this tick's plan started from
     swing_ref: SwingRef | None
     solution: WbcSolution
     a_com_des: np.ndarray
@@ -458,7 +459,7 @@ class LocomotionExpert:
             self.prev_phase, self.prev_time = inp.phase.copy(), t
             return qp.q
         q_target = predictive_pd_target(qp.q, qp.qd, sol.qdd_joints, sol.tau, self.kp, self.kd, self.p.policy_dt)
-        self.debug = ExpertDebug(mode, stance, p_ref, p_cmd, xi, xi_ref, com, swing_ref, sol, a_xy)
+        self.debug = ExpertDebug(mode, stance, p_ref, p_cmd, xi, xi_ref, com, comv, swing_ref, sol, a_xy)
         self.last_dxi = xi - xi_ref
         self.prev_phase = inp.phase.copy()
         self.prev_time = t
