@@ -105,6 +105,31 @@ def test_infer_mode():
         ExpertInput(np.zeros(14), np.zeros(2))
 
 
+def test_double_support_transfer_time_is_the_lipm_bound():
+    """The shortest transfer along an axis: the CoP held at the soles' far edge (less the margin),
+    |ξ − b| grows as e^{ωt}; an edge that is not behind ξ cannot drive it (inf)."""
+    from types import SimpleNamespace
+
+    from strider_plan.experts.config import ExpertParams
+    from strider_plan.experts.locomotion import LocomotionExpert
+
+    half = np.array([[dx, dy] for dx in (-0.05, 0.12) for dy in (-0.03, 0.03)])
+    centres = {"left": np.array([0.0, 0.1]), "right": np.array([0.3, -0.1])}
+    qp = SimpleNamespace(contact_points_world=lambda s: np.c_[centres[s] + half, np.zeros(4)])
+    params = ExpertParams()
+    expert = SimpleNamespace(qp=qp, p=params)
+    m, omega = params.gait.ds_cop_margin, 3.5
+    xi_a, xi_e = np.array([0.05, 0.08]), np.array([0.33, -0.1])
+    t = LocomotionExpert._transfer_time(expert, xi_a, xi_e, 0.0, omega)
+    lo = np.array([-0.05 + m, -0.13 + m])  # the CoP edges behind the motion: the rear one (x) ...
+    hi = np.array([0.42 - m, 0.13 - m])  # ... and the left one (y)
+    t_x = np.log((xi_e[0] - lo[0]) / (xi_a[0] - lo[0])) / omega
+    t_y = np.log((hi[1] - xi_e[1]) / (hi[1] - xi_a[1])) / omega
+    assert t == pytest.approx(max(t_x, t_y))
+    outside = np.array([0.05, 0.125])  # beyond the left edge (less the margin): cannot move right
+    assert LocomotionExpert._transfer_time(expert, outside, xi_e, 0.0, omega) == np.inf
+
+
 # --------------------------------------------------------------------------- rollouts
 
 

@@ -65,3 +65,18 @@ def test_sweep_job_and_summary():
 def test_sweep_unknown_scenario_is_a_clear_error():
     with pytest.raises(FileNotFoundError, match="no scenario file"):
         run_job(SeedJob("no_such_scenario", 0, 1.0))
+
+
+@pytest.mark.slow
+def test_bullet_dodge_noisy_seed6_closing_step():
+    """bullet_dodge from seed 6 (reset noise ×1.0) fell at 16.8 s in the plan's closing step: the
+    double support's DCM transfer onto the front foot stalled sideways and the rear foot lifted
+    with a 0.1 m lateral error. With the transfer timed by the soles' CoP range
+    (``GaitParams.ds_time_factor``) the gate holds that lift-off until the transfer is done.
+    Run in a fresh process (``run_sweep``) so that OMPL takes the seed."""
+    from strider_plan.experts.sweep import run_sweep
+
+    (r,) = run_sweep(["bullet_dodge"], [6], 1.0, workers=1, scenario_dir=str(SCENARIOS))
+    assert not r.fell, r.fall_time_s
+    assert r.steps_touched == r.steps_commanded
+    assert r.metrics["e2d_mm_mean"] <= 10.0

@@ -153,6 +153,7 @@ class LocomotionExpert:
         #: double-support DCM anchor: (time, ξ, ξ̇) where the current double support began
         self.ds_anchor: tuple[float, np.ndarray, np.ndarray] | None = None
         self.ds_next_side: str | None = None
+        self.ds_lift: float | None = None  #: world time the double support's DCM transfer allows the lift-off (GaitParams.ds_time_factor)
         self.prev_mode: Mode | None = None
         self.walk_t0: float | None = None  #: time the current walk began (from stand or step)
         self.prev_xid_ref = np.zeros(2)
@@ -449,6 +450,9 @@ class LocomotionExpert:
         try:
             free = [self.idx_waist, self.idx_arms] + [self._leg_idx[s] for s in SIDES if not stance[s]]
             a_up = self.p.wbc.com_z_acc_max_swing
+            a_lift = self.p.wbc.com_z_acc_max_liftoff
+            if a_lift is not None and self.swing is not None and t - self.swing.t_lift < self.p.wbc.liftoff_window:
+                a_up = a_lift if a_up is None else min(a_up, a_lift)
             fz_max = qp.mass * (9.81 + a_up) if a_up is not None and self.swing is not None else None
             sol = qp.solve(stance, tasks, np.concatenate(free), self._load_caps(t, stance), qfrc_ext, fz_max)
         except QPFailure:
@@ -589,6 +593,7 @@ class LocomotionExpert:
     def _touchdown(self, side: str, t: float, measured: dict[str, FootState]) -> None:
         self.feet[side] = measured[side]
         self.swing = None
+        self.ds_lift = None
         self.pending_anchor = True
         self.last_touchdown = (side, t)
 
@@ -642,6 +647,8 @@ class LocomotionExpert:
         g = self.p.gait
         if t - self.lift_cross_t.get(side, t) >= g.max_lift_delay - 1e-9:
             return True
+        if g.ds_time_factor is not None and self.ds_lift is not None and t < self.ds_lift - 0.5 * self.p.policy_dt:
+            return False  # the double support's DCM transfer is still under way
         stride = float(np.hypot(*(self.step_target(side, self.feet[OTHER[side]], inp).pos[:2] - self.feet[side].pos[:2])))
         if stride > g.lift_gate_max_stride:
             return True  # long strides lift on time (a delay shortens their swing)
@@ -723,6 +730,16 @@ class LocomotionExpert:
             segs, _ = self._ss_segments(swings, mode, period, t_lift)
             xi_e, xid_e, _ = dcm_reference(segs, omega)
             T = t + t_lift - t_a
+            g = self.p.gait
+            if mode == "step" and g.ds_time_factor is not None:
+                # a transfer the soles' CoP range cannot make by the nominal lift-off takes longer,
+                # at most until the gate's last lift-off
+                side = swings[0][0]
+                phi = float(inp.phase[SIDES.index(side)])
+                t_nom = t + (LIFT_OFF - phi) * period if phi < LIFT_OFF else self.lift_cross_t.get(side, t)
+                T_need = g.ds_time_factor * self._transfer_time(xi_a, xi_e, self.feet[OTHER[side]].yaw, omega)
+                T = max(T, min(T_need, t_nom + g.max_lift_delay - t_a))
+                self.ds_lift = t_a + T
         else:
             mid = 0.5 * (self.foot_centre(self.feet["left"]) + self.foot_centre(self.feet["right"]))
             xi_e, xid_e = mid, np.zeros(2)
@@ -736,6 +753,20 @@ class LocomotionExpert:
         if tau >= 1.0:
             xid_ref = xid_e if swings else np.zeros(2)
         return xi_ref, xid_ref, xi_ref - xid_ref / omega
+
+    def _transfer_time(self, xi_a: np.ndarray, xi_e: np.ndarray, yaw: float, omega: float) -> float:
+        """Shortest time (s) the LIPM takes ξ from ``xi_a`` to ``xi_e`` along each axis of the frame
+        at ``yaw`` with the CoP held at the far edge of both soles' extent (less
+        ``GaitParams.ds_cop_margin``); the larger of the two axes (inf: that edge is not behind ξ)."""
+        R = rot_z(-yaw)[:2, :2]
+        pts = np.vstack([self.qp.contact_points_world(s)[:, :2] for s in SIDES]) @ R.T
+        lo, hi = pts.min(axis=0) + self.p.gait.ds_cop_margin, pts.max(axis=0) - self.p.gait.ds_cop_margin
+        a, e = R @ xi_a, R @ xi_e
+        b = np.where(e > a, lo, hi)  # the CoP edge behind ξ's motion
+        with np.errstate(divide="ignore", invalid="ignore"):
+            ratio = np.abs(e - b) / np.abs(a - b)
+            tt = np.where(np.sign(a - b) == np.sign(e - b), np.log(np.maximum(ratio, 1.0)) / omega, np.inf)
+        return float(np.max(tt))
 
     def _support_height(self, p_ref: np.ndarray) -> tuple[float, float]:
         """Sole height under the ZMP reference (blend of the stance feet) and the lower foot's."""
