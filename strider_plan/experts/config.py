@@ -43,8 +43,6 @@ class WbcParams:
     fz_min: float = 2.0  #: minimum normal force per contact point in contact (N)
     pelvis_z_acc: tuple[float, float] = (-4.0, 4.0)  #: bounds of the pelvis-height task acceleration (m/s²): a fast-falling reference (reach cap at 1 m/s, kd 25) asked for 60–280 N of 343 N of total normal force during long step-down swings; the lateral CoM acceleration (∝ f_z) collapsed with it and the DCM ran off (stepping_stones, noisy seed 5)
     com_z_acc_max_swing: float | None = None  #: while a foot swings, the stance contact forces may accelerate the CoM upward by at most this (m/s²; a hard bound on Σ f_z; None: free). Free, the QP lifts the whole body to raise a swing foot off a stretched rear leg (bullet_dodge, lift-off onto a 0.10–0.12 m stone: Σ f_z 770–900 N = 2.3–2.6 mg, the stance foot unloaded for 60 ms and slid 2–8 cm). Off: at 3.0, noisy seeds (20, reset noise ×1) bullet_dodge falls 20/20 → 15/20 but stepping_stones 9/20 → 14/20 (far bank 5 cm nearer in both); at 5.0 both worse
-    com_z_acc_max_liftoff: float | None = None  #: the same bound only in the first liftoff_window of a swing (the lift-off hop)
-    liftoff_window: float = 0.06  #: ... seconds after lift-off
     pelvis_z_acc_swing_only: bool = True  #: bound it only while a foot swings (double support may crouch fast for a long next step)
     contact_kd: float = 20.0  #: contact constraint J q̈ + J̇ q̇ = -contact_kd J q̇ (1/s), removes drift
     torque_margin: float = 0.95  #: fraction of the URDF effort the QP may use

@@ -450,9 +450,6 @@ class LocomotionExpert:
         try:
             free = [self.idx_waist, self.idx_arms] + [self._leg_idx[s] for s in SIDES if not stance[s]]
             a_up = self.p.wbc.com_z_acc_max_swing
-            a_lift = self.p.wbc.com_z_acc_max_liftoff
-            if a_lift is not None and self.swing is not None and t - self.swing.t_lift < self.p.wbc.liftoff_window:
-                a_up = a_lift if a_up is None else min(a_up, a_lift)
             fz_max = qp.mass * (9.81 + a_up) if a_up is not None and self.swing is not None else None
             sol = qp.solve(stance, tasks, np.concatenate(free), self._load_caps(t, stance), qfrc_ext, fz_max)
         except QPFailure:
