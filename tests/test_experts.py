@@ -115,7 +115,7 @@ def test_double_support_transfer_time_is_the_lipm_bound():
 
     half = np.array([[dx, dy] for dx in (-0.05, 0.12) for dy in (-0.03, 0.03)])
     centres = {"left": np.array([0.0, 0.1]), "right": np.array([0.3, -0.1])}
-    qp = SimpleNamespace(contact_points_world=lambda s: np.c_[centres[s] + half, np.zeros(4)])
+    qp = SimpleNamespace(support_points_world=lambda: np.vstack([np.c_[centres[s] + half, np.zeros(4)] for s in ("left", "right")]))
     params = ExpertParams()
     expert = SimpleNamespace(qp=qp, p=params)
     m, omega = params.gait.ds_cop_margin, 3.5

@@ -644,7 +644,7 @@ class LocomotionExpert:
         g = self.p.gait
         if t - self.lift_cross_t.get(side, t) >= g.max_lift_delay - 1e-9:
             return True
-        if g.ds_time_factor is not None and self.ds_lift is not None and t < self.ds_lift - 0.5 * self.p.policy_dt:
+        if self.ds_lift is not None and t < self.ds_lift - 0.5 * self.p.policy_dt:
             return False  # the double support's DCM transfer is still under way
         stride = float(np.hypot(*(self.step_target(side, self.feet[OTHER[side]], inp).pos[:2] - self.feet[side].pos[:2])))
         if stride > g.lift_gate_max_stride:
@@ -732,8 +732,7 @@ class LocomotionExpert:
                 # a transfer the soles' CoP range cannot make by the nominal lift-off takes longer,
                 # at most until the gate's last lift-off
                 side = swings[0][0]
-                phi = float(inp.phase[SIDES.index(side)])
-                t_nom = t + (LIFT_OFF - phi) * period if phi < LIFT_OFF else self.lift_cross_t.get(side, t)
+                t_nom = self.lift_cross_t[side] if self.lift_pending[side] else t + t_lift
                 T_need = g.ds_time_factor * self._transfer_time(xi_a, xi_e, self.feet[OTHER[side]].yaw, omega)
                 T = max(T, min(T_need, t_nom + g.max_lift_delay - t_a))
                 self.ds_lift = t_a + T
@@ -756,7 +755,7 @@ class LocomotionExpert:
         at ``yaw`` with the CoP held at the far edge of both soles' extent (less
         ``GaitParams.ds_cop_margin``); the larger of the two axes (inf: that edge is not behind ξ)."""
         R = rot_z(-yaw)[:2, :2]
-        pts = np.vstack([self.qp.contact_points_world(s)[:, :2] for s in SIDES]) @ R.T
+        pts = self.qp.support_points_world()[:, :2] @ R.T
         lo, hi = pts.min(axis=0) + self.p.gait.ds_cop_margin, pts.max(axis=0) - self.p.gait.ds_cop_margin
         a, e = R @ xi_a, R @ xi_e
         b = np.where(e > a, lo, hi)  # the CoP edge behind ξ's motion

@@ -46,7 +46,7 @@ def record(expert, t: float, phase: np.ndarray, command: np.ndarray, sole_force:
         return row
     sol = d.solution
     F = np.asarray(sol.forces).reshape(-1, 3)
-    pts = np.vstack([expert.qp.contact_points_world(s) for s in SIDES])
+    pts = expert.qp.support_points_world()
     fz = F[:, 2]
     row.update(mode=d.mode, xi=_r(d.xi[:2]), xi_ref=_r(d.xi_ref[:2]), p_ref=_r(d.p_ref[:2]), p_cmd=_r(d.p_cmd[:2]), com=_r(d.com[:3]),
                a_des=_r(d.a_com_des[:2], 2), a_qp=_r(F[:, :2].sum(0) / expert.qp.mass, 2),

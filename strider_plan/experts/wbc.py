@@ -178,6 +178,10 @@ class WholeBodyQP:
         fs = self.site(f"{side}_foot")
         return fs.pos + self.contact_pts @ fs.rot.T
 
+    def support_points_world(self) -> np.ndarray:
+        """Both soles' contact points (world, (2 · npts, 3), ``SIDES`` order: the QP's force order)."""
+        return np.vstack([self.contact_points_world(side) for side in SIDES])
+
     # ---------------------------------------------------------------- task helpers
 
     def add_point_mass(self, J: np.ndarray, dJqd: np.ndarray, mass: float) -> None:
@@ -203,7 +207,7 @@ class WholeBodyQP:
 
     def ang_momentum_task(self, com: np.ndarray, weight: float) -> Task:
         """Moment of the contact forces about the CoM toward zero (rows scaled by 1/m)."""
-        pts = np.vstack([self.contact_points_world(side) for side in SIDES])
+        pts = self.support_points_world()
         A = np.concatenate(list(skew(pts - com)), axis=1) / self.mass
         return Task("ang_momentum", A, np.zeros(3), weight, slice(self.nv, self.nv + self.nf))
 
