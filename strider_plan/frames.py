@@ -253,9 +253,7 @@ def frame_to_world_xy(p: ArrayLike, frame_xy: ArrayLike, frame_yaw: ArrayLike) -
     """Inverse of :func:`world_to_frame_xy`."""
     p = _arr(p)
     c, s = np.cos(frame_yaw), np.sin(frame_yaw)
-    return np.stack([c * p[..., 0] - s * p[..., 1], s * p[..., 0] + c * p[..., 1]], axis=-1) + _arr(
-        frame_xy
-    )
+    return np.stack([c * p[..., 0] - s * p[..., 1], s * p[..., 0] + c * p[..., 1]], axis=-1) + _arr(frame_xy)
 
 
 def relative_yaw(yaw: ArrayLike, frame_yaw: ArrayLike) -> FloatArray:

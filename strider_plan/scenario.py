@@ -321,9 +321,7 @@ def parse_scenario(data: object, *, source: Path = Path("<memory>")) -> Scenario
         raise ScenarioError(format_validation_error(str(source), "scenario", e)) from None
     for i, f in enumerate(scen.terrain.features):
         if isinstance(f, HeightfieldFeature) and not scen.resolve(f.file).is_file():
-            raise ScenarioError(
-                f"{source}: terrain.features.{i}.file: no such file {scen.resolve(f.file)}"
-            )
+            raise ScenarioError(f"{source}: terrain.features.{i}.file: no such file {scen.resolve(f.file)}")
     for i, t in enumerate(scen.tasks):
         clip = getattr(t, "clip", None)
         if clip is not None and clip.file is not None and not scen.resolve(clip.file).is_file():

@@ -9,9 +9,7 @@ G1_SOLE = SoleExtents(l_r=0.055, l_f=0.125, w=0.035)
 
 
 def make_terrain(features, size=(4.0, 3.0), origin=(-1.0, -1.5), resolution=0.01):
-    scen = parse_scenario(
-        {"name": "t", "terrain": {"resolution": resolution, "size": list(size), "origin": list(origin), "features": features}}
-    )
+    scen = parse_scenario({"name": "t", "terrain": {"resolution": resolution, "size": list(size), "origin": list(origin), "features": features}})
     return Terrain.from_scenario(scen)
 
 

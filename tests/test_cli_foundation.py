@@ -16,12 +16,16 @@ def test_check_ok_and_bad(tmp_path, capsys):
 
 def test_footholds_records(tmp_path):
     pts = tmp_path / "p.json"
-    pts.write_text(json.dumps([
-        {"x": 1.95, "y": 0.0, "yaw": 0.0, "stance_height": 0.0},  # first tread
-        {"x": 1.81, "y": 0.0},  # straddles the first nosing
-        {"x": 3.0, "y": 1.0, "stance_height": 0.36},  # down beside the landing, 0.36 below the stance
-        {"x": 2.55, "y": 0.0, "stance_height": 0.0},  # third tread, 0.36 above the stance
-    ]))
+    pts.write_text(
+        json.dumps(
+            [
+                {"x": 1.95, "y": 0.0, "yaw": 0.0, "stance_height": 0.0},  # first tread
+                {"x": 1.81, "y": 0.0},  # straddles the first nosing
+                {"x": 3.0, "y": 1.0, "stance_height": 0.36},  # down beside the landing, 0.36 below the stance
+                {"x": 2.55, "y": 0.0, "stance_height": 0.0},  # third tread, 0.36 above the stance
+            ]
+        )
+    )
     out = tmp_path / "r.json"
     assert main(["footholds", "scenarios/stairs_box.yaml", "--points", str(pts), "--json", str(out)]) == 0
     recs = json.loads(out.read_text())

@@ -72,8 +72,7 @@ def test_bad_clip_file_names_file_and_key(cfg, tmp_path):
     with pytest.raises(ClipError, match=r"bad\.npz.*missing keys.*right_pos"):
         load_clip(bad)
     wrong = tmp_path / "wrong.npz"
-    np.savez(wrong, format=np.array("other"), t=np.arange(2.0), left_pos=np.zeros((2, 3)), left_quat=np.zeros((2, 4)),
-             right_pos=np.zeros((2, 3)), right_quat=np.zeros((2, 4)))
+    np.savez(wrong, format=np.array("other"), t=np.arange(2.0), left_pos=np.zeros((2, 3)), left_quat=np.zeros((2, 4)), right_pos=np.zeros((2, 3)), right_quat=np.zeros((2, 4)))
     with pytest.raises(ClipError, match="'format'"):
         load_clip(wrong)
 

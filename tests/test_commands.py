@@ -20,13 +20,15 @@ TOUCHDOWN_TOL = 0.01  # m, the issue's bound on any task residual at touchdown
 
 
 def _flat(tasks, objects=(), features=(), start=(0.0, 0.0, 0.0)):
-    return parse_scenario({
-        "name": "cmd",
-        "terrain": {"resolution": 0.02, "size": [5.0, 3.0], "origin": [-1.0, -1.5], "features": list(features)},
-        "objects": list(objects),
-        "start": list(start),
-        "tasks": list(tasks),
-    })
+    return parse_scenario(
+        {
+            "name": "cmd",
+            "terrain": {"resolution": 0.02, "size": [5.0, 3.0], "origin": [-1.0, -1.5], "features": list(features)},
+            "objects": list(objects),
+            "start": list(start),
+            "tasks": list(tasks),
+        }
+    )
 
 
 @pytest.fixture(scope="module")
@@ -36,14 +38,19 @@ def mixed(cfg):
         [
             {"type": "stand", "duration": 0.3},
             {"type": "walk", "to": [0.3, 0.0, 0.0], "speed": 0.3},
-            {"type": "footsteps", "steps": [
-                {"side": "left", "xy": [0.60, 0.12], "yaw": 0.0},
-                {"side": "right", "xy": [0.62, -0.12], "yaw": -0.2},
-                {"side": "left", "xy": [0.75, 0.10], "yaw": 0.0},
-            ]},
+            {
+                "type": "footsteps",
+                "steps": [
+                    {"side": "left", "xy": [0.60, 0.12], "yaw": 0.0},
+                    {"side": "right", "xy": [0.62, -0.12], "yaw": -0.2},
+                    {"side": "left", "xy": [0.75, 0.10], "yaw": 0.0},
+                ],
+            },
             {"type": "stand", "duration": 0.3},
         ],
-        features=[{"type": "box", "center": [0.75, 0.13], "size": [0.56, 0.34], "height": 0.06}],  # wide enough for the yaw-inflated envelope (eq. 1) of the last step; from x 0.47 and y -0.04 so the first and last steps stand wholly on it (the planner's 5x5 filter patch rejects a heel or an edge off the block)
+        features=[
+            {"type": "box", "center": [0.75, 0.13], "size": [0.56, 0.34], "height": 0.06}
+        ],  # wide enough for the yaw-inflated envelope (eq. 1) of the last step; from x 0.47 and y -0.04 so the first and last steps stand wholly on it (the planner's 5x5 filter patch rejects a heel or an edge off the block)
     )
     pb = KinematicPlayback(scen, cfg)
     ticks, recs, meas = [], [], []
@@ -75,7 +82,7 @@ def test_channels_per_mode(mixed):
         else:
             assert np.all(c[0:3] == 0.0)
             k = 0 if t.swing.side == "left" else 1
-            own, other = c[7 + 4 * k: 11 + 4 * k], c[11 - 4 * k: 15 - 4 * k]
+            own, other = c[7 + 4 * k : 11 + 4 * k], c[11 - 4 * k : 15 - 4 * k]
             assert np.any(own != 0.0) and np.all(other == 0.0)
             assert t.phase[k] == t.swing.phase and t.phase[1 - k] == 0.0
     walk = [t for t in ticks if t.mode == "walk"]
@@ -95,7 +102,7 @@ def test_stance_relative_targets_equal_the_plan(mixed, cfg):
         t, m = firsts[i]
         sr = step.stance_relative
         k = 0 if step.side == "left" else 1
-        got = t.command[7 + 4 * k: 11 + 4 * k]
+        got = t.command[7 + 4 * k : 11 + 4 * k]
         assert got == pytest.approx([sr.x, sr.y, sr.z, sr.yaw], abs=2e-3)
         # independently: FK of the measured state → the stance-foot frame → the world target in it
         fr = kin.frames(m)
@@ -168,14 +175,12 @@ def test_explicit_step_onto_an_edge_is_refused(cfg):
     # the left sole half over the edge of a 0.10 m block: C1 and C2 fail, and the error says so
     from strider_plan.commands.generator import GeneratorError
 
-    scen = _flat([{"type": "footsteps", "steps": [{"side": "left", "xy": [0.25, 0.12], "yaw": 0.0}]}],
-                 features=[{"type": "box", "center": [0.45, 0.12], "size": [0.4, 0.4], "height": 0.10}])
+    scen = _flat([{"type": "footsteps", "steps": [{"side": "left", "xy": [0.25, 0.12], "yaw": 0.0}]}], features=[{"type": "box", "center": [0.45, 0.12], "size": [0.4, 0.4], "height": 0.10}])
     with pytest.raises(GeneratorError, match=r"tasks\.0: explicit footstep rejected by the footstep planner's step checker .*c1, c2") as e:
         KinematicPlayback(scen, cfg).run()
     assert "left to (0.250, 0.120)" in str(e.value)
     # the same step fully on the block is accepted, and its swing is raised to clear the block's edge
-    ok = _flat([{"type": "footsteps", "steps": [{"side": "left", "xy": [0.35, 0.12], "yaw": 0.0}]}],
-               features=[{"type": "box", "center": [0.45, 0.12], "size": [0.4, 0.4], "height": 0.10}])
+    ok = _flat([{"type": "footsteps", "steps": [{"side": "left", "xy": [0.35, 0.12], "yaw": 0.0}]}], features=[{"type": "box", "center": [0.45, 0.12], "size": [0.4, 0.4], "height": 0.10}])
     res = KinematicPlayback(ok, cfg).run()
     plan = res.generator.reports[0].plan
     assert plan is not None and plan.steps[0].z == pytest.approx(0.10, abs=1e-6)
@@ -260,10 +265,13 @@ def test_carry_residual_at_touchdown(cfg):
         [
             {"type": "reach", "object": "box", "grasp": "both", "posture": {"height": 0.72, "pitch": 0.35}},
             {"type": "carry", "object": "box"},
-            {"type": "footsteps", "steps": [
-                {"side": "left", "xy": [0.64, 0.33], "yaw": 1.29},
-                {"side": "right", "xy": [0.87, 0.265], "yaw": 1.29},
-            ]},
+            {
+                "type": "footsteps",
+                "steps": [
+                    {"side": "left", "xy": [0.64, 0.33], "yaw": 1.29},
+                    {"side": "right", "xy": [0.87, 0.265], "yaw": 1.29},
+                ],
+            },
         ],
         objects=[{"name": "box", "size": [0.30, 0.30, 0.25], "mass": 1.5, "pose": [0.9, 0.81, 0.675, 0.0]}],
         features=[{"type": "box", "center": [0.9, 0.85], "size": [0.4, 0.4], "height": 0.55}],
@@ -335,9 +343,11 @@ def test_commanded_height_stays_in_the_accepted_range(cfg):
 
     lo = IKParams().posture_limits.height[0]
     assert lo == pytest.approx(GaitParams().min_height)
-    scen = _flat([{"type": "reach", "object": "bottle", "grasp": "right", "posture": {"height": 0.35, "pitch": 0.5}}],
-                 objects=[{"name": "bottle", "size": [0.08, 0.08, 0.26], "mass": 0.3, "pose": [1.1, 0.35, 0.13, 0.0]}],
-                 start=(0.7, 0.2, 0.0))
+    scen = _flat(
+        [{"type": "reach", "object": "bottle", "grasp": "right", "posture": {"height": 0.35, "pitch": 0.5}}],
+        objects=[{"name": "bottle", "size": [0.08, 0.08, 0.26], "mass": 0.3, "pose": [1.1, 0.35, 0.13, 0.0]}],
+        start=(0.7, 0.2, 0.0),
+    )
     res = KinematicPlayback(scen, cfg).run()
     assert res.tasks[0].ok, res.tasks[0].message
     h = np.array([r.command[3] for r in res.ticks])

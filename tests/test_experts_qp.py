@@ -40,9 +40,7 @@ def _contact_jacobian(qp: WholeBodyQP) -> np.ndarray:
 def test_solution_satisfies_full_dynamics_and_bounds(qp: WholeBodyQP, stance: dict[str, bool]) -> None:
     com, _ = qp.com()
     pel = qp.body_frame(CFG.base.link)
-    tasks = [qp.com_xy_task(np.array([0.5, -0.3]), 30.0),
-             qp.qdd_task("pelvis_z", pel.J[2:3], pel.dJqd[2:3], np.array([1.0]), 10.0),
-             qp.joint_task("posture", np.arange(CFG.nj), -0.5 * qp.qd, 0.05)]
+    tasks = [qp.com_xy_task(np.array([0.5, -0.3]), 30.0), qp.qdd_task("pelvis_z", pel.J[2:3], pel.dJqd[2:3], np.array([1.0]), 10.0), qp.joint_task("posture", np.arange(CFG.nj), -0.5 * qp.qd, 0.05)]
     sol = qp.solve(stance, tasks)
     M = np.zeros((qp.nv, qp.nv))
     mujoco.mj_fullM(qp.model, qp.data, M)

@@ -56,9 +56,7 @@ def test_rpy_round_trip_and_pinocchio_convention() -> None:
     np.testing.assert_allclose(R[0], pin.rpy.rpyToMatrix(*rpy[0]), atol=1e-12)
     np.testing.assert_allclose(F.yaw_of_mat(R), rpy[:, 2], atol=1e-10)
     np.testing.assert_allclose(F.yaw_of_quat(F.mat_to_quat_wxyz(R)), rpy[:, 2], atol=1e-10)
-    np.testing.assert_allclose(
-        F.yaw_of_quat(F.mat_to_quat_xyzw(R), order="xyzw"), rpy[:, 2], atol=1e-10
-    )
+    np.testing.assert_allclose(F.yaw_of_quat(F.mat_to_quat_xyzw(R), order="xyzw"), rpy[:, 2], atol=1e-10)
 
 
 def test_heading_frame_and_gravity() -> None:

@@ -25,9 +25,7 @@ SLOPE = [{"type": "slope", "start": [-1.5, 0.0], "length": 3.0, "width": 2.0, "a
 
 @pytest.fixture(scope="module")
 def env():
-    scen = parse_scenario(
-        {"name": "obs", "terrain": {"resolution": 0.02, "size": [4.0, 3.0], "origin": [-2.0, -1.5], "features": SLOPE}, "start": [0.0, 0.0, 0.3]}
-    )
+    scen = parse_scenario({"name": "obs", "terrain": {"resolution": 0.02, "size": [4.0, 3.0], "origin": [-2.0, -1.5], "features": SLOPE}, "start": [0.0, 0.0, 0.3]})
     noise = ResetNoise(joint_pos=0.1, joint_vel=0.5, base_lin_vel=0.3)
     return MujocoEnv(scen, config=SimConfig(reset_noise=noise))
 

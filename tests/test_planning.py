@@ -44,8 +44,7 @@ def recheck(pl: FootstepPlanner, plan: FootstepPlan) -> None:
         rel = world_to_frame_xy(np.array([st.x, st.y]), np.array([stance.x, stance.y]), stance.yaw)
         assert np.allclose(rel, [st.stance_relative.x, st.stance_relative.y], atol=1e-9)
         assert st.stance_relative.z == pytest.approx(st.z - stance.z)
-        assert MODEL.reach_ok(np.array(rel[0]), np.array(side_sign(st.side) * rel[1]), np.array(relative_yaw(st.yaw, stance.yaw)),
-                              np.array(st.z - stance.z))
+        assert MODEL.reach_ok(np.array(rel[0]), np.array(side_sign(st.side) * rel[1]), np.array(relative_yaw(st.yaw, stance.yaw)), np.array(st.z - stance.z))
         assert st.swing_height >= MODEL.swing_clearance and st.swing_height <= MODEL.max_swing_height
         a, b = np.array([prev.x, prev.y, prev.z, prev.yaw]), np.array([st.x, st.y, st.z, st.yaw])
         # At the planner's swing samples the sole clears every obstacle by the margin; on a 4x
@@ -63,8 +62,10 @@ def ends_at(pl: FootstepPlanner, plan: FootstepPlan, goal) -> None:
         assert (a.x, a.y, a.yaw) == pytest.approx((b.x, b.y, b.yaw), abs=1e-9)
 
 
-STAIRS_UP = [{"type": "stairs", "start": [1.0, 0.0], "width": 1.6, "steps": 3, "tread": 0.32, "riser": 0.10},
-             {"type": "box", "center": [1.96 + 0.8, 0.0], "size": [1.6, 1.6], "height": 0.30}]  # landing
+STAIRS_UP = [
+    {"type": "stairs", "start": [1.0, 0.0], "width": 1.6, "steps": 3, "tread": 0.32, "riser": 0.10},
+    {"type": "box", "center": [1.96 + 0.8, 0.0], "size": [1.6, 1.6], "height": 0.30},
+]  # landing
 
 
 @pytest.mark.parametrize("planner", ["rrtconnect", "astar"])
@@ -79,8 +80,10 @@ def test_stairs_up(planner):
 
 
 def test_stairs_down():
-    feats = [{"type": "box", "center": [0.0, 0.0], "size": [2.0, 3.2], "height": 0.36},
-             {"type": "stairs", "start": [1.0 + 3 * 0.32, 0.0], "yaw": float(np.pi), "width": 3.2, "steps": 3, "tread": 0.32, "riser": 0.12}]
+    feats = [
+        {"type": "box", "center": [0.0, 0.0], "size": [2.0, 3.2], "height": 0.36},
+        {"type": "stairs", "start": [1.0 + 3 * 0.32, 0.0], "yaw": float(np.pi), "width": 3.2, "steps": 3, "tread": 0.32, "riser": 0.12},
+    ]
     pl = planner_for(feats)
     plan = pl.plan((0.0, 0.0, 0.0), (3.0, 0.0, 0.0))
     assert plan.status == "solved", plan.message
@@ -92,8 +95,10 @@ def test_stairs_down():
 def test_yawed_stairs():
     yaw = 0.35
     c, s = np.cos(yaw), np.sin(yaw)
-    feats = [{"type": "stairs", "start": [1.0, 0.0], "yaw": yaw, "width": 1.6, "steps": 3, "tread": 0.32, "riser": 0.10},
-             {"type": "box", "center": [1.0 + 1.56 * c, 1.56 * s], "size": [1.2, 1.6], "height": 0.30, "yaw": yaw}]
+    feats = [
+        {"type": "stairs", "start": [1.0, 0.0], "yaw": yaw, "width": 1.6, "steps": 3, "tread": 0.32, "riser": 0.10},
+        {"type": "box", "center": [1.0 + 1.56 * c, 1.56 * s], "size": [1.2, 1.6], "height": 0.30, "yaw": yaw},
+    ]
     pl = planner_for(feats)
     goal = (1.0 + 1.6 * c, 1.6 * s, yaw)
     plan = pl.plan((0.0, 0.0, 0.0), goal)
@@ -128,8 +133,7 @@ def test_cliff_is_c3():
 
 def test_narrow_corridor():
     w = 0.5
-    feats = [{"type": "gap", "center": [1.7, 0.0], "length": 2.2, "width": 3.2, "floor": -1.0},
-             {"type": "box", "center": [1.7, 0.0], "size": [2.3, w], "height": 0.0}]
+    feats = [{"type": "gap", "center": [1.7, 0.0], "length": 2.2, "width": 3.2, "floor": -1.0}, {"type": "box", "center": [1.7, 0.0], "size": [2.3, w], "height": 0.0}]
     pl = planner_for(feats)
     plan = pl.plan((0.0, 0.0, 0.0), (3.3, 0.0, 0.0))
     assert plan.status == "solved", plan.message
@@ -244,10 +248,13 @@ def test_scenario_explicit_steps():
     from strider_plan.planning.scenario_plan import plan_scenario
     from strider_plan.scenario import load_scenario, parse_scenario
 
-    scen = parse_scenario({"name": "t", "terrain": {"size": [4.0, 3.0], "origin": [-1.0, -1.5], "features": [
-        {"type": "box", "center": [1.5, -0.3], "size": [0.4, 0.3], "height": 0.06}]},
-        "tasks": [{"type": "walk", "to": [0.6, 0.0, 0.0]},
-                  {"type": "footsteps", "steps": [{"side": "right", "xy": [1.45, -0.3], "yaw": 0.0}, {"side": "left", "xy": [1.6, 0.05], "yaw": 0.1}]}]})
+    scen = parse_scenario(
+        {
+            "name": "t",
+            "terrain": {"size": [4.0, 3.0], "origin": [-1.0, -1.5], "features": [{"type": "box", "center": [1.5, -0.3], "size": [0.4, 0.3], "height": 0.06}]},
+            "tasks": [{"type": "walk", "to": [0.6, 0.0, 0.0]}, {"type": "footsteps", "steps": [{"side": "right", "xy": [1.45, -0.3], "yaw": 0.0}, {"side": "left", "xy": [1.6, 0.05], "yaw": 0.1}]}],
+        }
+    )
     pl = FootstepPlanner.from_scenario(scen, PlannerParams(time_limit=TL))
     plans, _ = plan_scenario(pl, scen)
     assert len(plans) == 1 and plans[0].status == "solved", plans[0].message
@@ -256,9 +263,13 @@ def test_scenario_explicit_steps():
     assert [(s.side, s.x, s.y) for s in plans[0].steps[-2:]] == [("right", 1.45, -0.3), ("left", 1.6, 0.05)]
     assert plans[0].steps[-2].z == pytest.approx(0.06)
     # A pedal 0.20 m long is shorter than the inflated sole (0.216 m): the filter refuses it ...
-    short = parse_scenario({"name": "p", "terrain": {"size": [4.0, 3.0], "origin": [-1.0, -1.5], "features": [
-        {"type": "box", "center": [1.0, -0.12], "size": [0.20, 0.16], "height": 0.04}]},
-        "tasks": [{"type": "footsteps", "steps": [{"side": "right", "xy": [0.97, -0.12], "yaw": 0.0}]}]})
+    short = parse_scenario(
+        {
+            "name": "p",
+            "terrain": {"size": [4.0, 3.0], "origin": [-1.0, -1.5], "features": [{"type": "box", "center": [1.0, -0.12], "size": [0.20, 0.16], "height": 0.04}]},
+            "tasks": [{"type": "footsteps", "steps": [{"side": "right", "xy": [0.97, -0.12], "yaw": 0.0}]}],
+        }
+    )
     plans, _ = plan_scenario(FootstepPlanner.from_scenario(short, PlannerParams(time_limit=TL)), short)
     assert plans[0].status == "no_plan" and "not steppable" in plans[0].message
     # ... and trash_pedal's 0.30 m pedal takes the sole.

@@ -43,8 +43,7 @@ def test_bad_rise_limit_is_refused():
 @pytest.fixture(scope="module")
 def box_checker():
     """A 0.12 m box whose front face is at x = 0.20: targets beyond it stand 0.12 m up."""
-    hm = make_terrain([{"type": "box", "center": [1.2, 0.0], "size": [2.0, 3.0], "height": 0.12}],
-                      size=(4.0, 3.0), origin=(-1.0, -1.5), resolution=0.02).heightmap()
+    hm = make_terrain([{"type": "box", "center": [1.2, 0.0], "size": [2.0, 3.0], "height": 0.12}], size=(4.0, 3.0), origin=(-1.0, -1.5), resolution=0.02).heightmap()
     return StepChecker(hm, FPARAMS, MODEL)
 
 
@@ -63,8 +62,7 @@ def test_long_and_high_step_up_is_reach(box_checker, side):
     assert bool(box_checker.check(stance, beside, sgn, np.array([0.33]), np.array([y]), np.array([0.0])).accepted[0])
     # ... and so is the same length on the level.
     flat = np.array([0.0, -sgn * 0.12, 0.12, 0.0])  # a stance foot on the box: 0.365 ahead is level
-    assert bool(box_checker.check(flat + [0.3, 0, 0, 0], flat + [0.0, 2 * sgn * 0.12, 0, 0], sgn,
-                                  np.array([0.665]), np.array([y]), np.array([0.0])).accepted[0])
+    assert bool(box_checker.check(flat + [0.3, 0, 0, 0], flat + [0.0, 2 * sgn * 0.12, 0, 0], sgn, np.array([0.665]), np.array([y]), np.array([0.0])).accepted[0])
 
 
 def test_clamp_step_is_the_planners_clamp():
@@ -126,8 +124,10 @@ def test_stair_over_stair_swing_is_reach_and_stairs_are_step_to():
     and a planned flight of 0.12 m stairs puts each foot on every tread (high steps take
     `high_step_duration` when it is set)."""
     assert MODEL.max_swing_rise == CFG.step_model.max_swing_rise == 0.16
-    stairs = [{"type": "stairs", "start": [0.5, 0.0], "yaw": 0.0, "width": 3.0, "steps": 3, "tread": 0.30, "riser": 0.12},
-              {"type": "box", "center": [2.2, 0.0], "size": [1.6, 3.0], "height": 0.36, "yaw": 0.0}]
+    stairs = [
+        {"type": "stairs", "start": [0.5, 0.0], "yaw": 0.0, "width": 3.0, "steps": 3, "tread": 0.30, "riser": 0.12},
+        {"type": "box", "center": [2.2, 0.0], "size": [1.6, 3.0], "height": 0.36, "yaw": 0.0},
+    ]
     hm = make_terrain(stairs, size=(5.0, 3.0), origin=(-1.0, -1.5), resolution=0.02).heightmap()
     chk = StepChecker(hm, FPARAMS, MODEL)
     stance = np.array([0.65, -0.12, 0.12, 0.0])  # right foot on tread 1

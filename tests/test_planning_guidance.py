@@ -35,9 +35,11 @@ def test_toe_rise_sees_a_riser_ahead_only():
 
 def test_pelvis_region_excludes_a_gap_floor_beside_a_corridor():
     w = 0.5
-    feats = [{"type": "gap", "center": [1.7, 0.0], "length": 2.2, "width": 3.2, "floor": -1.0},
-             {"type": "box", "center": [1.7, 0.0], "size": [2.3, w], "height": 0.0},
-             {"type": "gap", "center": [3.4, 0.0], "length": 0.10, "width": 3.2, "floor": -1.0}]  # a crossable one
+    feats = [
+        {"type": "gap", "center": [1.7, 0.0], "length": 2.2, "width": 3.2, "floor": -1.0},
+        {"type": "box", "center": [1.7, 0.0], "size": [2.3, w], "height": 0.0},
+        {"type": "gap", "center": [3.4, 0.0], "length": 0.10, "width": 3.2, "floor": -1.0},
+    ]  # a crossable one
     hm = make_terrain(feats, size=(5.0, 3.0), resolution=0.02).heightmap()
     pl = FootstepPlanner(hm, FPARAMS, MODEL, PlannerParams(time_limit=20.0))
     st = pl.stance_at((0.0, 0.0, 0.0))
@@ -78,11 +80,14 @@ def test_toe_screen_keeps_every_verdict():
     assert np.array_equal(screened[ok], full[ok]) and np.all(screened <= full + 1e-12)
 
 
-@pytest.mark.parametrize("features", [
-    [{"type": "stairs", "start": [1.0, 0.0], "width": 1.6, "steps": 3, "tread": 0.30, "riser": 0.13}],
-    [{"type": "rough", "min": [0.5, -1.0], "max": [2.5, 1.0], "amplitude": 0.02, "seed": 4, "cell": 0.15}],
-    [{"type": "gap", "center": [1.5, 0.0], "length": 0.10, "width": 3.2, "floor": -1.0}],
-])
+@pytest.mark.parametrize(
+    "features",
+    [
+        [{"type": "stairs", "start": [1.0, 0.0], "width": 1.6, "steps": 3, "tread": 0.30, "riser": 0.13}],
+        [{"type": "rough", "min": [0.5, -1.0], "max": [2.5, 1.0], "amplitude": 0.02, "seed": 4, "cell": 0.15}],
+        [{"type": "gap", "center": [1.5, 0.0], "length": 0.10, "width": 3.2, "floor": -1.0}],
+    ],
+)
 def test_flat_swing_certificate_is_exact(features):
     from strider_plan.planning.swing import FlatSwings
 

@@ -104,9 +104,7 @@ def test_lowering_a_raised_feature_is_refused():
 
 def test_bad_heightfield_file(tmp_path):
     np.save(tmp_path / "h.npy", np.zeros(5))
-    (tmp_path / "s.yaml").write_text(
-        "name: s\nterrain: {size: [2, 2], origin: [-1, -1], features: [{type: heightfield, file: h.npy, origin: [0, 0], resolution: 0.1}]}\n"
-    )
+    (tmp_path / "s.yaml").write_text("name: s\nterrain: {size: [2, 2], origin: [-1, -1], features: [{type: heightfield, file: h.npy, origin: [0, 0], resolution: 0.1}]}\n")
     with pytest.raises(ScenarioError, match=r"terrain.features.0.file: .*2-D"):
         Terrain.from_scenario(load_scenario(tmp_path / "s.yaml"))
 
@@ -114,9 +112,7 @@ def test_bad_heightfield_file(tmp_path):
 def test_heightfield_feature(tmp_path):
     grid = np.add.outer(np.linspace(0, 0.1, 11), np.zeros(21))  # rises along y
     np.save(tmp_path / "h.npy", grid)
-    (tmp_path / "s.yaml").write_text(
-        "name: s\nterrain: {size: [3, 3], origin: [-1, -1], features: [{type: heightfield, file: h.npy, origin: [0, 0], resolution: 0.1}]}\n"
-    )
+    (tmp_path / "s.yaml").write_text("name: s\nterrain: {size: [3, 3], origin: [-1, -1], features: [{type: heightfield, file: h.npy, origin: [0, 0], resolution: 0.1}]}\n")
     t = Terrain.from_scenario(load_scenario(tmp_path / "s.yaml"))
     assert t.height(1.0, 0.5) == pytest.approx(0.05)
     assert t.height(-0.5, 0.5) == 0.0

@@ -75,8 +75,7 @@ class Client:
         self.host, port = url.split("//")[1].split("/")[0].split(":")
         self.port = int(port)
 
-    def request(self, method: str, path: str, body: object = None, raw: bytes | None = None, ctype: str = "application/json",
-                headers: dict | None = None) -> tuple[int, dict]:
+    def request(self, method: str, path: str, body: object = None, raw: bytes | None = None, ctype: str = "application/json", headers: dict | None = None) -> tuple[int, dict]:
         conn = http.client.HTTPConnection(self.host, self.port, timeout=30)
         data = raw if raw is not None else (None if body is None else json.dumps(body).encode())
         conn.request(method, path, body=data, headers={**({"Content-Type": ctype} if data is not None else {}), **(headers or {})})
@@ -243,8 +242,7 @@ def test_cluster_mesh_keeps_shape_and_drops_collapsed_faces() -> None:
     from strider_plan.viz.robot import cluster_mesh
 
     # Two triangles of a unit square, plus a sliver whose vertices fall into one cell.
-    tris = np.array([[[0, 0, 0], [1, 0, 0], [1, 1, 0]], [[0, 0, 0], [1, 1, 0], [0, 1, 0]],
-                     [[0.5, 0.5, 0.0], [0.5001, 0.5, 0.0], [0.5, 0.5001, 0.0]]], dtype=float)
+    tris = np.array([[[0, 0, 0], [1, 0, 0], [1, 1, 0]], [[0, 0, 0], [1, 1, 0], [0, 1, 0]], [[0.5, 0.5, 0.0], [0.5001, 0.5, 0.0], [0.5, 0.5001, 0.0]]], dtype=float)
     v, f = cluster_mesh(tris, 0.01)
     assert len(f) == 2 and len(v) == 5  # the sliver collapsed; the square's 4 corners shared
     assert np.allclose(np.sort(v[np.unique(f)], axis=0), np.sort(np.array([[0, 0, 0], [1, 0, 0], [1, 1, 0], [0, 1, 0]], float), axis=0))
@@ -271,7 +269,6 @@ def test_cli_prints_the_url_serves_and_stops(tmp_path: Path) -> None:
     finally:
         proc.send_signal(signal.SIGTERM)
         assert proc.wait(timeout=30) == 0
-
 
 
 def test_cli_refuses_bad_arguments(tmp_path: Path, capsys: pytest.CaptureFixture) -> None:

@@ -46,10 +46,20 @@ class DevTools:
 
         self.profile = tempfile.mkdtemp(prefix="strider-chromium-")
         args = [
-            exe, "--headless", "--no-sandbox", "--no-first-run", "--no-default-browser-check", "--disable-gpu-sandbox",
-            "--use-angle=swiftshader", "--enable-unsafe-swiftshader", "--hide-scrollbars",
-            f"--window-size={WIDTH},{HEIGHT}", "--remote-debugging-address=127.0.0.1", "--remote-debugging-port=0",
-            f"--user-data-dir={self.profile}", "about:blank",
+            exe,
+            "--headless",
+            "--no-sandbox",
+            "--no-first-run",
+            "--no-default-browser-check",
+            "--disable-gpu-sandbox",
+            "--use-angle=swiftshader",
+            "--enable-unsafe-swiftshader",
+            "--hide-scrollbars",
+            f"--window-size={WIDTH},{HEIGHT}",
+            "--remote-debugging-address=127.0.0.1",
+            "--remote-debugging-port=0",
+            f"--user-data-dir={self.profile}",
+            "about:blank",
         ]
         self.proc = subprocess.Popen(args, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
         port_file = Path(self.profile) / "DevToolsActivePort"
@@ -186,8 +196,7 @@ def test_click_footholds_plan_and_save(page, tmp_path: Path) -> None:
 
     # A malformed POST from the page gets a 400 with the reason; the next click still works.
     bad_body = json.dumps(json.dumps({"x": "two", "y": 0}))  # a JS string literal of the JSON text
-    status, err = b.js(f"fetch('/api/foothold', {{method: 'POST', headers: {{'Content-Type': 'application/json'}}, body: {bad_body}}})"
-                       ".then(async r => [r.status, (await r.json()).error])")
+    status, err = b.js(f"fetch('/api/foothold', {{method: 'POST', headers: {{'Content-Type': 'application/json'}}, body: {bad_body}}}).then(async r => [r.status, (await r.json()).error])")
     assert status == 400 and "'x' must be a number" in err
     r = click_world(b, TREAD1[0], -0.12, 0.12)
     assert r["status"] == 200 and r["data"]["accepted"], r

@@ -178,11 +178,13 @@ def test_reach_stance_trash_pedal(cfg, ik):
 
 
 def test_unreachable_object_names_the_nearest_miss(cfg, ik):
-    scen = parse_scenario({
-        "name": "shelf",
-        "terrain": {"resolution": 0.02, "size": [4.0, 3.0], "origin": [-1.0, -1.5], "features": []},
-        "objects": [{"name": "jar", "size": [0.08, 0.08, 0.12], "mass": 0.3, "pose": [1.0, 0.0, 1.70, 0.0]}],
-    })
+    scen = parse_scenario(
+        {
+            "name": "shelf",
+            "terrain": {"resolution": 0.02, "size": [4.0, 3.0], "origin": [-1.0, -1.5], "features": []},
+            "objects": [{"name": "jar", "size": [0.08, 0.08, 0.12], "mass": 0.3, "pose": [1.0, 0.0, 1.70, 0.0]}],
+        }
+    )
     hm = Terrain.from_scenario(scen).heightmap()
     res = select_stance(ik, hm, scen.object("jar"), "right", np.array([0.0, 0.0]))
     assert not res.reachable
@@ -196,13 +198,20 @@ def test_unreachable_object_names_the_nearest_miss(cfg, ik):
 
 def test_no_steppable_stance_is_unreachable(cfg, ik):
     # the object sits in a field of 0.25 m bumps: no foothold around it passes the filter
-    scen = parse_scenario({
-        "name": "boulders",
-        "terrain": {"resolution": 0.02, "size": [4.0, 3.0], "origin": [-1.0, -1.5], "features": [
-            {"type": "rough", "min": [0.1, -0.9], "max": [1.9, 0.9], "amplitude": 0.25, "cell": 0.08, "seed": 1},
-        ]},
-        "objects": [{"name": "cube", "size": [0.1, 0.1, 0.1], "mass": 0.3, "pose": [1.0, 0.0, 0.05, 0.0]}],
-    })
+    scen = parse_scenario(
+        {
+            "name": "boulders",
+            "terrain": {
+                "resolution": 0.02,
+                "size": [4.0, 3.0],
+                "origin": [-1.0, -1.5],
+                "features": [
+                    {"type": "rough", "min": [0.1, -0.9], "max": [1.9, 0.9], "amplitude": 0.25, "cell": 0.08, "seed": 1},
+                ],
+            },
+            "objects": [{"name": "cube", "size": [0.1, 0.1, 0.1], "mass": 0.3, "pose": [1.0, 0.0, 0.05, 0.0]}],
+        }
+    )
     hm = Terrain.from_scenario(scen).heightmap()
     res = select_stance(ik, hm, scen.object("cube"), "both", np.array([0.0, 0.0]))
     assert not res.reachable
@@ -213,11 +222,13 @@ def test_no_steppable_stance_is_unreachable(cfg, ik):
 def _short_playback():
     from strider_plan.commands.playback import KinematicPlayback
 
-    scen = parse_scenario({
-        "name": "short",
-        "terrain": {"resolution": 0.02, "size": [3.0, 2.0], "origin": [-1.0, -1.0], "features": []},
-        "tasks": [{"type": "footsteps", "steps": [{"side": "left", "xy": [0.2, 0.12]}]}],
-    })
+    scen = parse_scenario(
+        {
+            "name": "short",
+            "terrain": {"resolution": 0.02, "size": [3.0, 2.0], "origin": [-1.0, -1.0], "features": []},
+            "tasks": [{"type": "footsteps", "steps": [{"side": "left", "xy": [0.2, 0.12]}]}],
+        }
+    )
     pb = KinematicPlayback(scen)
     return pb, pb.run()
 
@@ -251,9 +262,12 @@ def test_leg_clearance_sees_a_knee_at_a_wall(cfg, ik):
 
     toe = cfg.feet.sole.l_f
     for gap, ok in ((0.02, False), (0.20, True)):
-        scen = parse_scenario({
-            "name": "wall", "terrain": {"resolution": 0.02, "size": [3.0, 2.0], "origin": [-1.0, -1.0], "features": [
-                {"type": "box", "center": [toe + gap + 0.2, 0.0], "size": [0.4, 1.0], "height": 0.5}]}})
+        scen = parse_scenario(
+            {
+                "name": "wall",
+                "terrain": {"resolution": 0.02, "size": [3.0, 2.0], "origin": [-1.0, -1.0], "features": [{"type": "box", "center": [toe + gap + 0.2, 0.0], "size": [0.4, 1.0], "height": 0.5}]},
+            }
+        )
         hm = Terrain.from_scenario(scen).heightmap()
         ik.reset()  # q0 standing at the origin, facing +x
         lc = leg_clearance(cfg, ik.frame, hm, 0.0, LegClearanceParams())
@@ -268,14 +282,15 @@ def test_reach_rejects_a_stance_whose_knee_hits_the_table(cfg, ik):
     is unreachable and says so (it used to be chosen, and the knee pushed G1 over in MuJoCo)."""
     from strider_plan.wbik.reach import ReachParams
 
-    scen = parse_scenario({
-        "name": "low_table", "terrain": {"resolution": 0.02, "size": [3.0, 3.0], "origin": [-1.0, -1.5], "features": [
-            {"type": "box", "center": [0.9, 0.85], "size": [0.4, 0.4], "height": 0.40}]},
-        "objects": [{"name": "box", "size": [0.30, 0.30, 0.25], "mass": 1.5, "pose": [0.9, 0.85, 0.525, 0.0]}],
-    })
+    scen = parse_scenario(
+        {
+            "name": "low_table",
+            "terrain": {"resolution": 0.02, "size": [3.0, 3.0], "origin": [-1.0, -1.5], "features": [{"type": "box", "center": [0.9, 0.85], "size": [0.4, 0.4], "height": 0.40}]},
+            "objects": [{"name": "box", "size": [0.30, 0.30, 0.25], "mass": 1.5, "pose": [0.9, 0.85, 0.525, 0.0]}],
+        }
+    )
     hm = Terrain.from_scenario(scen).heightmap()
-    res = select_stance(ik, hm, scen.object("box"), "both", np.array([0.5, 0.2]), Posture(0.68, 0.0, 0.15),
-                        ReachParams(distances=(0.20, 0.25, 0.30, 0.35, 0.40, 0.45)))
+    res = select_stance(ik, hm, scen.object("box"), "both", np.array([0.5, 0.2]), Posture(0.68, 0.0, 0.15), ReachParams(distances=(0.20, 0.25, 0.30, 0.35, 0.40, 0.45)))
     assert not res.reachable
     assert "legs:" in res.message and "knee_link" in res.message
     tried = [c for c in res.candidates if c.ik is not None]

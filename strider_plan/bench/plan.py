@@ -45,8 +45,15 @@ def run_problem(problem: Problem, planners: tuple[str, ...], trials: int, time_l
     t0 = time.perf_counter()
     planner = FootstepPlanner.from_scenario(scen, PlannerParams(time_limit=time_limit, clock="cpu"))
     prep = planner.terrain.build_time_s
-    out: dict[str, Any] = {"name": problem.name, "category": problem.category, "solvable": problem.solvable,
-                           "length_m": problem.length, "prep_ms": prep * 1e3, "build_ms": (time.perf_counter() - t0) * 1e3, "results": {}}
+    out: dict[str, Any] = {
+        "name": problem.name,
+        "category": problem.category,
+        "solvable": problem.solvable,
+        "length_m": problem.length,
+        "prep_ms": prep * 1e3,
+        "build_ms": (time.perf_counter() - t0) * 1e3,
+        "results": {},
+    }
     for name in planners:
         runs = []
         plans = []
@@ -56,10 +63,18 @@ def run_problem(problem: Problem, planners: tuple[str, ...], trials: int, time_l
             cpu = time.process_time() - c0
             plans.append(p)
             problems = verify_plan(p, planner.checker)
-            runs.append({"status": p.status, "time_ms": p.planning_time_s * 1e3, "cpu_ms": cpu * 1e3, "steps": len(p.steps),
-                         "invalid_steps": len(problems), "fallback": "fallback" in p.message,
-                         "footholds": [[s.side, round(s.x, 4), round(s.y, 4), round(s.yaw, 4)] for s in p.steps],
-                         "message": p.message[:300]})
+            runs.append(
+                {
+                    "status": p.status,
+                    "time_ms": p.planning_time_s * 1e3,
+                    "cpu_ms": cpu * 1e3,
+                    "steps": len(p.steps),
+                    "invalid_steps": len(problems),
+                    "fallback": "fallback" in p.message,
+                    "footholds": [[s.side, round(s.x, 4), round(s.y, 4), round(s.yaw, 4)] for s in p.steps],
+                    "message": p.message[:300],
+                }
+            )
         first = runs[0]
         if first["status"] == "solved" and first["steps"] >= 2:  # replan from the stance half-way along the plan
             p0 = plans[0]
@@ -67,8 +82,7 @@ def run_problem(problem: Problem, planners: tuple[str, ...], trials: int, time_l
             mid = final_stance(FootstepPlan(p0.start, p0.steps[:k], "solved", 0.0))
             c0 = time.process_time()
             rp = planner.replan(mid, problem.goal, next_side=p0.steps[k].side, planner=name)
-            first["replan"] = {"status": rp.status, "cpu_ms": (time.process_time() - c0) * 1e3, "time_ms": rp.planning_time_s * 1e3,
-                               "invalid_steps": len(verify_plan(rp, planner.checker))}
+            first["replan"] = {"status": rp.status, "cpu_ms": (time.process_time() - c0) * 1e3, "time_ms": rp.planning_time_s * 1e3, "invalid_steps": len(verify_plan(rp, planner.checker))}
         out["results"][name] = runs
     return out
 
@@ -87,8 +101,7 @@ def _job_seed(base: int, index: int) -> int:
     return (base * 1_000_003 + index * 7919 + 1) % (2**31 - 1)
 
 
-def run_local(problems: list[Problem], planners: tuple[str, ...], trials: int, time_limit: float, seed: int, workers: int,
-              progress: Callable[[dict], None] | None = None) -> list[dict]:
+def run_local(problems: list[Problem], planners: tuple[str, ...], trials: int, time_limit: float, seed: int, workers: int, progress: Callable[[dict], None] | None = None) -> list[dict]:
     """Jobs on a pool of `workers` forked processes, each process running one job and exiting
     (maxtasksperchild=1), so every job starts with OMPL's RNG unseeded and seeds it itself."""
     _preimport()
@@ -103,8 +116,9 @@ def run_local(problems: list[Problem], planners: tuple[str, ...], trials: int, t
     return results
 
 
-def run_ray(problems: list[Problem], planners: tuple[str, ...], trials: int, time_limit: float, seed: int, workers: int,
-            address: str | None = None, progress: Callable[[dict], None] | None = None) -> list[dict]:
+def run_ray(
+    problems: list[Problem], planners: tuple[str, ...], trials: int, time_limit: float, seed: int, workers: int, address: str | None = None, progress: Callable[[dict], None] | None = None
+) -> list[dict]:
     """The same jobs as Ray tasks (`ray.init(address)`, a local cluster when None); max_calls=1
     gives each task a fresh worker process, as the local backend does."""
     try:
@@ -169,8 +183,7 @@ def summarise(results: list[dict], planners: tuple[str, ...]) -> dict:
         if BASELINE in planners:
             both = [r for r in solv if first(r)["status"] == "solved" and r["results"][BASELINE][0]["status"] == "solved"]
             if both:
-                m["time_ratio_to_astar"] = float(np.median([np.median([x["time_ms"] for x in r["results"][name]]) /
-                                                            np.median([x["time_ms"] for x in r["results"][BASELINE]]) for r in both]))
+                m["time_ratio_to_astar"] = float(np.median([np.median([x["time_ms"] for x in r["results"][name]]) / np.median([x["time_ms"] for x in r["results"][BASELINE]]) for r in both]))
                 m["step_ratio_to_astar"] = float(np.mean([first(r)["steps"] / r["results"][BASELINE][0]["steps"] for r in both]))
                 m["both_solved"] = len(both)
         out[name] = m
@@ -180,21 +193,36 @@ def summarise(results: list[dict], planners: tuple[str, ...]) -> dict:
 def table(summary: dict, results: list[dict]) -> str:
     prep = [r["prep_ms"] for r in results]
     n_s = sum(r["solvable"] for r in results)
-    head = (f"{len(results)} problems ({n_s} solvable, {len(results) - n_s} unsolvable); terrain model (once per map) "
-            f"p50 {np.median(prep):.0f} ms, p95 {np.percentile(prep, 95):.0f} ms\n")
+    head = f"{len(results)} problems ({n_s} solvable, {len(results) - n_s} unsolvable); terrain model (once per map) p50 {np.median(prep):.0f} ms, p95 {np.percentile(prep, 95):.0f} ms\n"
     cols = ["planner", "success", "no_plan ok", "valid fh", "p50 ms", "p95 ms", "cpu p50", "cpu p95", "steps", "÷best", "t÷A*", "steps÷A*", "timeouts", "fallback"]
     rows = [cols]
     for name, m in summary.items():
-        rows.append([name, f"{m['success_rate']:.1%}", f"{m['no_plan_correct_rate']:.1%}", f"{m['valid_footholds_rate']:.1%}",
-                     f"{m['time_p50_ms']:.1f}", f"{m['time_p95_ms']:.1f}", f"{m['cpu_p50_ms']:.1f}", f"{m['cpu_p95_ms']:.1f}", f"{m['steps_mean']:.1f}", f"{m['step_ratio_to_best']:.3f}",
-                     f"{m.get('time_ratio_to_astar', float('nan')):.2f}", f"{m.get('step_ratio_to_astar', float('nan')):.3f}",
-                     str(m["timeouts"]), f"{m['fallback_rate']:.0%}"])
+        rows.append(
+            [
+                name,
+                f"{m['success_rate']:.1%}",
+                f"{m['no_plan_correct_rate']:.1%}",
+                f"{m['valid_footholds_rate']:.1%}",
+                f"{m['time_p50_ms']:.1f}",
+                f"{m['time_p95_ms']:.1f}",
+                f"{m['cpu_p50_ms']:.1f}",
+                f"{m['cpu_p95_ms']:.1f}",
+                f"{m['steps_mean']:.1f}",
+                f"{m['step_ratio_to_best']:.3f}",
+                f"{m.get('time_ratio_to_astar', float('nan')):.2f}",
+                f"{m.get('step_ratio_to_astar', float('nan')):.3f}",
+                str(m["timeouts"]),
+                f"{m['fallback_rate']:.0%}",
+            ]
+        )
     w = [max(len(r[i]) for r in rows) for i in range(len(cols))]
     lines = ["  ".join(c.rjust(w[i]) if i else c.ljust(w[i]) for i, c in enumerate(r)) for r in rows]
     for name, m in summary.items():
         if "replan_cpu_p50_ms" in m:
-            lines.append(f"replan from mid-course ({name}): success {m['replan_success_rate']:.1%}, cpu p50 {m['replan_cpu_p50_ms']:.1f} ms, "
-                         f"p95 {m['replan_cpu_p95_ms']:.1f} ms, invalid steps {m['replan_invalid_steps']}")
+            lines.append(
+                f"replan from mid-course ({name}): success {m['replan_success_rate']:.1%}, cpu p50 {m['replan_cpu_p50_ms']:.1f} ms, "
+                f"p95 {m['replan_cpu_p95_ms']:.1f} ms, invalid steps {m['replan_invalid_steps']}"
+            )
     return head + "\n".join(lines)
 
 
@@ -291,8 +319,7 @@ def main(args: argparse.Namespace) -> int:
     print(f"wall time {time.perf_counter() - t0:.1f} s with {args.workers} worker(s), backend {args.backend}")
     if args.json:
         Path(args.json).parent.mkdir(parents=True, exist_ok=True)
-        Path(args.json).write_text(json.dumps({"suite": args.suite, "seed": args.seed, "trials": args.trials, "backend": args.backend,
-                                               "problems": results, "planners": summary}, indent=1))
+        Path(args.json).write_text(json.dumps({"suite": args.suite, "seed": args.seed, "trials": args.trials, "backend": args.backend, "problems": results, "planners": summary}, indent=1))
         print(f"wrote {args.json}")
     if args.png:
         print(f"wrote {plot(summary, results, Path(args.png))}")

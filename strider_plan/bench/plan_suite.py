@@ -33,8 +33,7 @@ class Problem:
 
 def _scenario(name: str, features: list[dict], x_max: float) -> dict:
     size_x = float(np.ceil((x_max + 1.0 + 0.8) / 0.02) * 0.02)
-    return {"name": name, "robot": "g1", "start": [0.0, 0.0, 0.0],
-            "terrain": {"resolution": 0.02, "size": [size_x, 2 * HALF_WIDTH], "origin": [-1.0, -HALF_WIDTH], "features": features}}
+    return {"name": name, "robot": "g1", "start": [0.0, 0.0, 0.0], "terrain": {"resolution": 0.02, "size": [size_x, 2 * HALF_WIDTH], "origin": [-1.0, -HALF_WIDTH], "features": features}}
 
 
 def _u(rng: np.random.Generator, a: float, b: float) -> float:
@@ -58,8 +57,10 @@ def stairs_up(rng: np.random.Generator, yawed: bool) -> tuple[list[dict], tuple[
     c, s = np.cos(yaw), np.sin(yaw)
     land = run - n * tread + 0.8
     mid = xs + n * tread + 0.5 * land
-    feats = [{"type": "stairs", "start": [xs, 0.0], "yaw": yaw, "width": _u(rng, 1.4, 2.0), "steps": n, "tread": tread, "riser": riser},
-             {"type": "box", "center": [float(xs + (mid - xs) * c), float((mid - xs) * s)], "size": [land, 2.0], "height": n * riser, "yaw": yaw}]
+    feats = [
+        {"type": "stairs", "start": [xs, 0.0], "yaw": yaw, "width": _u(rng, 1.4, 2.0), "steps": n, "tread": tread, "riser": riser},
+        {"type": "box", "center": [float(xs + (mid - xs) * c), float((mid - xs) * s)], "size": [land, 2.0], "height": n * riser, "yaw": yaw},
+    ]
     goal = (float(xs + run * c), float(run * s), yaw)
     return feats, goal, True, float(np.hypot(*goal[:2]))
 
@@ -68,8 +69,10 @@ def stairs_down(rng: np.random.Generator) -> tuple[list[dict], tuple[float, floa
     n = int(rng.integers(3, 6))
     riser, tread = _u(rng, 0.08, 0.15), _u(rng, 0.28, 0.34)
     xp = _u(rng, 0.7, 1.5)
-    feats = [{"type": "box", "center": [0.5 * (xp - 1.2), 0.0], "size": [xp + 1.2, FULL], "height": n * riser},
-             {"type": "stairs", "start": [xp + n * tread, 0.0], "yaw": float(np.pi), "width": FULL, "steps": n, "tread": tread, "riser": riser}]
+    feats = [
+        {"type": "box", "center": [0.5 * (xp - 1.2), 0.0], "size": [xp + 1.2, FULL], "height": n * riser},
+        {"type": "stairs", "start": [xp + n * tread, 0.0], "yaw": float(np.pi), "width": FULL, "steps": n, "tread": tread, "riser": riser},
+    ]
     gx = max(_u(rng, 3.0, 8.0), xp + n * tread + 0.6)
     return feats, (gx, 0.0, 0.0), True, gx
 
@@ -82,9 +85,8 @@ def stones(rng: np.random.Generator, broken: bool) -> tuple[list[dict], tuple[fl
     centers = [[float(x), float(first * lane * (1 if k % 2 == 0 else -1)), _u(rng, 0.0, 0.10)] for k, x in enumerate(xs)]
     if broken:
         k0 = len(centers) // 2 - 2
-        centers = centers[:k0] + centers[k0 + 5:]
-    feats = [{"type": "gap", "center": [xa + 0.5 * pit, 0.0], "length": pit, "width": FULL, "floor": -0.5},
-             {"type": "stones", "centers": centers, "radius": r}]
+        centers = centers[:k0] + centers[k0 + 5 :]
+    feats = [{"type": "gap", "center": [xa + 0.5 * pit, 0.0], "length": pit, "width": FULL, "floor": -0.5}, {"type": "stones", "centers": centers, "radius": r}]
     gx = min(8.0, xa + pit + _u(rng, 0.5, 2.0))
     return feats, (gx, 0.0, 0.0), not broken, gx
 
@@ -99,17 +101,23 @@ def gap(rng: np.random.Generator, wide: bool) -> tuple[list[dict], tuple[float, 
 def slope(rng: np.random.Generator) -> tuple[list[dict], tuple[float, float, float], bool, float]:
     xs, ln, ang, plat = _u(rng, 0.8, 1.5), _u(rng, 1.0, 2.0), _u(rng, 5.0, 12.0), _u(rng, 0.6, 1.2)
     top = ln * np.tan(np.radians(ang))
-    feats = [{"type": "slope", "start": [xs, 0.0], "length": ln, "width": FULL, "angle_deg": ang},
-             {"type": "box", "center": [xs + ln + 0.5 * plat, 0.0], "size": [plat, FULL], "height": float(top)},
-             {"type": "slope", "start": [xs + 2 * ln + plat, 0.0], "length": ln, "width": FULL, "angle_deg": ang, "yaw": float(np.pi)}]
+    feats = [
+        {"type": "slope", "start": [xs, 0.0], "length": ln, "width": FULL, "angle_deg": ang},
+        {"type": "box", "center": [xs + ln + 0.5 * plat, 0.0], "size": [plat, FULL], "height": float(top)},
+        {"type": "slope", "start": [xs + 2 * ln + plat, 0.0], "length": ln, "width": FULL, "angle_deg": ang, "yaw": float(np.pi)},
+    ]
     gx = min(8.0, xs + 2 * ln + plat + _u(rng, 0.4, 1.5))
     return feats, (gx, 0.0, 0.0), True, gx
 
 
 def rough(rng: np.random.Generator) -> tuple[list[dict], tuple[float, float, float], bool, float]:
     gx = _u(rng, 3.0, 8.0)
-    return [{"type": "rough", "min": [0.5, -HALF_WIDTH], "max": [gx - 0.4, HALF_WIDTH], "amplitude": _u(rng, 0.015, 0.035),
-             "seed": int(rng.integers(0, 10_000)), "cell": _u(rng, 0.10, 0.20)}], (gx, 0.0, 0.0), True, gx
+    return (
+        [{"type": "rough", "min": [0.5, -HALF_WIDTH], "max": [gx - 0.4, HALF_WIDTH], "amplitude": _u(rng, 0.015, 0.035), "seed": int(rng.integers(0, 10_000)), "cell": _u(rng, 0.10, 0.20)}],
+        (gx, 0.0, 0.0),
+        True,
+        gx,
+    )
 
 
 def cliff(rng: np.random.Generator) -> tuple[list[dict], tuple[float, float, float], bool, float]:
@@ -129,10 +137,12 @@ def corridor(rng: np.random.Generator) -> tuple[list[dict], tuple[float, float, 
     yaw2, l2 = _u(rng, 0.3, 0.55) * (1 if rng.random() < 0.5 else -1), _u(rng, 1.0, 2.0)
     xm = x0 + l1
     xe, ye = xm + l2 * np.cos(yaw2), l2 * np.sin(yaw2)
-    feats = [{"type": "gap", "center": [0.5 * (x0 + xe), 0.0], "length": xe - x0, "width": FULL, "floor": -1.0},
-             {"type": "box", "center": [x0 + 0.5 * l1 + 0.1, 0.0], "size": [l1 + 0.2 + w, w], "height": 0.0},
-             {"type": "box", "center": [float(xm + 0.5 * l2 * np.cos(yaw2)), float(0.5 * ye)], "size": [l2 + w, w], "height": 0.0, "yaw": yaw2},
-             {"type": "box", "center": [float(xe + 0.3), float(ye)], "size": [0.6 + w, w + 0.4], "height": 0.0}]
+    feats = [
+        {"type": "gap", "center": [0.5 * (x0 + xe), 0.0], "length": xe - x0, "width": FULL, "floor": -1.0},
+        {"type": "box", "center": [x0 + 0.5 * l1 + 0.1, 0.0], "size": [l1 + 0.2 + w, w], "height": 0.0},
+        {"type": "box", "center": [float(xm + 0.5 * l2 * np.cos(yaw2)), float(0.5 * ye)], "size": [l2 + w, w], "height": 0.0, "yaw": yaw2},
+        {"type": "box", "center": [float(xe + 0.3), float(ye)], "size": [0.6 + w, w + 0.4], "height": 0.0},
+    ]
     goal = (float(xe + 0.5), float(ye), 0.0)
     return feats, goal, True, float(np.hypot(*goal[:2]))
 
@@ -147,9 +157,11 @@ def mixed(rng: np.random.Generator) -> tuple[list[dict], tuple[float, float, flo
             span = 2 * n * tread + land
             if x + span > gx - 0.6:
                 break
-            feats += [{"type": "stairs", "start": [x, 0.0], "width": FULL, "steps": n, "tread": tread, "riser": riser},
-                      {"type": "box", "center": [x + n * tread + 0.5 * land, 0.0], "size": [land, FULL], "height": n * riser},
-                      {"type": "stairs", "start": [x + span, 0.0], "yaw": float(np.pi), "width": FULL, "steps": n, "tread": tread, "riser": riser}]
+            feats += [
+                {"type": "stairs", "start": [x, 0.0], "width": FULL, "steps": n, "tread": tread, "riser": riser},
+                {"type": "box", "center": [x + n * tread + 0.5 * land, 0.0], "size": [land, FULL], "height": n * riser},
+                {"type": "stairs", "start": [x + span, 0.0], "yaw": float(np.pi), "width": FULL, "steps": n, "tread": tread, "riser": riser},
+            ]
         elif kind == "gap":
             span = _u(rng, 0.06, 0.12)
             if x + span > gx - 0.6:
@@ -159,25 +171,27 @@ def mixed(rng: np.random.Generator) -> tuple[list[dict], tuple[float, float, flo
             span = _u(rng, 0.6, 1.4)
             if x + span > gx - 0.6:
                 break
-            feats.append({"type": "rough", "min": [x, -HALF_WIDTH], "max": [x + span, HALF_WIDTH], "amplitude": _u(rng, 0.015, 0.03),
-                          "seed": int(rng.integers(0, 10_000)), "cell": 0.15})
+            feats.append({"type": "rough", "min": [x, -HALF_WIDTH], "max": [x + span, HALF_WIDTH], "amplitude": _u(rng, 0.015, 0.03), "seed": int(rng.integers(0, 10_000)), "cell": 0.15})
         elif kind == "slope":
             ln, ang, plat = _u(rng, 0.8, 1.4), _u(rng, 5.0, 10.0), _u(rng, 0.5, 0.8)
             span = 2 * ln + plat
             if x + span > gx - 0.6:
                 break
-            feats += [{"type": "slope", "start": [x, 0.0], "length": ln, "width": FULL, "angle_deg": ang},
-                      {"type": "box", "center": [x + ln + 0.5 * plat, 0.0], "size": [plat, FULL], "height": float(ln * np.tan(np.radians(ang)))},
-                      {"type": "slope", "start": [x + span, 0.0], "length": ln, "width": FULL, "angle_deg": ang, "yaw": float(np.pi)}]
+            feats += [
+                {"type": "slope", "start": [x, 0.0], "length": ln, "width": FULL, "angle_deg": ang},
+                {"type": "box", "center": [x + ln + 0.5 * plat, 0.0], "size": [plat, FULL], "height": float(ln * np.tan(np.radians(ang)))},
+                {"type": "slope", "start": [x + span, 0.0], "length": ln, "width": FULL, "angle_deg": ang, "yaw": float(np.pi)},
+            ]
         else:
             pit, d, lane = _u(rng, 0.9, 1.4), _u(rng, 0.28, 0.31), _u(rng, 0.12, 0.14)
             span = pit
             if x + span > gx - 0.6:
                 break
             xs = _stone_xs(x, pit, d)
-            feats += [{"type": "gap", "center": [x + 0.5 * pit, 0.0], "length": pit, "width": FULL, "floor": -0.5},
-                      {"type": "stones", "centers": [[float(v), float(lane * (1 if k % 2 == 0 else -1)), _u(rng, 0.0, 0.08)] for k, v in enumerate(xs)],
-                       "radius": 0.17}]
+            feats += [
+                {"type": "gap", "center": [x + 0.5 * pit, 0.0], "length": pit, "width": FULL, "floor": -0.5},
+                {"type": "stones", "centers": [[float(v), float(lane * (1 if k % 2 == 0 else -1)), _u(rng, 0.0, 0.08)] for k, v in enumerate(xs)], "radius": 0.17},
+            ]
         x += span + _u(rng, 0.5, 0.9)
     return feats, (gx, 0.0, 0.0), True, gx
 

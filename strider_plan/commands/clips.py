@@ -250,6 +250,7 @@ def _paths(name: str, p: ProceduralParams) -> tuple[np.ndarray, dict[str, np.nda
         w = 2 * np.pi * t / p.dodge_period
         ramp = np.clip(np.minimum(t, p.dodge_duration - t) / 0.4, 0.0, 1.0)
         ax, ay, az = p.dodge_swing
+
         def swing(phase: np.ndarray, out: float) -> np.ndarray:
             # forward/back, outward (out = +1 left, -1 right) and up, in anti-phase between arms
             return np.stack([ax * np.sin(phase), out * ay * (1 - np.cos(phase)) / 2, az * np.sin(phase / 2) ** 2], axis=1)

@@ -72,8 +72,7 @@ from ..scenario import (
 from .clips import Clip, load_clip, procedural_clip
 from .state import CommandTick, Event, MeasuredState, Mode, RobotKinematics, StepRecord, SwingReference, foot_pose_of
 
-__all__ = ["GeneratorParams", "GeneratorError", "TaskReport", "CommandGenerator", "plan_to_goal", "scenario_planner", "checked_plan",
-           "explicit_plan", "clamp_step"]
+__all__ = ["GeneratorParams", "GeneratorError", "TaskReport", "CommandGenerator", "plan_to_goal", "scenario_planner", "checked_plan", "explicit_plan", "clamp_step"]
 
 
 class GeneratorError(ValueError):
@@ -217,8 +216,7 @@ def stance_relative(target: FootPose, stance: FootPose) -> StanceRelative:
     return StanceRelative(float(xy[0]), float(xy[1]), float(target.z - stance.z), float(relative_yaw(target.yaw, stance.yaw)))
 
 
-def checked_plan(checker, start: Stance, targets: list[tuple[str, FootPose]], duration: float,
-                 keep_z: bool = False) -> tuple[FootstepPlan, list[str]]:
+def checked_plan(checker, start: Stance, targets: list[tuple[str, FootPose]], duration: float, keep_z: bool = False) -> tuple[FootstepPlan, list[str]]:
     """A FootstepPlan of given footholds, in order, each judged by the planner's ``checker``
     (step model, (C1 ∨ C2) ∧ C3 against the stance foot of the moment, swing clearance): the
     plan takes the checker's foothold height (``keep_z``: the target's own) and swing height.
@@ -230,12 +228,13 @@ def checked_plan(checker, start: Stance, targets: list[tuple[str, FootPose]], du
     steps, problems = [], []
     for k, (side, f) in enumerate(targets):
         stance, frm = feet["right" if side == "left" else "left"], feet[side]
-        chk = checker.check(np.array([stance.x, stance.y, stance.z, stance.yaw]), np.array([frm.x, frm.y, frm.z, frm.yaw]),
-                            side_sign(side), np.array([f.x]), np.array([f.y]), np.array([f.yaw]))
+        chk = checker.check(np.array([stance.x, stance.y, stance.z, stance.yaw]), np.array([frm.x, frm.y, frm.z, frm.yaw]), side_sign(side), np.array([f.x]), np.array([f.y]), np.array([f.yaw]))
         if not chk.accepted[0]:
             other = "right" if side == "left" else "left"
-            problems.append(f"step {k} ({side} to ({f.x:.3f}, {f.y:.3f}), yaw {f.yaw:.2f}; {other} stance foot at ({stance.x:.3f}, {stance.y:.3f}), "
-                            f"yaw {stance.yaw:.2f}; {chk.dx[0]:+.3f} m ahead, {chk.dy[0]:+.3f} m left of it): {', '.join(reason_names(int(chk.reasons[0])))}")
+            problems.append(
+                f"step {k} ({side} to ({f.x:.3f}, {f.y:.3f}), yaw {f.yaw:.2f}; {other} stance foot at ({stance.x:.3f}, {stance.y:.3f}), "
+                f"yaw {stance.yaw:.2f}; {chk.dx[0]:+.3f} m ahead, {chk.dy[0]:+.3f} m left of it): {', '.join(reason_names(int(chk.reasons[0])))}"
+            )
             h = checker.model.swing_clearance
         else:
             h = float(chk.swing_height[0])
@@ -273,7 +272,11 @@ def transfer_steps(cfg: RobotConfig, start: Stance, goal: Stance) -> list[tuple[
         return bool(np.allclose(clamp_step(cfg, side, rel), rel, atol=1e-9))
 
     for _ in range(12):
-        todo = [s for s in SIDES if math.hypot(feet[s].x - goal.foot(s).x, feet[s].y - goal.foot(s).y) > 1e-3 or abs(wrap_angle(feet[s].yaw - goal.foot(s).yaw)) > 1e-3 or abs(feet[s].z - goal.foot(s).z) > 1e-3]
+        todo = [
+            s
+            for s in SIDES
+            if math.hypot(feet[s].x - goal.foot(s).x, feet[s].y - goal.foot(s).y) > 1e-3 or abs(wrap_angle(feet[s].yaw - goal.foot(s).yaw)) > 1e-3 or abs(feet[s].z - goal.foot(s).z) > 1e-3
+        ]
         if not todo:
             return out
         # move first the foot farther from its goal, unless only the other one can step there
@@ -735,8 +738,7 @@ class CommandGenerator:
         for st in plan.steps:
             feet[st.side] = st.pose
             T = {s: foot_T(f) for s, f in feet.items()}
-            res = ik.solve(IKTargets(T["left"], T["right"], posture=Posture.from_array(want), height_ref=_other(st.side),
-                                     com_xy=support_centroid(self.cfg, T, "both")), max_iterations=60)
+            res = ik.solve(IKTargets(T["left"], T["right"], posture=Posture.from_array(want), height_ref=_other(st.side), com_xy=support_centroid(self.cfg, T, "both")), max_iterations=60)
             out.append(want.copy() if res.reasons and any(r.startswith("qp") for r in res.reasons) else res.posture.as_array())
         return out
 
@@ -775,8 +777,9 @@ class CommandGenerator:
                     # waypoints, with the steps in between that it needs (or says why it cannot)
                     plan, why = self._plan_through(start, [Waypoint(s, f.x, f.y, f.yaw) for s, f in tg])  # type: ignore[arg-type]
                     if plan is None:
-                        raise GeneratorError(f"{self.scen.name}: tasks.{i}: explicit footstep rejected by the footstep planner's "
-                                             f"step checker — {'; '.join(problems)}; as waypoints of the planner: {why}")
+                        raise GeneratorError(
+                            f"{self.scen.name}: tasks.{i}: explicit footstep rejected by the footstep planner's step checker — {'; '.join(problems)}; as waypoints of the planner: {why}"
+                        )
             else:
                 assert task.goal is not None
                 plan = self.planner(self.scen, start, tuple(task.goal), task.planner)
@@ -801,8 +804,7 @@ class CommandGenerator:
 
         obj = self.scen.object(task.object)
         post = self._posture_of(task.posture)
-        res = select_stance(self.ik(), self.heightmap(), obj, task.grasp, self._pelvis_pose(fr)[:2], None if post is None else Posture.from_array(post),
-                            checker=self.checker())
+        res = select_stance(self.ik(), self.heightmap(), obj, task.grasp, self._pelvis_pose(fr)[:2], None if post is None else Posture.from_array(post), checker=self.checker())
         rep = self.reports[i]
         rep.reach = res
         if not res.reachable:
@@ -856,8 +858,7 @@ class CommandGenerator:
         for s in g.hands:
             lifted[s] = self._hand_target[s].copy()
             lifted[s][:3, 3] += up
-        return [_Emit("attach", ev), _Pose("lift", None, lifted, 0.0, None, carry=True),
-                _Pose("carry", self._nominal_posture.copy(), hands, self.p.carry_hold, None, carry=True)]
+        return [_Emit("attach", ev), _Pose("lift", None, lifted, 0.0, None, carry=True), _Pose("carry", self._nominal_posture.copy(), hands, self.p.carry_hold, None, carry=True)]
 
     def _carry_height(self, name: str, g, fr: dict) -> float:
         """Torso-frame z of the grasp frame at which ``name``'s bottom clears the highest terrain
@@ -898,8 +899,9 @@ class CommandGenerator:
             from ..wbik.reach import foot_T
 
             feet = {"left": foot_T(st.left), "right": foot_T(st.right)}
-            base = IKTargets(feet["left"], feet["right"], posture=Posture.from_array(self._posture_target), heading=heading,
-                             com_xy=support_centroid(self.cfg, feet, "both"), hands=ik.free_hand_targets(hands_w))
+            base = IKTargets(
+                feet["left"], feet["right"], posture=Posture.from_array(self._posture_target), heading=heading, com_xy=support_centroid(self.cfg, feet, "both"), hands=ik.free_hand_targets(hands_w)
+            )
             ik.reset(self._measured_q())  # warm start: the robot as measured
             placing = {**base.hands, **{s: HandTarget(T) for s, T in hands_w.items()}}  # a free hand stays at q0, as commanded
             ik.solve(replace(base, hands=placing))

@@ -223,9 +223,18 @@ class KinematicPlayback:
         if com:  # a balancing lower body: the support centroid, or the CoM a reach/place pose was planned with
             com_xy = tick.reference_com_xy if tick.reference_com_xy is not None else support_centroid(self.cfg, self.feet, support)
         tg = IKTargets(
-            self.feet["left"].copy(), self.feet["right"].copy(), support=support, posture=Posture.from_array(tick.posture),
-            height_ref=tick.height_ref, heading=heading, hands=hands, pelvis_xy=pelvis_xy, com_constraint=com, com_xy=com_xy,
-            joint_reference=tick.reference_joints, pelvis_R=tick.reference_pelvis_R,
+            self.feet["left"].copy(),
+            self.feet["right"].copy(),
+            support=support,
+            posture=Posture.from_array(tick.posture),
+            height_ref=tick.height_ref,
+            heading=heading,
+            hands=hands,
+            pelvis_xy=pelvis_xy,
+            com_constraint=com,
+            com_xy=com_xy,
+            joint_reference=tick.reference_joints,
+            pelvis_R=tick.reference_pelvis_R,
         )
         res = self.ik.solve(tg, max_iterations=self.p.iterations, clamp_posture=False)
         for ev in tick.events:
@@ -239,9 +248,21 @@ class KinematicPlayback:
         fp = [res.residuals[f"{s}_foot"] for s in SIDES]
         hp = [res.residuals[f"{s}_hand"] for s in SIDES]
         rec = TickRecord(
-            tick.t, tick.mode, tick.task_index, tick.touchdown, res.q, tick.command.copy(), tick.phase.copy(),
-            max(r.position for r in fp), max(r.orientation for r in fp), max(r.position for r in hp), max(r.orientation for r in hp),
-            res.feasible, res.solve_time_s, res.iterations, {k: v.copy() for k, v in self.objects.items()},
+            tick.t,
+            tick.mode,
+            tick.task_index,
+            tick.touchdown,
+            res.q,
+            tick.command.copy(),
+            tick.phase.copy(),
+            max(r.position for r in fp),
+            max(r.orientation for r in fp),
+            max(r.position for r in hp),
+            max(r.orientation for r in hp),
+            res.feasible,
+            res.solve_time_s,
+            res.iterations,
+            {k: v.copy() for k, v in self.objects.items()},
             {s: self.ik.frame(f"{s}_hand") for s in SIDES},
         )
         return tick, rec

@@ -41,10 +41,7 @@ class CaseResult:
 
     def line(self) -> str:
         figs = " ".join(f"{k}={v:.4g}" for k, v in self.figures.items())
-        return (
-            f"{self.case:<22} fell={str(self.fell):<5} {figs}  | expert {self.expert_ms_mean:.2f} ms/tick "
-            f"(p95 {self.expert_ms_p95:.2f}, cpu {self.expert_cpu_ms_mean:.2f}), RTF {self.rtf:.1f}"
-        )
+        return f"{self.case:<22} fell={str(self.fell):<5} {figs}  | expert {self.expert_ms_mean:.2f} ms/tick (p95 {self.expert_ms_p95:.2f}, cpu {self.expert_cpu_ms_mean:.2f}), RTF {self.rtf:.1f}"
 
 
 #: The paper's Table I (real robot, LD-PPO): body-posture tracking MAE, height (cm), roll, pitch, yaw (deg).
@@ -272,7 +269,9 @@ def run_bench(cfg: RobotConfig | None = None, params: ExpertParams = ExpertParam
 
     b, werr = run_stairs(cfg, params, timestep=timestep)
     e3 = [td.e3d * 1e3 for td in b.r.touchdowns]
-    out.append(b.result("stairs_up_3x0.12_T1.4", {"touched": len(e3), "e3d_mm_max": float(np.max(e3)) if e3 else float("nan"), "tread_err_mm_max": 1e3 * float(np.max(werr)) if werr else float("nan")}))
+    out.append(
+        b.result("stairs_up_3x0.12_T1.4", {"touched": len(e3), "e3d_mm_max": float(np.max(e3)) if e3 else float("nan"), "tread_err_mm_max": 1e3 * float(np.max(werr)) if werr else float("nan")})
+    )
 
     secs = 4.0 if quick else 8.0
     for name, v in (("walk_0.4", (0.4, 0.0, 0.0)), ("walk_0.2_lat0.1", (0.2, 0.1, 0.0)), ("turn_0.5", (0.0, 0.0, 0.5)), ("walk_0.4_turn0.2", (0.4, 0.0, 0.2))):

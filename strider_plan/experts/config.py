@@ -41,8 +41,13 @@ class WbcParams:
 
     mu: float = 0.7  #: friction coefficient of the 4-sided pyramids (below the sim's 1.0)
     fz_min: float = 2.0  #: minimum normal force per contact point in contact (N)
-    pelvis_z_acc: tuple[float, float] = (-4.0, 4.0)  #: bounds of the pelvis-height task acceleration (m/s²): a fast-falling reference (reach cap at 1 m/s, kd 25) asked for 60–280 N of 343 N of total normal force during long step-down swings; the lateral CoM acceleration (∝ f_z) collapsed with it and the DCM ran off (stepping_stones, noisy seed 5)
-    com_z_acc_max_swing: float | None = None  #: while a foot swings, the stance contact forces may accelerate the CoM upward by at most this (m/s²; a hard bound on Σ f_z; None: free). Free, the QP lifts the whole body to raise a swing foot off a stretched rear leg (bullet_dodge, lift-off onto a 0.10–0.12 m stone: Σ f_z 770–900 N = 2.3–2.6 mg, the stance foot unloaded for 60 ms and slid 2–8 cm). Off: at 3.0, noisy seeds (20, reset noise ×1) bullet_dodge falls 20/20 → 15/20 but stepping_stones 9/20 → 14/20 (far bank 5 cm nearer in both); at 5.0 both worse
+    pelvis_z_acc: tuple[float, float] = (
+        -4.0,
+        4.0,
+    )  #: bounds of the pelvis-height task acceleration (m/s²): a fast-falling reference (reach cap at 1 m/s, kd 25) asked for 60–280 N of 343 N of total normal force during long step-down swings; the lateral CoM acceleration (∝ f_z) collapsed with it and the DCM ran off (stepping_stones, noisy seed 5)
+    com_z_acc_max_swing: float | None = (
+        None  #: while a foot swings, the stance contact forces may accelerate the CoM upward by at most this (m/s²; a hard bound on Σ f_z; None: free). Free, the QP lifts the whole body to raise a swing foot off a stretched rear leg (bullet_dodge, lift-off onto a 0.10–0.12 m stone: Σ f_z 770–900 N = 2.3–2.6 mg, the stance foot unloaded for 60 ms and slid 2–8 cm). Off: at 3.0, noisy seeds (20, reset noise ×1) bullet_dodge falls 20/20 → 15/20 but stepping_stones 9/20 → 14/20 (far bank 5 cm nearer in both); at 5.0 both worse
+    )
     pelvis_z_acc_swing_only: bool = True  #: bound it only while a foot swings (double support may crouch fast for a long next step)
     contact_kd: float = 20.0  #: contact constraint J q̈ + J̇ q̇ = -contact_kd J q̇ (1/s), removes drift
     torque_margin: float = 0.95  #: fraction of the URDF effort the QP may use
@@ -92,7 +97,9 @@ class GaitParams:
     adapt_until: float = 0.7  #: walking footholds follow the DCM error until this swing progress
     walk_ds_recursion: bool = False  #: walking double support: exact recursion (else the anchored Hermite)
     adapt_gain: float = 1.0  #: weight of the projected DCM error (only with adapt_predict_steps = 0)
-    adapt_predict_steps: int = 8  #: sub-steps of the LIPM prediction of the touch-down DCM error under the clipped ankle law (0: the plain projection (ξ − ξ_ref) e^{ω t_rem}, which double-counts what the ankle removes)
+    adapt_predict_steps: int = (
+        8  #: sub-steps of the LIPM prediction of the touch-down DCM error under the clipped ankle law (0: the plain projection (ξ − ξ_ref) e^{ω t_rem}, which double-counts what the ankle removes)
+    )
     cop_margin: float = 0.015  #: ZMP beyond the sole less this margin (m) triggers step adaptation
     adapt_timing: bool = False  #: walking: also adapt the touch-down time when the step limits cut the foothold move
     adapt_timing_tol: float = 0.1  #: ... when less than (1 − this) of the wanted move gets through
@@ -115,9 +122,14 @@ class GaitParams:
     max_lift_delay: float = 0.3  #: step mode: the longest the lift-off gate holds a swing past its phase (s); 0 = gate off. On (with lift_gate_max_stride): stairs_box no longer falls after the reach-stance steps (8.48 s -> 21.9 s; the DCM lagged 8 cm behind a 0.33 m wide stance transfer and ended behind the heels); applied to every stride it made the deterministic bullet_dodge fall (11.5 s) and the bench 0.12 m step down; noisy stones / bullet_dodge 4 seeds: same falls with and without (3/4, 4/4 at planner 42bd593)
     lift_gate_max_stride: float = 0.35  #: step mode: only swings moving the foot at most this far (m) wait at the gate
     lift_stance_load: float = 0.6  #: step mode: the stance sole must carry this fraction of the weight to lift
-    lift_dcm_tol: tuple[float, float] = (0.04, 0.015)  #: step mode: |ξ − ξ_ref| (forward, lateral in the stance-foot frame, m) allowed at lift-off: the lateral ankle authority is ±2 cm, so a lateral error e at lift-off lands as ~e·e^{ωT} ≈ 5e
+    lift_dcm_tol: tuple[float, float] = (
+        0.04,
+        0.015,
+    )  #: step mode: |ξ − ξ_ref| (forward, lateral in the stance-foot frame, m) allowed at lift-off: the lateral ankle authority is ±2 cm, so a lateral error e at lift-off lands as ~e·e^{ωT} ≈ 5e
     latest_touchdown: float = 1.0  #: step mode: a swing delayed by the gate ends by this phase (1.0: it keeps its full duration unless lifted after φ = 0.6, and lands by the next step's start). At 0.85 a swing held the full max_lift_delay in a 1.0 s step had 0.1 s left to the nominal touch-down, under min_swing_time: the step was skipped (stepping_stones, deterministic, the last shuffle; planning it at 0.25 s made that run fall). Noisy seeds (20, ×1; leg_posture_kd_step 35) fall, bullet_dodge / stepping_stones / stairs_box: 2, 2, 1 with 1.0 and 2, 2, 1 with 0.85, with every commanded step touched at 1.0
-    ds_time_factor: float | None = 1.3  #: step mode: the Hermite double support lasts at least this × the shortest time the soles' CoP range allows (per axis of the next stance foot's frame, the LIPM with the CoP held at the far edge of both soles), and the lift-off gate holds the swing until it ends (within max_lift_delay, strides of any length); None: it ends at the nominal lift-off. The closing step on the far bank (rear foot beside the front one from a 0.3 m stagger) asked ξ to cross 0.14 m sideways in 0.3 s with the CoP range 3.5 cm beyond it: it stalled, the gate lifted with a 0.1 m error and the robot fell. Falls in 80 noisy seeds (×1.0, 0–79), bullet_dodge / stepping_stones: None 11 / 3, 1.3: 7 / 3 (no seed that passed fell; stairs_box 0/40 both); 1.6 kept the deterministic runs, 2.0 made them fall
+    ds_time_factor: float | None = (
+        1.3  #: step mode: the Hermite double support lasts at least this × the shortest time the soles' CoP range allows (per axis of the next stance foot's frame, the LIPM with the CoP held at the far edge of both soles), and the lift-off gate holds the swing until it ends (within max_lift_delay, strides of any length); None: it ends at the nominal lift-off. The closing step on the far bank (rear foot beside the front one from a 0.3 m stagger) asked ξ to cross 0.14 m sideways in 0.3 s with the CoP range 3.5 cm beyond it: it stalled, the gate lifted with a 0.1 m error and the robot fell. Falls in 80 noisy seeds (×1.0, 0–79), bullet_dodge / stepping_stones: None 11 / 3, 1.3: 7 / 3 (no seed that passed fell; stairs_box 0/40 both); 1.6 kept the deterministic runs, 2.0 made them fall
+    )
     ds_cop_margin: float = 0.01  #: ... the soles' CoP extent is taken this far inside their edges (m)
     settle_time: float = 0.4  #: double support to the feet's middle when no step follows (s)
     apex_min: float = 0.05  #: swing apex above the higher of start/target (walking) (m)

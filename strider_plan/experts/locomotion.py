@@ -124,9 +124,7 @@ class LocomotionExpert:
         self.q_nominal = cfg.q0_vector.copy()
         self.arm_target: np.ndarray | None = None  #: set by the upper expert (cfg.upper_joints order)
         self.hand_tasks: list[Task] = []  #: extra tasks the upper expert adds each tick
-        self._sole_geoms = {
-            s: [g for g in range(model.ngeom) if model.geom(g).name.startswith(f"{s}_sole")] for s in SIDES
-        }
+        self._sole_geoms = {s: [g for g in range(model.ngeom) if model.geom(g).name.startswith(f"{s}_sole")] for s in SIDES}
         self._geom_side = np.full(model.ngeom, -1)  #: index in SIDES of each sole geom, -1 elsewhere
         for k, s in enumerate(SIDES):
             self._geom_side[self._sole_geoms[s]] = k
@@ -174,7 +172,9 @@ class LocomotionExpert:
         self.debug: ExpertDebug | None = None
         self.qp_failures = 0  #: ticks whose QP failed (the posture was held instead)
         self.holding: tuple[str, ...] = ()  #: hands holding a carried object (set by the caller each tick)
-        self.payload_mass: float | None = None  #: known mass (kg) of the held object (privileged; set by the caller): modelled at the holding hands in the QP's dynamics instead of the estimated vertical load
+        self.payload_mass: float | None = (
+            None  #: known mass (kg) of the held object (privileged; set by the caller): modelled at the holding hands in the QP's dynamics instead of the estimated vertical load
+        )
         self.f_ext = np.zeros(3)  #: low-passed external force estimate on the robot (N, world)
         self._load_prev: tuple[float, np.ndarray] | None = None
 

@@ -34,7 +34,6 @@ from .trace import record as trace_row
 __all__ = ["LowerExpertPolicy", "UpperExpertPolicy", "make_policy", "state_to_mj", "StateMap", "ArmIKParams", "LIVE", "TickCounter"]
 
 
-
 @dataclass
 class TickCounter:
     """Process time spent in one expert policy's ``act`` and its number of calls."""

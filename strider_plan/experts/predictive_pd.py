@@ -12,8 +12,6 @@ import numpy as np
 __all__ = ["predictive_pd_target"]
 
 
-def predictive_pd_target(
-    q: np.ndarray, qd: np.ndarray, qdd: np.ndarray, tau: np.ndarray, kp: np.ndarray, kd: np.ndarray, dt: float
-) -> np.ndarray:
+def predictive_pd_target(q: np.ndarray, qd: np.ndarray, qdd: np.ndarray, tau: np.ndarray, kp: np.ndarray, kd: np.ndarray, dt: float) -> np.ndarray:
     """Position target (same joint order as the inputs) for a hold of ``dt`` seconds."""
     return q + qd * dt / 2.0 + qdd * dt**2 / 6.0 + (tau + kd * (qd + qdd * dt / 2.0)) / kp

@@ -94,9 +94,7 @@ class Rollout:
             side = swing_before.plan.side
             f = self.expert.feet[side]
             pl = swing_before.plan
-            self.touchdowns.append(
-                Touchdown(side, self.data.time, np.array([*f.pos, f.yaw]), np.array([*pl.target, pl.target_yaw]))
-            )
+            self.touchdowns.append(Touchdown(side, self.data.time, np.array([*f.pos, f.yaw]), np.array([*pl.target, pl.target_yaw])))
         self.data.ctrl[self.act_ids] = q_t
         for _ in range(self.substeps):
             if self._push is not None:

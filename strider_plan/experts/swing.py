@@ -66,9 +66,7 @@ class SwingPlan:
         return SwingRef(pos, vel, acc, self.start_yaw + wh * dyaw, dwh * rh * dyaw)
 
 
-def riser_window_start(
-    z_start: float, z_target: float, clearance: float, distance: float, gap: float, z_clear: float, horizontal_end: float, s_max: float, samples: int = 101
-) -> float:
+def riser_window_start(z_start: float, z_target: float, clearance: float, distance: float, gap: float, z_clear: float, horizontal_end: float, s_max: float, samples: int = 101) -> float:
     """Earliest start s0 of the horizontal window [s0, horizontal_end] such that the foot has moved
     forward at most ``gap`` (of ``distance``) until its eq. 11 height reaches ``z_clear``: the toe stays
     short of a riser ``gap`` ahead of it until the sole is above the riser's top. ``s_max`` if none."""

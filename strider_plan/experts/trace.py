@@ -35,9 +35,14 @@ def _r(v, nd: int = 3) -> list[float]:
 def record(expert, t: float, phase: np.ndarray, command: np.ndarray, sole_force: dict[str, float]) -> dict:
     """One tick's row from a :class:`~strider_plan.experts.locomotion.LocomotionExpert` right after
     its ``act_state``."""
-    row: dict = {"t": round(float(t), 3), "phase": _r(phase), "h": round(float(command[3]), 3), "torso_rpy": _r(command[4:7]),
-                 "sole_fz": [round(float(sole_force[s]), 1) for s in SIDES],
-                 "feet": {s: _r([*expert.feet[s].pos, expert.feet[s].yaw]) for s in SIDES} if expert.feet else None}
+    row: dict = {
+        "t": round(float(t), 3),
+        "phase": _r(phase),
+        "h": round(float(command[3]), 3),
+        "torso_rpy": _r(command[4:7]),
+        "sole_fz": [round(float(sole_force[s]), 1) for s in SIDES],
+        "feet": {s: _r([*expert.feet[s].pos, expert.feet[s].yaw]) for s in SIDES} if expert.feet else None,
+    }
     sw = expert.swing
     if sw is not None:
         row["swing"] = {"side": sw.plan.side, "s": round(float(sw.progress(t)), 3), "target": _r(sw.plan.target)}
@@ -48,13 +53,23 @@ def record(expert, t: float, phase: np.ndarray, command: np.ndarray, sole_force:
     F = np.asarray(sol.forces).reshape(-1, 3)
     pts = expert.qp.support_points_world()
     fz = F[:, 2]
-    row.update(mode=d.mode, xi=_r(d.xi[:2]), xi_ref=_r(d.xi_ref[:2]), p_ref=_r(d.p_ref[:2]), p_cmd=_r(d.p_cmd[:2]), com=_r(d.com[:3]),
-               a_des=_r(d.a_com_des[:2], 2), a_qp=_r(F[:, :2].sum(0) / expert.qp.mass, 2),
-               qp_fz=[round(float(x), 1) for x in np.asarray(sol.forces)[:, :, 2].sum(axis=1)],
-               qdd_base=_r(sol.qdd[:6], 2),
-               comv=_r(d.comv), a_plan=_r(F.sum(0) / expert.qp.mass - np.array([0.0, 0.0, 9.81])),
-               qd_arms=_r(expert.qp.qd[expert.idx_arms]), qdd_arms=_r(sol.qdd[expert.qp.dof[expert.idx_arms]], 2),
-               tau_limit=[expert.cfg.joints[k] for k in np.flatnonzero(np.abs(sol.tau) >= 0.98 * expert.qp.tau_max)])
+    row.update(
+        mode=d.mode,
+        xi=_r(d.xi[:2]),
+        xi_ref=_r(d.xi_ref[:2]),
+        p_ref=_r(d.p_ref[:2]),
+        p_cmd=_r(d.p_cmd[:2]),
+        com=_r(d.com[:3]),
+        a_des=_r(d.a_com_des[:2], 2),
+        a_qp=_r(F[:, :2].sum(0) / expert.qp.mass, 2),
+        qp_fz=[round(float(x), 1) for x in np.asarray(sol.forces)[:, :, 2].sum(axis=1)],
+        qdd_base=_r(sol.qdd[:6], 2),
+        comv=_r(d.comv),
+        a_plan=_r(F.sum(0) / expert.qp.mass - np.array([0.0, 0.0, 9.81])),
+        qd_arms=_r(expert.qp.qd[expert.idx_arms]),
+        qdd_arms=_r(sol.qdd[expert.qp.dof[expert.idx_arms]], 2),
+        tau_limit=[expert.cfg.joints[k] for k in np.flatnonzero(np.abs(sol.tau) >= 0.98 * expert.qp.tau_max)],
+    )
     if fz.sum() > 1.0:
         row["qp_cop"] = _r((pts[:, :2] * fz[:, None]).sum(0) / fz.sum())
     return row
@@ -64,14 +79,15 @@ def format_rows(rows: list[dict], t0: float = 0.0, t1: float = float("inf"), eve
     """The rows with t0 ≤ t ≤ t1 (every ``every``-th), one line each: t, phases, sole forces, QP
     normal forces, swing, ξ − ξ_ref, ξ, p_cmd, QP CoP, commanded / QP CoM acceleration."""
     out = []
-    sel = [r for r in rows if t0 <= r["t"] <= t1][::max(1, every)]
+    sel = [r for r in rows if t0 <= r["t"] <= t1][:: max(1, every)]
     for r in sel:
         dxi = _r(np.subtract(r["xi"], r["xi_ref"])) if "xi" in r else None
         sw = r.get("swing")
         sws = f"{sw['side'][0]} s={sw['s']:.2f}" if sw else "-"
-        out.append(f"{r['t']:7.2f} ph={r['phase']} fz={r['sole_fz']} qp_fz={r.get('qp_fz')} swing={sws} dxi={dxi} xi={r.get('xi')} "
-                   f"p_cmd={r.get('p_cmd')} cop={r.get('qp_cop')} a_des={r.get('a_des')} a_qp={r.get('a_qp')}"
-                   + (f" tau_limit={r['tau_limit']}" if r.get("tau_limit") else ""))
+        out.append(
+            f"{r['t']:7.2f} ph={r['phase']} fz={r['sole_fz']} qp_fz={r.get('qp_fz')} swing={sws} dxi={dxi} xi={r.get('xi')} "
+            f"p_cmd={r.get('p_cmd')} cop={r.get('qp_cop')} a_des={r.get('a_des')} a_qp={r.get('a_qp')}" + (f" tau_limit={r['tau_limit']}" if r.get("tau_limit") else "")
+        )
     return "\n".join(out)
 
 
@@ -96,7 +112,10 @@ def fidelity(rows: list[dict]) -> dict[str, dict[str, float]]:
             out[names[k] if names else f"arm_{k}"] = {
                 "corr": float(np.corrcoef(x, y)[0, 1]) if sx > 0.0 and sy > 0.0 else float("nan"),
                 "gain": float(x @ y / (x @ x)) if x @ x > 0.0 else float("nan"),
-                "rms_plan": sx, "rms_real": sy, "ticks": int(ok.sum())}
+                "rms_plan": sx,
+                "rms_real": sy,
+                "ticks": int(ok.sum()),
+            }
     return out
 
 

@@ -125,10 +125,21 @@ def bench_filter(n: int = 1_000_000, n_baseline: int = 20_000, seed: int = 0, sc
     else:
         from ..scenario import parse_scenario
 
-        scen = parse_scenario({"name": "bench", "terrain": {"resolution": 0.02, "size": [8, 3], "origin": [-1, -1.5], "features": [
-            {"type": "stairs", "start": [0.5, 0.0], "width": 1.2, "steps": 4, "tread": 0.3, "riser": 0.12},
-            {"type": "slope", "start": [2.0, 0.0], "length": 2.0, "width": 1.2, "angle_deg": 12},
-            {"type": "rough", "min": [4.2, -1.2], "max": [6.8, 1.2], "amplitude": 0.03, "seed": 1}]}})
+        scen = parse_scenario(
+            {
+                "name": "bench",
+                "terrain": {
+                    "resolution": 0.02,
+                    "size": [8, 3],
+                    "origin": [-1, -1.5],
+                    "features": [
+                        {"type": "stairs", "start": [0.5, 0.0], "width": 1.2, "steps": 4, "tread": 0.3, "riser": 0.12},
+                        {"type": "slope", "start": [2.0, 0.0], "length": 2.0, "width": 1.2, "angle_deg": 12},
+                        {"type": "rough", "min": [4.2, -1.2], "max": [6.8, 1.2], "amplitude": 0.03, "seed": 1},
+                    ],
+                },
+            }
+        )
         hm = Terrain.from_scenario(scen).heightmap()
     filt = FootholdFilter(hm, FilterParams.from_robot(load_robot_config(scen.robot)))
     rng = np.random.default_rng(seed)
@@ -147,8 +158,15 @@ def bench_filter(n: int = 1_000_000, n_baseline: int = 20_000, seed: int = 0, sc
         agree += evaluate_one(hm, filt.params, x[i], y[i], yaw[i], syaw[i], sh[i])["accepted"] == bool(res.accepted[i])
     base = time.perf_counter() - t0
     fast, slow = n / best, n_baseline / base
-    return {"candidates_per_s": fast, "baseline_candidates_per_s": slow, "ratio": fast / slow, "candidates": n,
-            "baseline_candidates": n_baseline, "agreement": agree / n_baseline, "accepted_fraction": float(res.accepted.mean())}
+    return {
+        "candidates_per_s": fast,
+        "baseline_candidates_per_s": slow,
+        "ratio": fast / slow,
+        "candidates": n,
+        "baseline_candidates": n_baseline,
+        "agreement": agree / n_baseline,
+        "accepted_fraction": float(res.accepted.mean()),
+    }
 
 
 def _bench_filter(args: argparse.Namespace) -> int:

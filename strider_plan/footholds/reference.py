@@ -37,11 +37,7 @@ def evaluate_one(hm: HeightMap, p: FilterParams, x: float, y: float, yaw_rel: fl
     if any(math.isnan(v) for v in flat):
         return {"accepted": False, "c1": False, "c2": False, "c3": False, "z": math.nan}
     c1 = max(flat) - min(flat) <= p.eps
-    c2 = all(
-        abs(h[i + 1][kk + 1] - h[i + 1][kk] - h[i][kk + 1] + h[i][kk]) <= p.eps
-        for i in range(n - 1)
-        for kk in range(n - 1)
-    )
+    c2 = all(abs(h[i + 1][kk + 1] - h[i + 1][kk] - h[i][kk + 1] + h[i][kk]) <= p.eps for i in range(n - 1) for kk in range(n - 1))
     if p.c2 == "planar":
         for kk in range(n):  # along x: ends at −a and b
             for i in range(1, n - 1):

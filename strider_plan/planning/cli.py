@@ -59,8 +59,7 @@ def register(commands: argparse._SubParsersAction, bench: argparse._SubParsersAc
     p = commands.add_parser("plan", help="footstep plan of a scenario's footsteps task(s) or to --goal (exit 1 unless all solved)")
     p.add_argument("scenario")
     p.add_argument("--goal", nargs=3, type=float, metavar=("X", "Y", "YAW"), help="pelvis goal pose (default: the scenario's tasks)")
-    p.add_argument("--planner", choices=PLANNER_NAMES, default="rrtconnect", action=_Given,
-                   help="OMPL body path + step search, or the A* footstep lattice (default rrtconnect)")
+    p.add_argument("--planner", choices=PLANNER_NAMES, default="rrtconnect", action=_Given, help="OMPL body path + step search, or the A* footstep lattice (default rrtconnect)")
     p.add_argument("--time-limit", type=float, default=2.0, help="seconds per plan (default 2)")
     p.add_argument("--json", help="write the plan (a list for several tasks) as JSON here")
     p.add_argument("--png", help="write a top view of terrain, body path and footholds here")

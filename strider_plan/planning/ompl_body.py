@@ -75,9 +75,15 @@ class BodyPlanParams:
     simplify: str = "rope"
 
 
-def plan_body_path(tm: TerrainModel, start: tuple[float, float, float], goal: tuple[float, float, float],
-                   planner: str = "rrtconnect", params: BodyPlanParams = BodyPlanParams(),
-                   clock: Callable[[], float] = time.perf_counter, region: np.ndarray | None = None) -> tuple[BodyPath | None, str]:
+def plan_body_path(
+    tm: TerrainModel,
+    start: tuple[float, float, float],
+    goal: tuple[float, float, float],
+    planner: str = "rrtconnect",
+    params: BodyPlanParams = BodyPlanParams(),
+    clock: Callable[[], float] = time.perf_counter,
+    region: np.ndarray | None = None,
+) -> tuple[BodyPath | None, str]:
     """A valid SE(2) pelvis path from `start` to `goal` (x, y, yaw), or (None, why). With
     `region` (a block mask, `TerrainModel.region`) the pelvis also stays over it."""
     from ompl import base as ob

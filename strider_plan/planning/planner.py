@@ -135,14 +135,14 @@ class FootstepPlanner:
             f = st.foot(side)
             res = self.checker.filter.evaluate(f.x, f.y, 0.0, f.yaw, f.z)
             if not (res.c1 | res.c2):
-                raise GoalError(f"goal {side} foothold ({f.x:.3f}, {f.y:.3f}) is not steppable (fails C1 and C2: "
-                                f"inside an obstacle, on an edge or too rough)")
+                raise GoalError(f"goal {side} foothold ({f.x:.3f}, {f.y:.3f}) is not steppable (fails C1 and C2: inside an obstacle, on an edge or too rough)")
         return st
 
     # ------------------------------------------------------------------ planning
 
-    def plan(self, start: Stance | Pose2, goal: Pose2 | None = None, *, waypoints: Sequence[Waypoint] = (),
-             first_side: Side | None = None, planner: str | None = None, time_limit: float | None = None) -> FootstepPlan:
+    def plan(
+        self, start: Stance | Pose2, goal: Pose2 | None = None, *, waypoints: Sequence[Waypoint] = (), first_side: Side | None = None, planner: str | None = None, time_limit: float | None = None
+    ) -> FootstepPlan:
         """Plan from `start` (a stance, or a pelvis pose → nominal stance) through the explicit
         `waypoints` (in order) to the nominal stance at pelvis pose `goal` (omit to end at the
         last waypoint). `first_side` forces the first swing foot (default: whichever is better)."""
@@ -167,8 +167,9 @@ class FootstepPlanner:
                 return FootstepPlan(stance, [], "no_plan", time.perf_counter() - t0, p.planner, rej, f"waypoint {k}: {e}")
             res = self.checker.filter.evaluate(foot.x, foot.y, 0.0, foot.yaw, foot.z)
             if not (res.c1 | res.c2):
-                return FootstepPlan(stance, [], "no_plan", time.perf_counter() - t0, p.planner, rej,
-                                    f"waypoint {k} ({w.side} at {w.x:.3f}, {w.y:.3f}) is not steppable: the sole does not fit (fails C1 and C2)")
+                return FootstepPlan(
+                    stance, [], "no_plan", time.perf_counter() - t0, p.planner, rej, f"waypoint {k} ({w.side} at {w.x:.3f}, {w.y:.3f}) is not steppable: the sole does not fit (fails C1 and C2)"
+                )
             w2 = side_sign(w.side) * 0.5 * self.model.nominal_width
             body = (w.x + w2 * np.sin(w.yaw), w.y - w2 * np.cos(w.yaw), w.yaw)
             segments.append((GoalSpec({w.side: foot}), body))
@@ -180,13 +181,11 @@ class FootstepPlanner:
         for k, (spec, body_goal) in enumerate(segments):
             why = self._certify(stance, spec)
             if why:
-                return FootstepPlan(self._start_of(start, stance, steps), steps, "no_plan", time.perf_counter() - t0, p.planner, rej,
-                                    f"segment {k}: {why}")
+                return FootstepPlan(self._start_of(start, stance, steps), steps, "no_plan", time.perf_counter() - t0, p.planner, rej, f"segment {k}: {why}")
             res, msg = self._segment(stance, spec, body_goal, sides, p, deadline, rej, clock)
             messages.append(msg)
             if res.status != "solved":
-                return FootstepPlan(self._start_of(start, stance, steps), steps, res.status, time.perf_counter() - t0, p.planner, rej,
-                                    f"segment {k}: {res.message}; {msg}")
+                return FootstepPlan(self._start_of(start, stance, steps), steps, res.status, time.perf_counter() - t0, p.planner, rej, f"segment {k}: {res.message}; {msg}")
             feet_z = {sd: stance.foot(sd).z for sd in ("left", "right")}
             for side, placed, st, h in res.nodes:
                 steps.append(self._step(side, placed, st, h, float(placed[2]) - feet_z[side]))
@@ -197,8 +196,9 @@ class FootstepPlanner:
         plan = FootstepPlan(self._start_of(start, stance, steps), steps, "solved", time.perf_counter() - t0, p.planner, rej, "; ".join(messages))
         return plan
 
-    def replan(self, stance: Stance, goal: Pose2 | None = None, *, next_side: Side | None = None,
-               waypoints: Sequence[Waypoint] = (), planner: str | None = None, time_limit: float | None = None) -> FootstepPlan:
+    def replan(
+        self, stance: Stance, goal: Pose2 | None = None, *, next_side: Side | None = None, waypoints: Sequence[Waypoint] = (), planner: str | None = None, time_limit: float | None = None
+    ) -> FootstepPlan:
         """Plan again from the robot's current stance (measured footholds) mid-course; the terrain
         model is reused, so this costs one query. `next_side` fixes the foot that swings first
         (the one not bearing weight); by default either."""
@@ -221,15 +221,14 @@ class FootstepPlanner:
                     return f"the goal's {sa} foothold fails {'/'.join(r.reason_names())} against the other goal foot"
         for side, f in feet:
             if not self.terrain.connected(starts, (f.x, f.y, f.z), with_c3=False):
-                return (f"no steppable route reaches the {side} goal foothold ({f.x:.2f}, {f.y:.2f}): "
-                        "a gap or unsteppable region wider than a step separates it from the start")
+                return f"no steppable route reaches the {side} goal foothold ({f.x:.2f}, {f.y:.2f}): a gap or unsteppable region wider than a step separates it from the start"
             if not self.terrain.connected(starts, (f.x, f.y, f.z), with_c3=True):
-                return (f"every route to the {side} goal foothold ({f.x:.2f}, {f.y:.2f}) needs a height change "
-                        f"above z_max = {self.checker.filter.params.z_max} m (C3)")
+                return f"every route to the {side} goal foothold ({f.x:.2f}, {f.y:.2f}) needs a height change above z_max = {self.checker.filter.params.z_max} m (C3)"
         return ""
 
-    def _segment(self, stance: Stance, spec: GoalSpec, body_goal: Pose2, sides: tuple[Side, ...], p: PlannerParams,
-                 deadline: float, rej: dict[str, int], clock: Callable[[], float]) -> tuple[SearchResult, str]:
+    def _segment(
+        self, stance: Stance, spec: GoalSpec, body_goal: Pose2, sides: tuple[Side, ...], p: PlannerParams, deadline: float, rej: dict[str, int], clock: Callable[[], float]
+    ) -> tuple[SearchResult, str]:
         sp = p.search
         lattice_h = astar_heuristic(spec, self.model, sp, height=self.hm.lookup)
         if p.planner == "astar":
@@ -237,14 +236,12 @@ class FootstepPlanner:
             return res, f"A* footstep lattice ({res.expansions} expansions)"
         body_start = _body_of(stance)
         region = self.terrain.region([(f.x, f.y, f.z) for f in (stance.left, stance.right)])
-        path, msg = plan_body_path(self.terrain, body_start, body_goal, p.planner,
-                                   replace(p.body, time_budget=min(p.body.time_budget, max(0.0, deadline - clock()))), clock, region)
+        path, msg = plan_body_path(self.terrain, body_start, body_goal, p.planner, replace(p.body, time_budget=min(p.body.time_budget, max(0.0, deadline - clock()))), clock, region)
         if path is not None:
             self.body_paths.append(path)
             now = clock()
             guided_deadline = now + p.guided_share * max(0.0, deadline - now)
-            res = footstep_search(self.checker, stance, spec, guided_heuristic(path, spec, self.model, sp), sp, guided_deadline, sides,
-                                  corridor=True, rejections=rej, clock=clock)
+            res = footstep_search(self.checker, stance, spec, guided_heuristic(path, spec, self.model, sp), sp, guided_deadline, sides, corridor=True, rejections=rej, clock=clock)
             if res.status == "solved":
                 return res, f"{msg}; steps laid along it ({res.expansions} expansions)"
             msg = f"{msg}; steps could not be laid in its corridor ({res.message})"
@@ -254,8 +251,7 @@ class FootstepPlanner:
     def _step(self, side: str, placed: np.ndarray, stance: np.ndarray, h: float, swing_rise: float) -> Step:
         x, y, z, yaw = (float(v) for v in placed)
         rel = world_to_frame_xy(np.array([x, y]), stance[:2], stance[3])
-        return Step(side, x, y, z, yaw, StanceRelative(float(rel[0]), float(rel[1]), z - float(stance[2]), float(relative_yaw(yaw, stance[3]))),
-                    float(h), self.model.duration(swing_rise))  # type: ignore[arg-type]
+        return Step(side, x, y, z, yaw, StanceRelative(float(rel[0]), float(rel[1]), z - float(stance[2]), float(relative_yaw(yaw, stance[3]))), float(h), self.model.duration(swing_rise))  # type: ignore[arg-type]
 
 
 def _body_of(stance: Stance) -> Pose2:
@@ -273,8 +269,7 @@ def verify_plan(plan: FootstepPlan, checker: StepChecker) -> list[str]:
     for i, st in enumerate(plan.steps):
         other = "right" if st.side == "left" else "left"
         s, f = feet[other], feet[st.side]
-        chk = checker.check(np.array([s.x, s.y, s.z, s.yaw]), np.array([f.x, f.y, f.z, f.yaw]), side_sign(st.side),
-                            np.array([st.x]), np.array([st.y]), np.array([st.yaw]))
+        chk = checker.check(np.array([s.x, s.y, s.z, s.yaw]), np.array([f.x, f.y, f.z, f.yaw]), side_sign(st.side), np.array([st.x]), np.array([st.y]), np.array([st.yaw]))
         if not chk.accepted[0]:
             problems.append(f"step {i} ({st.side} to {st.x:.3f}, {st.y:.3f}): {', '.join(reason_names(int(chk.reasons[0])))}")
         elif abs(float(chk.z[0]) - st.z) > 1e-9:

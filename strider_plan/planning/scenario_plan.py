@@ -11,8 +11,9 @@ from .planner import FootstepPlanner, Waypoint
 from .search import BodyPath
 
 
-def plan_scenario(planner: FootstepPlanner, scen: Scenario, goal: tuple[float, float, float] | None = None,
-                  planner_name: str | None = None, time_limit: float | None = None) -> tuple[list[FootstepPlan], list[BodyPath]]:
+def plan_scenario(
+    planner: FootstepPlanner, scen: Scenario, goal: tuple[float, float, float] | None = None, planner_name: str | None = None, time_limit: float | None = None
+) -> tuple[list[FootstepPlan], list[BodyPath]]:
     """Plans (and the OMPL body paths they follow) for the scenario's `footsteps` tasks (or one plan from `start` to `goal`).
 
     Between tasks the stance carries over: a plan ends where its last step put the feet; a `walk`
@@ -40,8 +41,7 @@ def plan_scenario(planner: FootstepPlanner, scen: Scenario, goal: tuple[float, f
     return plans, paths
 
 
-def render_plan(planner: FootstepPlanner, plans: Sequence[FootstepPlan], out: Path, title: str = "",
-                body_paths: Sequence[BodyPath] = (), goal: tuple[float, float, float] | None = None) -> Path:
+def render_plan(planner: FootstepPlanner, plans: Sequence[FootstepPlan], out: Path, title: str = "", body_paths: Sequence[BodyPath] = (), goal: tuple[float, float, float] | None = None) -> Path:
     """Top view: terrain, body path(s), start stance and footholds coloured by side, numbered."""
     from ..viz.topview import draw_heightmap, figure_for, foot_outline, save
 
@@ -83,9 +83,7 @@ def format_plan(p: FootstepPlan) -> str:
         lines.append(f"  {p.message}")
     for i, s in enumerate(p.steps):
         r = s.stance_relative
-        lines.append(f"  {i + 1:3d} {s.side:5s} x={s.x:+.3f} y={s.y:+.3f} z={s.z:+.3f} yaw={s.yaw:+.2f}  "
-                     f"rel=({r.x:+.3f}, {r.y:+.3f}, {r.z:+.3f}, {r.yaw:+.2f})  h={s.swing_height:.3f}")
+        lines.append(f"  {i + 1:3d} {s.side:5s} x={s.x:+.3f} y={s.y:+.3f} z={s.z:+.3f} yaw={s.yaw:+.2f}  rel=({r.x:+.3f}, {r.y:+.3f}, {r.z:+.3f}, {r.yaw:+.2f})  h={s.swing_height:.3f}")
     nz = {k: v for k, v in p.rejections.items() if v}
     lines.append("  rejections: " + (", ".join(f"{k} {v}" for k, v in nz.items()) if nz else "none"))
     return "\n".join(lines)
-

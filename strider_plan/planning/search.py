@@ -198,15 +198,25 @@ def long_cost(dx: np.ndarray | float, model: object, params: SearchParams) -> np
 def _pre_cost(dx: np.ndarray | float, dy_side: np.ndarray | float, dyaw: np.ndarray | float, model: object, params: SearchParams) -> np.ndarray:
     """The part of `step_cost` known before the filter runs (everything but the height change),
     from stance-frame offsets (`dy_side` toward the swing side)."""
-    return (params.w_step + params.w_yaw * np.abs(dyaw) + params.w_width * np.abs(dy_side - model.nominal_width)  # type: ignore[attr-defined]
-            + params.w_backward * np.maximum(0.0, -np.asarray(dx)) + long_cost(dx, model, params))
+    return (
+        params.w_step
+        + params.w_yaw * np.abs(dyaw)
+        + params.w_width * np.abs(dy_side - model.nominal_width)  # type: ignore[attr-defined]
+        + params.w_backward * np.maximum(0.0, -np.asarray(dx))
+        + long_cost(dx, model, params)
+    )
 
 
 def step_cost(chk: object, sign: float, model: object, params: SearchParams) -> np.ndarray:
     """Cost of each candidate step (vector), from its stance-frame offsets."""
-    return (params.w_step + params.w_height * np.abs(nan_to_zero(chk.dz)) + params.w_yaw * np.abs(chk.dyaw)  # type: ignore[attr-defined]
-            + params.w_width * np.abs(sign * chk.dy - model.nominal_width)  # type: ignore[attr-defined]
-            + params.w_backward * np.maximum(0.0, -chk.dx) + long_cost(chk.dx, model, params))  # type: ignore[attr-defined]
+    return (
+        params.w_step
+        + params.w_height * np.abs(nan_to_zero(chk.dz))
+        + params.w_yaw * np.abs(chk.dyaw)  # type: ignore[attr-defined]
+        + params.w_width * np.abs(sign * chk.dy - model.nominal_width)  # type: ignore[attr-defined]
+        + params.w_backward * np.maximum(0.0, -chk.dx)
+        + long_cost(chk.dx, model, params)
+    )  # type: ignore[attr-defined]
 
 
 def footstep_search(
@@ -287,7 +297,7 @@ def footstep_search(
             f_est = f_est + toe_all
         order = np.argsort(f_est, kind="stable")
         order = order[np.isfinite(f_est[order])]
-        if x.size > n_lat and n_lat in order[params.eval_chunk:]:
+        if x.size > n_lat and n_lat in order[params.eval_chunk :]:
             order = np.concatenate([[n_lat], order[order != n_lat]])
         # The step model's reach test needs only the target's map height (`StepChecker.reach_screen`:
         # exactly `check`'s verdict), so candidates out of reach never reach the filter; they are
@@ -299,7 +309,7 @@ def footstep_search(
         n_got = 0
         c0, chunk = 0, params.eval_chunk
         while c0 < order.size:  # chunks double, so a node whose candidates mostly fail costs few filter calls
-            sub = order[c0:c0 + chunk]
+            sub = order[c0 : c0 + chunk]
             c0, chunk = c0 + chunk, 2 * chunk
             chk = checker.check(stance, swing_from, sign, x[sub], y[sub], yaw[sub], with_swing=False, screened=True)
             _count(rej, chk.reasons)
@@ -354,8 +364,7 @@ def footstep_search(
                 return _reconstruct(nodes, len(nodes) - 1, rej, expansions)
             # The exact goal foothold has a key of its own: in a shared grid cell a lattice foot
             # a millimetre off the goal would otherwise prune it, and the goal could never hold.
-            key = ((side, "goal") if i == n_lat else
-                   (side, *cells[k]))
+            key = (side, "goal") if i == n_lat else (side, *cells[k])
             if best_g.get(key, np.inf) <= g:
                 continue
             best_g[key] = g
@@ -404,8 +413,7 @@ def heading_cost(dyaw: np.ndarray, params: SearchParams) -> np.ndarray:
     return params.w_heading * d + params.w_heading_sq * d * d
 
 
-def astar_heuristic(goal: GoalSpec, model: object, params: SearchParams,
-                    height: Callable[[np.ndarray, np.ndarray], np.ndarray] | None = None) -> Heuristic:
+def astar_heuristic(goal: GoalSpec, model: object, params: SearchParams, height: Callable[[np.ndarray, np.ndarray], np.ndarray] | None = None) -> Heuristic:
     """Remaining steps ≥ (sum of each foot's distance to its goal foothold) / (2 · max_forward):
     a walking step moves one foot at most one stride, 2 · max_forward. With `height` (the map's
     conservative lookup), also the height cost still to pay, w_height · |goal z − z| per foot:
@@ -424,8 +432,7 @@ def astar_heuristic(goal: GoalSpec, model: object, params: SearchParams,
     return h
 
 
-def _steps_bound(goal: GoalSpec, model: object, params: SearchParams,
-                 height: Callable[[np.ndarray, np.ndarray], np.ndarray] | None) -> Callable[[str, np.ndarray, np.ndarray, np.ndarray], np.ndarray]:
+def _steps_bound(goal: GoalSpec, model: object, params: SearchParams, height: Callable[[np.ndarray, np.ndarray], np.ndarray] | None) -> Callable[[str, np.ndarray, np.ndarray, np.ndarray], np.ndarray]:
     """`astar_heuristic`'s h without its heading term (see there)."""
     stride = 2.0 * model.max_forward  # type: ignore[attr-defined]
     scale = params.astar_weight * params.w_step / stride

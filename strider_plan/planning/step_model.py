@@ -143,11 +143,24 @@ class StepModel:
     def from_robot(cls, cfg: object, **overrides: float | str | None) -> "StepModel":
         """The robot config's `step_model` block plus the FK stance width, then `overrides`."""
         s = cfg.step_model  # type: ignore[attr-defined]
-        base = cls(s.max_forward, s.max_backward, s.lateral_min, s.lateral_max, s.max_yaw, s.step_up, s.step_down,
-                   s.swing_clearance, nominal_stance_width(cfg), reach_shape=s.reach_shape,
-                   forward_at_max_rise=s.forward_at_max_rise, comfort_forward=s.comfort_forward,
-                   max_swing_rise=s.max_swing_rise, high_step_rise=s.high_step_rise, high_step_duration=s.high_step_duration,
-                   max_high_stride=s.max_high_stride)
+        base = cls(
+            s.max_forward,
+            s.max_backward,
+            s.lateral_min,
+            s.lateral_max,
+            s.max_yaw,
+            s.step_up,
+            s.step_down,
+            s.swing_clearance,
+            nominal_stance_width(cfg),
+            reach_shape=s.reach_shape,
+            forward_at_max_rise=s.forward_at_max_rise,
+            comfort_forward=s.comfort_forward,
+            max_swing_rise=s.max_swing_rise,
+            high_step_rise=s.high_step_rise,
+            high_step_duration=s.high_step_duration,
+            max_high_stride=s.max_high_stride,
+        )
         return replace(base, **{k: v for k, v in overrides.items() if v is not None})
 
     @property
@@ -206,9 +219,15 @@ class StepModel:
         keeps the legs from crossing; narrow steps keep their full length for corridors).
         """
         forward = self.forward_limit(dz)
-        ok = ((dx <= forward + 1e-9) & (dx >= -self.max_backward - 1e-9)
-              & (dy_side >= self.lateral_min - 1e-9) & (dy_side <= self.lateral_max + 1e-9)
-              & (np.abs(dyaw) <= self.max_yaw + 1e-9) & (dz <= self.step_up) & (dz >= -self.step_down))
+        ok = (
+            (dx <= forward + 1e-9)
+            & (dx >= -self.max_backward - 1e-9)
+            & (dy_side >= self.lateral_min - 1e-9)
+            & (dy_side <= self.lateral_max + 1e-9)
+            & (np.abs(dyaw) <= self.max_yaw + 1e-9)
+            & (dz <= self.step_up)
+            & (dz >= -self.step_down)
+        )
         if self.reach_shape == "ellipse":
             ok &= self._ellipse_q(np.asarray(dx, dtype=float), np.asarray(dy_side, dtype=float), forward) <= 1.0 + 1e-9
         return ok
@@ -283,8 +302,7 @@ class StepChecker:
             self._toe[key] = ToeRise(self.hm, key)
         return self._toe[key]  # type: ignore[return-value]
 
-    def check(self, stance: np.ndarray, swing_from: np.ndarray, sign: float, x: np.ndarray, y: np.ndarray,
-              yaw: np.ndarray, *, with_swing: bool = True, screened: bool = False) -> StepCheck:
+    def check(self, stance: np.ndarray, swing_from: np.ndarray, sign: float, x: np.ndarray, y: np.ndarray, yaw: np.ndarray, *, with_swing: bool = True, screened: bool = False) -> StepCheck:
         """Candidates (x, y, yaw) (world) for the swing foot now at `swing_from` = (x, y, z, yaw),
         beside the stance foot `stance` = (x, y, z, yaw); `sign` = side_sign(swing side).
 
@@ -318,17 +336,14 @@ class StepChecker:
         dxw, dyw = x - sx, y - sy
         return c * dxw + s * dyw, -s * dxw + c * dyw, wrap_angle(yaw - syaw)
 
-    def _reach(self, dx: np.ndarray, dy: np.ndarray, dyaw: np.ndarray, dz: np.ndarray, z: np.ndarray,
-               swing_from: np.ndarray, sign: float, x: np.ndarray, y: np.ndarray) -> np.ndarray:
+    def _reach(self, dx: np.ndarray, dy: np.ndarray, dyaw: np.ndarray, dz: np.ndarray, z: np.ndarray, swing_from: np.ndarray, sign: float, x: np.ndarray, y: np.ndarray) -> np.ndarray:
         """The step model's verdict (reach box / ellipse at the rise, swing foot's own rise and, for
         a high swing, its travel from `swing_from` to (x, y)); NaN heights (off the map, which the
         filter rejects) count as level."""
         travel = np.hypot(x - float(swing_from[0]), y - float(swing_from[1])) if self.model.max_high_stride is not None else None
-        return (self.model.reach_ok(dx, sign * dy, dyaw, nan_to_zero(dz))
-                & self.model.swing_rise_ok(nan_to_zero(z - float(swing_from[2])), travel))
+        return self.model.reach_ok(dx, sign * dy, dyaw, nan_to_zero(dz)) & self.model.swing_rise_ok(nan_to_zero(z - float(swing_from[2])), travel)
 
-    def reach_screen(self, stance: np.ndarray, swing_from: np.ndarray, sign: float, x: np.ndarray, y: np.ndarray,
-                     yaw: np.ndarray, z: np.ndarray | None = None) -> np.ndarray:
+    def reach_screen(self, stance: np.ndarray, swing_from: np.ndarray, sign: float, x: np.ndarray, y: np.ndarray, yaw: np.ndarray, z: np.ndarray | None = None) -> np.ndarray:
         """`check`'s step-model verdict alone, for a fraction of its cost: the target height it
         tests is the map's conservative H(x, y), which is exactly the filter's centre sample, so a
         candidate this rejects is rejected by `check` with reason "reach", and one it passes
@@ -339,8 +354,7 @@ class StepChecker:
         z = self.hm.lookup(x, y) if z is None else np.asarray(z, dtype=float).ravel()
         return self._reach(dx, dy, dyaw, z - float(stance[2]), z, swing_from, sign, x, y)
 
-    def swing_heights(self, swing_from: np.ndarray, x: np.ndarray, y: np.ndarray, z: np.ndarray, yaw: np.ndarray,
-                      screen: bool = False) -> np.ndarray:
+    def swing_heights(self, swing_from: np.ndarray, x: np.ndarray, y: np.ndarray, z: np.ndarray, yaw: np.ndarray, screen: bool = False) -> np.ndarray:
         """Eq. 11's h for swings from `swing_from` (x, y, z, yaw) to each target (x, y, z, yaw);
         a value above `model.max_swing_height` means the swing cannot clear the map. `screen`:
         swings whose toe alone needs more than that limit get that lower bound instead of their
@@ -351,8 +365,7 @@ class StepChecker:
         start = np.empty((np.size(x), 4))
         start[:] = np.asarray(swing_from, dtype=float)
         target = np.stack([np.ravel(x), np.ravel(y), np.ravel(z), np.ravel(yaw)], axis=1)
-        return required_clearance(self.hm, start, target, self.filter.params.sole, m.swing_clearance, m.swing_margin,
-                                  screen_above=m.max_swing_height if screen else None, flat=self._flat)
+        return required_clearance(self.hm, start, target, self.filter.params.sole, m.swing_clearance, m.swing_margin, screen_above=m.max_swing_height if screen else None, flat=self._flat)
 
     def precompute_flat_swings(self) -> None:
         """Build the map's `swing.FlatSwings` tables (tens of ms, once): from then on swings over
@@ -360,8 +373,7 @@ class StepChecker:
         if self._flat is None:
             self._flat = FlatSwings(self.hm, self.filter.params.sole)
 
-    def swing(self, chk: StepCheck, swing_from: np.ndarray, x: np.ndarray, y: np.ndarray, yaw: np.ndarray,
-              idx: np.ndarray) -> None:
+    def swing(self, chk: StepCheck, swing_from: np.ndarray, x: np.ndarray, y: np.ndarray, yaw: np.ndarray, idx: np.ndarray) -> None:
         """Fill `chk.swing_height[idx]`; reject (REASON_SWING) those needing more than the limit."""
         if idx.size == 0:
             return

@@ -97,8 +97,9 @@ def _over(px: np.ndarray, py: np.ndarray, foot: np.ndarray, sole: object) -> np.
     return (u >= -sole.l_r) & (u <= sole.l_f) & (np.abs(v) <= sole.w)  # type: ignore[attr-defined]
 
 
-def _obstacles(hm: object, start: np.ndarray, target: np.ndarray, sole: object, samples: int, margin: float,
-               dilate: bool = False, pts: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+def _obstacles(
+    hm: object, start: np.ndarray, target: np.ndarray, sole: object, samples: int, margin: float, dilate: bool = False, pts: np.ndarray | None = None
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Swing progress s (S,), straight line of the foot heights (M, S) and the height z_ref must
     reach at each sample (M, S): the highest obstacle plus its margin, −inf without obstacles.
 
@@ -183,8 +184,9 @@ class FlatSwings:
         return (self._hi[idx].max(axis=1) - self._lo[idx].min(axis=1)) <= OBSTACLE_TOLERANCE
 
 
-def required_clearance(hm: object, start: np.ndarray, target: np.ndarray, sole: object, base: float, margin: float,
-                       samples: int = SWING_SAMPLES, screen_above: float | None = None, flat: FlatSwings | None = None) -> np.ndarray:
+def required_clearance(
+    hm: object, start: np.ndarray, target: np.ndarray, sole: object, base: float, margin: float, samples: int = SWING_SAMPLES, screen_above: float | None = None, flat: FlatSwings | None = None
+) -> np.ndarray:
     """Eq. 11's h for each swing from `start` to `target` ((M, 4) arrays of x, y, z, yaw): the
     base clearance, raised until z_ref(s) clears every obstacle under the sole by `margin`.
 
@@ -216,8 +218,7 @@ def required_clearance(hm: object, start: np.ndarray, target: np.ndarray, sole: 
     return _clearance(hm, start, target, sole, base, margin, samples, None)
 
 
-def _clearance(hm: object, start: np.ndarray, target: np.ndarray, sole: object, base: float, margin: float, samples: int,
-               pts: np.ndarray | None) -> np.ndarray:
+def _clearance(hm: object, start: np.ndarray, target: np.ndarray, sole: object, base: float, margin: float, samples: int, pts: np.ndarray | None) -> np.ndarray:
     s, line, need = _obstacles(hm, start, target, sole, samples, margin, dilate=True, pts=pts)
     h = (need - line) / (4.0 * s * (1.0 - s))[None, :]
     return np.maximum(base, h.max(axis=1, initial=-np.inf))
@@ -228,8 +229,7 @@ def _front_points(sole: object) -> np.ndarray:
     return _sole_points(sole)[6:]
 
 
-def swing_min_clearance(hm: object, start: np.ndarray, target: np.ndarray, sole: object, h: np.ndarray, margin: float,
-                        samples: int = 4 * SWING_SAMPLES) -> np.ndarray:
+def swing_min_clearance(hm: object, start: np.ndarray, target: np.ndarray, sole: object, h: np.ndarray, margin: float, samples: int = 4 * SWING_SAMPLES) -> np.ndarray:
     """Smallest z_ref(s) − (obstacle + its margin) over the swing (+inf without obstacles), on a
     denser sampling than the planner's: the collision check of a planned swing (≥ 0: clear)."""
     start, target = np.atleast_2d(start), np.atleast_2d(target)

@@ -95,8 +95,8 @@ class TerrainModel:
             di = int(np.round(-sgn * w2 * np.sin(yaw) / r))
             dj = int(np.round(sgn * w2 * np.cos(yaw) / r))
             shifted = np.zeros_like(near)
-            src = near[max(dj, 0): self.ny + min(dj, 0), max(di, 0): self.nx + min(di, 0)]
-            shifted[max(-dj, 0): self.ny + min(-dj, 0), max(-di, 0): self.nx + min(-di, 0)] = src
+            src = near[max(dj, 0) : self.ny + min(dj, 0), max(di, 0) : self.nx + min(di, 0)]
+            shifted[max(-dj, 0) : self.ny + min(-dj, 0), max(-di, 0) : self.nx + min(-di, 0)] = src
             valid &= shifted
         return valid
 
@@ -121,9 +121,11 @@ class TerrainModel:
         k_step, k_n = 2 * np.pi / self.params.yaw_bins, self.params.yaw_bins
         valid = self._valid_lists
         if region is None:
+
             def ok(x: float, y: float, yaw: float) -> bool:
                 i, j = int((x - x0) / r), int((y - y0) / r)
                 return 0 <= i < nx and 0 <= j < ny and valid[int(round(yaw / k_step)) % k_n][j][i]
+
             return ok
         inv_b = 1.0 / self.block_size
         nyb, nxb = region.shape
@@ -132,8 +134,8 @@ class TerrainModel:
         def ok_in(x: float, y: float, yaw: float) -> bool:
             i, j = int((x - x0) / r), int((y - y0) / r)
             ib, jb = int((x - x0) * inv_b), int((y - y0) * inv_b)
-            return (0 <= i < nx and 0 <= j < ny and 0 <= ib < nxb and 0 <= jb < nyb and allowed[jb][ib]
-                    and valid[int(round(yaw / k_step)) % k_n][j][i])
+            return 0 <= i < nx and 0 <= j < ny and 0 <= ib < nxb and 0 <= jb < nyb and allowed[jb][ib] and valid[int(round(yaw / k_step)) % k_n][j][i]
+
         return ok_in
 
     def body_ok(self, x: float, y: float, yaw: float) -> bool:
@@ -196,8 +198,7 @@ class TerrainModel:
                 self.labels_c3 = labels
             else:
                 self.labels_xy = labels
-        self._block_centres = np.stack([self.origin[0] + (ii + 0.5) * self.block_size,
-                                        self.origin[1] + (jj + 0.5) * self.block_size], axis=1)
+        self._block_centres = np.stack([self.origin[0] + (ii + 0.5) * self.block_size, self.origin[1] + (jj + 0.5) * self.block_size], axis=1)
         self._block_lo_flat, self._block_hi_flat = lo[jj, ii], hi[jj, ii]
         from scipy.spatial import cKDTree
 

@@ -34,14 +34,13 @@ class ToeRise:
             for d in ahead:
                 di, dj = (int(v) for v in np.round(d * u / hm.resolution))
                 # maps[k][j, i] = max(.., grid[j + dj, i + di]) where inside
-                src = grid[max(dj, 0): ny + min(dj, 0), max(di, 0): nx + min(di, 0)]
-                dst = maps[k, max(-dj, 0): ny + min(-dj, 0), max(-di, 0): nx + min(-di, 0)]
+                src = grid[max(dj, 0) : ny + min(dj, 0), max(di, 0) : nx + min(di, 0)]
+                dst = maps[k, max(-dj, 0) : ny + min(-dj, 0), max(-di, 0) : nx + min(-di, 0)]
                 np.maximum(dst, src, out=dst)
         self._flat = np.append(maps.ravel(), -np.inf)  # trailing cell: off the map
         self._cells = ny * nx
 
-    def rise(self, sole: object, x: np.ndarray, y: np.ndarray, yaw: np.ndarray, z: np.ndarray, direction: np.ndarray,
-             tolerance: float) -> np.ndarray:
+    def rise(self, sole: object, x: np.ndarray, y: np.ndarray, yaw: np.ndarray, z: np.ndarray, direction: np.ndarray, tolerance: float) -> np.ndarray:
         """Rise ahead (m, ≥ 0, `tolerance` taken off) of feet at (x, y, yaw) and height z that
         travel toward `direction` (rad); 0 where z is unknown."""
         pts = _sole_points(sole)

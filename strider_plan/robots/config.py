@@ -87,10 +87,7 @@ class PackageFile(_Model):
         """Absolute path of the file; :class:`FileNotFoundError` with a hint if missing."""
         p = self.package_root() / self.path
         if not p.is_file():
-            raise FileNotFoundError(
-                f"{self.path!r} not found in package {self.package!r} (looked at {p}); "
-                f"is `{self.package}` installed at the pinned version?"
-            )
+            raise FileNotFoundError(f"{self.path!r} not found in package {self.package!r} (looked at {p}); is `{self.package}` installed at the pinned version?")
         return p
 
 
@@ -110,10 +107,7 @@ def resolve_package_share(package: str) -> Path:
         if p.is_dir():
             return p
         tried.append(p)
-    raise FileNotFoundError(
-        f"package {package!r} is not installed in this environment (looked in "
-        f"{', '.join(str(t) for t in tried)}); install it with `pip install {package}`"
-    )
+    raise FileNotFoundError(f"package {package!r} is not installed in this environment (looked in {', '.join(str(t) for t in tried)}); install it with `pip install {package}`")
 
 
 # --------------------------------------------------------------------------- frames
@@ -223,24 +217,31 @@ class StepModelConfig(_Model):
     step_down: float = Field(ge=0.0, description="max drop of the swing foot (m)")
     swing_clearance: float = Field(gt=0.0, description="swing apex height h_clear (m)")
     reach_shape: Literal["box", "ellipse"] = Field(
-        "box", description="horizontal reach limit: 'box' (x and y bounds alone) or 'ellipse' (outer corners rounded: "
-        "beyond the nominal stance width, (x/max_forward)^2 + ((|y|-w)/(lateral_max-w))^2 <= 1; max_backward behind)")
+        "box",
+        description="horizontal reach limit: 'box' (x and y bounds alone) or 'ellipse' (outer corners rounded: "
+        "beyond the nominal stance width, (x/max_forward)^2 + ((|y|-w)/(lateral_max-w))^2 <= 1; max_backward behind)",
+    )
     forward_at_max_rise: float | None = Field(
-        None, gt=0.0, description="forward reach at |dz| = step_up / step_down (m): the forward limit falls linearly "
+        None,
+        gt=0.0,
+        description="forward reach at |dz| = step_up / step_down (m): the forward limit falls linearly "
         "from max_forward at dz = 0 to this (the swing leg must clear the riser, the stance knee lift the body); "
-        "None: no fall-off")
+        "None: no fall-off",
+    )
     comfort_forward: float | None = Field(
-        None, gt=0.0, description="comfortable forward step length (m): the footstep search charges "
-        "SearchParams.w_long per metre beyond it (a cost, not a limit); None: no comfort cost")
+        None, gt=0.0, description="comfortable forward step length (m): the footstep search charges SearchParams.w_long per metre beyond it (a cost, not a limit); None: no comfort cost"
+    )
     max_swing_rise: float | None = Field(
-        None, gt=0.0, description="largest rise / drop of the swing foot's own path, lift-off to touch-down (m): "
-        "stairs whose two risers exceed it are climbed step-to; None: no limit")
+        None, gt=0.0, description="largest rise / drop of the swing foot's own path, lift-off to touch-down (m): stairs whose two risers exceed it are climbed step-to; None: no limit"
+    )
     high_step_rise: float = Field(0.08, gt=0.0, description="swing rise / drop (m) from which a step takes high_step_duration")
-    high_step_duration: float | None = Field(
-        None, gt=0.0, description="duration (s) of a step whose swing foot rises / drops >= high_step_rise; None: step_duration")
+    high_step_duration: float | None = Field(None, gt=0.0, description="duration (s) of a step whose swing foot rises / drops >= high_step_rise; None: step_duration")
     max_high_stride: float | None = Field(
-        None, gt=0.0, description="largest horizontal travel (m) of a swing whose foot rises / drops >= high_step_rise "
-        "(lift-off to touch-down): such steps go step-to instead of past the other foot; None: no limit")
+        None,
+        gt=0.0,
+        description="largest horizontal travel (m) of a swing whose foot rises / drops >= high_step_rise "
+        "(lift-off to touch-down): such steps go step-to instead of past the other foot; None: no limit",
+    )
 
     @model_validator(mode="after")
     def _lateral_order(self) -> "StepModelConfig":
@@ -288,12 +289,8 @@ class RobotConfig(_Model):
     hands: HandsConfig
     q0: dict[str, float]
     pelvis_height: float = Field(gt=0.0, description="pelvis height above flat soles at q0, level pelvis (m)")
-    pd: dict[str, Gains] = Field(
-        description="kp/kd by group name, joint name or glob over joint names; later entries override"
-    )
-    armature: dict[str, float] = Field(
-        default_factory=dict, description="reflected rotor inertia (kg m^2), same keys as pd; default 0"
-    )
+    pd: dict[str, Gains] = Field(description="kp/kd by group name, joint name or glob over joint names; later entries override")
+    armature: dict[str, float] = Field(default_factory=dict, description="reflected rotor inertia (kg m^2), same keys as pd; default 0")
     action_scale: float = Field(gt=0.0)
     filter: FilterConfig
     step_model: StepModelConfig
@@ -434,9 +431,7 @@ def load_robot_config(name_or_path: str | Path = "g1") -> RobotConfig:
     else:
         path = ROBOTS_DIR / f"{s}.yaml"
         if not path.is_file():
-            raise RobotConfigError(
-                f"unknown robot {s!r}: packaged robots are {packaged_robot_names()}; or pass a YAML path"
-            )
+            raise RobotConfigError(f"unknown robot {s!r}: packaged robots are {packaged_robot_names()}; or pass a YAML path")
     if not path.is_file():
         raise RobotConfigError(f"{path}: robot config file not found")
     try:

@@ -102,10 +102,7 @@ def _add_sole_geoms(cfg: RobotConfig, spec: mujoco.MjSpec) -> None:
             ]
         else:
             r = sole.collision.sphere_radius
-            geoms = [
-                dict(type=mujoco.mjtGeom.mjGEOM_SPHERE, pos=o + np.asarray(p) + [0.0, 0.0, r], size=[r, 0.0, 0.0])
-                for p in sole.contact_points
-            ]
+            geoms = [dict(type=mujoco.mjtGeom.mjGEOM_SPHERE, pos=o + np.asarray(p) + [0.0, 0.0, r], size=[r, 0.0, 0.0]) for p in sole.contact_points]
         for i, kw in enumerate(geoms):
             body.add_geom(
                 name=_SOLE_GEOM.format(side=side, i=i),
@@ -122,9 +119,7 @@ def _add_sites(cfg: RobotConfig, spec: mujoco.MjSpec, info: UrdfInfo) -> None:
     for name, fr in cfg.operational_frames().items():
         body_link, T_body_link = info.rigid_ancestor(fr.link, lambda ln: spec.body(ln) is not None)
         T = T_body_link @ frame_transform(fr)
-        spec.body(body_link).add_site(
-            name=name, pos=T[:3, 3], quat=mat_to_quat_wxyz(T[:3, :3]), size=[0.01, 0.01, 0.01], group=4
-        )
+        spec.body(body_link).add_site(name=name, pos=T[:3, 3], quat=mat_to_quat_wxyz(T[:3, :3]), size=[0.01, 0.01, 0.01], group=4)
 
 
 def _add_actuators(cfg: RobotConfig, spec: mujoco.MjSpec, info: UrdfInfo) -> None:
@@ -238,9 +233,7 @@ def mj_qpos(
     return qpos
 
 
-def mj_qpos_from_q0(
-    cfg: RobotConfig, model: mujoco.MjModel, xy: ArrayLike = (0.0, 0.0), yaw: float = 0.0
-) -> np.ndarray:
+def mj_qpos_from_q0(cfg: RobotConfig, model: mujoco.MjModel, xy: ArrayLike = (0.0, 0.0), yaw: float = 0.0) -> np.ndarray:
     """Standing qpos: joints at ``q0``, level pelvis at ``cfg.pelvis_height``, soles on z = 0."""
     xy = np.asarray(xy, dtype=float)
     return mj_qpos(cfg, model, cfg.q0_vector, (xy[0], xy[1], cfg.pelvis_height), rot_z(yaw))

@@ -120,9 +120,7 @@ def standing_pelvis_height(cfg: RobotConfig, model: pin.Model | None = None) -> 
     return float(-np.mean(zs))
 
 
-def static_stance_torques(
-    cfg: RobotConfig, model: pin.Model, q: ArrayLike, contact_frames: Sequence[str] = ("left_foot", "right_foot")
-) -> np.ndarray:
+def static_stance_torques(cfg: RobotConfig, model: pin.Model, q: ArrayLike, contact_frames: Sequence[str] = ("left_foot", "right_foot")) -> np.ndarray:
     """Joint torques (``cfg.joints`` order) holding ``q`` statically with the given frames in contact.
 
     Solves ``g(q) = S^T tau + sum_i J_i^T w_i`` with minimum-norm 6-D contact wrenches ``w_i`` at
@@ -135,9 +133,7 @@ def static_stance_torques(
     g = pin.computeGeneralizedGravity(model, data, q)
     pin.computeJointJacobians(model, data, q)
     pin.updateFramePlacements(model, data)
-    J = np.vstack(
-        [pin.getFrameJacobian(model, data, model.getFrameId(f), pin.LOCAL_WORLD_ALIGNED) for f in contact_frames]
-    )
+    J = np.vstack([pin.getFrameJacobian(model, data, model.getFrameId(f), pin.LOCAL_WORLD_ALIGNED) for f in contact_frames])
     base = model.joints[1].nv if model.joints[1].shortname() == "JointModelFreeFlyer" else 0
     w = np.linalg.lstsq(J[:, :base].T, g[:base], rcond=None)[0]
     return (g - J.T @ w)[pin_joint_v_idx(cfg, model)]

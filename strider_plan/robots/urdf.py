@@ -149,9 +149,7 @@ def resolve_mesh_uri(uri: str, urdf_dir: Path) -> str:
     return str(p if p.is_absolute() else (urdf_dir / p).resolve())
 
 
-def urdf_tree_with_frames(
-    urdf_path: Path, frames: dict[str, FrameConfig] | None = None
-) -> ET.ElementTree:
+def urdf_tree_with_frames(urdf_path: Path, frames: dict[str, FrameConfig] | None = None) -> ET.ElementTree:
     """The URDF as an element tree with absolute mesh paths and ``frames`` added as fixed links."""
     tree = ET.parse(urdf_path)
     root = tree.getroot()

@@ -185,16 +185,11 @@ def bind_card(card: ModelCard, cfg: RobotConfig, where: str = "<card>") -> Bound
     idx = cfg.joint_index(joints)
     try:
         obs = ObservationBuilder(card.observation.specs(), cfg, joints, q0, history=card.observation.history)
-        priv = (
-            ObservationBuilder(card.privileged.specs(), cfg, joints, q0, history=card.privileged.history)
-            if card.privileged is not None
-            else None
-        )
+        priv = ObservationBuilder(card.privileged.specs(), cfg, joints, q0, history=card.privileged.history) if card.privileged is not None else None
     except (ObsLayoutError, KeyError) as e:
         raise CardError(f"{where}: observation: {e}") from None
     if card.observation.size is not None and card.observation.size != obs.size:
         raise CardError(
-            f"{where}: observation.size is {card.observation.size}, the terms give {obs.frame_size} x {card.observation.history} = {obs.size} "
-            f"({', '.join(f'{n}:{s}' for n, _, s in obs.layout())})"
+            f"{where}: observation.size is {card.observation.size}, the terms give {obs.frame_size} x {card.observation.history} = {obs.size} ({', '.join(f'{n}:{s}' for n, _, s in obs.layout())})"
         )
     return BoundCard(card, cfg, joints, idx, q0, scale, gcfg.kp, gcfg.kd, obs, priv)

@@ -94,11 +94,13 @@ def register(commands: argparse._SubParsersAction, bench: argparse._SubParsersAc
     p.add_argument("--lower", default="hold", help="lower policy: expert | hold | replay | NAME (policies/NAME) | PATH (card or its folder)")
     p.add_argument("--upper", default="hold", help="upper policy: expert | hold | replay | NAME | PATH")
     p.add_argument("--seed", type=int, default=0, help="draws the reset noise and seeds OMPL (the footstep plan's body path): the same seed, the same run")
-    p.add_argument("--reset-noise", type=float, default=0.0, metavar="K",
-                   help="reset noise scale (0: deterministic; 1: joints 0.02 rad, 0.05 rad/s, base 0.02 m, 0.05 rad, 0.05 m/s; drawn by --seed)")
+    p.add_argument("--reset-noise", type=float, default=0.0, metavar="K", help="reset noise scale (0: deterministic; 1: joints 0.02 rad, 0.05 rad/s, base 0.02 m, 0.05 rad, 0.05 m/s; drawn by --seed)")
     p.add_argument("--json", type=Path, help="write the metrics JSON here")
-    p.add_argument("--trace", type=Path, help="write the lower expert's per-tick internals here (DCM, ZMP, QP forces and CoP, swing); "
-                   "print a window with python -m strider_plan.experts.trace FILE --from T0 --to T1")
+    p.add_argument(
+        "--trace",
+        type=Path,
+        help="write the lower expert's per-tick internals here (DCM, ZMP, QP forces and CoP, swing); print a window with python -m strider_plan.experts.trace FILE --from T0 --to T1",
+    )
     p.add_argument("--video", type=Path, help="write an offscreen-rendered mp4 here (MUJOCO_GL=egl|osmesa)")
     p.add_argument("--plot", type=Path, help="write the overhead foothold plot (Fig. 5) here")
     p.add_argument("--viewer", action="store_true", help="MuJoCo passive viewer (meshcat when there is no display)")

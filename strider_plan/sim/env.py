@@ -227,10 +227,7 @@ class MujocoEnv:
         q = d.qpos[self.qadr].copy()
         qpos = d.qpos.copy()
         mujoco.mj_kinematics(m, d)
-        lift = max(
-            float(self.terrain.height(*[np.array(v) for v in d.site_xpos[self.site[f"{sd}_foot"]][:2]])) - d.site_xpos[self.site[f"{sd}_foot"]][2]
-            for sd in SIDES
-        )
+        lift = max(float(self.terrain.height(*[np.array(v) for v in d.site_xpos[self.site[f"{sd}_foot"]][:2]])) - d.site_xpos[self.site[f"{sd}_foot"]][2] for sd in SIDES)
         qpos[self.base_q + 2] += lift + _RESET_CLEARANCE
         return qpos, q
 

@@ -55,8 +55,7 @@ def resolve_policy(spec: str, role: str, cfg: RobotConfig) -> Policy:
             make = getattr(mod, "make_policy", None) if mod is not None else None
             if make is None:
                 raise CardError(
-                    "policy 'expert': strider_plan.experts registers no 'expert' policy "
-                    "(it should call strider_plan.sim.registry.register_policy('expert', factory) or define make_policy(role, cfg))"
+                    "policy 'expert': strider_plan.experts registers no 'expert' policy (it should call strider_plan.sim.registry.register_policy('expert', factory) or define make_policy(role, cfg))"
                 )
             return make(role, cfg)
     if spec in _REGISTRY:

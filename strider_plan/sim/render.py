@@ -63,10 +63,7 @@ class VideoRecorder:
         try:
             self.renderer = mujoco.Renderer(model, params.height, params.width)
         except Exception as e:  # noqa: BLE001 - GL backends raise various errors
-            raise RuntimeError(
-                f"offscreen rendering failed with MUJOCO_GL={os.environ.get('MUJOCO_GL')!r} ({e}); "
-                "install libegl1 (MUJOCO_GL=egl) or libosmesa6 (MUJOCO_GL=osmesa)"
-            ) from None
+            raise RuntimeError(f"offscreen rendering failed with MUJOCO_GL={os.environ.get('MUJOCO_GL')!r} ({e}); install libegl1 (MUJOCO_GL=egl) or libosmesa6 (MUJOCO_GL=osmesa)") from None
         self.renderer.scene.flags[mujoco.mjtRndFlag.mjRND_SHADOW] = False
         self.renderer.scene.flags[mujoco.mjtRndFlag.mjRND_REFLECTION] = False
         self.opt = mujoco.MjvOption()

@@ -23,9 +23,7 @@ from ..scenario import (
     StonesFeature,
 )
 
-AnyFeature = (
-    StairsFeature | BoxFeature | GapFeature | SlopeFeature | StonesFeature | RoughFeature | HeightfieldFeature
-)
+AnyFeature = StairsFeature | BoxFeature | GapFeature | SlopeFeature | StonesFeature | RoughFeature | HeightfieldFeature
 
 
 @dataclass(frozen=True)
@@ -95,12 +93,7 @@ def _bilinear(grid: np.ndarray, origin: tuple[float, float], res: float, x: np.n
     i1 = np.minimum(i0 + 1, grid.shape[1] - 1)
     j1 = np.minimum(j0 + 1, grid.shape[0] - 1)
     tx, ty = gx - i0, gy - j0
-    return (
-        grid[j0, i0] * (1 - tx) * (1 - ty)
-        + grid[j0, i1] * tx * (1 - ty)
-        + grid[j1, i0] * (1 - tx) * ty
-        + grid[j1, i1] * tx * ty
-    )
+    return grid[j0, i0] * (1 - tx) * (1 - ty) + grid[j0, i1] * tx * (1 - ty) + grid[j1, i0] * (1 - tx) * ty + grid[j1, i1] * tx * ty
 
 
 def _rough(f: RoughFeature, x: np.ndarray, y: np.ndarray) -> Footprint:

@@ -66,9 +66,7 @@ def _gap_rect(f: GapFeature) -> tuple[float, float, float, float]:
     return f.center[0] - hx, f.center[1] - hy, f.center[0] + hx, f.center[1] + hy
 
 
-def ground_rectangles(
-    extent: tuple[float, float, float, float], holes: list[tuple[float, float, float, float]]
-) -> list[tuple[float, float, float, float]]:
+def ground_rectangles(extent: tuple[float, float, float, float], holes: list[tuple[float, float, float, float]]) -> list[tuple[float, float, float, float]]:
     """Cover `extent` minus the `holes` with axis-aligned rectangles (x0, y0, x1, y1).
 
     The breakpoints of all rectangles cut the extent into cells; cells outside every hole are kept
@@ -168,12 +166,9 @@ def check_union(terrain: Terrain, hm: HeightMap, tol: float = 1e-6) -> None:
     if bad.any():
         j, i = np.argwhere(bad)[0]
         px, py = float(gx[j, i]), float(gy[j, i])
-        culprits = [
-            k for k, f in enumerate(terrain.features) if footprint(f, np.array(px), np.array(py), terrain.heightfields).mask
-        ]
+        culprits = [k for k, f in enumerate(terrain.features) if footprint(f, np.array(px), np.array(py), terrain.heightfields).mask]
         raise TerrainSceneError(
-            f"terrain at ({px:.3f}, {py:.3f}): features {culprits} lower an earlier surface, which MuJoCo "
-            f"solids cannot carve (only axis-aligned gaps cut the ground); reorder or use a heightfield"
+            f"terrain at ({px:.3f}, {py:.3f}): features {culprits} lower an earlier surface, which MuJoCo solids cannot carve (only axis-aligned gaps cut the ground); reorder or use a heightfield"
         )
 
 
@@ -218,8 +213,7 @@ def add_terrain(spec: mujoco.MjSpec, terrain: Terrain, hm: HeightMap | None = No
         elif isinstance(f, SlopeFeature):
             top = f.length * np.tan(np.radians(f.angle_deg))
             w = f.width / 2
-            verts = [(0, -w, bottom), (0, w, bottom), (0, -w, 0), (0, w, 0),
-                     (f.length, -w, bottom), (f.length, w, bottom), (f.length, -w, top), (f.length, w, top)]
+            verts = [(0, -w, bottom), (0, w, bottom), (0, -w, 0), (0, w, 0), (f.length, -w, bottom), (f.length, w, bottom), (f.length, -w, top), (f.length, w, top)]
             spec.add_mesh(name=name, uservert=np.asarray(verts, float).ravel().tolist())
             spec.worldbody.add_geom(
                 name=name,

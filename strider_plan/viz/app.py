@@ -24,8 +24,7 @@ from .session import FootstepSession, Verdict, swing_curve
 class ViewApp:
     """Clicking session + meshcat drawing; `handle(action, body)` answers one API request."""
 
-    def __init__(self, session: FootstepSession, zmq_url: str, *, robot: bool = True, style: SceneStyle = SceneStyle(),
-                 policies: tuple[str, str] = ("replay", "hold")) -> None:
+    def __init__(self, session: FootstepSession, zmq_url: str, *, robot: bool = True, style: SceneStyle = SceneStyle(), policies: tuple[str, str] = ("replay", "hold")) -> None:
         self.session = session
         self.style = style
         self.vis = quiet_visualizer(zmq_url)
@@ -62,9 +61,7 @@ class ViewApp:
             self.robot = RobotView(s.cfg, self.vis, "strider/robot", mesh_cell=self.style.robot_mesh_cell)
             x, y, yaw = s.scen.start
             self.robot.stand(x, y, yaw, z=0.5 * (s.start.left.z + s.start.right.z))
-            self.ghost = RobotView(s.cfg, self.vis, "strider/ghost", rgba=self.style.ghost_rgba, model=self.robot.model,
-                                   geom=self.robot.viz.visual_model,
-                                   mesh_cell=self.style.ghost_mesh_cell)
+            self.ghost = RobotView(s.cfg, self.vis, "strider/ghost", rgba=self.style.ghost_rgba, model=self.robot.model, geom=self.robot.viz.visual_model, mesh_cell=self.style.ghost_mesh_cell)
             self.ghost.hide()
 
     def close(self) -> None:
@@ -124,8 +121,7 @@ class ViewApp:
         res = self.posture.solve(stance)
         if self.ghost is not None:
             self.ghost.show(self.ghost_q(res.q))
-        return {"feasible": res.feasible, "reasons": res.reasons, "height": res.posture.height,
-                "com_margin": res.com_margin, "solve_time_s": res.solve_time_s}
+        return {"feasible": res.feasible, "reasons": res.reasons, "height": res.posture.height, "com_margin": res.com_margin, "solve_time_s": res.solve_time_s}
 
     def ghost_q(self, q_ik: np.ndarray) -> np.ndarray:
         """The IK's configuration on the viewer's Pinocchio model (joints matched by name)."""
@@ -163,8 +159,7 @@ class ViewApp:
         req = goal_request(body, self.session.hm.extent)
         s = self.session
         stance = s.stance
-        plan = s.planner.plan(stance, (req.x, req.y, req.yaw), first_side=s.next_side() if s.steps else None,
-                              time_limit=s.params.plan_time_limit)
+        plan = s.planner.plan(stance, (req.x, req.y, req.yaw), first_side=s.next_side() if s.steps else None, time_limit=s.params.plan_time_limit)
         feet = {"left": stance.left, "right": stance.right}
         drawn = []
         for st in plan.steps:
@@ -219,12 +214,13 @@ class ViewApp:
             self.vis.set_animation(self.robot.animation(qs, traj.t), play=True, repetitions=1)
         summ = rep.get("summary", {})
         e2d = summ.get("e2d_mm_mean")
-        text = (f"executed {summ.get('steps_touched', len(measured))}/{summ.get('steps_commanded', len(s.steps))} steps "
-                f"({self.run_policies[0]}/{self.run_policies[1]}), {rep.get('sim_time_s', 0.0):.1f} s simulated"
-                + (f", mean e2D {e2d:.1f} mm" if e2d is not None else "")
-                + (f"; FELL at {rep['fall_time_s']:.2f} s ({rep.get('fall_reason')})" if rep.get("fell") else ""))
-        return {"summary": text, "fell": bool(rep.get("fell")), "metrics": summ, "frames": len(traj),
-                "executed": [asdict(f) for f in measured], "commanded": [asdict(st.pose) for st in s.steps]}
+        text = (
+            f"executed {summ.get('steps_touched', len(measured))}/{summ.get('steps_commanded', len(s.steps))} steps "
+            f"({self.run_policies[0]}/{self.run_policies[1]}), {rep.get('sim_time_s', 0.0):.1f} s simulated"
+            + (f", mean e2D {e2d:.1f} mm" if e2d is not None else "")
+            + (f"; FELL at {rep['fall_time_s']:.2f} s ({rep.get('fall_reason')})" if rep.get("fell") else "")
+        )
+        return {"summary": text, "fell": bool(rep.get("fell")), "metrics": summ, "frames": len(traj), "executed": [asdict(f) for f in measured], "commanded": [asdict(st.pose) for st in s.steps]}
 
     def save(self, body: dict) -> dict:
         empty_request(body, "save")

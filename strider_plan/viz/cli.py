@@ -11,8 +11,9 @@ from pathlib import Path
 from ..scenario import load_scenario
 
 
-def make_server(scenario: str | Path, *, host: str = "127.0.0.1", port: int = 0, save: Path | None = None, robot: bool = True,
-                policies: tuple[str, str] = ("replay", "hold"), full_meshes: bool = False):
+def make_server(
+    scenario: str | Path, *, host: str = "127.0.0.1", port: int = 0, save: Path | None = None, robot: bool = True, policies: tuple[str, str] = ("replay", "hold"), full_meshes: bool = False
+):
     """A started-on-demand `ViewServer` for a scenario file (validated before anything starts)."""
     from .app import ViewApp
     from .scene import SceneStyle
@@ -48,16 +49,14 @@ def _view(args: argparse.Namespace) -> int:
     if args.save is not None and args.save.suffix not in (".yaml", ".yml"):
         raise UserError(f"--save must name a .yaml file, got {args.save}")
     check_policies(load_scenario(args.scenario).robot, args.lower, args.upper)
-    server = make_server(args.scenario, host=args.host, port=args.port or 0, save=args.save, robot=not args.no_robot,
-                         policies=(args.lower, args.upper), full_meshes=args.full_meshes)
+    server = make_server(args.scenario, host=args.host, port=args.port or 0, save=args.save, robot=not args.no_robot, policies=(args.lower, args.upper), full_meshes=args.full_meshes)
     try:
         server.start()
     except OSError as e:
         raise UserError(f"cannot listen on {args.host}:{args.port}: {e.strerror or e}") from None
     print(f"strider-plan view: {server.url}", flush=True)
     if args.host not in ("127.0.0.1", "localhost", "::1"):
-        print(f"warning: listening on {args.host}: anyone who can reach it can drive the viewer and write {args.save or 'no file'}",
-              file=sys.stderr, flush=True)
+        print(f"warning: listening on {args.host}: anyone who can reach it can drive the viewer and write {args.save or 'no file'}", file=sys.stderr, flush=True)
     if args.save is not None:
         print(f"save writes {args.save}", flush=True)
     done = threading.Event()

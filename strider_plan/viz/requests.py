@@ -92,7 +92,7 @@ def foothold_request(body: dict, extent: tuple[float, float, float, float]) -> F
     if side is None:
         side = "auto"
     if side not in ("left", "right", "auto"):
-        raise RequestError(f"'side' must be \"left\", \"right\" or \"auto\", got {side!r}")
+        raise RequestError(f'\'side\' must be "left", "right" or "auto", got {side!r}')
     return FootholdRequest(x, y, _yaw(body), None if side == "auto" else side)
 
 

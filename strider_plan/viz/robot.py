@@ -82,8 +82,16 @@ def _clustered_stl(path: str, cell: float) -> tuple[np.ndarray, np.ndarray] | No
 class RobotView:
     """One robot drawn under a meshcat path (``strider/robot``, ``strider/ghost``, ...)."""
 
-    def __init__(self, cfg: RobotConfig, vis: meshcat.Visualizer, root: str, rgba: tuple[float, float, float, float] | None = None,
-                 model: pin.Model | None = None, geom: pin.GeometryModel | None = None, mesh_cell: float | None = 0.005) -> None:
+    def __init__(
+        self,
+        cfg: RobotConfig,
+        vis: meshcat.Visualizer,
+        root: str,
+        rgba: tuple[float, float, float, float] | None = None,
+        model: pin.Model | None = None,
+        geom: pin.GeometryModel | None = None,
+        mesh_cell: float | None = 0.005,
+    ) -> None:
         self.cfg = cfg
         self.model = model if model is not None else build_pinocchio(cfg)
         geom = geom if geom is not None else visual_model(cfg, self.model)

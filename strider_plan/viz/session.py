@@ -77,9 +77,15 @@ class Verdict:
     def to_json(self) -> dict:
         d = {k: getattr(self, k) for k in ("side", "x", "y", "yaw", "accepted", "c1", "c2", "c3", "z", "reasons", "details")}
         d["stance_relative"] = None if self.stance_relative is None else asdict(self.stance_relative)
-        d["swing"] = None if self.swing is None else {
-            "clearance": self.swing.clearance, "collision": self.swing.collision, "points": np.round(self.swing.points, 4).tolist(),
-        }
+        d["swing"] = (
+            None
+            if self.swing is None
+            else {
+                "clearance": self.swing.clearance,
+                "collision": self.swing.collision,
+                "points": np.round(self.swing.points, 4).tolist(),
+            }
+        )
         return d
 
 
@@ -108,8 +114,10 @@ def reach_details(m: StepModel, rel: StanceRelative, side: Side) -> list[str]:
         (abs(rel.yaw) > m.max_yaw, f"yaw change {abs(rel.yaw):.3f} > {m.max_yaw} rad"),
         (rel.z > m.step_up, f"step up {rel.z:.3f} > {m.step_up} m"),
         (-rel.z > m.step_down, f"step down {-rel.z:.3f} > {m.step_down} m"),
-        (in_box and q > 1.0 + 1e-9, f"long and wide at once: outside the rounded reach (ellipse q {q:.2f} > 1: forward "
-                                    f"{rel.x:.3f} m and {lateral - m.nominal_width:.3f} m wider than the nominal stance)"),
+        (
+            in_box and q > 1.0 + 1e-9,
+            f"long and wide at once: outside the rounded reach (ellipse q {q:.2f} > 1: forward {rel.x:.3f} m and {lateral - m.nominal_width:.3f} m wider than the nominal stance)",
+        ),
     ]
     return [f"reach: {text}" for bad, text in checks if bad]
 
@@ -199,8 +207,7 @@ class FootstepSession:
         target = FootPose(x, y, z, yaw)
         h = float(chk.swing_height[0])
         if not np.isfinite(h):  # rejected before the swing check: compute the clearance for the preview
-            h = float(required_clearance(self.hm, pose_array(swing_foot)[None], pose_array(target)[None], self.filter.params.sole,
-                                         self.model.swing_clearance, self.model.swing_margin)[0])
+            h = float(required_clearance(self.hm, pose_array(swing_foot)[None], pose_array(target)[None], self.filter.params.sole, self.model.swing_clearance, self.model.swing_margin)[0])
             if h > self.model.max_swing_height:
                 bits |= REASON_SWING
         collision = h > self.model.max_swing_height

@@ -83,8 +83,7 @@ def _link_points(robot_name: str, links: tuple[str, ...], per_link: int) -> dict
     return res
 
 
-def leg_points(cfg: RobotConfig, frame: "callable", params: LegClearanceParams = LegClearanceParams(),
-               sides: tuple[str, ...] = SIDES) -> tuple[np.ndarray, np.ndarray]:
+def leg_points(cfg: RobotConfig, frame: "callable", params: LegClearanceParams = LegClearanceParams(), sides: tuple[str, ...] = SIDES) -> tuple[np.ndarray, np.ndarray]:
     """World points (N, 3) of the leg links of ``sides`` at the configuration ``frame`` (name → 4x4)
     reads, and the link name of each point (N,)."""
     local = _link_points(cfg.name, params.links, params.points_per_link)
@@ -105,8 +104,7 @@ def _disk(resolution: float, radius: float) -> np.ndarray:
     return np.stack([u[keep], v[keep]], axis=1)
 
 
-def leg_clearance(cfg: RobotConfig, frame: "callable", hm: HeightMap, sole_z: float,
-                  params: LegClearanceParams = LegClearanceParams(), sides: tuple[str, ...] = SIDES) -> LegClearance:
+def leg_clearance(cfg: RobotConfig, frame: "callable", hm: HeightMap, sole_z: float, params: LegClearanceParams = LegClearanceParams(), sides: tuple[str, ...] = SIDES) -> LegClearance:
     """Clearance of the legs of ``sides`` at the configuration ``frame`` reads (see the module
     docstring); ``sole_z`` is the higher sole's height (terrain up to ``ground_tolerance`` above it
     is ground)."""

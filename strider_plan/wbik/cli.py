@@ -39,8 +39,7 @@ def _ik(args: argparse.Namespace) -> int:
     for f in res.tasks:
         rep = f.report
         verdict = "ok" if f.ok else "FAILED"
-        print(f"  [{f.index}] {f.type:9s} {verdict:6s} residual {f.max_position_residual_m * 100:.2f} cm / {f.max_orientation_residual_deg:.2f} deg"
-              f" ({f.evaluated_ticks} evaluated ticks)")
+        print(f"  [{f.index}] {f.type:9s} {verdict:6s} residual {f.max_position_residual_m * 100:.2f} cm / {f.max_orientation_residual_deg:.2f} deg ({f.evaluated_ticks} evaluated ticks)")
         if f.grasp_residual_m is not None:
             print(f"        hands at the end of the reach vs the grasp frames: {f.grasp_residual_m * 100:.2f} cm / {f.grasp_residual_deg:.2f} deg")
         if f.place_error_m is not None:
@@ -48,15 +47,18 @@ def _ik(args: argparse.Namespace) -> int:
         if rep is not None and rep.ik is not None:
             ik = rep.ik
             h, r, p, y = ik.posture.as_array()
-            print(f"        posture h={h:.3f} m roll={np.rad2deg(r):+.1f} pitch={np.rad2deg(p):+.1f} yaw={np.rad2deg(y):+.1f} deg; IK "
-                  + ", ".join(f"{k} {v.position * 100:.2f} cm/{np.rad2deg(v.orientation):.1f} deg" for k, v in ik.residuals.items()))
+            print(
+                f"        posture h={h:.3f} m roll={np.rad2deg(r):+.1f} pitch={np.rad2deg(p):+.1f} yaw={np.rad2deg(y):+.1f} deg; IK "
+                + ", ".join(f"{k} {v.position * 100:.2f} cm/{np.rad2deg(v.orientation):.1f} deg" for k, v in ik.residuals.items())
+            )
         if rep is not None and rep.reach is not None and rep.reach.grasp is not None:
             for s, T in rep.reach.grasp.hands.items():
                 print(f"        {s} hand grasp {_fmt_pose(T)}")
         if rep is not None and rep.stance is not None:
             st_ = rep.stance
-            print(f"        stance left ({st_.left.x:.3f}, {st_.left.y:.3f}, {st_.left.z:.3f}, {st_.left.yaw:+.2f}) "
-                  f"right ({st_.right.x:.3f}, {st_.right.y:.3f}, {st_.right.z:.3f}, {st_.right.yaw:+.2f})")
+            print(
+                f"        stance left ({st_.left.x:.3f}, {st_.left.y:.3f}, {st_.left.z:.3f}, {st_.left.yaw:+.2f}) right ({st_.right.x:.3f}, {st_.right.y:.3f}, {st_.right.z:.3f}, {st_.right.yaw:+.2f})"
+            )
         if f.message:
             print(f"        {f.message}")
     if len(td):
@@ -64,8 +66,10 @@ def _ik(args: argparse.Namespace) -> int:
     h = np.array([r.command[3] for r in res.ticks])
     k = int(np.argmin(h))
     lo = pb.ik.params.posture_limits.height[0]
-    print(f"  commanded pelvis height h: min {h[k]:.3f} m (task {res.ticks[k].task_index}, t = {res.ticks[k].t:.2f} s), max {h.max():.3f} m;"
-          f" command range from {lo:.2f} m: {'ok' if h[k] >= lo - pb.ik.params.posture_limits.tol else 'BELOW'}")
+    print(
+        f"  commanded pelvis height h: min {h[k]:.3f} m (task {res.ticks[k].task_index}, t = {res.ticks[k].t:.2f} s), max {h.max():.3f} m;"
+        f" command range from {lo:.2f} m: {'ok' if h[k] >= lo - pb.ik.params.posture_limits.tol else 'BELOW'}"
+    )
     print(f"  IK per tick ({args.iterations} iterations max, warm start): mean {st.mean():.3f} ms, median {np.median(st):.3f} ms, p95 {np.percentile(st, 95):.3f} ms")
     if args.json:
         doc = {

@@ -41,7 +41,6 @@ from .solver import HandTarget, IKResult, IKTargets, Posture, Residual, WholeBod
 __all__ = ["ReachParams", "StanceCandidate", "ReachResult", "select_stance", "foot_T"]
 
 
-
 @dataclass(frozen=True)
 class ReachParams:
     #: Distances (m) from the object's centre back to the stance centre, along the approach: out to
@@ -238,9 +237,14 @@ def select_stance(
         ik.reset_standing(mid, c.heading, min(c.stance.left.z, c.stance.right.z))
         feet = {"left": foot_T(c.stance.left), "right": foot_T(c.stance.right)}
         tg = IKTargets(
-            feet["left"], feet["right"], support="both", posture=request, heading=c.heading,
+            feet["left"],
+            feet["right"],
+            support="both",
+            posture=request,
+            heading=c.heading,
             hands={**ik.free_hand_targets(g.hands), **{s: HandTarget(T) for s, T in g.hands.items()}},
-            com_xy=support_centroid(cfg, feet, "both"), hard_feet=False,
+            com_xy=support_centroid(cfg, feet, "both"),
+            hard_feet=False,
         )
         ik.solve(tg)  # soft feet from the standing warm start, then exact footholds
         c.ik = ik.solve(replace(tg, hard_feet=True))
@@ -260,15 +264,12 @@ def select_stance(
         ik.reset(c.ik.q)
         # executed at the posture as commanded: the reached one inside the command range
         commanded = ik.params.posture_limits.clamp(c.ik.posture)
-        base = IKTargets(foot_T(c.stance.left), foot_T(c.stance.right), support="both", posture=commanded, heading=c.heading,
-                         hands=ik.free_hand_targets(g.hands))
+        base = IKTargets(foot_T(c.stance.left), foot_T(c.stance.right), support="both", posture=commanded, heading=c.heading, hands=ik.free_hand_targets(g.hands))
         c.com_xy = ik.robot.com_world()[:2].copy()  # where the plan leans the CoM
         c.pelvis_R = ik.frame("pelvis")[:3, :3].copy()
         c.hands_torso, c.executed, c.world_residuals = torso_hand_targets(ik, base, g.hands, com_xy=c.com_xy)
         p = ik.params
-        c.executable = c.executed.feasible and all(
-            r.position <= p.hand_position_tol and r.orientation <= p.hand_orientation_tol for r in c.world_residuals.values()
-        )
+        c.executable = c.executed.feasible and all(r.position <= p.hand_position_tol and r.orientation <= p.hand_orientation_tol for r in c.world_residuals.values())
         if c.executable:
             return ReachResult(True, obj.name, g, c, cands, f"reachable from stance effort {c.effort:.2f}")
     checked = [c for c in reach if c.world_residuals is not None]
@@ -277,25 +278,35 @@ def select_stance(
         # as posture + torso-frame targets: take the one whose execution comes closest, and say so
         best = min(checked, key=lambda c: max(r.position for r in c.world_residuals.values()))  # type: ignore[union-attr]
         ex = ", ".join(f"{k} {r.position * 100:.1f} cm / {np.rad2deg(r.orientation):.1f} deg" for k, r in best.world_residuals.items())  # type: ignore[union-attr]
-        return ReachResult(True, obj.name, g_by_heading[best.heading], best, cands,
-                           f"reachable from stance effort {best.effort:.2f}; as executed (posture + torso-frame hands, planned CoM and pelvis) the hands miss by {ex}")
+        return ReachResult(
+            True,
+            obj.name,
+            g_by_heading[best.heading],
+            best,
+            cands,
+            f"reachable from stance effort {best.effort:.2f}; as executed (posture + torso-frame hands, planned CoM and pelvis) the hands miss by {ex}",
+        )
     tried = [c for c in cands if c.ik is not None]
     if not tried:
         n_f = sum(not c.filter_ok for c in cands)
         n_o = sum(not c.clear_of_object for c in cands)
-        return ReachResult(False, obj.name, None, None, cands, f"unreachable: no stance around '{obj.name}' passes the foothold filter ({n_f} of {len(cands)} rejected) and clears the object ({n_o} overlap it)")
+        return ReachResult(
+            False, obj.name, None, None, cands, f"unreachable: no stance around '{obj.name}' passes the foothold filter ({n_f} of {len(cands)} rejected) and clears the object ({n_o} overlap it)"
+        )
     near = min(tried, key=lambda c: (not c.reachable, c.hand_miss()))
     s = near.stance
     why = "; ".join(near.ik.reasons) if near.ik is not None else ""
     if not near.legs_clear:
         why = "; ".join(x for x in (why, _legs_reason(near)) if x)
     if near.reachable and near.world_residuals is not None:
-        why = "as executed (posture + torso-frame hands): " + ", ".join(
-            f"{k}_hand residual {r.position * 100:.1f} cm / {np.rad2deg(r.orientation):.1f} deg" for k, r in near.world_residuals.items())
+        why = "as executed (posture + torso-frame hands): " + ", ".join(f"{k}_hand residual {r.position * 100:.1f} cm / {np.rad2deg(r.orientation):.1f} deg" for k, r in near.world_residuals.items())
     return ReachResult(
-        False, obj.name, g_by_heading.get(near.heading), near, cands,
-        f"unreachable: '{obj.name}' ({grasp}) — nearest miss from stance left ({s.left.x:.2f}, {s.left.y:.2f}) "
-        f"right ({s.right.x:.2f}, {s.right.y:.2f}) yaw {near.heading:.2f}: {why}",
+        False,
+        obj.name,
+        g_by_heading.get(near.heading),
+        near,
+        cands,
+        f"unreachable: '{obj.name}' ({grasp}) — nearest miss from stance left ({s.left.x:.2f}, {s.left.y:.2f}) right ({s.right.x:.2f}, {s.right.y:.2f}) yaw {near.heading:.2f}: {why}",
     )
 
 
@@ -332,8 +343,16 @@ def _swing_in_clearance(ik: WholeBodyIK, hm: HeightMap, c: StanceCandidate, lift
         feet[side][2, 3] += lift
         mid = np.array([(c.stance.left.x + c.stance.right.x) / 2, (c.stance.left.y + c.stance.right.y) / 2])
         ik.reset_standing(mid, c.heading, min(c.stance.left.z, c.stance.right.z))
-        tg = IKTargets(feet["left"], feet["right"], support=other, posture=Posture(cfg.pelvis_height), heading=c.heading,  # type: ignore[arg-type]
-                       height_ref=other, com_xy=support_centroid(cfg, feet, other), hard_feet=False)  # type: ignore[arg-type]
+        tg = IKTargets(
+            feet["left"],
+            feet["right"],
+            support=other,
+            posture=Posture(cfg.pelvis_height),
+            heading=c.heading,  # type: ignore[arg-type]
+            height_ref=other,
+            com_xy=support_centroid(cfg, feet, other),
+            hard_feet=False,
+        )  # type: ignore[arg-type]
         ik.solve(tg)
         ik.solve(replace(tg, hard_feet=True))
         lc = leg_clearance(cfg, ik.frame, hm, sole_z, params, sides=(side,))

@@ -51,13 +51,13 @@ def _html(pb, res, out: Path, stride: int) -> Path:
     viz = MeshcatVisualizer(model, col, vis_model)
     viz.initViewer(viewer=vis, loadModel=False)
     viz.loadViewerModel(rootNodeName="robot")
-    vis["terrain"].set_object(_terrain_mesh(pb.gen.heightmap()), mg.MeshLambertMaterial(color=0x9a9a8a))
+    vis["terrain"].set_object(_terrain_mesh(pb.gen.heightmap()), mg.MeshLambertMaterial(color=0x9A9A8A))
     for o in pb.scen.objects:
-        vis["objects"][o.name].set_object(mg.Box(list(o.size)), mg.MeshLambertMaterial(color=0xc08040))
+        vis["objects"][o.name].set_object(mg.Box(list(o.size)), mg.MeshLambertMaterial(color=0xC08040))
     for k, st in enumerate(pb.gen.commanded_steps):
         f = st.target
         node = vis["footholds"][f"{k:03d}"]
-        node.set_object(mg.Box([0.18, 0.07, 0.005]), mg.MeshLambertMaterial(color=0x3070d0 if st.side == "left" else 0xd03030, opacity=0.6))
+        node.set_object(mg.Box([0.18, 0.07, 0.005]), mg.MeshLambertMaterial(color=0x3070D0 if st.side == "left" else 0xD03030, opacity=0.6))
         node.set_transform(mt.translation_matrix([f.x + 0.035, f.y, f.z + 0.003]) @ mt.rotation_matrix(f.yaw, [0, 0, 1]))
     # camera: beside the course, looking at its middle (meshcat's camera node is y-up)
     x0, y0, x1, y1 = pb.gen.heightmap().extent
