@@ -48,9 +48,9 @@ def mixed(cfg):
             },
             {"type": "stand", "duration": 0.3},
         ],
-        features=[
-            {"type": "box", "center": [0.75, 0.13], "size": [0.56, 0.34], "height": 0.06}
-        ],  # wide enough for the yaw-inflated envelope (eq. 1) of the last step; from x 0.47 and y -0.04 so the first and last steps stand wholly on it (the planner's 5x5 filter patch rejects a heel or an edge off the block)
+        # The box is wide enough for the yaw-inflated envelope (eq. 1) of the last step; it starts at x 0.47 and y -0.04
+        # so the first and last steps stand wholly on it (the planner's 5x5 filter patch rejects a heel or an edge off the block).
+        features=[{"type": "box", "center": [0.75, 0.13], "size": [0.56, 0.34], "height": 0.06}],
     )
     pb = KinematicPlayback(scen, cfg)
     ticks, recs, meas = [], [], []
@@ -135,7 +135,7 @@ def test_phase_clock_and_swing_reference(mixed, cfg):
 
 
 def test_touchdown_residuals_of_the_playback(mixed):
-    pb, ticks, recs, _ = mixed
+    pb, _ticks, recs, _ = mixed
     td = [r for r in recs if r.touchdown]
     assert len(td) == 3
     assert max(max(r.foot_position, r.hand_position) for r in td) < TOUCHDOWN_TOL

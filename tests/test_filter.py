@@ -1,11 +1,11 @@
 import numpy as np
 import pytest
 
-from strider_plan.footholds.filter import FilterParams, FootholdFilter, envelope
+from strider_plan.footholds.filter import FilterParams, envelope
 from strider_plan.footholds.reference import evaluate_one
 from strider_plan.footholds.sampler import SamplerRanges, sample_footholds
 
-from .conftest import G1_SOLE, make_filter, make_terrain
+from .conftest import G1_SOLE, make_filter
 
 STAIRS = [{"type": "stairs", "start": [0.0, 0.0], "width": 1.2, "steps": 3, "tread": 0.30, "riser": 0.12}]
 SLOPE = [{"type": "slope", "start": [0.0, 0.0], "length": 2.0, "width": 1.2, "angle_deg": 12}]
@@ -24,7 +24,7 @@ def test_envelope_equation_1():
 @pytest.mark.parametrize("c2", ["planar", "paper"])
 @pytest.mark.parametrize("patch", [3, 5])
 def test_vectorised_matches_reference(features, c2, patch, rng):
-    filt, terrain = make_filter(features, c2=c2, patch=patch)
+    filt, _terrain = make_filter(features, c2=c2, patch=patch)
     n = 300
     x, y = rng.uniform(-0.5, 2.5, n), rng.uniform(-1.0, 1.0, n)
     yaw, syaw, sh = rng.uniform(-0.6, 0.6, n), rng.uniform(-np.pi, np.pi, n), rng.uniform(0, 0.3, n)

@@ -1,6 +1,5 @@
 """Every observation term against an independent computation from MjData."""
 
-import mujoco
 import numpy as np
 import pytest
 
@@ -142,7 +141,7 @@ def test_privileged_terms(env, moving):
 
 def test_height_scan_follows_the_heading_on_the_slope(env, moving):
     cmd = command(np.random.default_rng(3))
-    yaw, H = heading(env)
+    yaw, _H = heading(env)
     pb = env.data.xpos[env.base_body]
     got = frame_of(env, moving, TermSpec("height_scan"), cmd).reshape(11, 11)
     r = (np.arange(11) - 5) * 0.1
@@ -211,11 +210,11 @@ def test_paper_layout_sizes_and_history(env, moving):
 
 def test_layout_errors_name_the_term(env):
     cfg = env.cfg
-    with pytest.raises(ObsLayoutError, match="'command'.*size 3"):
+    with pytest.raises(ObsLayoutError, match=r"'command'.*size 3"):
         ObservationBuilder([TermSpec("command", size=3)], cfg, cfg.lower_joints, cfg.q0_vector)
     with pytest.raises(ObsLayoutError, match="unknown observation term 'foo'"):
         ObservationBuilder([TermSpec("foo")], cfg, cfg.lower_joints, cfg.q0_vector)
-    with pytest.raises(ObsLayoutError, match="'joint_pos'.*scale has 2"):
+    with pytest.raises(ObsLayoutError, match=r"'joint_pos'.*scale has 2"):
         ObservationBuilder([TermSpec("joint_pos", scale=(1.0, 2.0))], cfg, cfg.lower_joints, cfg.q0_vector)
     with pytest.raises(KeyError, match="unknown command channels"):
         ObservationBuilder([TermSpec("command", channels=("vz",))], cfg, cfg.lower_joints, cfg.q0_vector)

@@ -93,7 +93,7 @@ def test_onnx_policy_with_card_loads_and_runs(tmp_path, env):
     paper_card("onnx", "policy.onnx").write(tmp_path / CARD_FILE)
     pol = load_policy(tmp_path / "policy.onnx", CFG)  # the card beside the weights
     assert isinstance(pol, OnnxPolicy)
-    outs, ctl = drive(env, pol)
+    _outs, _ctl = drive(env, pol)
     obs = np.random.default_rng(0).normal(size=N_ACTOR)
     np.testing.assert_allclose(pol.act(obs, None), obs.astype(np.float32) @ W + b, rtol=1e-4, atol=1e-4)
 
@@ -119,7 +119,7 @@ def test_network_that_wants_another_size_is_refused(tmp_path):
     with pytest.raises(CardError, match=r"input 'obs' has shape \[1, 100\].*\(1, 588\)"):
         load_policy(tmp_path, CFG)
     save_onnx(tmp_path / "policy.onnx", N_ACTOR, 12)
-    with pytest.raises(CardError, match="returns 12 actions.*15"):
+    with pytest.raises(CardError, match=r"returns 12 actions.*15"):
         load_policy(tmp_path, CFG)
 
 

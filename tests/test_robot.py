@@ -14,7 +14,6 @@ from strider_plan import frames as F
 from strider_plan.robots import (
     SIDES,
     RobotConfigError,
-    build_mjmodel,
     build_mjspec,
     build_pinocchio,
     build_placo,
@@ -124,7 +123,7 @@ def test_bad_yaml_names_file_and_field(tmp_path: Path) -> None:
         load_robot_config(p)
 
     p = _write_bad(tmp_path, lambda d: d["q0"].pop("left_knee_joint"))
-    with pytest.raises(RobotConfigError, match="q0 lacks joints.*left_knee_joint"):
+    with pytest.raises(RobotConfigError, match=r"q0 lacks joints.*left_knee_joint"):
         load_robot_config(p)
 
     p = _write_bad(tmp_path, lambda d: d["pd"].__setitem__("tail", {"kp": 1.0, "kd": 0.0}))

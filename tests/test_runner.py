@@ -66,8 +66,8 @@ def test_a_falling_run_still_writes_its_metrics(tmp_path):
     ModelCard(name="limp", role="lower", format="torchscript", file="policy.pt", joints="lower", action_scale=0.0,
               pd={"legs": {"kp": 2.0, "kd": 0.1}}, observation=ObsSection.from_specs(PAPER_ACTOR_TERMS, 6)).write(card_dir / CARD_FILE)  # fmt: skip
     scen = scenario()
-    scen = scen.model_copy(update={"tasks": steps_scenario().tasks[:1] + (steps_scenario().tasks[0].model_copy(update={"duration": 3.0}),)})
-    res = run(scen, RunOptions(lower=str(card_dir), upper="hold", json=tmp_path / "f.json", progress=False))
+    scen = scen.model_copy(update={"tasks": (*steps_scenario().tasks[:1], steps_scenario().tasks[0].model_copy(update={"duration": 3.0}))})
+    run(scen, RunOptions(lower=str(card_dir), upper="hold", json=tmp_path / "f.json", progress=False))
     doc = json.loads((tmp_path / "f.json").read_text())
     assert doc["fell"] is True and 0.0 < doc["fall_time_s"] < 3.0
     assert doc["fall_reason"]
@@ -94,7 +94,7 @@ def test_scripted_source_names_the_tasks_it_cannot_run():
 
 @pytest.mark.slow
 def test_flat_walk_replay_json_plot_video(tmp_path):
-    res = run("scenarios/flat_walk.yaml", RunOptions(lower="replay", upper="replay", json=tmp_path / "m.json", plot=tmp_path / "p.png", video=tmp_path / "v.mp4", progress=False))
+    run("scenarios/flat_walk.yaml", RunOptions(lower="replay", upper="replay", json=tmp_path / "m.json", plot=tmp_path / "p.png", video=tmp_path / "v.mp4", progress=False))
     doc = json.loads((tmp_path / "m.json").read_text())
     assert doc["fell"] is False and doc["summary"]["vel_err_mean"] is not None
     assert (tmp_path / "v.mp4").stat().st_size > 10_000

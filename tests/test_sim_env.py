@@ -1,6 +1,5 @@
 """MujocoEnv: standing with `hold`, falls, pushes, carrying, randomisation, latency, batch."""
 
-import mujoco
 import numpy as np
 import pytest
 
@@ -38,7 +37,7 @@ def hold_run(env: MujocoEnv, seconds: float):
     s = env.reset()
     ctl.reset(s.t)
     start = s
-    for _ in range(int(round(seconds / env.policy_dt))):
+    for _ in range(round(seconds / env.policy_dt)):
         idx, q = ctl.act(s, CommandFrame.standing(s.t, env.cfg.pelvis_height))
         target = s.q_nominal.copy()
         target[idx] = q

@@ -43,7 +43,7 @@ def test_slope_and_rough():
 def test_conservative_lookup_never_above_support():
     t = make_terrain([{"type": "box", "center": [0.5, 0.0], "size": [0.4, 0.4], "height": 0.2}])
     hm = t.heightmap()
-    gx, gy = hm.cell_centres()
+    _gx, _gy = hm.cell_centres()
     # Near the box rim the conservative height takes the lower neighbour ...
     assert hm.lookup(0.305, 0.0) == pytest.approx(0.0)
     # ... and it is never above the exact surface anywhere.

@@ -173,7 +173,7 @@ def page(tmp_path_factory: pytest.TempPathFactory):
 
 
 def test_click_footholds_plan_and_save(page, tmp_path: Path) -> None:
-    b, srv, out = page
+    b, _srv, out = page
     style = SceneStyle()
     ground = 0.0
     # The walk to the stairs through the page's API client (the clicks that matter come next).
