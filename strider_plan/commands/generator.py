@@ -70,6 +70,7 @@ from ..scenario import (
     WalkTask,
 )
 from .clips import Clip, load_clip, procedural_clip
+from .layout import make_command
 from .state import CommandTick, Event, MeasuredState, Mode, RobotKinematics, StepRecord, SwingReference, foot_pose_of
 
 __all__ = ["GeneratorParams", "GeneratorError", "TaskReport", "CommandGenerator", "plan_to_goal", "scenario_planner", "checked_plan", "explicit_plan", "clamp_step"]
@@ -994,19 +995,18 @@ class CommandGenerator:
             step = p.hand_speed * p.dt
             self._com_ref = cur + (d if n <= step else d * step / n)
         # command vector
-        c = np.zeros(15)
         phase = np.zeros(2)
-        c[3:7] = self._posture_cmd
         mode = self._mode
+        vel, feet = None, None
         if mode == "walk":
-            c[0:3] = self._vel
+            vel = self._vel
             ph = (self._gait_t / p.gait_period) % 1.0
             phase[:] = [ph, (ph + 0.5) % 1.0]
         elif mode == "step" and self._swing is not None:
-            k = SIDES.index(self._swing.side)
             sr = self._swing.command
-            c[7 + 4 * k : 11 + 4 * k] = [sr.x, sr.y, sr.z, sr.yaw]
-            phase[k] = self._phase_val
+            feet = {self._swing.side: [sr.x, sr.y, sr.z, sr.yaw]}
+            phase[SIDES.index(self._swing.side)] = self._phase_val
+        c = make_command(vel=vel, posture=self._posture_cmd, feet=feet)
         support = self._support if mode == "step" else "both"
         if mode == "step":
             self._last_height_ref = self._height_ref

@@ -29,6 +29,7 @@ from ..scenario import Scenario
 from ..wbik.grasp import object_pose
 from ..wbik.solver import HandTarget, IKParams, IKTargets, Posture, WholeBodyIK, pose, support_centroid
 from .generator import CommandGenerator, GeneratorParams, TaskReport, plan_to_goal
+from .layout import VEL
 from .state import CommandTick, MeasuredState
 
 __all__ = ["PlaybackParams", "TickRecord", "TaskFigures", "PlaybackResult", "KinematicPlayback"]
@@ -163,7 +164,7 @@ class KinematicPlayback:
     # ---- walking emulation
 
     def _walk_feet(self, tick: CommandTick, dt: float) -> str:
-        v = tick.command[:3]
+        v = tick.command[VEL]
         yaw = self._pelvis[2]
         self._pelvis[:2] += rot_z(yaw)[:2, :2] @ v[:2] * dt
         self._pelvis[2] = wrap_angle(yaw + v[2] * dt)

@@ -36,6 +36,7 @@ import pinocchio as pin
 from ..frames import quat_to_mat, xyzw_to_wxyz, yaw_of_mat
 from ..planning.plan import FootPose, Side, StanceRelative
 from ..robots import SIDES, RobotConfig, build_pinocchio, pin_q
+from .layout import POSTURE
 
 Mode = Literal["stand", "walk", "step"]
 
@@ -173,8 +174,8 @@ class CommandTick:
 
     @property
     def posture(self) -> np.ndarray:
-        """Channels 3-6: (h, r, p, ψ)."""
-        return self.command[3:7]
+        """The posture channels (h, roll, pitch, yaw)."""
+        return self.command[POSTURE]
 
     def hand_arrays(self) -> tuple[np.ndarray, np.ndarray]:
         """World hand targets as (2, 3) positions and (2, 3, 3) rotations, (left, right)."""

@@ -1,8 +1,6 @@
 """What an expert reads each tick: the DESIGN 15-D command, the leg phases, hand targets.
 
-Index layout (DESIGN "15-D command"): 0-2 vx, vy, vyaw (pelvis heading frame); 3 h (pelvis above
-the supporting sole); 4-5 torso roll, pitch (heading frame); 6 torso yaw relative to the pelvis;
-7-10 left foot x, y, z, ψ in the right (stance) foot frame; 11-14 the same for the right foot.
+The index layout is defined once in ``strider_plan.commands.layout``.
 """
 
 from __future__ import annotations
@@ -12,15 +10,12 @@ from typing import Literal
 
 import numpy as np
 
+from strider_plan.commands.layout import COMMAND_DIM, FEET, FOOT, PITCH, ROLL, VEL, YAW, H
 from strider_plan.robots.config import SIDES
 
 __all__ = ["Mode", "ExpertInput", "infer_mode", "VEL", "H", "ROLL", "PITCH", "YAW", "FOOT", "COMMAND_DIM"]
 
 Mode = Literal["stand", "walk", "step"]
-COMMAND_DIM = 15
-VEL = slice(0, 3)
-H, ROLL, PITCH, YAW = 3, 4, 5, 6
-FOOT = {"left": slice(7, 11), "right": slice(11, 15)}
 
 #: |φ_L − φ_R| within this of 0.5 (mod 1) reads as the anti-phase walking gait.
 _ANTIPHASE_TOL = 0.05
@@ -69,7 +64,7 @@ def infer_mode(inp: ExpertInput) -> Mode:
         return inp.mode
     pl, pr = inp.phase
     d = abs(((pl - pr) % 1.0) - 0.5)
-    if d < _ANTIPHASE_TOL and not np.any(inp.command[7:] != 0.0):
+    if d < _ANTIPHASE_TOL and not np.any(inp.command[FEET] != 0.0):
         return "walk"
     if inp.swing_side() is not None:
         return "step"

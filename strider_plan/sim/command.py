@@ -1,6 +1,6 @@
 """What the runner hands the policies each policy step: the 15-D command and its context.
 
-``CommandFrame`` is the sim layer's view of the command stream (DESIGN "15-D command"); the
+``CommandFrame`` is the sim layer's view of the command stream (layout in ``strider_plan.commands.layout``); the
 command generator's output is adapted to it in ``strider_plan.sim.sources``.
 """
 
@@ -10,24 +10,10 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from strider_plan.commands.state import CommandedStep  # noqa: F401  (re-exported: the metrics' step record)
+from strider_plan.commands.layout import CHANNELS, COMMAND_DIM, H, channel_index
+from strider_plan.commands.state import CommandedStep
 
 __all__ = ["CHANNELS", "channel_index", "Posture", "CommandFrame", "CommandedStep"]
-
-#: Names of the 15 command channels, in order (DESIGN "15-D command").
-CHANNELS: tuple[str, ...] = (
-    "vx", "vy", "vyaw", "h", "roll", "pitch", "yaw",
-    "left_x", "left_y", "left_z", "left_yaw",
-    "right_x", "right_y", "right_z", "right_yaw",
-)  # fmt: skip
-
-
-def channel_index(names: list[str] | tuple[str, ...]) -> np.ndarray:
-    """Indices of command channels by name; a clear error for an unknown one."""
-    bad = [n for n in names if n not in CHANNELS]
-    if bad:
-        raise KeyError(f"unknown command channels {bad}; channels are {list(CHANNELS)}")
-    return np.array([CHANNELS.index(n) for n in names], dtype=int)
 
 
 @dataclass
@@ -49,7 +35,7 @@ class CommandFrame:
     """
 
     t: float
-    command: np.ndarray  # (15,)
+    command: np.ndarray  # (COMMAND_DIM,), laid out as in strider_plan.commands.layout
     phase: np.ndarray  # (2,) left, right in [0, 1)
     mode: str  # stand | walk | step
     hand_pos: np.ndarray | None = None  # (2, 3)
@@ -61,6 +47,6 @@ class CommandFrame:
 
     @staticmethod
     def standing(t: float, height: float) -> "CommandFrame":
-        c = np.zeros(15)
-        c[3] = height
+        c = np.zeros(COMMAND_DIM)
+        c[H] = height
         return CommandFrame(t=t, command=c, phase=np.zeros(2), mode="stand")

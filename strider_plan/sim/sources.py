@@ -29,6 +29,7 @@ from typing import Protocol
 
 import numpy as np
 
+from strider_plan.commands.layout import POSTURE, make_command
 from strider_plan.frames import quat_to_mat, relative_yaw, rot_z, world_to_frame_xy, wrap_angle
 from strider_plan.planning.plan import FootPose
 from strider_plan.planning.swing import LIFT_OFF, TOUCH_DOWN, swing_height, swing_horizontal, swing_progress
@@ -138,8 +139,7 @@ class ScriptedSource:
     # ------------------------------------------------------------------ segments
 
     def _stand(self, t0: float, dur: float, feet: list[FootPose], pelvis: np.ndarray, post: PostureSpec | None):
-        c = np.zeros(15)
-        c[3:7] = self._posture(post)
+        c = make_command(posture=self._posture(post))
         heading = float(feet[1].yaw + 0.5 * wrap_angle(feet[0].yaw - feet[1].yaw))
         key = _Key(list(feet), None, heading, "both", "stand", np.zeros(2), c, None)
         self.segments.append(_Segment(t0, t0 + dur, lambda t: key))
@@ -194,11 +194,11 @@ class ScriptedSource:
                 support.append(not in_air)
             ph = np.mod((t - t0) / T + np.array([0.0, 0.5]), 1.0)
             pv = pel(t)
-            c = np.zeros(15)
+            vel = np.zeros(3)
             if t - t0 < move:
-                c[:2] = rot_z(pv[2])[:2, :2].T @ vel_world[:2]
-                c[2] = vel_world[2]
-            c[3:7] = post
+                vel[:2] = rot_z(pv[2])[:2, :2].T @ vel_world[:2]
+                vel[2] = vel_world[2]
+            c = make_command(vel=vel, posture=post)
             sup = "both" if all(support) else SIDES[int(support[1])]
             return _Key(fs, pv, float(pv[2]), sup, "walk", ph, c, None)
 
@@ -218,9 +218,7 @@ class ScriptedSource:
             idx = len(self.commanded_steps)
             self.commanded_steps.append(CommandedStep(idx, spec.side, tgt, stance, t, t + Td))
             rel = world_to_frame_xy(np.array([tgt.x, tgt.y]), np.array([stance.x, stance.y]), stance.yaw)
-            c = np.zeros(15)
-            c[3:7] = post
-            c[7 + 4 * k : 11 + 4 * k] = [rel[0], rel[1], tgt.z - stance.z, float(relative_yaw(tgt.yaw, stance.yaw))]
+            c = make_command(posture=post, feet={spec.side: [rel[0], rel[1], tgt.z - stance.z, float(relative_yaw(tgt.yaw, stance.yaw))]})
             start = feet[k]
 
             def key(tt: float, k=k, start=start, tgt=tgt, ts=t, c=c, idx=idx, stance=stance) -> _Key:
@@ -275,7 +273,7 @@ class ScriptedSource:
             left_foot=T(k.feet[0]),
             right_foot=T(k.feet[1]),
             support=k.support,  # type: ignore[arg-type]
-            posture=IKPosture(*map(float, k.command[3:7])),
+            posture=IKPosture(*map(float, k.command[POSTURE])),
             heading=k.heading,
             pelvis_xy=None if k.pelvis is None else k.pelvis[:2],
         )
