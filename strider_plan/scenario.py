@@ -11,7 +11,7 @@ from __future__ import annotations
 
 import math
 from pathlib import Path
-from typing import Annotated, Literal, Union
+from typing import Annotated, Literal
 
 import yaml
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator, model_validator
@@ -117,7 +117,7 @@ class RoughFeature(_Strict):
     cell: float = Field(default=0.10, gt=0)
 
     @model_validator(mode="after")
-    def _ordered(self) -> "RoughFeature":
+    def _ordered(self) -> RoughFeature:
         if self.max[0] <= self.min[0] or self.max[1] <= self.min[1]:
             raise ValueError("max must exceed min in both x and y")
         return self
@@ -133,15 +133,7 @@ class HeightfieldFeature(_Strict):
 
 
 Feature = Annotated[
-    Union[
-        StairsFeature,
-        BoxFeature,
-        GapFeature,
-        SlopeFeature,
-        StonesFeature,
-        RoughFeature,
-        HeightfieldFeature,
-    ],
+    StairsFeature | BoxFeature | GapFeature | SlopeFeature | StonesFeature | RoughFeature | HeightfieldFeature,
     Field(discriminator="type"),
 ]
 
@@ -177,7 +169,7 @@ class ClipRef(_Strict):
     duration: float | None = Field(default=None, gt=0)
 
     @model_validator(mode="after")
-    def _one_source(self) -> "ClipRef":
+    def _one_source(self) -> ClipRef:
         if (self.file is None) == (self.procedural is None):
             raise ValueError("give exactly one of 'file' or 'procedural'")
         return self
@@ -222,7 +214,7 @@ class FootstepsTask(_Strict):
     clip: ClipRef | None = None
 
     @model_validator(mode="after")
-    def _one_source(self) -> "FootstepsTask":
+    def _one_source(self) -> FootstepsTask:
         if (self.steps is None) == (self.goal is None):
             raise ValueError("give exactly one of 'steps' or 'goal'")
         if self.steps is not None and len(self.steps) == 0:
@@ -269,7 +261,7 @@ class StandTask(_Strict):
 
 
 Task = Annotated[
-    Union[WalkTask, FootstepsTask, ReachTask, CarryTask, PlaceTask, ClipTask, StandTask],
+    WalkTask | FootstepsTask | ReachTask | CarryTask | PlaceTask | ClipTask | StandTask,
     Field(discriminator="type"),
 ]
 
@@ -285,7 +277,7 @@ class Scenario(_Strict):
     base_dir: Path = Field(default=Path("."), exclude=True)
 
     @model_validator(mode="after")
-    def _references(self) -> "Scenario":
+    def _references(self) -> Scenario:
         names = [o.name for o in self.objects]
         if len(set(names)) != len(names):
             raise ValueError(f"object names must be unique, got {names}")

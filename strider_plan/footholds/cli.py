@@ -67,7 +67,10 @@ def _footholds(args: argparse.Namespace) -> int:
     scen = load_scenario(args.scenario)
     pts = _read_points(args.points)
     filt = filter_for(scen, args)
-    col = lambda k: np.array([p[k] for p in pts], dtype=float)  # noqa: E731
+
+    def col(k: str) -> np.ndarray:
+        return np.array([p[k] for p in pts], dtype=float)
+
     res = filt.evaluate(col("x"), col("y"), col("yaw"), col("stance_yaw"), col("stance_height"))
     records = [res.record(i) for i in range(len(pts))]
     for p, r in zip(pts, records):

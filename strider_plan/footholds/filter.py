@@ -21,11 +21,14 @@ admits a sole straddling a stair nosing; it is kept for reproducing the paper, n
 from __future__ import annotations
 
 from dataclasses import dataclass, field, replace
-from typing import Literal
+from typing import TYPE_CHECKING, Literal
 
 import numpy as np
 
 from ..terrain.heightmap import HeightMap
+
+if TYPE_CHECKING:
+    from ..robots.config import RobotConfig
 
 #: Reason bits of a rejected candidate.
 REASON_C1 = 1
@@ -68,14 +71,14 @@ class FilterParams:
         if self.eps <= 0 or self.z_max <= 0 or self.kappa <= 0:
             raise ValueError("eps, z_max and kappa must be > 0")
 
-    def with_(self, **changes: object) -> "FilterParams":
+    def with_(self, **changes: object) -> FilterParams:
         return replace(self, **{k: v for k, v in changes.items() if v is not None})
 
     @classmethod
-    def from_robot(cls, cfg: object, **overrides: object) -> "FilterParams":
-        """Defaults from a robot config (`cfg.sole` and `cfg.filter`), then `overrides`."""
-        s = cfg.feet.sole  # type: ignore[attr-defined]
-        f = cfg.filter  # type: ignore[attr-defined]
+    def from_robot(cls, cfg: RobotConfig, **overrides: object) -> FilterParams:
+        """Defaults from a robot config (`cfg.feet.sole` and `cfg.filter`), then `overrides`."""
+        s = cfg.feet.sole
+        f = cfg.filter
         return cls(sole=SoleExtents(s.l_r, s.l_f, s.w), eps=f.eps, z_max=f.z_max, kappa=f.kappa, c2=f.c2, patch=f.samples).with_(**overrides)
 
 

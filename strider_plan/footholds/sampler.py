@@ -61,5 +61,8 @@ def sample_footholds(
     best = np.argmax(score, axis=1)
     rows = np.arange(e)
     found = np.isfinite(score[rows, best])
-    pick = lambda a: np.where(found, a[rows, best], np.nan)  # noqa: E731
+
+    def pick(a: np.ndarray) -> np.ndarray:
+        return np.where(found, a[rows, best], np.nan)
+
     return SampledFootholds(found, pick(x), pick(y), pick(res.z), pick(dyaw), pick(dx), pick(dy))

@@ -16,9 +16,10 @@ from __future__ import annotations
 import fnmatch
 import importlib.metadata
 import sysconfig
+from collections.abc import Mapping
 from functools import cached_property
 from pathlib import Path
-from typing import Any, Literal, Mapping
+from typing import Any, Literal
 
 import numpy as np
 import yaml
@@ -244,7 +245,7 @@ class StepModelConfig(_Model):
     )
 
     @model_validator(mode="after")
-    def _lateral_order(self) -> "StepModelConfig":
+    def _lateral_order(self) -> StepModelConfig:
         if self.lateral_min >= self.lateral_max:
             raise ValueError(f"lateral_min ({self.lateral_min}) must be < lateral_max ({self.lateral_max})")
         for name in ("forward_at_max_rise", "comfort_forward"):
@@ -364,7 +365,7 @@ class RobotConfig(_Model):
         arm = self._resolve(self.armature, "armature")
         return np.array([float(arm.get(j, 0.0)) for j in self.joints])
 
-    def with_gains(self, overrides: Mapping[str, Gains | Mapping[str, float]]) -> "RobotConfig":
+    def with_gains(self, overrides: Mapping[str, Gains | Mapping[str, float]]) -> RobotConfig:
         """Copy with extra pd entries (group, joint or glob -> {kp, kd}) applied after the existing ones.
 
         A partial entry (only ``kp`` or only ``kd``) keeps the other gain of each matched joint.
@@ -393,7 +394,7 @@ class RobotConfig(_Model):
     # ---- validation
 
     @model_validator(mode="after")
-    def _check(self) -> "RobotConfig":
+    def _check(self) -> RobotConfig:
         joints = self.joints
         dup = sorted({j for j in joints if joints.count(j) > 1})
         if dup:

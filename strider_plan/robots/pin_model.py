@@ -6,7 +6,7 @@ Pinocchio configuration: ``q = [p_base (3), quat_base xyzw (4), joints (model or
 
 from __future__ import annotations
 
-from typing import Mapping, Sequence
+from collections.abc import Mapping, Sequence
 
 import numpy as np
 import pinocchio as pin

@@ -12,9 +12,9 @@ from __future__ import annotations
 import hashlib
 import os
 import xml.etree.ElementTree as ET
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Callable
 
 import numpy as np
 
@@ -26,6 +26,20 @@ __all__ = ["UrdfJoint", "UrdfInfo", "resolve_mesh_uri", "urdf_text_with_frames",
 
 def _vec(text: str | None) -> np.ndarray:
     return np.zeros(3) if not text else np.array([float(x) for x in text.split()])
+
+
+def _float_attr(el: ET.Element | None, attr: str) -> float | None:
+    """The attribute as a float, None where the element or the attribute is absent."""
+    text = None if el is None else el.get(attr)
+    return None if text is None else float(text)
+
+
+def _link_of(path: str | Path, joint: ET.Element, tag: str) -> str:
+    """The ``link`` of a joint's ``<parent>`` or ``<child>``; a joint without one is a broken URDF."""
+    el = joint.find(tag)
+    if el is None:
+        raise RobotConfigError(f"{path}: joint {joint.get('name', '')!r} has no <{tag}> element")
+    return el.get("link", "")
 
 
 def homogeneous(R: np.ndarray, p: np.ndarray) -> np.ndarray:
@@ -64,7 +78,7 @@ class UrdfInfo:
     joints: dict[str, UrdfJoint] = field(default_factory=dict)
 
     @classmethod
-    def read(cls, path: str | Path) -> "UrdfInfo":
+    def read(cls, path: str | Path) -> UrdfInfo:
         root = ET.parse(path).getroot()
         info = cls(path=Path(path))
         info.links = [ln.get("name", "") for ln in root.findall("link")]
@@ -72,24 +86,20 @@ class UrdfInfo:
             o = j.find("origin")
             lim = j.find("limit")
             ax = j.find("axis")
-
-            def _lim(attr: str) -> float | None:
-                return None if lim is None or lim.get(attr) is None else float(lim.get(attr, "0"))
-
             info.joints[j.get("name", "")] = UrdfJoint(
                 name=j.get("name", ""),
                 type=j.get("type", ""),
-                parent=j.find("parent").get("link", ""),  # type: ignore[union-attr]
-                child=j.find("child").get("link", ""),  # type: ignore[union-attr]
+                parent=_link_of(path, j, "parent"),
+                child=_link_of(path, j, "child"),
                 origin=homogeneous(
                     mat_from_rpy(_vec(None if o is None else o.get("rpy"))),
                     _vec(None if o is None else o.get("xyz")),
                 ),
                 axis=_vec(ax.get("xyz")) if ax is not None else np.array([1.0, 0.0, 0.0]),
-                lower=_lim("lower"),
-                upper=_lim("upper"),
-                effort=_lim("effort"),
-                velocity=_lim("velocity"),
+                lower=_float_attr(lim, "lower"),
+                upper=_float_attr(lim, "upper"),
+                effort=_float_attr(lim, "effort"),
+                velocity=_float_attr(lim, "velocity"),
             )
         return info
 

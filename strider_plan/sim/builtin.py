@@ -31,7 +31,7 @@ __all__ = ["HoldPolicy", "ReplayPolicy", "builtin_card", "BUILTIN"]
 Role = Literal["lower", "upper", "whole"]
 
 
-def builtin_card(name: str, role: Role, mode: str = "dynamic") -> ModelCard:
+def builtin_card(name: str, role: Role, mode: Literal["dynamic", "kinematic"] = "dynamic") -> ModelCard:
     terms = PAPER_UPPER_TERMS if role == "upper" else PAPER_ACTOR_TERMS
     return ModelCard(
         name=name,
@@ -39,7 +39,7 @@ def builtin_card(name: str, role: Role, mode: str = "dynamic") -> ModelCard:
         format="builtin",
         joints="all" if role == "whole" else role,
         observation=ObsSection.from_specs(terms, PAPER_HISTORY),
-        mode=mode,  # type: ignore[arg-type]
+        mode=mode,
     )
 
 

@@ -64,7 +64,7 @@ class ObsSection(_Strict):
         return [TermSpec.from_dict(t) for t in self.terms]
 
     @staticmethod
-    def from_specs(specs: list[TermSpec] | tuple[TermSpec, ...], history: int) -> "ObsSection":
+    def from_specs(specs: list[TermSpec] | tuple[TermSpec, ...], history: int) -> ObsSection:
         return ObsSection(history=history, terms=[s.to_dict() for s in specs])
 
 

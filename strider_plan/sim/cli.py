@@ -5,6 +5,7 @@ from __future__ import annotations
 import argparse
 import json
 import time
+from functools import partial
 from pathlib import Path
 
 __all__ = ["register"]
@@ -17,10 +18,20 @@ def _run(args: argparse.Namespace) -> int:
     from strider_plan.sim.sources import SourceError
 
     opts = RunOptions(
-        lower=args.lower, upper=args.upper, seed=args.seed, json=args.json, video=args.video, plot=args.plot,
-        viewer=args.viewer, duration=args.duration, max_time=args.max_time, commands=args.commands, progress=not args.no_progress,
-        reset_noise=args.reset_noise, trace=args.trace,
-    )  # fmt: skip
+        lower=args.lower,
+        upper=args.upper,
+        seed=args.seed,
+        json=args.json,
+        video=args.video,
+        plot=args.plot,
+        viewer=args.viewer,
+        duration=args.duration,
+        max_time=args.max_time,
+        commands=args.commands,
+        progress=not args.no_progress,
+        reset_noise=args.reset_noise,
+        trace=args.trace,
+    )
     try:
         res = run(args.scenario, opts)
     except (CardError, SourceError) as e:
@@ -48,7 +59,7 @@ def _bench(args: argparse.Namespace) -> int:
     env = MujocoEnv(scen, config=cfg)
     env.reset()
     q = env.q_nominal
-    n = max(1, int(round(args.seconds / env.policy_dt)))
+    n = max(1, round(args.seconds / env.policy_dt))
     rows = []
 
     def timed(fn, steps):
@@ -67,14 +78,13 @@ def _bench(args: argparse.Namespace) -> int:
         b.reset()
         Q = np.tile(q, (args.n, 1))
         nb = max(1, n // args.n)
-        wall = timed(lambda: b.step(Q, read_state=True), nb)
+        wall = timed(partial(b.step, Q, read_state=True), nb)
         rows.append((f"batch {args.n}, {threads} thread(s), state read", args.n, nb, wall))
         b.close()
     import os
 
     load = os.getloadavg()[0] if hasattr(os, "getloadavg") else float("nan")
-    print(f"scenario {scen.name}: timestep {env.dt} s, decimation {env.decimation} (policy {1 / env.policy_dt:.0f} Hz); "
-          f"{os.cpu_count()} CPUs, load average {load:.1f} (figures scale with free cores)")  # fmt: skip
+    print(f"scenario {scen.name}: timestep {env.dt} s, decimation {env.decimation} (policy {1 / env.policy_dt:.0f} Hz); {os.cpu_count()} CPUs, load average {load:.1f} (figures scale with free cores)")
     print(f"{'case':40s} {'policy steps/s':>15s} {'sim steps/s':>12s} {'us/sim step':>12s} {'real-time x':>12s}")
     out = []
     for name, k, steps, wall in rows:

@@ -36,7 +36,7 @@ from strider_plan.robots import (
 )
 from strider_plan.scenario import Scenario
 from strider_plan.sim.config import DomainRandomization, SimConfig
-from strider_plan.sim.scene import SceneInfo, build_scene, carry_weld_name
+from strider_plan.sim.scene import build_scene, carry_weld_name
 from strider_plan.sim.state import EXT_FORCE_BODIES, SimState
 from strider_plan.terrain.terrain import Terrain
 

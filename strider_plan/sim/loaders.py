@@ -46,7 +46,7 @@ class TorchScriptPolicy:
         self._torch = torch
         try:
             self.module = torch.jit.load(str(weights), map_location="cpu").eval()
-        except Exception as e:  # noqa: BLE001 - torch raises many types
+        except Exception as e:  # torch raises many types for a bad file
             raise CardError(f"{weights}: not a loadable TorchScript module ({e})") from None
         self._initial = {k: v.clone() for k, v in self.module.state_dict().items() if not k.endswith(("weight", "bias"))}
         self._reset_fn = getattr(self.module, bound.card.reset_method, None) if bound.card.recurrent else None
@@ -60,7 +60,7 @@ class TorchScriptPolicy:
         n = self.bound.obs.size
         try:
             out = self._forward(np.zeros(n, np.float32))
-        except Exception as e:  # noqa: BLE001
+        except Exception as e:  # whatever the network raises on a wrong input shape
             raise CardError(f"{weights}: the network rejects an observation of size {n} from the card's layout {_layout_text(self.bound)}: {str(e).splitlines()[0]}") from None
         if out.size != self.bound.n_action:
             raise CardError(f"{weights}: the network returns {out.size} actions, the card's joints are {self.bound.n_action}")
@@ -100,7 +100,7 @@ class OnnxPolicy:
         self.bound = bound
         try:
             self.session = ort.InferenceSession(str(weights), providers=["CPUExecutionProvider"])
-        except Exception as e:  # noqa: BLE001
+        except Exception as e:  # onnxruntime raises its own types for a bad file
             raise CardError(f"{weights}: not a loadable ONNX model ({e})") from None
         inputs = self.session.get_inputs()
         if len(inputs) != 1:

@@ -36,7 +36,7 @@ SUMMARY_KEYS = (
     "steps_commanded", "steps_touched", "e2d_mm_mean", "e3d_mm_mean", "yaw_err_deg_mean",
     "height_mae_cm", "roll_mae_deg", "pitch_mae_deg", "yaw_mae_deg",
     "wrist_pos_mae_cm", "wrist_pos_median_cm", "wrist_pos_p95_cm", "wrist_ori_mae_deg", "vel_err_mean",
-)  # fmt: skip
+)  # fmt: skip  # one row each: footholds, posture, wrists and velocity
 
 _SIDE = {"left": 0, "right": 1}
 
@@ -57,7 +57,7 @@ class Sample:
     command: CommandFrame
 
     @staticmethod
-    def of(s: SimState, cmd: CommandFrame) -> "Sample":
+    def of(s: SimState, cmd: CommandFrame) -> Sample:
         H = heading_frame(s.base_R)
         c = s.contact
         h_sole = float(s.foot_pos[c, 2].mean()) if c.any() else float(s.foot_pos[:, 2].min())
@@ -144,8 +144,17 @@ class MetricsRecorder:
     def step_records(self, steps: list[CommandedStep]) -> list[dict]:
         out = []
         for st in steps:
-            rec: dict = {"index": st.index, "side": st.side, "target": asdict(st.target), "stance": asdict(st.stance),
-                         "t_start": st.t_start, "t_end": st.t_end, "touched": False, "t_touchdown": None, "measured": None}  # fmt: skip
+            rec: dict = {
+                "index": st.index,
+                "side": st.side,
+                "target": asdict(st.target),
+                "stance": asdict(st.stance),
+                "t_start": st.t_start,
+                "t_end": st.t_end,
+                "touched": False,
+                "t_touchdown": None,
+                "measured": None,
+            }
             smp = self._touchdown(st)
             if smp is not None:
                 k = _SIDE[st.side]
@@ -178,8 +187,7 @@ class MetricsRecorder:
         if hs:
             pe = np.concatenate([100 * np.linalg.norm(s.hand_pos - s.command.hand_pos, axis=1) for s in hs])
             oe = np.concatenate([np.degrees(geodesic_angle(s.hand_R, s.command.hand_R)) for s in hs])
-            out.update(wrist_pos_mae_cm=float(pe.mean()), wrist_pos_median_cm=float(np.median(pe)),
-                       wrist_pos_p95_cm=float(np.percentile(pe, 95)), wrist_ori_mae_deg=float(oe.mean()))  # fmt: skip
+            out.update(wrist_pos_mae_cm=float(pe.mean()), wrist_pos_median_cm=float(np.median(pe)), wrist_pos_p95_cm=float(np.percentile(pe, 95)), wrist_ori_mae_deg=float(oe.mean()))
         else:
             out.update(wrist_pos_mae_cm=None, wrist_pos_median_cm=None, wrist_pos_p95_cm=None, wrist_ori_mae_deg=None)
         ws = [s for s in S if s.command.mode == "walk"]

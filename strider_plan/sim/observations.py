@@ -39,12 +39,13 @@ The heading frame is the pelvis frame flattened to yaw (``frames.heading_frame``
 from __future__ import annotations
 
 from collections import deque
+from collections.abc import Callable, Sequence
 from dataclasses import asdict, dataclass, field
-from typing import Any, Callable, Sequence
+from typing import Any
 
 import numpy as np
 
-from strider_plan.frames import heading_frame, projected_gravity, yaw_of_mat, wrap_angle
+from strider_plan.frames import heading_frame, projected_gravity, wrap_angle, yaw_of_mat
 from strider_plan.robots import RobotConfig
 from strider_plan.sim.command import CHANNELS, CommandFrame, channel_index
 from strider_plan.sim.state import EXT_FORCE_BODIES, SimState
@@ -88,7 +89,7 @@ class TermSpec:
         return d
 
     @staticmethod
-    def from_dict(d: dict[str, Any] | str) -> "TermSpec":
+    def from_dict(d: dict[str, Any] | str) -> TermSpec:
         if isinstance(d, str):
             return TermSpec(name=d)
         d = dict(d)
@@ -235,10 +236,10 @@ def _hand_target(c: ObsContext) -> np.ndarray:
 
 #: Names of every known term.
 TERMS: tuple[str, ...] = (
-    "base_ang_vel", "projected_gravity", "command", "joint_pos", "joint_vel", "last_action",
-    "phase_sin", "phase_cos", "clock", "clock_legs", "base_lin_vel", "foot_contact_force_z", "com_xy",
-    "ext_force", "foot_pose", "height_scan", "hand_target", "hand_pose",
-)  # fmt: skip
+    "base_ang_vel", "projected_gravity", "command", "joint_pos", "joint_vel", "last_action", "phase_sin", "phase_cos", "clock", "clock_legs",
+    "base_lin_vel", "foot_contact_force_z", "com_xy", "ext_force", "foot_pose", "height_scan",
+    "hand_target", "hand_pose",
+)  # fmt: skip  # one row each: proprioception, command and clocks; privileged (critic) terms; hand terms
 
 #: The paper's actor frame (§III-B.2): [ω_b, g_b, c(15), q − q0, q̇, a_{t−1}, sin 2πφ, cos 2πφ].
 PAPER_ACTOR_TERMS: tuple[TermSpec, ...] = (

@@ -9,8 +9,8 @@ registrations take effect. It may also expose ``make_policy(role, cfg, **kw) -> 
 from __future__ import annotations
 
 import importlib
+from collections.abc import Callable
 from pathlib import Path
-from typing import Callable
 
 from strider_plan.robots import RobotConfig
 from strider_plan.sim.builtin import BUILTIN

@@ -30,9 +30,8 @@ def ensure_gl_backend() -> str:
     if "MUJOCO_GL" not in os.environ and not has_display():
         os.environ["MUJOCO_GL"] = "egl"
         os.environ.setdefault("PYOPENGL_PLATFORM", "egl")
-        from mujoco.rendering.classic import gl_context
-
         from mujoco.egl import GLContext
+        from mujoco.rendering.classic import gl_context
 
         gl_context.GLContext = GLContext
     return os.environ.get("MUJOCO_GL", "glfw")
@@ -62,7 +61,7 @@ class VideoRecorder:
         self.path.parent.mkdir(parents=True, exist_ok=True)
         try:
             self.renderer = mujoco.Renderer(model, params.height, params.width)
-        except Exception as e:  # noqa: BLE001 - GL backends raise various errors
+        except Exception as e:  # GL backends raise various errors
             raise RuntimeError(f"offscreen rendering failed with MUJOCO_GL={os.environ.get('MUJOCO_GL')!r} ({e}); install libegl1 (MUJOCO_GL=egl) or libosmesa6 (MUJOCO_GL=osmesa)") from None
         self.renderer.scene.flags[mujoco.mjtRndFlag.mjRND_SHADOW] = False
         self.renderer.scene.flags[mujoco.mjtRndFlag.mjRND_REFLECTION] = False

@@ -13,7 +13,6 @@ A run that falls stops there and still writes its metrics (``fell: true``, ``fal
 
 from __future__ import annotations
 
-import importlib
 import json
 import time
 from dataclasses import dataclass, field, replace
@@ -36,7 +35,7 @@ from strider_plan.sim.sources import CommandSource, GeneratorSource, ScriptedSou
 __all__ = ["RunOptions", "RunResult", "run", "make_source", "sim_config_for"]
 
 
-@dataclass
+@dataclass(frozen=True)
 class RunOptions:
     lower: str = "hold"
     upper: str = "hold"
@@ -136,7 +135,7 @@ def run(scenario: str | Path | Scenario, opts: RunOptions = RunOptions()) -> Run
     limit = opts.max_time if opts.duration is None else opts.duration
     if isinstance(source, ScriptedSource):
         limit = min(limit, source.duration)
-    n_steps = int(round(limit / env.policy_dt))
+    n_steps = round(limit / env.policy_dt)
     touchdowns: list[dict] = []
     pelvis, pelvis_cmd = [state.base_pos.copy()], []
     prev_contact = state.contact.copy()

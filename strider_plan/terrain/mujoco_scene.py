@@ -14,6 +14,7 @@ the union of solids with the terrain's own height at every map cell away from ed
 from __future__ import annotations
 
 from dataclasses import dataclass
+from itertools import pairwise
 
 import mujoco
 import numpy as np
@@ -76,15 +77,15 @@ def ground_rectangles(extent: tuple[float, float, float, float], holes: list[tup
     xs = sorted({x0, x1, *(np.clip(h[0], x0, x1) for h in holes), *(np.clip(h[2], x0, x1) for h in holes)})
     ys = sorted({y0, y1, *(np.clip(h[1], y0, y1) for h in holes), *(np.clip(h[3], y0, y1) for h in holes)})
     out: list[tuple[float, float, float, float]] = []
-    for ya, yb in zip(ys[:-1], ys[1:]):
+    for ya, yb in pairwise(ys):
         run: list[float] | None = None
-        for xa, xb in zip(xs[:-1], xs[1:]):
+        for xa, xb in pairwise(xs):
             cx, cy = (xa + xb) / 2, (ya + yb) / 2
             solid = not any(h[0] <= cx <= h[2] and h[1] <= cy <= h[3] for h in holes)
             if solid and run is None:
                 run = [xa, xb]
             elif solid:
-                run[1] = xb  # type: ignore[index]
+                run[1] = xb
             elif run is not None:
                 out.append((run[0], ya, run[1], yb))
                 run = None
@@ -109,8 +110,8 @@ def _add_box(spec: mujoco.MjSpec, name: str, cx: float, cy: float, hx: float, hy
 
 def _add_hfield(spec: mujoco.MjSpec, name: str, terrain: Terrain, rect: tuple[float, float, float, float], res: float, bottom: float, rgba, style: TerrainStyle) -> None:
     x0, y0, x1, y1 = rect
-    ncol = max(2, int(round((x1 - x0) / res)) + 1)
-    nrow = max(2, int(round((y1 - y0) / res)) + 1)
+    ncol = max(2, round((x1 - x0) / res) + 1)
+    nrow = max(2, round((y1 - y0) / res) + 1)
     gx, gy = np.meshgrid(np.linspace(x0, x1, ncol), np.linspace(y0, y1, nrow))
     z = terrain.height(gx, gy)
     zmin, zmax = float(z.min()), float(z.max())

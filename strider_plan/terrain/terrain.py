@@ -27,7 +27,7 @@ class Terrain:
                     raise ScenarioError(f"terrain.features.{k}.file: {e}") from None
 
     @classmethod
-    def from_scenario(cls, scen: Scenario) -> "Terrain":
+    def from_scenario(cls, scen: Scenario) -> Terrain:
         return cls(scen.terrain, scen.base_dir)
 
     def height(self, x: np.ndarray, y: np.ndarray) -> np.ndarray:
@@ -42,8 +42,8 @@ class Terrain:
     def heightmap(self, resolution: float | None = None, edge_threshold: float = DEFAULT_EDGE_THRESHOLD) -> HeightMap:
         """Sample the surface at the cell centres of the scenario's map (or at `resolution`)."""
         res = resolution or self.spec.resolution
-        nx = int(round(self.spec.size[0] / res))
-        ny = int(round(self.spec.size[1] / res))
+        nx = round(self.spec.size[0] / res)
+        ny = round(self.spec.size[1] / res)
         xs = self.spec.origin[0] + (np.arange(nx) + 0.5) * res
         ys = self.spec.origin[1] + (np.arange(ny) + 0.5) * res
         gx, gy = np.meshgrid(xs, ys)

@@ -6,18 +6,18 @@ not be shared); `strider_plan.viz.server` runs every request through that thread
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import asdict
 from pathlib import Path
-from typing import Callable
 
 import numpy as np
 
 from ..planning.plan import FootPose, FootstepPlan
 from .capabilities import Unavailable, probe
+from .posture import StancePosture
 from .requests import RequestError, empty_request, foothold_request, goal_request
 from .robot import RobotView
 from .scene import SceneDrawer, SceneStyle, quiet_visualizer
-from .posture import StancePosture
 from .session import FootstepSession, Verdict, swing_curve
 
 

@@ -24,7 +24,7 @@ class StancePosture:
         self.ik = WholeBodyIK(cfg, params)
 
     def solve(self, stance: Stance) -> IKResult:
-        l, r = stance.left, stance.right
-        heading = float(r.yaw + 0.5 * np.angle(np.exp(1j * (l.yaw - r.yaw))))
-        self.ik.reset_standing(np.array([0.5 * (l.x + r.x), 0.5 * (l.y + r.y)]), heading, z=min(l.z, r.z))
-        return self.ik.solve(IKTargets(left_foot=foot_T(l), right_foot=foot_T(r), support="both", heading=heading))
+        lf, rf = stance.left, stance.right
+        heading = float(rf.yaw + 0.5 * np.angle(np.exp(1j * (lf.yaw - rf.yaw))))
+        self.ik.reset_standing(np.array([0.5 * (lf.x + rf.x), 0.5 * (lf.y + rf.y)]), heading, z=min(lf.z, rf.z))
+        return self.ik.solve(IKTargets(left_foot=foot_T(lf), right_foot=foot_T(rf), support="both", heading=heading))

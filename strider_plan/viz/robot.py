@@ -61,7 +61,7 @@ class _ClusteredVisualizer(MeshcatVisualizer):
 
     mesh_cell: float = 0.005
 
-    def loadMeshFromFile(self, geometry_object: pin.GeometryObject):  # noqa: N802 (pinocchio's name)
+    def loadMeshFromFile(self, geometry_object: pin.GeometryObject):  # pinocchio's MeshcatVisualizer method name
         path = geometry_object.meshPath
         if path.lower().endswith(".stl"):
             mesh = _clustered_stl(path, self.mesh_cell)

@@ -9,8 +9,8 @@ from __future__ import annotations
 
 import contextlib
 import io
+from collections.abc import Iterable
 from dataclasses import dataclass
-from typing import Iterable
 
 import meshcat
 import meshcat.geometry as mg

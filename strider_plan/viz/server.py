@@ -33,8 +33,9 @@ import shutil
 import tempfile
 import threading
 import traceback
+from collections.abc import Callable
 from pathlib import Path
-from typing import Any, Callable
+from typing import Any
 
 import tornado.httpserver
 import tornado.ioloop
@@ -105,7 +106,7 @@ class _Page(tornado.web.RequestHandler):
 class _Api(tornado.web.RequestHandler):
     """``/api/<action>``: JSON in, JSON out; 400 for a bad request, 503 for a missing component."""
 
-    def initialize(self, server: "ViewServer") -> None:
+    def initialize(self, server: ViewServer) -> None:
         self.server = server
 
     def _send(self, status: int, payload: dict) -> None:
@@ -207,7 +208,7 @@ class ViewServer:
         """Run `fn(*args)` in the worker thread and await it (from a handler)."""
         return await asyncio.wrap_future(self.worker.submit(fn, *args))
 
-    def start(self) -> "ViewServer":
+    def start(self) -> ViewServer:
         self._thread = threading.Thread(target=self._serve, name="strider-view-server", daemon=True)
         self._thread.start()
         self._ready.wait()
@@ -231,7 +232,7 @@ class ViewServer:
         self.worker.shutdown(wait=True, cancel_futures=True)
         shutil.rmtree(self._tmp, ignore_errors=True)
 
-    def __enter__(self) -> "ViewServer":
+    def __enter__(self) -> ViewServer:
         return self.start()
 
     def __exit__(self, *exc: object) -> None:

@@ -151,7 +151,7 @@ class FootstepSession:
         return self._planner
 
     @classmethod
-    def from_file(cls, path: str | Path, save_path: Path | None = None, params: ViewParams = ViewParams()) -> "FootstepSession":
+    def from_file(cls, path: str | Path, save_path: Path | None = None, params: ViewParams = ViewParams()) -> FootstepSession:
         return cls(load_scenario(path), params=params, save_path=save_path)
 
     # ------------------------------------------------------------------ state

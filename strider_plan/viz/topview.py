@@ -7,12 +7,12 @@ from pathlib import Path
 import matplotlib
 
 matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
-from matplotlib.axes import Axes  # noqa: E402
-from matplotlib.figure import Figure  # noqa: E402
+import matplotlib.pyplot as plt
+import numpy as np
+from matplotlib.axes import Axes
+from matplotlib.figure import Figure
 
-from ..terrain.heightmap import HeightMap  # noqa: E402
+from ..terrain.heightmap import HeightMap
 
 
 def figure_for(hm: HeightMap, width_in: float = 10.0) -> tuple[Figure, Axes]:

@@ -19,6 +19,7 @@ point) and the link where it occurs.
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass
 from functools import lru_cache
 
@@ -62,7 +63,7 @@ def _link_points(robot_name: str, links: tuple[str, ...], per_link: int) -> dict
 
     m = build_mjmodel(load_robot_config(robot_name))
     out: dict[str, list[np.ndarray]] = {}
-    names = {f"{s}_{l}" for s in SIDES for l in links}
+    names = {f"{s}_{link}" for s in SIDES for link in links}
     for g in range(m.ngeom):
         body = m.body(m.geom_bodyid[g]).name
         if body not in names or m.geom_type[g] != mujoco.mjtGeom.mjGEOM_MESH or not (m.geom_contype[g] or m.geom_conaffinity[g]):
@@ -83,7 +84,7 @@ def _link_points(robot_name: str, links: tuple[str, ...], per_link: int) -> dict
     return res
 
 
-def leg_points(cfg: RobotConfig, frame: "callable", params: LegClearanceParams = LegClearanceParams(), sides: tuple[str, ...] = SIDES) -> tuple[np.ndarray, np.ndarray]:
+def leg_points(cfg: RobotConfig, frame: Callable[[str], np.ndarray], params: LegClearanceParams = LegClearanceParams(), sides: tuple[str, ...] = SIDES) -> tuple[np.ndarray, np.ndarray]:
     """World points (N, 3) of the leg links of ``sides`` at the configuration ``frame`` (name → 4x4)
     reads, and the link name of each point (N,)."""
     local = _link_points(cfg.name, params.links, params.points_per_link)
@@ -104,7 +105,9 @@ def _disk(resolution: float, radius: float) -> np.ndarray:
     return np.stack([u[keep], v[keep]], axis=1)
 
 
-def leg_clearance(cfg: RobotConfig, frame: "callable", hm: HeightMap, sole_z: float, params: LegClearanceParams = LegClearanceParams(), sides: tuple[str, ...] = SIDES) -> LegClearance:
+def leg_clearance(
+    cfg: RobotConfig, frame: Callable[[str], np.ndarray], hm: HeightMap, sole_z: float, params: LegClearanceParams = LegClearanceParams(), sides: tuple[str, ...] = SIDES
+) -> LegClearance:
     """Clearance of the legs of ``sides`` at the configuration ``frame`` reads (see the module
     docstring); ``sole_z`` is the higher sole's height (terrain up to ``ground_tolerance`` above it
     is ground)."""

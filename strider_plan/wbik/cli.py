@@ -21,9 +21,9 @@ def _fmt_pose(T: np.ndarray) -> str:
 
 
 def _ik(args: argparse.Namespace) -> int:
+    from ..cli import UserError
     from ..commands.generator import GeneratorError
     from ..commands.playback import KinematicPlayback, PlaybackParams
-    from ..cli import UserError
 
     scen = load_scenario(args.scenario)
     pb = KinematicPlayback(scen, params=PlaybackParams(iterations=args.iterations))
@@ -101,7 +101,7 @@ def _bench_ik(args: argparse.Namespace) -> int:
     hands0 = {s: ik.frame(f"{s}_hand") for s in ("left", "right")}
     rng = np.random.default_rng(0)
     one, warm, cold, cold_it = [], [], [], []
-    for k in range(args.n):
+    for _ in range(args.n):
         off = rng.uniform([-0.05, -0.05, -0.1], [0.15, 0.05, 0.1])
         post = Posture(cfg.pelvis_height - rng.uniform(0.0, 0.12), 0.0, rng.uniform(0.0, 0.3), 0.0)
         hands = {s: HandTarget(np.block([[T[:3, :3], (T[:3, 3] + off)[:, None]], [np.zeros((1, 3)), np.ones((1, 1))]])) for s, T in hands0.items()}
@@ -116,7 +116,10 @@ def _bench_ik(args: argparse.Namespace) -> int:
         one.append(time.perf_counter() - t0)
         r = ik.solve(tg, max_iterations=args.iterations)
         warm.append(r.solve_time_s)
-    ms = lambda a: f"mean {np.mean(a) * 1e3:.3f} ms, median {np.median(a) * 1e3:.3f} ms, p95 {np.percentile(a, 95) * 1e3:.3f} ms"  # noqa: E731
+
+    def ms(a: list[float]) -> str:
+        return f"mean {np.mean(a) * 1e3:.3f} ms, median {np.median(a) * 1e3:.3f} ms, p95 {np.percentile(a, 95) * 1e3:.3f} ms"
+
     print(f"IK bench ({cfg.name}, {args.n} random stand-and-reach targets)")
     print(f"  one QP iteration (placo solve + FK update): {ms(one)}")
     print(f"  warm-start solve, <= {args.iterations} iterations + residuals: {ms(warm)}")

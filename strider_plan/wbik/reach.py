@@ -207,7 +207,7 @@ def select_stance(
             for e in laterals:
                 c = o_xy - dist * fwd + lat_sign * e * lat
                 layout.append((yaw, c + half_w * lat, c - half_w * lat))
-    L = np.array([l for _, l, _ in layout])
+    L = np.array([left for _, left, _ in layout])
     R = np.array([r for _, _, r in layout])
     yaws = np.array([y for y, _, _ in layout])
     zL, zR = hm.lookup(L[:, 0], L[:, 1]), hm.lookup(R[:, 0], R[:, 1])
@@ -276,8 +276,8 @@ def select_stance(
     if checked:
         # reachable by the IK, but no checked stance keeps the hands within tolerance when executed
         # as posture + torso-frame targets: take the one whose execution comes closest, and say so
-        best = min(checked, key=lambda c: max(r.position for r in c.world_residuals.values()))  # type: ignore[union-attr]
-        ex = ", ".join(f"{k} {r.position * 100:.1f} cm / {np.rad2deg(r.orientation):.1f} deg" for k, r in best.world_residuals.items())  # type: ignore[union-attr]
+        best = min(checked, key=lambda c: max(r.position for r in c.world_residuals.values()))
+        ex = ", ".join(f"{k} {r.position * 100:.1f} cm / {np.rad2deg(r.orientation):.1f} deg" for k, r in best.world_residuals.items())
         return ReachResult(
             True,
             obj.name,
@@ -348,11 +348,11 @@ def _swing_in_clearance(ik: WholeBodyIK, hm: HeightMap, c: StanceCandidate, lift
             feet["right"],
             support=other,
             posture=Posture(cfg.pelvis_height),
-            heading=c.heading,  # type: ignore[arg-type]
+            heading=c.heading,
             height_ref=other,
             com_xy=support_centroid(cfg, feet, other),
             hard_feet=False,
-        )  # type: ignore[arg-type]
+        )
         ik.solve(tg)
         ik.solve(replace(tg, hard_feet=True))
         lc = leg_clearance(cfg, ik.frame, hm, sole_z, params, sides=(side,))

@@ -64,7 +64,7 @@ def _html(pb, res, out: Path, stride: int) -> Path:
     vis["/Cameras/default"].set_transform(mt.translation_matrix([0.5 * (x0 + x1), 0.5 * (y0 + y1), 0.6]))
     vis["/Cameras/default/rotated/<object>"].set_property("position", [0.0, 1.6, 0.55 * (x1 - x0) + 1.0])
     rate = pb.gen.p.rate
-    anim = ma.Animation(default_framerate=max(1, int(round(rate / stride))))
+    anim = ma.Animation(default_framerate=max(1, round(rate / stride)))
     real_viewer = viz.viewer
     for i, rec in enumerate(res.ticks[::stride]):
         with anim.at_frame(vis, i) as frame:

@@ -85,7 +85,7 @@ class Posture:
         return np.array([self.height, self.roll, self.pitch, self.yaw])
 
     @classmethod
-    def from_array(cls, a: np.ndarray) -> "Posture":
+    def from_array(cls, a: np.ndarray) -> Posture:
         return cls(*(float(v) for v in a))
 
 
@@ -217,7 +217,7 @@ class IKParams:
     #: Posture weights are multiplied by this in the clamping pass, so posture wins over hands.
     clamp_boost: float = 1000.0
 
-    def with_(self, **changes: object) -> "IKParams":
+    def with_(self, **changes: object) -> IKParams:
         return replace(self, **changes)
 
 
@@ -356,7 +356,7 @@ class WholeBodyIK:
         #: Each hand's torso-frame pose at q0: where the upper policy holds a hand no task moves.
         self.hands_q0_torso = {sd: np.linalg.inv(self.frame("trunk")) @ self.frame(f"{sd}_hand") for sd in SIDES}
 
-    def free_hand_targets(self, busy: "set[str] | dict | tuple | list") -> dict[str, HandTarget]:
+    def free_hand_targets(self, busy: set[str] | dict | tuple | list) -> dict[str, HandTarget]:
         """Torso-frame q0 targets of the hands not in ``busy``: a plan must hold them as executed."""
         return {sd: HandTarget(self.hands_q0_torso[sd].copy(), "torso") for sd in SIDES if sd not in busy}
 
@@ -487,17 +487,16 @@ class WholeBodyIK:
         return sole_z, post
 
     def _iterate(self, n_max: int, reasons: list[str]) -> int:
-        it = 0
         for it in range(1, n_max + 1):
             try:
                 dq = self.solver.solve(True)
             except RuntimeError as e:  # QPError: infeasible hard constraints
                 reasons.append(f"qp: {e}")
-                break
+                return it
             self.robot.update_kinematics()
             if float(np.max(np.abs(dq))) < self.params.step_tol:
-                break
-        return it
+                return it
+        return n_max
 
     def solve(self, targets: IKTargets, *, max_iterations: int | None = None, clamp_posture: bool = True) -> IKResult:
         """Iterate the QP from the current configuration; measure residuals by FK.
