@@ -297,13 +297,14 @@ def test_bench_job_and_summary():
 def test_bench_ray_matches_local():
     """The Ray backend runs the same seeded jobs as the local process pool: identical outcomes."""
     pytest.importorskip("ray")
-    from strider_plan.bench.plan import run_local, run_ray
+    from strider_plan.bench.plan import run_suite
     from strider_plan.bench.plan_suite import generate_suite
+    from strider_plan.jobs import PoolConfig
 
     probs = [p for p in generate_suite("smoke", 0) if p.category in ("gap_crossable", "stepping_stones", "cliff")]
     planners = ("rrtconnect", "astar")
-    a = run_local(probs, planners, 1, TL, 3, 2)
-    b = run_ray(probs, planners, 1, TL, 3, 2)
+    a = run_suite(probs, planners, 1, TL, 3, PoolConfig(workers=2))
+    b = run_suite(probs, planners, 1, TL, 3, PoolConfig(workers=2, backend="ray"))
     strip = lambda rs: [(r["name"], n, x["status"], x["footholds"]) for r in rs for n in planners for x in r["results"][n]]  # noqa: E731
     assert strip(a) == strip(b)
 

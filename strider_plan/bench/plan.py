@@ -1,7 +1,7 @@
 """`strider-plan bench plan`: every planner on every problem of a generated suite.
 
-Each job is one problem: a fresh process (a forked pool worker that runs one job, or a Ray
-worker with max_calls=1) builds the problem's terrain model, seeds OMPL with the job's seed and
+Each job is one problem, run by :mod:`strider_plan.jobs` in a fresh process (forked from a
+forkserver, or from a Ray actor's, that has imported OMPL and the planner once): it builds the problem's terrain model, seeds OMPL with the job's seed and
 runs every planner `trials` times, in a fixed order. Results therefore do not depend on which worker ran which job, so the local
 process backend and the Ray backend give identical statuses, steps and footholds (times differ,
 they are measured). Planning time is per plan on one core (each job is single-threaded),
@@ -18,14 +18,15 @@ from __future__ import annotations
 
 import argparse
 import json
-import multiprocessing as mp
 import os
 import time
+from dataclasses import replace
 from pathlib import Path
 from typing import Any, Callable
 
 import numpy as np
 
+from ..jobs import JobResult, PoolConfig, run_jobs
 from .plan_suite import SUITES, Problem, generate_suite
 
 DEFAULT_PLANNERS = ("rrtconnect", "rrtstar", "bitstar", "astar")
@@ -91,51 +92,32 @@ def _job(args: tuple) -> dict:
     return run_problem(*args)
 
 
-def _preimport() -> None:
-    """Import what a job needs before forking workers, so no child starts inside an import."""
-    from ..planning import ompl_body, planner  # noqa: F401
-    from ompl import base, geometric  # noqa: F401
+#: Modules a job needs, imported once by the forkserver (or Ray actor) the jobs' processes fork from.
+PRELOAD = ("strider_plan.planning.ompl_body", "strider_plan.planning.planner", "ompl.base", "ompl.geometric")
 
 
 def _job_seed(base: int, index: int) -> int:
     return (base * 1_000_003 + index * 7919 + 1) % (2**31 - 1)
 
 
-def run_local(problems: list[Problem], planners: tuple[str, ...], trials: int, time_limit: float, seed: int, workers: int, progress: Callable[[dict], None] | None = None) -> list[dict]:
-    """Jobs on a pool of `workers` forked processes, each process running one job and exiting
-    (maxtasksperchild=1), so every job starts with OMPL's RNG unseeded and seeds it itself."""
-    _preimport()
+def run_suite(problems: list[Problem], planners: tuple[str, ...], trials: int, time_limit: float, seed: int, pool: PoolConfig, progress: Callable[[dict], None] | None = None) -> list[dict]:
+    """Every problem as one job of :func:`strider_plan.jobs.run_jobs`, each in a fresh process (OMPL
+    takes its seed only before its first draw), on the local pool or Ray actors. A job that raised is
+    a record with its ``error`` (and no ``results``); the others are :func:`run_problem`'s."""
     jobs = [(pr, planners, trials, time_limit, _job_seed(seed, i)) for i, pr in enumerate(problems)]
-    ctx = mp.get_context("fork")
-    results = []
-    with ctx.Pool(max(1, workers), maxtasksperchild=1) as pool:
-        for r in pool.imap(_job, jobs):
-            if progress:
-                progress(r)
-            results.append(r)
-    return results
 
+    def record(r: JobResult) -> dict:
+        if r.ok:
+            return r.value
+        pr = problems[r.index]
+        return {"name": pr.name, "category": pr.category, "solvable": pr.solvable, "length_m": pr.length, "error": r.error, "results": {}}
 
-def run_ray(
-    problems: list[Problem], planners: tuple[str, ...], trials: int, time_limit: float, seed: int, workers: int, address: str | None = None, progress: Callable[[dict], None] | None = None
-) -> list[dict]:
-    """The same jobs as Ray tasks (`ray.init(address)`, a local cluster when None); max_calls=1
-    gives each task a fresh worker process, as the local backend does."""
-    try:
-        import ray
-    except ImportError:
-        raise RuntimeError("--backend ray needs Ray: install the optional extra (pip install 'strider_plan[ray]', ray==2.60.0)") from None
-    if not ray.is_initialized():
-        ray.init(address=address, num_cpus=None if address else workers, include_dashboard=False, log_to_driver=False)
-    task = ray.remote(num_cpus=1, max_calls=1)(run_problem)
-    refs = [task.remote(pr, planners, trials, time_limit, _job_seed(seed, i)) for i, pr in enumerate(problems)]
-    results = []
-    for r in refs:
-        res = ray.get(r)
-        if progress:
-            progress(res)
-        results.append(res)
-    return results
+    def report(r: JobResult) -> None:
+        if progress is not None:
+            progress(record(r))
+
+    cfg = replace(pool, fresh_process=True, preload=pool.preload or PRELOAD)
+    return [record(r) for r in run_jobs(_job, jobs, cfg, report)]
 
 
 # ---------------------------------------------------------------------------- metrics
@@ -303,20 +285,21 @@ def main(args: argparse.Namespace) -> int:
 
     def progress(r: dict) -> None:
         done[0] += 1
-        st = " ".join(f"{n}:{r['results'][n][0]['status'][:2]}" for n in planners)
+        st = f"error: {r['error']}" if "error" in r else " ".join(f"{n}:{r['results'][n][0]['status'][:2]}" for n in planners)
         print(f"[{done[0]:3d}/{len(problems)}] {r['name']:22s} {'solvable' if r['solvable'] else 'no plan '}  {st}", flush=True)
 
     t0 = time.perf_counter()
-    if args.backend == "ray":
-        try:
-            results = run_ray(problems, planners, args.trials, args.time_limit, args.seed, args.workers, args.ray_address, progress)
-        except RuntimeError as e:
-            raise UserError(str(e)) from None
-    else:
-        results = run_local(problems, planners, args.trials, args.time_limit, args.seed, args.workers, progress)
-    summary = summarise(results, planners)
-    print(table(summary, results))
-    print(f"wall time {time.perf_counter() - t0:.1f} s with {args.workers} worker(s), backend {args.backend}")
+    try:
+        results = run_suite(problems, planners, args.trials, args.time_limit, args.seed, PoolConfig(workers=args.workers, backend=args.backend, ray_address=args.ray_address), progress)
+    except RuntimeError as e:
+        raise UserError(str(e)) from None
+    failed = [r for r in results if "error" in r]
+    ran = [r for r in results if "error" not in r]
+    summary = summarise(ran, planners)
+    print(table(summary, ran))
+    for r in failed:
+        print(f"job failed: {r['name']}: {r['error']}")
+    print(f"wall time {time.perf_counter() - t0:.1f} s with {args.workers} worker(s), backend {args.backend}; {len(failed)} failed job(s)")
     if args.json:
         Path(args.json).parent.mkdir(parents=True, exist_ok=True)
         Path(args.json).write_text(json.dumps({"suite": args.suite, "seed": args.seed, "trials": args.trials, "backend": args.backend, "problems": results, "planners": summary}, indent=1))

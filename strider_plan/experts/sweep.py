@@ -13,13 +13,13 @@ from __future__ import annotations
 
 import argparse
 import json
-import multiprocessing
 import time
-from concurrent.futures import ProcessPoolExecutor
 from dataclasses import asdict, dataclass
 from pathlib import Path
 
 import numpy as np
+
+from strider_plan.jobs import JobResult, PoolConfig, run_jobs
 
 __all__ = ["SeedJob", "SeedResult", "run_job", "run_sweep", "summarize", "format_table", "add_arguments", "run_from_args"]
 
@@ -55,6 +55,13 @@ class SeedResult:
     metrics: dict[str, float | None]
     expert_cpu_ms_per_tick: dict[str, float] | None  #: per role (lower, upper)
     ticks: int
+    error: str | None = None  #: why the run failed (the job raised: a planner error, a simulator error); None when it ran
+
+    @staticmethod
+    def failed(job: SeedJob, r: JobResult) -> SeedResult:
+        """The record of a job that raised: no figures, its reason."""
+        name = Path(job.scenario).stem
+        return SeedResult(name, job.seed, False, None, None, 0.0, r.wall_s, 0, 0, {}, None, 0, r.error)
 
 
 def _scenario_path(job: SeedJob) -> Path:
@@ -95,16 +102,19 @@ def run_job(job: SeedJob) -> SeedResult:
     )
 
 
+#: Modules a run needs, imported once by the forkserver the runs' processes fork from.
+PRELOAD = ("strider_plan.sim.runner", "strider_plan.experts.policy")
+
+
 def run_sweep(scenarios: list[str], seeds: list[int], reset_noise: float, workers: int = 1, scenario_dir: str = "scenarios") -> list[SeedResult]:
-    """All ``(scenario, seed)`` jobs in a pool of ``workers`` processes, each job in a fresh one
-    (OMPL takes the run's seed only in a process that has not drawn from it yet: reproducible)."""
+    """All ``(scenario, seed)`` jobs through :func:`strider_plan.jobs.run_jobs`, each in a fresh
+    process (OMPL takes the run's seed only in a process that has not drawn from it yet:
+    reproducible). A job that raises is a failed ``SeedResult`` with its ``error``; the sweep goes on."""
     jobs = [SeedJob(s, k, reset_noise, scenario_dir) for s in scenarios for k in seeds]
     for j in jobs:
         _scenario_path(j)  # fail before starting any worker
-    ctx = multiprocessing.get_context("forkserver")
-    ctx.set_forkserver_preload(["strider_plan.sim.runner", "strider_plan.experts.policy"])
-    with ProcessPoolExecutor(max_workers=max(1, workers), mp_context=ctx, max_tasks_per_child=1) as ex:
-        return list(ex.map(run_job, jobs))
+    results = run_jobs(run_job, jobs, PoolConfig(workers=workers, preload=PRELOAD))
+    return [r.value if r.ok else SeedResult.failed(jobs[r.index], r) for r in results]
 
 
 def _mean(xs: list[float | None]) -> float | None:
@@ -116,9 +126,12 @@ def summarize(results: list[SeedResult]) -> dict[str, dict]:
     """Per scenario: runs, falls, fall seeds, metric means over the runs that define them."""
     out: dict[str, dict] = {}
     for name in dict.fromkeys(r.scenario for r in results):
-        rs = [r for r in results if r.scenario == name]
+        every = [r for r in results if r.scenario == name]
+        rs = [r for r in every if r.error is None]
         row = {
             "runs": len(rs),
+            "failed": len(every) - len(rs),
+            "failed_seeds": [r.seed for r in every if r.error is not None],
             "falls": sum(r.fell for r in rs),
             "fall_seeds": [r.seed for r in rs if r.fell],
             "steps_touched": _mean([r.steps_touched for r in rs]),
@@ -134,7 +147,8 @@ def summarize(results: list[SeedResult]) -> dict[str, dict]:
     return out
 
 
-def format_table(summary: dict[str, dict], reset_noise: float) -> str:
+def format_table(summary: dict[str, dict], reset_noise: float, results: list[SeedResult] | None = None) -> str:
+    """The per-scenario table; with ``results``, one line per failed run and its reason."""
     def f(v: float | None, fmt: str) -> str:
         return "-" if v is None else format(v, fmt)
 
@@ -151,7 +165,10 @@ def format_table(summary: dict[str, dict], reset_noise: float) -> str:
         lines.append(
             f"{name:<18} {r['falls']:>3}/{r['runs']:<3} {steps:>11} {both('e2d_mm', '.1f'):>11} {both('e3d_mm', '.1f'):>11} "
             f"{both('wrist_cm', '.2f'):>11} {both('vel_err', '.3f'):>11} {f(r['cpu_ms_lower'], '.2f'):>9} {f(r['cpu_ms_upper'], '.2f'):>9}  {r['fall_seeds'] or ''}"
+            + (f"  failed runs (not counted): seeds {r['failed_seeds']}" if r.get("failed") else "")
         )
+    failures = [r for r in results if r.error is not None] if results is not None else []
+    lines += [f"failed: {r.scenario} seed {r.seed}: {r.error}" for r in failures]
     return "\n".join(lines)
 
 
@@ -168,7 +185,8 @@ def add_arguments(ap: argparse.ArgumentParser) -> None:
 def run_from_args(args: argparse.Namespace) -> int:
     if args.table is not None:
         d = json.loads(args.table.read_text())
-        print(format_table(summarize([SeedResult(**r) for r in d["runs"]]), d["reset_noise"]))
+        runs = [SeedResult(**r) for r in d["runs"]]
+        print(format_table(summarize(runs), d["reset_noise"], runs))
         return 0
     scenarios = [s.strip() for s in args.scenarios.split(",") if s.strip()]
     if not scenarios:
@@ -184,8 +202,8 @@ def run_from_args(args: argparse.Namespace) -> int:
 
         raise UserError(str(e)) from None
     summary = summarize(results)
-    print(format_table(summary, args.reset_noise))
-    print(f"{len(results)} runs in {time.perf_counter() - t0:.0f} s wall, {args.workers} worker(s)")
+    print(format_table(summary, args.reset_noise, results))
+    print(f"{len(results)} runs ({sum(r.error is not None for r in results)} failed) in {time.perf_counter() - t0:.0f} s wall, {args.workers} worker(s)")
     if args.json:
         args.json.parent.mkdir(parents=True, exist_ok=True)
         args.json.write_text(json.dumps({"reset_noise": args.reset_noise, "seeds": seeds, "summary": summary, "runs": [asdict(r) for r in results]}, indent=1))
