@@ -72,8 +72,7 @@ def test_posture_wrist_and_velocity_errors():
     hand_cmd = CommandFrame(t=0, command=cmd, phase=np.zeros(2), mode="walk", hand_pos=hp, hand_R=np.stack([np.eye(3)] * 2))
     rec = MetricsRecorder()
     for k, err in enumerate([0.01, 0.03]):
-        s = sample(0.02 * k, [1, 1], (0, 0.12, 0, 0), mode="walk", cmd=cmd, vel=(0.3, 0.0), height=0.70 + err,
-                   hand=(hp + [err, 0, 0], np.stack([rot_z(0.1), np.eye(3)])))  # fmt: skip
+        s = sample(0.02 * k, [1, 1], (0, 0.12, 0, 0), mode="walk", cmd=cmd, vel=(0.3, 0.0), height=0.70 + err, hand=(hp + [err, 0, 0], np.stack([rot_z(0.1), np.eye(3)])))
         s.command = hand_cmd
         rec.add(s)
     summ = rec.summary([])

@@ -172,9 +172,12 @@ def test_stance_relative_step_command(env):
     s = env.reset()
     feet = [FootPose(*map(float, s.foot_pos[k]), float(s.foot_yaw[k])) for k in range(2)]
     scen = parse_scenario(
-        {"name": "steps", "terrain": {"resolution": 0.02, "size": [4.0, 3.0], "origin": [-2.0, -1.5], "features": []},
-         "tasks": [{"type": "footsteps", "steps": [{"side": "left", "xy": [0.3, 0.2], "yaw": 0.2}]}]}
-    )  # fmt: skip
+        {
+            "name": "steps",
+            "terrain": {"resolution": 0.02, "size": [4.0, 3.0], "origin": [-2.0, -1.5], "features": []},
+            "tasks": [{"type": "footsteps", "steps": [{"side": "left", "xy": [0.3, 0.2], "yaw": 0.2}]}],
+        }
+    )
     feet = [FootPose(f.x, f.y, 0.0, 0.1) for f in feet]  # stance yaw 0.1
     src = ScriptedSource(scen, env.cfg, env.terrain, feet, env.policy_dt)
     c = src.frame(0.5, with_posture=False)

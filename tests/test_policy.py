@@ -57,8 +57,7 @@ def save_onnx(path: Path, n_in: int, n_out: int, seed: int = 0) -> tuple[np.ndar
 
 @pytest.fixture(scope="module")
 def env():
-    scen = parse_scenario({"name": "p", "terrain": {"resolution": 0.02, "size": [3.0, 3.0], "origin": [-1.5, -1.5], "features": []},
-                           "tasks": [{"type": "stand", "duration": 2.0}]})  # fmt: skip
+    scen = parse_scenario({"name": "p", "terrain": {"resolution": 0.02, "size": [3.0, 3.0], "origin": [-1.5, -1.5], "features": []}, "tasks": [{"type": "stand", "duration": 2.0}]})
     return MujocoEnv(scen, CFG)
 
 
@@ -203,8 +202,7 @@ def test_a_velocity_policy_from_elsewhere_is_wrapped_by_its_card(tmp_path):
     pol.reset()
     np.testing.assert_allclose([pol.act(x, None) for _ in range(3)], seq1, atol=1e-7)
     # run through the runner: its rates, gains and joint subset are applied
-    scen = parse_scenario({"name": "lg", "terrain": {"resolution": 0.02, "size": [3.0, 3.0], "origin": [-1.5, -1.5], "features": []},
-                           "tasks": [{"type": "stand", "duration": 0.4}]})  # fmt: skip
+    scen = parse_scenario({"name": "lg", "terrain": {"resolution": 0.02, "size": [3.0, 3.0], "origin": [-1.5, -1.5], "features": []}, "tasks": [{"type": "stand", "duration": 0.4}]})
     res = run(scen, RunOptions(lower=str(tmp_path), upper="hold", progress=False))
     env = res.env
     assert env.dt == pytest.approx(0.004) and env.decimation == 5

@@ -63,8 +63,16 @@ def test_a_falling_run_still_writes_its_metrics(tmp_path):
         pass
     from strider_plan.sim.observations import PAPER_ACTOR_TERMS
 
-    ModelCard(name="limp", role="lower", format="torchscript", file="policy.pt", joints="lower", action_scale=0.0,
-              pd={"legs": {"kp": 2.0, "kd": 0.1}}, observation=ObsSection.from_specs(PAPER_ACTOR_TERMS, 6)).write(card_dir / CARD_FILE)  # fmt: skip
+    ModelCard(
+        name="limp",
+        role="lower",
+        format="torchscript",
+        file="policy.pt",
+        joints="lower",
+        action_scale=0.0,
+        pd={"legs": {"kp": 2.0, "kd": 0.1}},
+        observation=ObsSection.from_specs(PAPER_ACTOR_TERMS, 6),
+    ).write(card_dir / CARD_FILE)
     scen = scenario()
     scen = scen.model_copy(update={"tasks": (*steps_scenario().tasks[:1], steps_scenario().tasks[0].model_copy(update={"duration": 3.0}))})
     run(scen, RunOptions(lower=str(card_dir), upper="hold", json=tmp_path / "f.json", progress=False))
@@ -114,7 +122,10 @@ def test_cli_run_prints_and_writes_json(tmp_path, capsys):
 def test_reset_noise_is_seeded():
     """--reset-noise draws the initial state from the seed: the same seed repeats, another differs."""
     scen = parse_scenario({"name": "n", "terrain": {"size": [3.0, 2.0], "origin": [-1.0, -1.0]}, "tasks": [{"type": "stand", "duration": 0.05}]})
-    start = lambda seed, k: run(scen, RunOptions(seed=seed, reset_noise=k, duration=0.02, progress=False)).pelvis[0]  # noqa: E731
+
+    def start(seed: int, k: float) -> np.ndarray:
+        return run(scen, RunOptions(seed=seed, reset_noise=k, duration=0.02, progress=False)).pelvis[0]
+
     assert np.array_equal(start(0, 0.0), start(1, 0.0))
     assert np.array_equal(start(3, 1.0), start(3, 1.0))
     assert not np.allclose(start(3, 1.0), start(4, 1.0))

@@ -66,8 +66,9 @@ def test_flat_reset_is_q0():
     np.testing.assert_allclose(s.q_nominal, env.cfg.q0_vector, atol=1e-9)
 
 
-@pytest.mark.parametrize("features,normal", [(SLOPE_10, (-np.sin(np.radians(10)), 0.0, np.cos(np.radians(10)))),
-                                             (SLOPE_10_ACROSS, (0.0, -np.sin(np.radians(10)), np.cos(np.radians(10))))], ids=["along", "across"])  # fmt: skip
+@pytest.mark.parametrize(
+    "features,normal", [(SLOPE_10, (-np.sin(np.radians(10)), 0.0, np.cos(np.radians(10)))), (SLOPE_10_ACROSS, (0.0, -np.sin(np.radians(10)), np.cos(np.radians(10))))], ids=["along", "across"]
+)
 def test_slope_reset_puts_soles_flat_on_the_incline(features, normal):
     env = MujocoEnv(scenario(features, start=(0.0, 0.0, 0.4)))
     s = env.reset()
