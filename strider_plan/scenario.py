@@ -1,4 +1,4 @@
-"""Scenario files: the YAML schema (DESIGN.md, "Scenario YAML") and its loader.
+"""Scenario files: the YAML schema (docs/scenario.md) and its loader.
 
 A scenario names a robot, describes the terrain as an ordered list of analytic features, lists
 the objects in the scene, the pelvis start pose and the tasks the command generator executes.

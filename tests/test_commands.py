@@ -1,4 +1,4 @@
-"""The command generator: channels per mode (DESIGN "15-D command"), stance-relative targets by
+"""The command generator: channels per mode (docs/command.md), stance-relative targets by
 FK, phases, clamping, swing reference, carry/place events, kinematic playback residuals."""
 
 from __future__ import annotations

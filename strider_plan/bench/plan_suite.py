@@ -1,7 +1,7 @@
 """The generated planning suite: seeded problems over stairs, stepping stones, gaps, slopes, rough
 ground, narrow corridors and mixed courses of 3–8 m, including problems with no solution.
 
-Each problem is a scenario document (DESIGN "Scenario YAML") plus a pelvis goal and whether a
+Each problem is a scenario document (docs/scenario.md) plus a pelvis goal and whether a
 plan exists *by construction*: unsolvable problems span the whole map width with something no
 step can pass — a gap far wider than any step (≥ 0.8 m, the longest step is ≈ 0.57 m), a run of
 missing stepping stones (≥ 1.4 m), or a cliff higher than C3's z_max — so "no plan" is the only

@@ -3,7 +3,7 @@
 Construction: ``CommandGenerator(scen, cfg)``; then every policy step
 ``tick(measured: MeasuredState) -> CommandTick`` (``strider_plan.commands.state``).
 
-State machine (modes DESIGN "15-D command", phases DESIGN "Phases and swing"):
+State machine (modes and phases: docs/command.md):
 
 * **stand** — velocity and foothold channels zero, phases 0, posture held/blended.
 * **walk** — velocity toward the task's pelvis pose: a saturated proportional law in the pelvis

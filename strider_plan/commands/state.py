@@ -7,7 +7,7 @@ paper's "localisation feedback through forward kinematics".
 
 Output — :class:`CommandTick`, one per policy step (50 Hz by default):
 
-* ``command`` (15,): DESIGN "15-D command" (vx, vy, vyaw, h, r, p, ψ, left x y z ψ, right x y z ψ);
+* ``command`` (15,): the 15-D command, docs/command.md (vx, vy, vyaw, h, r, p, ψ, left x y z ψ, right x y z ψ);
 * ``phase`` (2,): per-leg phase (left, right) in [0, 1);
 * ``mode``: ``stand`` | ``walk`` | ``step``;
 * ``hands_torso``: each hand's target pose (4x4) in the torso frame — the upper policy's input;

@@ -1,4 +1,4 @@
-"""What an expert reads each tick: the DESIGN 15-D command, the leg phases, hand targets.
+"""What an expert reads each tick: the 15-D command (docs/command.md), the leg phases, hand targets.
 
 The index layout is defined once in ``strider_plan.commands.layout``.
 """

@@ -11,7 +11,7 @@ Status = Literal["solved", "no_plan", "timeout"]
 
 @dataclass(frozen=True)
 class FootPose:
-    """A foot frame (sole, DESIGN "Robot") in the world: position and yaw."""
+    """A foot frame (sole; docs/frames.md) in the world: position and yaw."""
 
     x: float
     y: float

@@ -1,4 +1,4 @@
-"""Phase clock and swing-height profile of one discrete step (DESIGN "Phases and swing", eq. 11).
+"""Phase clock and swing-height profile of one discrete step (docs/command.md, "Phases and swing"; eq. 11).
 
 A step's phase φ runs over [0, 1): prepare (double support) [0, 0.3), swing (single support)
 [0.3, 0.7], land (double support) (0.7, 1).

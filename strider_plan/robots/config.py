@@ -197,7 +197,7 @@ class Gains(_Model):
 
 
 class FilterConfig(_Model):
-    """Foothold-filter defaults (DESIGN "Foothold filter"); read by ``strider_plan.footholds``."""
+    """Foothold-filter defaults (docs/footholds.md); read by ``strider_plan.footholds``."""
 
     eps: float = Field(gt=0.0, description="C1/C2 height tolerance (m)")
     z_max: float = Field(gt=0.0, description="C3 reachability bound |mean h - h_stance| (m)")

@@ -1,4 +1,4 @@
-"""Execution metrics (DESIGN "Metrics", paper §IV), one JSON document per run.
+"""Execution metrics (docs/metrics.md, paper §IV), one JSON document per run.
 
 * Per commanded step, at the swing foot's **first touchdown** — the first policy step at which
   the foot's vertical contact force exceeds ``ContactConfig.touch_force`` after the foot has

@@ -6,7 +6,7 @@ One :class:`WholeBodyIK` wraps a ``placo.KinematicsSolver`` on the robot of a co
 the step is below ``IKParams.step_tol`` or ``max_iterations``; it returns an :class:`IKResult`
 with the configuration, every task's residual measured by FK afterwards and a feasibility verdict.
 
-Posture conventions (DESIGN "15-D command"):
+Posture conventions (docs/command.md):
 
 * ``h``: pelvis origin height above the *support* foot's sole (``IKTargets.support``);
 * ``roll``, ``pitch``: torso (``trunk`` frame) roll/pitch in its gravity-aligned heading frame;
@@ -310,7 +310,7 @@ def polygon_margin(poly: np.ndarray, p: np.ndarray) -> float:
 
 
 def measure_posture(T_pelvis: np.ndarray, T_trunk: np.ndarray, sole_z: float) -> Posture:
-    """(h, r, p, ψ) of a pelvis/torso pose pair above a sole height (DESIGN conventions)."""
+    """(h, r, p, ψ) of a pelvis/torso pose pair above a sole height (docs/command.md)."""
     rpy = rpy_from_mat(T_trunk[:3, :3])
     yaw_rel = wrap_angle(rpy[2] - yaw_of_mat(T_pelvis[:3, :3]))
     return Posture(float(T_pelvis[2, 3] - sole_z), float(rpy[0]), float(rpy[1]), float(yaw_rel))
