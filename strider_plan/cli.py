@@ -11,23 +11,24 @@ import argparse
 import importlib
 import sys
 
+from .errors import UserError
 from .scenario import ScenarioError
+
+__all__ = ["COMMAND_MODULES", "UserError", "build_parser", "main"]
 
 #: Modules that contribute commands, in the order their commands are listed.
 COMMAND_MODULES = (
     "strider_plan.footholds.cli",
     "strider_plan.planning.cli",
+    "strider_plan.bench.cli",
     "strider_plan.wbik.cli",
+    "strider_plan.commands.cli",
     "strider_plan.sim.cli",
     "strider_plan.experts.cli",
     "strider_plan.viz.cli",
     "strider_plan.learning.cli",
     "strider_plan.demo",
 )
-
-
-class UserError(Exception):
-    """Bad input from the command line; printed without a traceback, exit 2."""
 
 
 def build_parser() -> argparse.ArgumentParser:

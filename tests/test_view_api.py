@@ -12,9 +12,9 @@ import pytest
 import umsgpack
 from meshcat.servers.tree import find_node
 
+from strider_plan.draw.scene import SceneStyle
 from strider_plan.scenario import FootstepsTask, load_scenario
 from strider_plan.viz.cli import make_server
-from strider_plan.viz.scene import SceneStyle
 from strider_plan.viz.session import FootstepSession
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -239,7 +239,7 @@ def test_execute_runs_the_sequence_in_mujoco(server) -> None:
 
 
 def test_cluster_mesh_keeps_shape_and_drops_collapsed_faces() -> None:
-    from strider_plan.viz.robot import cluster_mesh
+    from strider_plan.draw.robot import cluster_mesh
 
     # Two triangles of a unit square, plus a sliver whose vertices fall into one cell.
     tris = np.array([[[0, 0, 0], [1, 0, 0], [1, 1, 0]], [[0, 0, 0], [1, 1, 0], [0, 1, 0]], [[0.5, 0.5, 0.0], [0.5001, 0.5, 0.0], [0.5, 0.5001, 0.0]]], dtype=float)

@@ -24,7 +24,7 @@ import pytest
 
 from strider_plan.scenario import FootstepsTask, load_scenario
 from strider_plan.viz.cli import make_server
-from strider_plan.viz.scene import SceneStyle
+from strider_plan.draw.scene import SceneStyle
 
 from .test_view_api import APPROACH, GOAL, NOSING2, STAIRS, TREAD1
 

@@ -271,7 +271,7 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
 
 
 def main(args: argparse.Namespace) -> int:
-    from ..cli import UserError
+    from ..errors import UserError
     from ..planning.planner import PLANNER_NAMES
 
     planners = tuple(s.strip() for s in args.planners.split(",") if s.strip())

@@ -6,8 +6,9 @@ reads), ``wbc`` (the QP on MuJoCo's dynamics, DAQP), ``dcm`` (ZMP plan → DCM r
 (the lower expert), ``policy`` (sim-layer Policy wrappers, ``make_policy``), ``rollout`` (a bare
 50 Hz loop for tests and benchmarks), ``bench``.
 
-Importing this package registers ``expert`` with ``strider_plan.sim.registry`` so that
-``strider-plan run --lower expert --upper expert`` resolves to these experts.
+``expert`` is declared in ``pyproject.toml`` as an entry point of ``strider_plan.policies``
+(``make_policy``), so ``strider-plan run --lower expert --upper expert`` resolves to these experts
+without the sim layer importing this package.
 """
 
 from __future__ import annotations
@@ -31,15 +32,3 @@ __all__ = [
     "make_policy",
 ]
 
-
-def _register() -> None:
-    try:
-        from strider_plan.sim.registry import register_policy
-    except ModuleNotFoundError as e:  # the sim layer is optional for the experts themselves
-        if e.name is not None and e.name.startswith("strider_plan.sim"):
-            return
-        raise
-    register_policy("expert", make_policy)
-
-
-_register()

@@ -190,7 +190,7 @@ def run_from_args(args: argparse.Namespace) -> int:
         return 0
     scenarios = [s.strip() for s in args.scenarios.split(",") if s.strip()]
     if not scenarios:
-        from strider_plan.cli import UserError
+        from strider_plan.errors import UserError
 
         raise UserError("bench seeds: --scenarios is empty")
     seeds = list(range(args.seed0, args.seed0 + args.seeds))
@@ -198,7 +198,7 @@ def run_from_args(args: argparse.Namespace) -> int:
     try:
         results = run_sweep(scenarios, seeds, args.reset_noise, args.workers)
     except FileNotFoundError as e:
-        from strider_plan.cli import UserError
+        from strider_plan.errors import UserError
 
         raise UserError(str(e)) from None
     summary = summarize(results)

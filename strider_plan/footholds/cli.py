@@ -40,7 +40,7 @@ def _check(args: argparse.Namespace) -> int:
 
 
 def _read_points(path: Path) -> list[dict]:
-    from ..cli import UserError
+    from ..errors import UserError
 
     try:
         pts = json.loads(Path(path).read_text())
@@ -88,7 +88,7 @@ def render_filter_map(scen: Scenario, filt: FootholdFilter, out: Path, foot_yaw:
     C3 is taken against one stance height for the whole map (default: the terrain under the
     scenario's start), so the map shows where a step from start level could land.
     """
-    from ..viz.topview import draw_heightmap, draw_mask, figure_for, save
+    from ..draw.topview import draw_heightmap, draw_mask, figure_for, save
 
     hm = filt.hm
     gx, gy = hm.cell_centres()

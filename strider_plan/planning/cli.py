@@ -1,4 +1,4 @@
-"""Commands: `plan` (footstep plan of a scenario) and `bench plan` (batch planning benchmark)."""
+"""Command: `plan` (footstep plan of a scenario)."""
 
 from __future__ import annotations
 
@@ -6,7 +6,7 @@ import argparse
 import json
 from pathlib import Path
 
-from ..cli import UserError
+from ..errors import UserError
 from ..scenario import FootstepsTask, load_scenario
 from .planner import PLANNER_NAMES, FootstepPlanner, GoalError, PlannerParams
 
@@ -43,12 +43,6 @@ def _plan(args: argparse.Namespace) -> int:
     return 0 if all(p.status == "solved" for p in plans) else 1
 
 
-def _bench_plan(args: argparse.Namespace) -> int:
-    from ..bench.plan import main as bench_main
-
-    return bench_main(args)
-
-
 class _Given(argparse.Action):
     def __call__(self, parser: argparse.ArgumentParser, ns: argparse.Namespace, values: object, option: str | None = None) -> None:
         setattr(ns, self.dest, values)
@@ -64,9 +58,3 @@ def register(commands: argparse._SubParsersAction, bench: argparse._SubParsersAc
     p.add_argument("--json", help="write the plan (a list for several tasks) as JSON here")
     p.add_argument("--png", help="write a top view of terrain, body path and footholds here")
     p.set_defaults(func=_plan, planner_given=False)
-
-    from ..bench.plan import add_arguments
-
-    p = bench.add_parser("plan", help="batch planning benchmark over a generated, seeded suite")
-    add_arguments(p)
-    p.set_defaults(func=_bench_plan)

@@ -43,7 +43,7 @@ def plan_scenario(
 
 def render_plan(planner: FootstepPlanner, plans: Sequence[FootstepPlan], out: Path, title: str = "", body_paths: Sequence[BodyPath] = (), goal: tuple[float, float, float] | None = None) -> Path:
     """Top view: terrain, body path(s), start stance and footholds coloured by side, numbered."""
-    from ..viz.topview import draw_heightmap, figure_for, foot_outline, save
+    from ..draw.topview import draw_heightmap, figure_for, foot_outline, save
 
     hm = planner.hm
     sole = planner.checker.filter.params.sole

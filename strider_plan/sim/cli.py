@@ -12,7 +12,7 @@ __all__ = ["register"]
 
 
 def _run(args: argparse.Namespace) -> int:
-    from strider_plan.cli import UserError
+    from strider_plan.errors import UserError
     from strider_plan.sim.card import CardError
     from strider_plan.sim.runner import RunOptions, run
     from strider_plan.sim.sources import SourceError

@@ -6,9 +6,9 @@ from pathlib import Path
 
 import numpy as np
 
+from strider_plan.draw.topview import draw_heightmap, figure_for, foot_outline, save
 from strider_plan.robots import RobotConfig
 from strider_plan.terrain.heightmap import HeightMap
-from strider_plan.viz.topview import draw_heightmap, figure_for, foot_outline, save
 
 __all__ = ["plot_footholds", "COMMANDED", "EXECUTED"]
 

@@ -1,15 +1,17 @@
 """Policy names for the runner: ``hold``, ``replay``, ``expert``, a name under ``policies/``, a path.
 
-``expert`` (and any other name) can be registered by another module with :func:`register_policy`;
-``strider_plan.experts`` is imported on the first lookup of an unregistered name, so its
-registrations take effect. It may also expose ``make_policy(role, cfg, **kw) -> Policy``, which
-``expert`` falls back to.
+A name resolves, in this order, to: a built-in (``hold``, ``replay``); a factory registered at run
+time with :func:`register_policy`; a factory declared as an entry point of the group
+``strider_plan.policies`` (the one table is ``[project.entry-points."strider_plan.policies"]`` in
+``pyproject.toml``: ``expert`` is ``strider_plan.experts.policy:make_policy``), loaded on first use;
+a policy folder given as a path or by name under ``policies/``. This layer imports none of the
+packages that provide policies.
 """
 
 from __future__ import annotations
 
-import importlib
 from collections.abc import Callable
+from importlib.metadata import EntryPoint, entry_points
 from pathlib import Path
 
 from strider_plan.robots import RobotConfig
@@ -32,37 +34,31 @@ def register_policy(name: str, factory: Factory) -> None:
     _REGISTRY[name] = factory
 
 
+#: Entry-point group of the policy factories other packages declare.
+ENTRY_POINT_GROUP = "strider_plan.policies"
+
+
+def _declared() -> dict[str, EntryPoint]:
+    return {ep.name: ep for ep in entry_points(group=ENTRY_POINT_GROUP)}
+
+
 def registered_names() -> list[str]:
-    return sorted({*BUILTIN, *_REGISTRY})
-
-
-def _experts_module():
-    try:
-        return importlib.import_module("strider_plan.experts")
-    except ModuleNotFoundError as e:
-        if e.name == "strider_plan.experts":
-            return None
-        raise
+    return sorted({*BUILTIN, *_REGISTRY, *_declared()})
 
 
 def resolve_policy(spec: str, role: str, cfg: RobotConfig) -> Policy:
     """A policy from a name or a path (see module docstring); a clear error when none fits."""
     if spec in BUILTIN:
         return BUILTIN[spec](cfg, role)
-    if spec not in _REGISTRY:
-        mod = _experts_module()
-        if spec not in _REGISTRY and spec == "expert":
-            make = getattr(mod, "make_policy", None) if mod is not None else None
-            if make is None:
-                raise CardError(
-                    "policy 'expert': strider_plan.experts registers no 'expert' policy (it should call strider_plan.sim.registry.register_policy('expert', factory) or define make_policy(role, cfg))"
-                )
-            return make(role, cfg)
     if spec in _REGISTRY:
         return _REGISTRY[spec](role, cfg)
+    declared = _declared()
+    if spec in declared:
+        return declared[spec].load()(role, cfg)
     p = Path(spec)
     if p.exists():
         return load_policy(p, cfg)
     if (POLICIES_DIR / spec).is_dir():
         return load_policy(POLICIES_DIR / spec, cfg)
-    raise CardError(f"policy {spec!r}: not a built-in ({', '.join(registered_names())}), not under {POLICIES_DIR}, not a path")
+    names = ", ".join(registered_names())
+    raise CardError(f"policy {spec!r}: not a built-in or declared name ({names}; declared: entry points of {ENTRY_POINT_GROUP!r}), not under {POLICIES_DIR}, not a path")

@@ -260,13 +260,13 @@ class _PassiveViewer:
 
 class _MeshcatViewer:
     """meshcat in the browser (no display needed): terrain, objects (drawn at their start poses)
-    and the robot, paced at real time, with ``strider_plan.viz``'s scene and robot drawers."""
+    and the robot, paced at real time, with ``strider_plan.draw``'s scene and robot drawers."""
 
     def __init__(self, env: MujocoEnv) -> None:
         import meshcat
 
-        from strider_plan.viz.robot import RobotView
-        from strider_plan.viz.scene import SceneDrawer
+        from strider_plan.draw.robot import RobotView
+        from strider_plan.draw.scene import SceneDrawer
 
         self.vis = meshcat.Visualizer()
         drawer = SceneDrawer(self.vis, env.cfg)

@@ -12,12 +12,12 @@ from pathlib import Path
 
 import numpy as np
 
+from ..draw.robot import RobotView
+from ..draw.scene import SceneDrawer, SceneStyle, quiet_visualizer
 from ..planning.plan import FootPose, FootstepPlan
 from .capabilities import Unavailable, probe
 from .posture import StancePosture
 from .requests import RequestError, empty_request, foothold_request, goal_request
-from .robot import RobotView
-from .scene import SceneDrawer, SceneStyle, quiet_visualizer
 from .session import FootstepSession, Verdict, swing_curve
 
 

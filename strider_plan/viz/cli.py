@@ -15,8 +15,8 @@ def make_server(
     scenario: str | Path, *, host: str = "127.0.0.1", port: int = 0, save: Path | None = None, robot: bool = True, policies: tuple[str, str] = ("replay", "hold"), full_meshes: bool = False
 ):
     """A started-on-demand `ViewServer` for a scenario file (validated before anything starts)."""
+    from ..draw.scene import SceneStyle
     from .app import ViewApp
-    from .scene import SceneStyle
     from .server import ViewServer
     from .session import FootstepSession
 
@@ -28,7 +28,7 @@ def make_server(
 
 def check_policies(robot: str, lower: str, upper: str) -> None:
     """Resolve Execute's policies now, so a bad name fails at start with the runner's message."""
-    from ..cli import UserError
+    from ..errors import UserError
     from ..robots import load_robot_config
     from ..sim.card import CardError
     from ..sim.registry import resolve_policy
@@ -42,7 +42,7 @@ def check_policies(robot: str, lower: str, upper: str) -> None:
 
 
 def _view(args: argparse.Namespace) -> int:
-    from ..cli import UserError
+    from ..errors import UserError
 
     if args.port is not None and not (0 <= args.port < 65536):
         raise UserError(f"--port must be in [0, 65535], got {args.port}")

@@ -118,7 +118,7 @@ def write_recording(pb, res, out: Path, stride: int = 5) -> Path:
     if out.suffix.lower() == ".png":
         return _png(pb, res, out, stride)
     if out.suffix.lower() not in (".html", ".htm"):
-        from ..cli import UserError
+        from ..errors import UserError
 
         raise UserError(f"{out}: the recording is .html (meshcat) or .png (strip)")
     return _html(pb, res, out, stride)

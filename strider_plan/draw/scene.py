@@ -11,6 +11,7 @@ import contextlib
 import io
 from collections.abc import Iterable
 from dataclasses import dataclass
+from typing import Protocol
 
 import meshcat
 import meshcat.geometry as mg
@@ -18,12 +19,20 @@ import meshcat.transformations as mtf
 import numpy as np
 
 from ..frames import rot_z
-from ..planning.plan import FootPose
 from ..robots import RobotConfig
 from ..scenario import ObjectSpec
 from ..terrain.heightmap import HeightMap
 
 ROOT = "strider"
+
+
+class FootPose(Protocol):
+    """A foothold as the drawers read it (``strider_plan.planning.plan.FootPose`` is one): world x, y, z (m), yaw (rad)."""
+
+    x: float
+    y: float
+    z: float
+    yaw: float
 
 
 @dataclass(frozen=True)
@@ -45,7 +54,7 @@ class SceneStyle:
     max_terrain_vertices: int = 60_000
     ghost_rgba: tuple[float, float, float, float] = (0.3, 0.75, 1.0, 0.35)
     #: Vertex-clustering cell (m) of the robot's and the ghost's meshes; None sends the URDF meshes
-    #: unchanged (`strider_plan.viz.robot`: ~290 k triangles, slow without a GPU).
+    #: unchanged (`strider_plan.draw.robot`: ~290 k triangles, slow without a GPU).
     robot_mesh_cell: float | None = 0.004
     ghost_mesh_cell: float | None = 0.008
 
