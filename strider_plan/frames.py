@@ -19,6 +19,7 @@ Every function accepts stacked inputs: quaternions as ``(..., 4)``, rotation mat
 
 from __future__ import annotations
 
+import math
 from typing import Literal
 
 import numpy as np
@@ -124,9 +125,30 @@ def quat_to_mat(q: ArrayLike, order: QuatOrder = "wxyz") -> FloatArray:
     return r
 
 
+def _mat_to_quat_wxyz_one(R: FloatArray) -> FloatArray:
+    """:func:`mat_to_quat_wxyz` of one matrix in scalar arithmetic: the same operations in the same
+    order (bit-identical) and about 20× faster."""
+    (m00, m01, m02), (m10, m11, m12), (m20, m21, m22) = R.tolist()
+    cand = (
+        (1 + m00 + m11 + m22, m21 - m12, m02 - m20, m10 - m01),
+        (m21 - m12, 1 + m00 - m11 - m22, m01 + m10, m02 + m20),
+        (m02 - m20, m01 + m10, 1 - m00 + m11 - m22, m12 + m21),
+        (m10 - m01, m02 + m20, m12 + m21, 1 - m00 - m11 + m22),
+    )
+    diag = [cand[i][i] for i in range(4)]
+    a, b, c, d = cand[diag.index(max(diag))]  # first maximum, as np.argmax
+    n = math.sqrt(a * a + b * b + c * c + d * d)
+    a, b, c, d = a / n, b / n, c / n, d / n
+    return np.array((-a, -b, -c, -d) if a < 0.0 else (a, b, c, d))
+
+
 def mat_to_quat_wxyz(R: ArrayLike) -> FloatArray:
-    """wxyz unit quaternion(s) of rotation matrices ``(..., 3, 3)``, with ``w >= 0``."""
+    """wxyz unit quaternion(s) of rotation matrices ``(..., 3, 3)``, with ``w >= 0``. Round-off
+    matters downstream (a base quaternion's last bit moves deterministic falls): a single matrix
+    takes a scalar path bit-identical to the stacked one."""
     R = _arr(R)
+    if R.shape == (3, 3):
+        return _mat_to_quat_wxyz_one(R)
     m = R.reshape(-1, 3, 3)
     m00, m01, m02 = m[:, 0, 0], m[:, 0, 1], m[:, 0, 2]
     m10, m11, m12 = m[:, 1, 0], m[:, 1, 1], m[:, 1, 2]

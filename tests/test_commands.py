@@ -338,11 +338,11 @@ def test_step_postures_are_clamped_to_ik_reach(cfg):
 def test_commanded_height_stays_in_the_accepted_range(cfg):
     """A posture request below the range (h = 0.35 m) is commanded at the range's edge, which is
     where the lower-body experts clamp (their min_height)."""
-    from strider_plan.experts.config import GaitParams
+    from strider_plan.experts.config import TaskParams
     from strider_plan.wbik.solver import IKParams
 
     lo = IKParams().posture_limits.height[0]
-    assert lo == pytest.approx(GaitParams().min_height)
+    assert lo == pytest.approx(TaskParams().min_height)
     scen = _flat(
         [{"type": "reach", "object": "bottle", "grasp": "right", "posture": {"height": 0.35, "pitch": 0.5}}],
         objects=[{"name": "bottle", "size": [0.08, 0.08, 0.26], "mass": 0.3, "pose": [1.1, 0.35, 0.13, 0.0]}],

@@ -108,26 +108,23 @@ def test_infer_mode():
 def test_double_support_transfer_time_is_the_lipm_bound():
     """The shortest transfer along an axis: the CoP held at the soles' far edge (less the margin),
     |ξ − b| grows as e^{ωt}; an edge that is not behind ξ cannot drive it (inf)."""
-    from types import SimpleNamespace
-
-    from strider_plan.experts.config import ExpertParams
-    from strider_plan.experts.locomotion import LocomotionExpert
+    from strider_plan.experts.dcm import DcmParams, DcmPlanner
 
     half = np.array([[dx, dy] for dx in (-0.05, 0.12) for dy in (-0.03, 0.03)])
     centres = {"left": np.array([0.0, 0.1]), "right": np.array([0.3, -0.1])}
-    qp = SimpleNamespace(support_points_world=lambda: np.vstack([np.c_[centres[s] + half, np.zeros(4)] for s in ("left", "right")]))
-    params = ExpertParams()
-    expert = SimpleNamespace(qp=qp, p=params)
-    m, omega = params.gait.ds_cop_margin, 3.5
+    points = np.vstack([np.c_[centres[s] + half, np.zeros(4)] for s in ("left", "right")])
+    params = DcmParams()
+    dcm = DcmPlanner(params, None, None, CFG.feet.sole, CFG.step_model)
+    m, omega = params.ds_cop_margin, 3.5
     xi_a, xi_e = np.array([0.05, 0.08]), np.array([0.33, -0.1])
-    t = LocomotionExpert._transfer_time(expert, xi_a, xi_e, 0.0, omega)
+    t = dcm.transfer_time(xi_a, xi_e, 0.0, omega, points)
     lo = np.array([-0.05 + m, -0.13 + m])  # the CoP edges behind the motion: the rear one (x) ...
     hi = np.array([0.42 - m, 0.13 - m])  # ... and the left one (y)
     t_x = np.log((xi_e[0] - lo[0]) / (xi_a[0] - lo[0])) / omega
     t_y = np.log((hi[1] - xi_e[1]) / (hi[1] - xi_a[1])) / omega
     assert t == pytest.approx(max(t_x, t_y))
     outside = np.array([0.05, 0.125])  # beyond the left edge (less the margin): cannot move right
-    assert LocomotionExpert._transfer_time(expert, outside, xi_e, 0.0, omega) == np.inf
+    assert dcm.transfer_time(outside, xi_e, 0.0, omega, points) == np.inf
 
 
 # --------------------------------------------------------------------------- rollouts
@@ -286,20 +283,19 @@ def test_external_load_estimate(flat_model):
     mujoco.mj_forward(flat_model, d)
     ex.qp.update(d.qpos, d.qvel)
     ex.qp.com()
-    w = ex.qp.mass * 9.81
+    w = ex.qp.mass * ex.gravity
     load = np.array([-20.0, 0.0, -14.7])  # weight of a 1.5 kg box, plus a 20 N push backward
     feet = np.array([[0.0, 0.0, 0.5 * w], [0.0, 0.0, 0.5 * w]]) - 0.5 * load  # static: Σf = m g − F
     ex.holding = ("left", "right")
     for k in range(40):
-        f_hand, f_xy = ex._external_load(0.02 * k, np.zeros(3), feet, "stand")
-    np.testing.assert_allclose(ex.f_ext, load, atol=0.5)
+        f_hand, f_xy = ex.load.update(0.02 * k, np.zeros(3), feet, "stand", holding=True, known_payload=False)
+    np.testing.assert_allclose(ex.load.f_ext, load, atol=0.5)
     assert f_hand == pytest.approx(-14.7, abs=0.5)
     np.testing.assert_allclose(f_xy, load[:2], atol=0.5)
-    qfrc = ex._load_qfrc(f_hand, f_xy)
+    qfrc = ex.load.generalized_force(ex.qp, ex.holding, f_hand, f_xy)
     # the generalized force on the floating base carries the whole load
     np.testing.assert_allclose(qfrc[:3], load, atol=0.5)
-    ex.holding = ()
-    f_hand, f_xy = ex._external_load(0.82, np.zeros(3), feet, "step")
+    f_hand, f_xy = ex.load.update(0.82, np.zeros(3), feet, "step", holding=False, known_payload=False)
     assert f_hand is None and f_xy is None
 
 

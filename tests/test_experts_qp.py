@@ -5,8 +5,7 @@ import mujoco
 import numpy as np
 import pytest
 
-from strider_plan.experts.config import WbcParams
-from strider_plan.experts.wbc import WholeBodyQP
+from strider_plan.experts.wbc import QpParams, WholeBodyQP
 from strider_plan.robots import build_mjmodel, load_robot_config
 from strider_plan.robots.config import SIDES
 from strider_plan.robots.mujoco_model import mj_qpos_from_q0
@@ -17,7 +16,7 @@ CFG = load_robot_config("g1")
 @pytest.fixture(scope="module")
 def qp() -> WholeBodyQP:
     model = build_mjmodel(CFG)
-    qp = WholeBodyQP(CFG, model, WbcParams())
+    qp = WholeBodyQP(CFG, model, QpParams())
     rng = np.random.default_rng(3)
     qpos = mj_qpos_from_q0(CFG, model)
     qvel = np.zeros(model.nv)

@@ -14,7 +14,7 @@ without the sim layer importing this package.
 from __future__ import annotations
 
 from .command import ExpertInput, infer_mode
-from .config import ExpertParams, GaitParams, LoadParams, WbcParams, WbcWeights
+from .config import DcmParams, ExpertParams, LoadParams, PhaseParams, QpParams, SwingParams, TaskParams
 from .locomotion import LocomotionExpert
 from .policy import LowerExpertPolicy, UpperExpertPolicy, make_policy
 
@@ -22,10 +22,12 @@ __all__ = [
     "ExpertInput",
     "infer_mode",
     "ExpertParams",
+    "PhaseParams",
+    "SwingParams",
+    "DcmParams",
     "LoadParams",
-    "GaitParams",
-    "WbcParams",
-    "WbcWeights",
+    "TaskParams",
+    "QpParams",
     "LocomotionExpert",
     "LowerExpertPolicy",
     "UpperExpertPolicy",

@@ -14,7 +14,6 @@ mapped into it from ``SimState`` (base pose and twist, joints, sole forces).
 
 from __future__ import annotations
 
-import math
 import time
 from dataclasses import dataclass
 from typing import Literal
@@ -22,13 +21,15 @@ from typing import Literal
 import mujoco
 import numpy as np
 
+from strider_plan.frames import mat_to_quat_wxyz
 from strider_plan.robots import RobotConfig
 from strider_plan.robots.config import SIDES
 from strider_plan.robots.mujoco_model import build_mjmodel, mj_base_dof_adr, mj_base_qpos_adr, mj_dof_adr, mj_joint_qpos_adr
 
 from .command import ExpertInput
 from .config import ExpertParams
-from .locomotion import LocomotionExpert, rotation_error
+from .geometry import rotation_error
+from .locomotion import LocomotionExpert
 from .trace import record as trace_row
 
 __all__ = ["LowerExpertPolicy", "UpperExpertPolicy", "make_policy", "state_to_mj", "StateMap", "ArmIKParams", "LIVE", "TickCounter"]
@@ -57,25 +58,6 @@ def _card(role: Role):
     return card.model_copy(update={"notes": "model-based expert (whole-body inverse-dynamics QP / arm IK)"})
 
 
-def _quat_wxyz(R: np.ndarray) -> tuple[float, float, float, float]:
-    """:func:`strider_plan.frames.mat_to_quat_wxyz` of one matrix in scalar arithmetic, bit-identical
-    to it (same operations in the same order) and about 20× faster. Bit-identical matters: a
-    round-off change of this quaternion (``mju_mat2Quat``) alone moved the deterministic stairs_box
-    fall from 21.9 s to 14.1 s."""
-    (m00, m01, m02), (m10, m11, m12), (m20, m21, m22) = R.tolist()
-    cand = (
-        (1 + m00 + m11 + m22, m21 - m12, m02 - m20, m10 - m01),
-        (m21 - m12, 1 + m00 - m11 - m22, m01 + m10, m02 + m20),
-        (m02 - m20, m01 + m10, 1 - m00 + m11 - m22, m12 + m21),
-        (m10 - m01, m02 + m20, m12 + m21, 1 - m00 - m11 + m22),
-    )
-    diag = [cand[i][i] for i in range(4)]
-    a, b, c, d = cand[diag.index(max(diag))]  # first maximum, as np.argmax
-    n = math.sqrt(a * a + b * b + c * c + d * d)
-    a, b, c, d = a / n, b / n, c / n, d / n
-    return (-a, -b, -c, -d) if a < 0.0 else (a, b, c, d)
-
-
 class StateMap:
     """Maps a :class:`~strider_plan.sim.state.SimState` into ``qpos``/``qvel`` of the robot-only
     ``model`` (addresses looked up once: the per-tick path does no name lookups)."""
@@ -91,7 +73,7 @@ class StateMap:
         qvel = np.zeros(self.nv)
         b, bv = self.b, self.bv
         qpos[b : b + 3] = state.base_pos
-        qpos[b + 3 : b + 7] = _quat_wxyz(np.asarray(state.base_R, dtype=float))
+        qpos[b + 3 : b + 7] = mat_to_quat_wxyz(state.base_R)
         qpos[self.qadr] = state.q
         qvel[bv : bv + 3] = state.base_lin_vel
         qvel[bv + 3 : bv + 6] = state.base_ang_vel
@@ -156,9 +138,6 @@ class LowerExpertPolicy(_ExpertBase):
         inp = ExpertInput(c.command, c.phase, mode=c.mode if c.mode in ("stand", "walk", "step") else None)
         forces = {side: float(s.foot_force[k, 2]) for k, side in enumerate(SIDES)}
         self.expert.holding = tuple(sorted({h for hands in c.attach.values() for h in hands}))
-        if self.expert.p.load.use_known_mass:
-            mass = sum(c.attach_mass.get(o, 0.0) for o, hands in c.attach.items() if hands)  # known (privileged) carried mass
-            self.expert.payload_mass = mass if mass > 0.0 else None
         q_t = self.expert.act_state(inp, float(s.t), qpos, qvel, forces, np.asarray(s.foot_force, float))
         out = self.bound.action_for(q_t[self.bound.idx])
         self._count(c0)

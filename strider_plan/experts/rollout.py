@@ -104,7 +104,7 @@ class Rollout:
                     self._push = None
             if self.hand_load > 0.0:  # the weight at each hand site: a force and its moment at the body's CoM
                 for sid, bid in self._hand_sites:
-                    f = np.array([0.0, 0.0, -0.5 * self.hand_load * 9.81])
+                    f = 0.5 * self.hand_load * self.model.opt.gravity
                     self.data.xfrc_applied[bid, :3] = f
                     self.data.xfrc_applied[bid, 3:] = np.cross(self.data.site_xpos[sid] - self.data.xipos[bid], f)
             mujoco.mj_step(self.model, self.data)

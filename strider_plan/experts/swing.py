@@ -1,4 +1,6 @@
-"""Swing-foot reference of one step: eq. 11 height profile along a smoothstep-timed path."""
+"""Stage 2 of the tick: the swing planner. Footholds (walking: from the velocity command; stepping:
+the commanded foothold), the swing's path window (risers, step-ups, step-downs) and its reference:
+eq. 11 height profile along a smoothstep-timed path."""
 
 from __future__ import annotations
 
@@ -7,9 +9,33 @@ from dataclasses import dataclass
 import numpy as np
 
 from strider_plan.frames import wrap_angle
-from strider_plan.planning.swing import swing_height, swing_horizontal
+from strider_plan.planning.swing import LIFT_OFF, TOUCH_DOWN, swing_height, swing_horizontal
 
-__all__ = ["SwingPlan", "SwingRef", "riser_window_start"]
+from .command import FOOT, VEL, ExpertInput, Mode
+from .geometry import LAT_SIGN, FootState, clip, to_world_xy
+
+__all__ = ["SwingParams", "SwingPlan", "SwingRef", "ActiveSwing", "SwingPlanner", "riser_window_start"]
+
+
+@dataclass(frozen=True)
+class SwingParams:
+    """Footholds and swing paths (lengths in m, times in s)."""
+
+    stance_width: float = 0.20  #: walking: lateral distance between the foot frames
+    velocity_gain: float = 1.0  #: walking step length uses v + k (v − v̄), v̄ the measured forward velocity, low-passed
+    velocity_filter_tau: float = 0.8  #: time constant of v̄
+    horizontal_end: float = 0.9  #: swing progress at which the foot is over its target (then descends)
+    level_tolerance: float = 0.02  #: |Δz| below this is a level step
+    up_horizontal_start: float = 0.0  #: a target above the stance sole: the foot lifts alone until this progress
+    riser_rise: float = 0.10  #: a trailing step up by this much or more holds its forward move back until the sole clears the riser
+    riser_min_swing: float = 0.45  #: ... only for swings this long or longer
+    riser_gap: float = 0.04  #: ... free distance assumed ahead of the start toe
+    riser_margin: float = 0.03  #: ... the sole is this far above the target height before the foot moves more than riser_gap forward
+    riser_horizontal_max: float = 0.5  #: ... latest swing progress at which the forward move starts
+    down_horizontal_end: float = 0.8  #: step down: the foot is over its target by this progress (clears the edge)
+    rise_clearance_gain: float = 0.5  #: apex = swing clearance + this × (target height above the stance sole)⁺
+    touchdown_depth: float = 0.003  #: the reference ends this far below the target (the sole is loaded on time)
+    descend_speed: float = 0.3  #: a late swing's reference keeps descending at this speed (m/s) until contact
 
 
 @dataclass
@@ -78,3 +104,93 @@ def riser_window_start(z_start: float, z_target: float, clearance: float, distan
         if not np.any(low & (wh * distance > gap)):
             return float(s0)
     return float(s_max)
+
+
+@dataclass
+class ActiveSwing:
+    """The swing under way: its plan and its own clock."""
+
+    plan: SwingPlan
+    t_lift: float  #: world time of lift-off
+    duration: float  #: planned swing duration (s)
+    mode: Mode
+    nominal: FootState | None = None  #: target before DCM step adaptation (plans use it)
+
+    def __post_init__(self) -> None:
+        if self.nominal is None:
+            self.nominal = FootState(self.plan.target.copy(), self.plan.target_yaw)
+
+    def progress(self, t: float) -> float:
+        return (t - self.t_lift) / self.duration
+
+
+class SwingPlanner:
+    """Footholds and swing plans from the command; ``step_model`` gives the step limits and the
+    nominal clearance (``RobotConfig.step_model``)."""
+
+    def __init__(self, params: SwingParams, step_model, policy_dt: float) -> None:
+        self.p, self.sm, self.dt = params, step_model, policy_dt
+        self.reset()
+
+    def reset(self) -> None:
+        self.v_avg: np.ndarray | None = None  #: low-passed pelvis velocity, heading frame
+
+    def observe_velocity(self, v_head: np.ndarray, mode: Mode) -> None:
+        """Low-pass the measured pelvis velocity (heading frame) while walking."""
+        a = min(1.0, self.dt / self.p.velocity_filter_tau)
+        self.v_avg = v_head.copy() if self.v_avg is None or mode != "walk" else (1.0 - a) * self.v_avg + a * v_head
+
+    def walk_target(self, side: str, stance: FootState, v: np.ndarray, t_half: float) -> FootState:
+        """Walking foothold of ``side`` relative to the stance foot for velocity command ``v``."""
+        sm = self.sm
+        dyaw = clip(float(v[2]) * t_half, -sm.max_yaw, sm.max_yaw)
+        sgn = LAT_SIGN[side]
+        dx = clip(float(v[0]) * t_half, -sm.max_backward, sm.max_forward)
+        dy = sgn * self.p.stance_width + float(v[1]) * t_half
+        dy = sgn * clip(sgn * dy, sm.lateral_min, sm.lateral_max)
+        xy = to_world_xy(dx, dy, stance.pos, stance.yaw + 0.5 * dyaw)
+        return FootState(np.array([xy[0], xy[1], stance.pos[2]]), float(wrap_angle(stance.yaw + dyaw)))
+
+    def step_target(self, side: str, stance: FootState, inp: ExpertInput) -> FootState:
+        """Commanded foothold (x, y, z, ψ in the stance-foot frame) in the world."""
+        x, y, z, yaw = inp.command[FOOT[side]]
+        xy = to_world_xy(float(x), float(y), stance.pos, stance.yaw)
+        return FootState(np.array([xy[0], xy[1], stance.pos[2] + z]), float(wrap_angle(stance.yaw + yaw)))
+
+    def plan(self, side: str, inp: ExpertInput, mode: Mode, stance: FootState, start: FootState, period: float) -> SwingPlan:
+        """The swing of ``side`` from ``start``: its target and path window."""
+        g = self.p
+        if mode == "walk":
+            v = inp.command[VEL].copy()
+            # forward only: the lateral sway velocity does not average out over a step
+            v[0] += g.velocity_gain * (v[0] - self.v_avg[0])
+            tgt = self.walk_target(side, stance, v, 0.5 * period)
+        else:
+            tgt = self.step_target(side, stance, inp)
+        dz = float(tgt.pos[2] - start.pos[2])
+        rise = max(float(tgt.pos[2] - stance.pos[2]), 0.0)  # above the stance sole
+        clearance = self.sm.swing_clearance + g.rise_clearance_gain * rise
+        window = (0.0, g.horizontal_end)
+        trailing = rise <= g.level_tolerance  # a step-to swing onto the stance foot's level
+        long_swing = (TOUCH_DOWN - LIFT_OFF) * period >= g.riser_min_swing
+        if dz >= g.riser_rise and trailing and long_swing:  # a riser ahead: the forward move waits until the sole clears it
+            dist = float(np.hypot(*(tgt.pos[:2] - start.pos[:2])))
+            z_clear = float(tgt.pos[2]) + g.riser_margin
+            s0 = riser_window_start(float(start.pos[2]), float(tgt.pos[2]), clearance, dist, g.riser_gap, z_clear, g.horizontal_end, g.riser_horizontal_max)
+            window = (s0, g.horizontal_end)
+        elif rise > g.level_tolerance:  # above the stance sole: lift first, then move over the riser
+            window = (g.up_horizontal_start, g.horizontal_end)
+        elif dz < -g.level_tolerance:  # step down: move over the edge, then descend
+            window = (0.0, g.down_horizontal_end)
+        return SwingPlan(side, start.pos.copy(), start.yaw, tgt.pos, tgt.yaw, clearance, window)
+
+    def reference(self, sw: ActiveSwing, s: float) -> SwingRef:
+        """The swing foot's reference at progress ``s``: ending ``touchdown_depth`` below the target,
+        descending further at ``descend_speed`` when late."""
+        g = self.p
+        ref = sw.plan.ref(s, 1.0 / sw.duration)
+        ref.pos[2] -= g.touchdown_depth * float(swing_horizontal(np.clip(s, 0.0, 1.0)))
+        if s > 1.0:  # late: keep descending until contact
+            ref.pos[2] -= g.descend_speed * (s - 1.0) * sw.duration
+            ref.vel[2] = -g.descend_speed
+        return ref

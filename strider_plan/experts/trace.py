@@ -65,7 +65,7 @@ def record(expert, t: float, phase: np.ndarray, command: np.ndarray, sole_force:
         qp_fz=[round(float(x), 1) for x in np.asarray(sol.forces)[:, :, 2].sum(axis=1)],
         qdd_base=_r(sol.qdd[:6], 2),
         comv=_r(d.comv),
-        a_plan=_r(F.sum(0) / expert.qp.mass - np.array([0.0, 0.0, 9.81])),
+        a_plan=_r(F.sum(0) / expert.qp.mass + expert.qp.gravity),
         qd_arms=_r(expert.qp.qd[expert.idx_arms]),
         qdd_arms=_r(sol.qdd[expert.qp.dof[expert.idx_arms]], 2),
         tau_limit=[expert.cfg.joints[k] for k in np.flatnonzero(np.abs(sol.tau) >= 0.98 * expert.qp.tau_max)],

@@ -1,4 +1,4 @@
-"""Whole-body inverse-dynamics QP on MuJoCo's own dynamics (``mj_fullM``, ``qfrc_bias``, Jacobians).
+"""Stage 6 of the tick: the whole-body inverse-dynamics QP on MuJoCo's own dynamics (``mj_fullM``, ``qfrc_bias``, Jacobians).
 
 Variables ``x = [q̈ (nv), f (3 per sole contact point, 4 per foot)]``; the joint torques are
 eliminated through the actuated rows of the dynamics, ``τ = (M q̈ + h − Σ J_iᵀ f_i)[joints]``:
@@ -18,16 +18,30 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 
+import daqp
 import mujoco
 import numpy as np
-import daqp
 
 from strider_plan.robots.config import SIDES, RobotConfig
 from strider_plan.robots.mujoco_model import mj_actuator_ids, mj_dof_adr, mj_joint_qpos_adr
 
-from .config import WbcParams
+__all__ = ["QpParams", "Task", "FrameState", "WbcSolution", "WholeBodyQP", "QPFailure", "skew"]
 
-__all__ = ["Task", "FrameState", "WbcSolution", "WholeBodyQP", "QPFailure", "skew"]
+
+@dataclass(frozen=True)
+class QpParams:
+    """Contact model, limits and regularisers of the QP."""
+
+    mu: float = 0.7  #: friction coefficient of the 4-sided pyramids (below the sim's 1.0)
+    fz_min: float = 2.0  #: minimum normal force per contact point in contact (N)
+    contact_kd: float = 20.0  #: contact constraint J q̈ + J̇ q̇ = −contact_kd J q̇ (1/s), removes drift
+    torque_margin: float = 0.95  #: fraction of the URDF effort the QP may use
+    limit_margin: float = 0.05  #: joint-range margin (rad) kept by the q̈ bounds of unconstrained joints
+    limit_margin_frac: float = 0.05  #: ... at most this fraction of the joint's range
+    limit_horizon: float = 0.08  #: look-ahead (s) of those bounds: q + q̇T + q̈T²/2 inside the range
+    reg_qdd: float = 1e-5  #: q̈ regulariser
+    reg_force: float = 1e-7  #: contact-force regulariser (N⁻²)
+    reg_tau: float = 1e-6  #: torque regulariser (N⁻² m⁻²)
 
 
 class QPFailure(RuntimeError):
@@ -86,7 +100,7 @@ class WbcSolution:
 class WholeBodyQP:
     """The QP and the per-tick model quantities it needs."""
 
-    def __init__(self, cfg: RobotConfig, model: mujoco.MjModel, params: WbcParams = WbcParams()) -> None:
+    def __init__(self, cfg: RobotConfig, model: mujoco.MjModel, params: QpParams = QpParams()) -> None:
         self.cfg, self.model, self.p = cfg, model, params
         self.data = mujoco.MjData(model)
         self.nv, self.nj = model.nv, cfg.nj
@@ -103,6 +117,7 @@ class WholeBodyQP:
         self.nx = self.nv + self.nf  #: QP variables: q̈ and the contact forces (τ is eliminated)
         self._base_dof = np.setdiff1d(np.arange(self.nv), self.dof)  #: floating-base dofs (unactuated rows)
         self.mass = float(model.body_subtreemass[1])
+        self.gravity = np.asarray(model.opt.gravity, dtype=float).copy()  #: (3,) world gravity acceleration
         self._M = np.zeros((self.nv, self.nv))
         self._jcom = np.zeros((3, self.nv))
         self.frames: dict[str, FrameState] = {}
@@ -188,7 +203,7 @@ class WholeBodyQP:
         """A point mass rigidly held at a frame (linear Jacobian ``J`` (3, nv), ``J̇ q̇`` (3,)) in this
         tick's dynamics: M += m JᵀJ, h += m Jᵀ (J̇ q̇ − g) (a known carried payload, privileged)."""
         self._M += mass * J.T @ J
-        self.h += mass * J.T @ (np.asarray(dJqd, float) + np.array([0.0, 0.0, 9.81]))
+        self.h += mass * J.T @ (np.asarray(dJqd, float) - self.gravity)
 
     def qdd_task(self, name: str, J: np.ndarray, dJqd: np.ndarray, a_des: np.ndarray, weight: float) -> Task:
         """``J q̈ + J̇ q̇ = a_des``."""
@@ -205,12 +220,6 @@ class WholeBodyQP:
             b = b - np.asarray(f_ext_xy, float) / self.mass
         return Task("com_xy", A, b, weight, slice(self.nv, self.nv + self.nf))
 
-    def ang_momentum_task(self, com: np.ndarray, weight: float) -> Task:
-        """Moment of the contact forces about the CoM toward zero (rows scaled by 1/m)."""
-        pts = self.support_points_world()
-        A = np.concatenate(list(skew(pts - com)), axis=1) / self.mass
-        return Task("ang_momentum", A, np.zeros(3), weight, slice(self.nv, self.nv + self.nf))
-
     def joint_task(self, name: str, idx: np.ndarray, qdd_des: np.ndarray, weight: float) -> Task:
         """Joint accelerations (``cfg.joints`` indices ``idx``) toward ``qdd_des``."""
         return Task(name, None, np.asarray(qdd_des, float), weight, self.dof[idx], diag=True)
@@ -224,7 +233,6 @@ class WholeBodyQP:
         limit_joints: np.ndarray | None = None,
         fz_max: dict[str, float] | None = None,
         qfrc_ext: np.ndarray | None = None,
-        fz_total_max: float | None = None,
     ) -> WbcSolution:
         """Solve the QP for the given stance feet and tasks; :class:`QPFailure` if it fails.
 
@@ -233,10 +241,8 @@ class WholeBodyQP:
         waist, arms), so the bounds never contradict the contact equalities. ``fz_max`` caps the
         total normal force (N) of a stance foot (load ramps at lift-off and touch-down).
         ``qfrc_ext`` (nv): known generalized external force (``Jᵀ F`` of a carried load or a push).
-        ``fz_total_max`` caps the vertical (world z) contact force summed over the stance feet (N):
-        the CoM's upward acceleration.
         """
-        p, w = self.p, self.p.weights
+        p = self.p
         nv, nf, npts = self.nv, self.nf, self.npts
         nx = nv + nf  # τ is eliminated: τ = (M q̈ + h − Jᵀ f − qfrc_ext)[joints]
         iF = slice(nv, nx)
@@ -290,13 +296,6 @@ class WholeBodyQP:
                 G[0, k0 : k0 + 3 * npts] = np.tile(n, npts)
                 G_rows.append(G)
                 h_rows.append(np.array([max(float(fz_max[side]), npts * p.fz_min)]))
-        if fz_total_max is not None and any(stance.values()):
-            G = np.zeros((1, nx))
-            for i, side in enumerate(SIDES):
-                if stance[side]:
-                    G[0, nv + 3 * npts * i + 2 : nv + 3 * npts * (i + 1) : 3] = 1.0
-            G_rows.append(G)
-            h_rows.append(np.array([max(float(fz_total_max), npts * p.fz_min)]))
 
         lb = np.full(nx, -1e6)
         ub = np.full(nx, 1e6)
@@ -333,9 +332,9 @@ class WholeBodyQP:
             else:
                 P[c, c] += t.weight * (t.A.T @ t.A)
                 q[c] -= t.weight * (t.A.T @ t.b)
-        P.flat[:: nx + 1] += np.concatenate([np.full(nv, w.reg_qdd), np.full(nf, w.reg_force)])
-        P += w.reg_tau * (T.T @ T)  # ‖τ‖² regulariser through τ = T x + t0
-        q += w.reg_tau * (T.T @ t0)
+        P.flat[:: nx + 1] += np.concatenate([np.full(nv, p.reg_qdd), np.full(nf, p.reg_force)])
+        P += p.reg_tau * (T.T @ T)  # ‖τ‖² regulariser through τ = T x + t0
+        q += p.reg_tau * (T.T @ t0)
 
         # DAQP: simple bounds first, then equality rows (sense 5), then general two-sided rows.
         n_eq = len(b_eq)

@@ -1,0 +1,111 @@
+"""Small planar and rotation helpers of the expert's hot path (scalar arithmetic, no broadcasting)."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import mujoco
+import numpy as np
+
+__all__ = ["OTHER", "LAT_SIGN", "FootState", "RobotGeometry", "to_world_xy", "clip", "rotation_error"]
+
+OTHER = {"left": "right", "right": "left"}
+#: +1 for the left foot, −1 for the right: the side of the stance foot a foothold lies on.
+LAT_SIGN = {"left": 1.0, "right": -1.0}
+
+
+@dataclass
+class FootState:
+    """A foot frame (sole) in the world: position and yaw."""
+
+    pos: np.ndarray
+    yaw: float
+
+
+def to_world_xy(x: float, y: float, origin: np.ndarray, yaw: float) -> np.ndarray:
+    """Scalar :func:`strider_plan.frames.frame_to_world_xy` (hot path: no array broadcasting)."""
+    c, s = math.cos(yaw), math.sin(yaw)
+    return np.array([origin[0] + c * x - s * y, origin[1] + s * x + c * y])
+
+
+def clip(v: float, lo: float, hi: float) -> float:
+    """``v`` clipped to ``[lo, hi]`` (a Python float)."""
+    return lo if v < lo else hi if v > hi else v
+
+
+def rotation_error(R_des: np.ndarray, R: np.ndarray) -> np.ndarray:
+    """World-frame rotation vector taking ``R`` to ``R_des`` (log map of ``R_des Rᵀ``), through
+    MuJoCo's ``mju_mat2Quat`` / ``mju_subQuat`` (wxyz order)."""
+    qa, qb, res = np.empty(4), np.empty(4), np.empty(3)
+    mujoco.mju_mat2Quat(qa, np.ascontiguousarray(R_des, dtype=float).ravel())
+    mujoco.mju_mat2Quat(qb, np.ascontiguousarray(R, dtype=float).ravel())
+    mujoco.mju_subQuat(res, qa, qb)
+    return R @ res
+
+
+@dataclass
+class RobotGeometry:
+    """What the stages read of the robot model, looked up once: joint index groups (``cfg.joints``
+    order), the legs' hips, soles and reach, the nominal posture."""
+
+    base_link: str
+    idx_legs: np.ndarray
+    idx_waist: np.ndarray
+    idx_arms: np.ndarray
+    leg_idx: dict[str, np.ndarray]  #: each leg's joints
+    hip_joint: dict[str, int]  #: MuJoCo joint id of each leg's first joint (the hip's anchor)
+    foot_body: dict[str, int]
+    foot_up: dict[str, np.ndarray]  #: foot frame (sole) to ankle (foot-link origin), world z up
+    leg_reach: float  #: largest hip-ankle distance allowed (m)
+    q_nominal: np.ndarray
+    pelvis_com_offset: float  #: CoM below the pelvis at q0 (m): turns the pelvis-height command into ω
+    sole_geoms: dict[str, list[int]]
+    geom_side: np.ndarray  #: index in SIDES of each sole geom, −1 elsewhere
+
+    @classmethod
+    def from_model(cls, cfg, model: mujoco.MjModel, reach_ratio: float) -> RobotGeometry:
+        from strider_plan.robots.config import SIDES
+        from strider_plan.robots.mujoco_model import mj_qpos, mj_qpos_from_q0
+
+        j = cfg.joints
+
+        def leg_joints(side: str) -> list[str]:
+            chain, b = set(), model.body(cfg.feet.side(side).link).id
+            while b > 0:
+                chain.add(b)
+                b = int(model.body_parentid[b])
+            out = [n for n in cfg.groups.legs if int(model.jnt_bodyid[model.joint(n).id]) in chain]
+            if not out:
+                raise ValueError(f"no leg joint of {cfg.name} moves the {side} foot link")
+            return out
+
+        sole_geoms = {s: [g for g in range(model.ngeom) if model.geom(g).name.startswith(f"{s}_sole")] for s in SIDES}
+        geom_side = np.full(model.ngeom, -1)
+        for k, s in enumerate(SIDES):
+            geom_side[sole_geoms[s]] = k
+        hip_joint = {s: model.joint(leg_joints(s)[0]).id for s in SIDES}
+        foot_body = {s: model.body(cfg.feet.side(s).link).id for s in SIDES}
+        d = mujoco.MjData(model)
+        d.qpos[:] = mj_qpos_from_q0(cfg, model)
+        mujoco.mj_forward(model, d)
+        pelvis_com_offset = float(d.xpos[1][2] - d.subtree_com[1][2])
+        d = mujoco.MjData(model)  # a straight leg: all leg joints at zero
+        d.qpos[:] = mj_qpos(cfg, model, np.zeros(cfg.nj), (0.0, 0.0, 1.0))
+        mujoco.mj_kinematics(model, d)
+        straight = float(np.linalg.norm(d.xanchor[hip_joint["left"]] - d.xpos[foot_body["left"]]))
+        return cls(
+            base_link=cfg.base.link,
+            idx_legs=np.array([j.index(n) for n in cfg.groups.legs]),
+            idx_waist=np.array([j.index(n) for n in cfg.groups.waist]),
+            idx_arms=np.array([j.index(n) for n in cfg.groups.arms]),
+            leg_idx={s: np.array([j.index(n) for n in leg_joints(s)]) for s in SIDES},
+            hip_joint=hip_joint,
+            foot_body=foot_body,
+            foot_up={s: -np.asarray(cfg.feet.side(s).sole_offset, float) for s in SIDES},
+            leg_reach=reach_ratio * straight,
+            q_nominal=cfg.q0_vector.copy(),
+            pelvis_com_offset=pelvis_com_offset,
+            sole_geoms=sole_geoms,
+            geom_side=geom_side,
+        )

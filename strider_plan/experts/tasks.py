@@ -1,0 +1,218 @@
+"""Stage 5 of the tick: the task builder. The QP's least-squares tasks from this tick's plan (CoM,
+pelvis height under the leg-reach cap, pelvis and torso orientation, swing foot, posture) and the
+normal-force caps of the feet about to lift or just landed."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from strider_plan.frames import mat_from_rpy, rot_z, wrap_angle
+from strider_plan.robots.config import SIDES
+
+from .command import PITCH, ROLL, YAW, ExpertInput, H, Mode
+from .dcm import DcmPlanner
+from .geometry import OTHER, FootState, RobotGeometry, clip, rotation_error
+from .phase import ContactPhase
+from .swing import SwingRef
+from .wbc import Task, WholeBodyQP
+
+__all__ = ["PD", "TaskWeights", "TaskParams", "TaskBuilder"]
+
+
+@dataclass(frozen=True)
+class PD:
+    """Task-space PD: a_des = a_ref + kp (x_ref − x) + kd (v_ref − v)."""
+
+    kp: float
+    kd: float
+
+
+@dataclass(frozen=True)
+class TaskWeights:
+    """Weights of the QP's least-squares tasks (rows in m/s² or rad/s²)."""
+
+    com_xy: float = 30.0  #: horizontal CoM acceleration (through the contact forces)
+    com_xy_step_down: float = 60.0  #: the same while a discrete step goes down by TaskParams.step_down_drop or more (current or next swing)
+    pelvis_z: float = 10.0  #: pelvis height
+    pelvis_rot: float = 5.0  #: pelvis orientation (level, heading)
+    torso_rot: float = 5.0  #: torso orientation (roll, pitch, yaw commands)
+    swing: float = 50.0  #: swing foot 6-D pose
+    posture_legs: float = 0.05  #: legs toward the nominal posture
+    posture_waist: float = 0.2  #: waist toward the nominal posture
+    posture_arms: float = 0.5  #: arms toward the upper policy's targets (or the nominal posture)
+
+
+@dataclass(frozen=True)
+class TaskParams:
+    """Task gains and the pelvis-height reference (lengths in m, times in s)."""
+
+    pelvis_z: PD = PD(150.0, 25.0)  #: pelvis height
+    pelvis_rot: PD = PD(150.0, 25.0)  #: pelvis orientation
+    torso_rot: PD = PD(150.0, 25.0)  #: torso orientation
+    swing: PD = PD(600.0, 50.0)  #: swing foot pose
+    posture: PD = PD(40.0, 12.0)  #: joint posture, q̈_ref = kp (q_ref − q) − kd q̇
+    leg_posture_kp_scale: float = 1.0  #: stand/walk: leg posture stiffness = this × posture.kp
+    leg_posture_kp_scale_step: float = 0.25  #: the same when stepping (wide, uneven stances are far from q0)
+    leg_posture_blend_time: float = 0.5  #: time constant of the scale's return to the stand/walk value
+    leg_posture_kd_step: float = 35.0  #: damping (1/s) of the legs' posture task when stepping (blended with the stiffness scale)
+    min_height: float = 0.45  #: commanded pelvis heights below this are clamped (the deepest balanced squat)
+    reach_ratio: float = 0.975  #: hip-ankle distance ≤ this × straight-leg length (the knee stays bent)
+    max_crouch: float = 0.10  #: the reach cap lowers the pelvis below the command by at most this
+    pelvis_z_rate: float = 0.25  #: largest rising rate of the pelvis height reference (m/s)
+    pelvis_z_rate_down: float = 1.0  #: largest lowering rate (m/s)
+    pelvis_z_acc: tuple[float, float] = (-4.0, 4.0)  #: bounds of the pelvis-height task's acceleration while a foot swings (m/s²)
+    step_down_drop: float = 0.10  #: a swing ending this much lower than it starts uses TaskWeights.com_xy_step_down
+    unload_time: float = 0.08  #: the foot about to lift is unloaded over this time
+    load_time: float = 0.04  #: a landed foot takes up load over this time
+    weights: TaskWeights = field(default_factory=TaskWeights)
+
+
+class TaskBuilder:
+    """Builds each tick's tasks; keeps the rate-limited pelvis height reference and the blended leg
+    posture stiffness."""
+
+    def __init__(self, params: TaskParams, qp: WholeBodyQP, geometry: RobotGeometry, phase: ContactPhase, dcm: DcmPlanner, policy_dt: float, weight: float) -> None:
+        self.p, self.qp, self.geo, self.phase, self.dcm, self.dt, self.weight = params, qp, geometry, phase, dcm, policy_dt, weight
+        self.reset()
+
+    def reset(self) -> None:
+        self.z_ref: float | None = None  #: rate-limited pelvis height reference
+        self.leg_scale: float | None = None  #: current leg posture stiffness scale (blended)
+
+    # ---------------------------------------------------------------- pelvis height
+
+    def height_cap(self, pelvis_z: float, next_target: FootState | None) -> float:
+        """Highest pelvis z that keeps every leg within reach (hip-ankle ≤ leg_reach): stance legs
+        from their hips now; the swing leg to its target; the leg about to swing (double support)
+        both on its current foot and to its target from where its hip will be at lift-off (the
+        CoM over the stance foot)."""
+        d, geo, ph = self.qp.data, self.geo, self.phase
+        com_xy = d.subtree_com[1][:2]
+        pairs: list[tuple[np.ndarray, FootState, str]] = []
+        for s in SIDES:
+            hip = d.xanchor[geo.hip_joint[s]]
+            swinging = ph.swing is not None and ph.swing.plan.side == s
+            pairs.append((hip, ph.swing.nominal if swinging else ph.feet[s], s))
+            if next_target is not None and ph.swing is None and self.dcm.next_side == s:
+                shifted = hip.copy()
+                shifted[:2] += self.dcm.foot_centre(ph.feet[OTHER[s]]) - com_xy
+                pairs += [(shifted, ph.feet[s], s), (shifted, next_target, s)]
+        cap = np.inf
+        for hip, foot, s in pairs:
+            ankle = foot.pos + geo.foot_up[s]
+            dxy = float(np.hypot(*(hip[:2] - ankle[:2])))
+            dz_max = np.sqrt(max(geo.leg_reach**2 - dxy**2, 0.0))
+            cap = min(cap, pelvis_z + dz_max - (hip[2] - ankle[2]))
+        return float(cap)
+
+    def support_height(self, p_ref: np.ndarray) -> float:
+        """Sole height under the ZMP reference (a blend of the stance feet)."""
+        f, ph = self.phase.feet, self.phase
+        if ph.swing is not None:
+            return float(f[OTHER[ph.swing.plan.side]].pos[2])
+        cl, cr = self.dcm.foot_centre(f["left"]), self.dcm.foot_centre(f["right"])
+        d = cr - cl
+        lam = float(np.clip(np.dot(p_ref - cl, d) / max(np.dot(d, d), 1e-9), 0.0, 1.0))
+        return float((1.0 - lam) * f["left"].pos[2] + lam * f["right"].pos[2])
+
+    def _stepping_down(self, mode: Mode) -> bool:
+        """A discrete step down (by ``step_down_drop`` or more) is under way or next."""
+        if mode != "step":
+            return False
+        tol, ph, dcm = self.p.step_down_drop, self.phase, self.dcm
+        if ph.swing is not None:
+            return float(ph.swing.plan.start[2] - ph.swing.plan.target[2]) >= tol
+        if dcm.next_side is not None and dcm.next_target is not None:
+            return float(ph.feet[dcm.next_side].pos[2] - dcm.next_target.pos[2]) >= tol
+        return False
+
+    # ---------------------------------------------------------------- tasks
+
+    def build(self, inp: ExpertInput, mode: Mode, a_xy: np.ndarray, z_sup: float, swing_ref: SwingRef | None, arm_target: np.ndarray | None, f_xy: np.ndarray | None = None) -> list[Task]:
+        """This tick's tasks."""
+        qp, tp, ph = self.qp, self.p, self.phase
+        w = tp.weights
+        tasks = [qp.com_xy_task(a_xy, w.com_xy_step_down if self._stepping_down(mode) else w.com_xy, f_xy)]
+        # pelvis height above the support, capped by leg reach
+        pel = qp.body_frame(self.geo.base_link)
+        z_cmd = z_sup + max(float(inp.command[H]), tp.min_height)
+        # the reach cap may lower the pelvis by at most max_crouch (a short landing beats a collapse)
+        z_des = max(min(z_cmd, self.height_cap(float(pel.pos[2]), self.dcm.next_target)), z_cmd - tp.max_crouch)
+        # rate-limited reference (the cap and the support height jump at contact changes)
+        dt = self.dt
+        if self.z_ref is None:
+            self.z_ref = float(pel.pos[2])
+        dz = float(np.clip(z_des - self.z_ref, -tp.pelvis_z_rate_down * dt, tp.pelvis_z_rate * dt))
+        self.z_ref += dz
+        az = tp.pelvis_z.kp * (self.z_ref - pel.pos[2]) + tp.pelvis_z.kd * (dz / dt - pel.vel[2])
+        if ph.swing is not None:
+            az = clip(float(az), *tp.pelvis_z_acc)
+        tasks.append(qp.qdd_task("pelvis_z", pel.J[2:3], pel.dJqd[2:3], np.array([az]), w.pelvis_z))
+        # pelvis level, heading = mean foot yaw (the swing foot's target yaw while it swings)
+        if ph.swing is not None:
+            yst = ph.feet[OTHER[ph.swing.plan.side]].yaw
+            heading = yst + 0.5 * float(wrap_angle(ph.swing.plan.target_yaw - yst))
+        else:
+            yl = ph.feet["left"].yaw
+            heading = yl + 0.5 * float(wrap_angle(ph.feet["right"].yaw - yl))
+        e = rotation_error(rot_z(heading), pel.rot)
+        a = tp.pelvis_rot.kp * e - tp.pelvis_rot.kd * pel.vel[3:]
+        tasks.append(qp.qdd_task("pelvis_rot", pel.J[3:], pel.dJqd[3:], a, w.pelvis_rot))
+        # torso: roll, pitch in the heading frame, yaw relative to the pelvis
+        tor = qp.site("trunk")
+        R_tor = rot_z(heading + float(inp.command[YAW])) @ mat_from_rpy(np.array([inp.command[ROLL], inp.command[PITCH], 0.0]))
+        e = rotation_error(R_tor, tor.rot)
+        a = tp.torso_rot.kp * e - tp.torso_rot.kd * tor.vel[3:]
+        tasks.append(qp.qdd_task("torso_rot", tor.J[3:], tor.dJqd[3:], a, w.torso_rot))
+        if swing_ref is not None:
+            fs = qp.site(f"{ph.swing.plan.side}_foot")
+            a_lin = swing_ref.acc + tp.swing.kp * (swing_ref.pos - fs.pos) + tp.swing.kd * (swing_ref.vel - fs.vel[:3])
+            e = rotation_error(rot_z(swing_ref.yaw), fs.rot)
+            a_ang = tp.swing.kp * e + tp.swing.kd * (np.array([0.0, 0.0, swing_ref.yaw_rate]) - fs.vel[3:])
+            tasks.append(qp.qdd_task("swing", fs.J, fs.dJqd, np.concatenate([a_lin, a_ang]), w.swing))
+        tasks.extend(self._posture(mode, arm_target))
+        return tasks
+
+    def _posture(self, mode: Mode, arm_target: np.ndarray | None) -> list[Task]:
+        """Legs, waist and arms toward their posture; the legs' stiffness scaled while stepping
+        (their q0 is far from stance postures on uneven footholds)."""
+        qp, tp, geo = self.qp, self.p, self.geo
+        w = tp.weights
+        q, qd = qp.q, qp.qd
+        q_ref = geo.q_nominal.copy()
+        if arm_target is not None:
+            q_ref[geo.idx_arms] = arm_target
+        qdd_ref = tp.posture.kp * (q_ref - q) - tp.posture.kd * qd
+        target = tp.leg_posture_kp_scale_step if mode == "step" else tp.leg_posture_kp_scale
+        if self.leg_scale is None:
+            self.leg_scale = target
+        # softening is immediate; stiffening back (after a step) is blended
+        a = 1.0 if target < self.leg_scale else min(1.0, self.dt / tp.leg_posture_blend_time)
+        self.leg_scale += a * (target - self.leg_scale)
+        scale = self.leg_scale
+        # damping follows the same blend between the stand/walk and the stepping values
+        span = tp.leg_posture_kp_scale_step - tp.leg_posture_kp_scale
+        frac = float(np.clip((scale - tp.leg_posture_kp_scale) / span, 0.0, 1.0)) if span != 0.0 else float(mode == "step")
+        kd = tp.posture.kd + frac * (tp.leg_posture_kd_step - tp.posture.kd)
+        legs = geo.idx_legs
+        qdd_ref[legs] = scale * tp.posture.kp * (q_ref - q)[legs] - kd * qd[legs]
+        groups = ((legs, w.posture_legs, "posture_legs"), (geo.idx_waist, w.posture_waist, "posture_waist"), (geo.idx_arms, w.posture_arms, "posture_arms"))
+        return [qp.joint_task(name, idx, qdd_ref[idx], wt) for idx, wt, name in groups]
+
+    def load_caps(self, t: float, stance: dict[str, bool]) -> dict[str, float]:
+        """Normal-force caps (N) on a foot about to lift (ramping to zero at lift-off) and on a
+        foot that just landed (ramping up from touch-down)."""
+        tp, dcm = self.p, self.dcm
+        w = self.weight
+        caps: dict[str, float] = {}
+        if self.phase.swing is None and dcm.next_side is not None and dcm.next_lift is not None:
+            rem = dcm.next_lift
+            if 0.0 < rem < tp.unload_time:
+                caps[dcm.next_side] = w * max(rem, 0.0) / tp.unload_time
+        if self.phase.last_touchdown is not None:
+            side, t_td = self.phase.last_touchdown
+            if stance[side] and t - t_td < tp.load_time:
+                caps[side] = min(caps.get(side, np.inf), w * (0.2 + 0.8 * (t - t_td) / tp.load_time))
+        return caps
