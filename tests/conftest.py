@@ -1,3 +1,5 @@
+from pathlib import Path
+
 import numpy as np
 import pytest
 
@@ -6,6 +8,10 @@ from strider_plan.scenario import parse_scenario
 from strider_plan.terrain.terrain import Terrain
 
 G1_SOLE = SoleExtents(l_r=0.055, l_f=0.125, w=0.035)
+
+#: The repository root and its bundled scenarios, resolved from this file (tests run from any directory).
+ROOT = Path(__file__).resolve().parents[1]
+SCENARIOS = ROOT / "scenarios"
 
 
 def make_terrain(features, size=(4.0, 3.0), origin=(-1.0, -1.5), resolution=0.01):

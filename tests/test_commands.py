@@ -3,8 +3,6 @@ FK, phases, clamping, swing reference, carry/place events, kinematic playback re
 
 from __future__ import annotations
 
-from pathlib import Path
-
 import numpy as np
 import pytest
 
@@ -15,7 +13,8 @@ from strider_plan.frames import relative_yaw, world_to_frame_xy
 from strider_plan.planning.swing import LIFT_OFF, TOUCH_DOWN, swing_height, swing_progress
 from strider_plan.scenario import load_scenario, parse_scenario
 
-SCENARIOS = Path(__file__).resolve().parents[1] / "scenarios"
+from .conftest import SCENARIOS
+
 TOUCHDOWN_TOL = 0.01  # m, the bound on any task residual at touchdown
 
 

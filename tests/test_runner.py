@@ -2,16 +2,18 @@
 
 import json
 
+import imageio.v2 as imageio
 import numpy as np
 import pytest
 import torch
 
-from strider_plan.robots import load_robot_config
 from strider_plan.scenario import load_scenario, parse_scenario
 from strider_plan.sim.card import CARD_FILE, ModelCard, ObsSection
+from strider_plan.sim.observations import PAPER_ACTOR_TERMS
 from strider_plan.sim.runner import RunOptions, run
 from strider_plan.sim.sources import SourceError
 
+from .conftest import SCENARIOS
 from .test_sim_env import scenario
 
 STEPS = [
@@ -55,14 +57,10 @@ def test_scripted_commands_run_the_same_steps(tmp_path):
 
 
 def test_a_falling_run_still_writes_its_metrics(tmp_path):
-    cfg = load_robot_config("g1")
+    """A limp policy (zero action scale, weak gains) falls: the run stops at the fall and still writes its metrics."""
     card_dir = tmp_path / "limp"
     card_dir.mkdir()
     torch.jit.trace(torch.nn.Linear(588, 15), torch.zeros(1, 588)).save(str(card_dir / "policy.pt"))
-    with torch.no_grad():
-        pass
-    from strider_plan.sim.observations import PAPER_ACTOR_TERMS
-
     ModelCard(
         name="limp",
         role="lower",
@@ -79,12 +77,11 @@ def test_a_falling_run_still_writes_its_metrics(tmp_path):
     doc = json.loads((tmp_path / "f.json").read_text())
     assert doc["fell"] is True and 0.0 < doc["fall_time_s"] < 3.0
     assert doc["fall_reason"]
+    assert doc["sim_time_s"] == pytest.approx(doc["fall_time_s"], abs=doc["policy_dt"])  # the fall ended the run
     assert doc["summary"]["height_mae_cm"] is not None
-    assert cfg.name == "g1"
 
 
 def test_video_is_written(tmp_path):
-    imageio = pytest.importorskip("imageio.v2")
     scen = steps_scenario().model_copy(update={"tasks": steps_scenario().tasks[:1]})
     res = run(scen, RunOptions(lower="hold", upper="hold", video=tmp_path / "v.mp4", progress=False))
     r = imageio.get_reader(str(tmp_path / "v.mp4"))
@@ -95,14 +92,14 @@ def test_video_is_written(tmp_path):
 
 
 def test_scripted_source_names_the_tasks_it_cannot_run():
-    scen = load_scenario("scenarios/stairs_box.yaml")
+    scen = load_scenario(SCENARIOS / "stairs_box.yaml")
     with pytest.raises(SourceError, match=r"tasks\.\d+"):
         run(scen, RunOptions(lower="hold", upper="hold", commands="scripted", progress=False, duration=0.1))
 
 
 @pytest.mark.slow
 def test_flat_walk_replay_json_plot_video(tmp_path):
-    run("scenarios/flat_walk.yaml", RunOptions(lower="replay", upper="replay", json=tmp_path / "m.json", plot=tmp_path / "p.png", video=tmp_path / "v.mp4", progress=False))
+    run(SCENARIOS / "flat_walk.yaml", RunOptions(lower="replay", upper="replay", json=tmp_path / "m.json", plot=tmp_path / "p.png", video=tmp_path / "v.mp4", progress=False))
     doc = json.loads((tmp_path / "m.json").read_text())
     assert doc["fell"] is False and doc["summary"]["vel_err_mean"] is not None
     assert (tmp_path / "v.mp4").stat().st_size > 10_000
@@ -111,12 +108,12 @@ def test_flat_walk_replay_json_plot_video(tmp_path):
 def test_cli_run_prints_and_writes_json(tmp_path, capsys):
     from strider_plan.cli import main
 
-    code = main(["run", "scenarios/flat_walk.yaml", "--lower", "hold", "--upper", "hold", "--duration", "0.2", "--json", str(tmp_path / "r.json"), "--no-progress"])
+    code = main(["run", str(SCENARIOS / "flat_walk.yaml"), "--lower", "hold", "--upper", "hold", "--duration", "0.2", "--json", str(tmp_path / "r.json"), "--no-progress"])
     assert code == 0
     out = capsys.readouterr().out
     assert "fell: False" in out and "e2d_mm_mean" in out
     assert json.loads((tmp_path / "r.json").read_text())["summary"]["steps_commanded"] == 0
-    assert main(["run", "scenarios/flat_walk.yaml", "--lower", "nope", "--duration", "0.1", "--no-progress"]) == 2
+    assert main(["run", str(SCENARIOS / "flat_walk.yaml"), "--lower", "nope", "--duration", "0.1", "--no-progress"]) == 2
 
 
 def test_reset_noise_is_seeded():

@@ -1,16 +1,16 @@
-from pathlib import Path
-
 import pytest
 
 from strider_plan.scenario import ScenarioError, dump_scenario, load_scenario
 
-SCENARIOS = sorted(Path("scenarios").glob("*.yaml"))
+from .conftest import SCENARIOS
+
+SCENARIO_FILES = sorted(SCENARIOS.glob("*.yaml"))
 REQUIRED = {"flat_walk", "stairs_box", "stepping_stones", "gap", "slope", "rough", "trash_pedal", "bullet_dodge"}
 
 
 def test_bundled_scenarios_validate():
-    assert REQUIRED <= {p.stem for p in SCENARIOS}
-    for p in SCENARIOS:
+    assert REQUIRED <= {p.stem for p in SCENARIO_FILES}
+    for p in SCENARIO_FILES:
         scen = load_scenario(p)
         assert scen.name == p.stem and scen.tasks
 
@@ -58,7 +58,7 @@ def test_not_yaml_and_missing_file(tmp_path):
 
 
 def test_round_trip(tmp_path):
-    scen = load_scenario("scenarios/stairs_box.yaml")
+    scen = load_scenario(SCENARIOS / "stairs_box.yaml")
     dump_scenario(scen, tmp_path / "rt.yaml")
     again = load_scenario(tmp_path / "rt.yaml")
     assert again.model_dump(exclude={"base_dir"}) == scen.model_dump(exclude={"base_dir"})

@@ -6,7 +6,7 @@ from strider_plan.scenario import ScenarioError, load_scenario
 from strider_plan.terrain.mujoco_scene import TerrainSceneError, ground_rectangles, terrain_spec
 from strider_plan.terrain.terrain import Terrain
 
-from .conftest import make_terrain
+from .conftest import SCENARIOS, make_terrain
 
 
 def test_feature_semantics():
@@ -75,7 +75,7 @@ def _ray_heights(model, data, xs, ys):
 
 @pytest.mark.parametrize("name", ["stairs_box", "stepping_stones", "slope", "rough", "gap", "trash_pedal"])
 def test_mujoco_scene_matches_heightmap(name, rng):
-    scen = load_scenario(f"scenarios/{name}.yaml")
+    scen = load_scenario(SCENARIOS / f"{name}.yaml")
     terrain = Terrain.from_scenario(scen)
     hm = terrain.heightmap()
     model = terrain_spec(terrain, hm).compile()

@@ -17,8 +17,9 @@ from strider_plan.scenario import FootstepsTask, load_scenario
 from strider_plan.viz.cli import make_server
 from strider_plan.viz.session import FootstepSession
 
-ROOT = Path(__file__).resolve().parents[1]
-STAIRS = ROOT / "scenarios" / "stairs_box.yaml"
+from .conftest import ROOT, SCENARIOS
+
+STAIRS = SCENARIOS / "stairs_box.yaml"
 
 # stairs_box: first riser at x = 1.8, treads 0.30 deep, risers 0.12. The foot frame sits 0.035 m
 # behind the sole's centre (l_r 0.055, l_f 0.125), so a sole centred on tread 1 has x = 1.915.

@@ -22,9 +22,9 @@ from pathlib import Path
 
 import pytest
 
+from strider_plan.draw.scene import SceneStyle
 from strider_plan.scenario import FootstepsTask, load_scenario
 from strider_plan.viz.cli import make_server
-from strider_plan.draw.scene import SceneStyle
 
 from .test_view_api import APPROACH, GOAL, NOSING2, STAIRS, TREAD1
 

@@ -2,13 +2,12 @@
 
 from __future__ import annotations
 
-from pathlib import Path
-
 import numpy as np
 import pytest
 
 from strider_plan.footholds.filter import FilterParams, FootholdFilter
 from strider_plan.frames import geodesic_angle, wrap_angle
+from strider_plan.robots import pin_joint_q_idx
 from strider_plan.scenario import load_scenario, parse_scenario
 from strider_plan.terrain.terrain import Terrain
 from strider_plan.wbik import (
@@ -22,7 +21,8 @@ from strider_plan.wbik import (
 )
 from strider_plan.wbik.solver import polygon_margin, support_polygon
 
-SCENARIOS = Path(__file__).resolve().parents[1] / "scenarios"
+from .conftest import SCENARIOS
+
 HAND_POS_TOL = 0.01
 HAND_ORI_TOL = np.deg2rad(5.0)
 
@@ -67,7 +67,8 @@ def test_joint_limits_and_knee_bias(ik, cfg):
     r = ik.solve(IKTargets(TL, TR, posture=Posture(0.79, 0.0, 0.0)))  # nearly straight legs asked
     knees = [cfg.joints.index(j) for j in cfg.joints if "knee" in j]
     assert np.all(r.joints[knees] >= ik.params.knee_min - 1e-3)
-    lo, hi = ik.model.lowerPositionLimit[ik._jq], ik.model.upperPositionLimit[ik._jq]
+    jq = pin_joint_q_idx(cfg, ik.model)
+    lo, hi = ik.model.lowerPositionLimit[jq], ik.model.upperPositionLimit[jq]
     assert np.all(r.joints >= lo - 1e-3) and np.all(r.joints <= hi + 1e-3)
 
 
@@ -149,13 +150,13 @@ def test_reach_stance_stairs_box(cfg, ik):
     scen = load_scenario(SCENARIOS / "stairs_box.yaml")
     res = _check_reach(cfg, ik, scen, "box", "both", (0.5, 0.2), Posture(0.72, 0.0, 0.35))
     # the box waits on a table beside the path: the stance keeps the soles off the table's footprint
-    from strider_plan.wbik.reach import _sole_clear
+    from strider_plan.wbik.reach import sole_clear
     from strider_plan.wbik.solver import pose
 
     table = next(f for f in scen.terrain.features if f.type == "box" and tuple(f.center) == (0.9, 0.85))
     T_table = pose(np.eye(3), np.array([*table.center, 0.0]))
     for side in ("left", "right"):
-        assert _sole_clear(cfg, res.stance.foot(side), T_table, np.asarray(table.size), 0.0), side
+        assert sole_clear(cfg, res.stance.foot(side), T_table, np.asarray(table.size), 0.0), side
 
 
 def test_grasp_frame_keeps_the_hand_layout_for_any_box_yaw():

@@ -38,7 +38,7 @@ from .clearance import LegClearance, LegClearanceParams, leg_clearance
 from .grasp import Grasp, GraspParams, grasp_frames, object_pose
 from .solver import HandTarget, IKResult, IKTargets, Posture, Residual, WholeBodyIK, pose, support_centroid, torso_hand_targets
 
-__all__ = ["ReachParams", "StanceCandidate", "ReachResult", "select_stance", "foot_T"]
+__all__ = ["ReachParams", "StanceCandidate", "ReachResult", "select_stance", "foot_T", "sole_clear"]
 
 
 @dataclass(frozen=True)
@@ -141,7 +141,7 @@ def foot_T(f: FootPose) -> np.ndarray:
     return pose(rot_z(f.yaw), np.array([f.x, f.y, f.z]))
 
 
-def _sole_clear(cfg: RobotConfig, f: FootPose, obj_T: np.ndarray, obj_size: np.ndarray, clearance: float) -> bool:
+def sole_clear(cfg: RobotConfig, f: FootPose, obj_T: np.ndarray, obj_size: np.ndarray, clearance: float) -> bool:
     """Whether the sole rectangle stays ``clearance`` away from the object's footprint (SAT test)."""
     s = cfg.feet.sole
     sole_c = np.array([f.x, f.y]) + rot_z(f.yaw)[:2, :2] @ np.array([(s.l_f - s.l_r) / 2, 0.0])
@@ -218,7 +218,7 @@ def select_stance(
         zl = float(fl.z[i]) if ok else float(np.nan_to_num(zL[i]))
         zr = float(fr.z[i]) if ok else float(np.nan_to_num(zR[i]))
         st = Stance(FootPose(float(L[i, 0]), float(L[i, 1]), zl, float(yaw)), FootPose(float(R[i, 0]), float(R[i, 1]), zr, float(yaw)))
-        clear = _sole_clear(cfg, st.left, T_o, size, params.object_clearance) and _sole_clear(cfg, st.right, T_o, size, params.object_clearance)
+        clear = sole_clear(cfg, st.left, T_o, size, params.object_clearance) and sole_clear(cfg, st.right, T_o, size, params.object_clearance)
         why = "; ".join(f"{s}: {', '.join(reason_names(int(ch.reasons[i])))}" for s, ch in (("left", fl), ("right", fr)) if not ch.accepted[i])
         cands.append(StanceCandidate(st, float(yaw), ok, clear, why))
 
