@@ -39,6 +39,7 @@ from __future__ import annotations
 import importlib
 import math
 import multiprocessing
+import sys
 import time
 import traceback
 from collections.abc import Callable, Sequence
@@ -177,6 +178,12 @@ class _Actor:
     def __init__(self, config: PoolConfig) -> None:
         self.config = config
         if config.fresh_process:
+            # The actor's main module is Ray's worker script, which multiprocessing would run again in
+            # every job's process (importing Ray: ~1 s a job). This process is the actor's alone, so
+            # its main module is made anonymous to multiprocessing (no __file__, as in `python -c`).
+            main = sys.modules["__main__"]
+            if getattr(main, "__spec__", None) is None and hasattr(main, "__file__"):
+                del main.__file__
             self.pool = _executor(config, 1)
         else:
             self.pool = None
