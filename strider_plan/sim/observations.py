@@ -134,7 +134,7 @@ def _heading(s: SimState) -> np.ndarray:
     return heading_frame(s.base_R)
 
 
-def _select_joints(sel: str | tuple[str, ...] | None, cfg: RobotConfig, policy_joints: Sequence[str]) -> list[str]:
+def select_joints(sel: str | tuple[str, ...] | None, cfg: RobotConfig, policy_joints: Sequence[str]) -> list[str]:
     if sel is None or sel == "all":
         return list(cfg.joints)
     if sel == "policy":
@@ -155,7 +155,7 @@ def _bind(spec: TermSpec, cfg: RobotConfig, policy_joints: Sequence[str], q0: np
     """Size and function of a term."""
     name = spec.name
     if name in ("joint_pos", "joint_vel"):
-        names = _select_joints(spec.joints, cfg, policy_joints)
+        names = select_joints(spec.joints, cfg, policy_joints)
         idx = cfg.joint_index(names)
         q0_sel = q0[idx]
         if name == "joint_pos":

@@ -1,0 +1,338 @@
+"""The training loop: one iteration reads as its stages.
+
+1. **schedule**: the curriculum level and the expert's mixing probability of this iteration;
+2. **collect**: the workers run the iteration's episodes (the experts label every tick);
+3. **aggregate**: the labelled samples join the bounded DAgger buffer; the normalisers update;
+4. **advantages**: the critic's values and GAE over each episode;
+5. **update**: LD-PPO steps — a distillation minibatch from the buffer and a PPO minibatch of the
+   ticks the student acted on, ``(1 − α) L_PPO + α L_LD``; the KL rule adapts the learning rate;
+6. **evaluate** (every ``eval.every``): the student alone, no exploration, no expert;
+7. **log and checkpoint**: TensorBoard scalars, ``metrics.jsonl``, an atomic ``checkpoint.pt``.
+
+A run folder (``--out runs/NAME``) holds ``config.yaml``, ``checkpoint.pt`` (networks, optimiser,
+learning rate, counters, RNG states), ``data/iter_NNNNN.npz`` (each iteration's labelled samples:
+the DAgger buffer is rebuilt from them on resume), ``tb/`` and ``metrics.jsonl``. ``--resume``
+continues from the checkpoint with the same config.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import time
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+import torch
+import yaml
+
+from strider_plan.robots import RobotConfig, load_robot_config
+from strider_plan.sim.card import ModelCard, bind_card
+
+from .cards import training_card, residual_map
+from .config import TrainConfig, TrainConfigError, load_train_config
+from .curriculum import draw_episode
+from .ld_ppo import ld_loss, variant_weights
+from .networks import Critic, MLPActor, StudentActor, TeacherAutoencoder
+from .ppo import PPOBatch, adapt_lr, gae, gaussian_log_prob, ppo_loss
+from .workers import Result, Task, make_pool
+
+__all__ = ["Trainer", "build_actor", "role_card", "CHECKPOINT"]
+
+CHECKPOINT = "checkpoint.pt"
+
+
+def role_card(tc: TrainConfig) -> ModelCard:
+    return training_card(tc.role, "student_g1" if tc.role == "student" else "upper_g1", notes=f"LD-PPO variant {tc.variant}")
+
+
+def build_actor(tc: TrainConfig, card: ModelCard, cfg: RobotConfig) -> StudentActor | MLPActor:
+    b = bind_card(card, cfg)
+    res = residual_map(b) if tc.network.residual else None
+    cls = StudentActor if variant_weights(tc.variant, tc.ld).encdec else MLPActor
+    return cls(b.obs.size, b.n_action, tc.network, res)
+
+
+class Buffer:
+    """The aggregated DAgger dataset: the newest ``capacity`` (observation, label) pairs."""
+
+    def __init__(self, capacity: int, n_obs: int, n_act: int) -> None:
+        self.obs = np.zeros((capacity, n_obs), np.float32)
+        self.label = np.zeros((capacity, n_act), np.float32)
+        self.capacity, self.size, self.head = capacity, 0, 0
+
+    def add(self, obs: np.ndarray, label: np.ndarray) -> None:
+        n = len(obs)
+        if n >= self.capacity:
+            obs, label, n = obs[-self.capacity :], label[-self.capacity :], self.capacity
+        idx = (self.head + np.arange(n)) % self.capacity
+        self.obs[idx], self.label[idx] = obs, label
+        self.head = int((self.head + n) % self.capacity)
+        self.size = min(self.capacity, self.size + n)
+
+    def sample(self, rng: np.random.Generator, n: int) -> tuple[torch.Tensor, torch.Tensor]:
+        i = rng.integers(0, self.size, size=min(n, self.size))
+        return torch.from_numpy(self.obs[i]), torch.from_numpy(self.label[i])
+
+
+@dataclass
+class IterationData:
+    obs: np.ndarray
+    critic: np.ndarray
+    label: np.ndarray
+    action: np.ndarray
+    student: np.ndarray
+    advantage: np.ndarray
+    ret: np.ndarray
+    value: np.ndarray
+
+
+class Trainer:
+    def __init__(self, tc: TrainConfig, out: Path, backend: str = "local") -> None:
+        self.tc, self.out, self.backend = tc, Path(out), backend
+        torch.manual_seed(tc.seed)
+        torch.set_num_threads(tc.threads)
+        self.cfg = load_robot_config("g1")
+        self.card = role_card(tc)
+        b = bind_card(self.card, self.cfg)
+        self.n_obs, self.n_act, self.n_crit = b.obs.size, b.n_action, b.privileged.size
+        self.w = variant_weights(tc.variant, tc.ld)
+        self.actor = build_actor(tc, self.card, self.cfg)
+        res = residual_map(b) if tc.network.residual else None
+        self.teacher = TeacherAutoencoder(self.n_obs, self.n_act, tc.network, res) if self.w.teacher else None
+        self.critic = Critic(self.n_crit, tc.network)
+        self._modules = [m for m in (self.actor, self.critic, self.teacher) if m is not None]
+        params = [p for m in self._modules for p in m.parameters()]
+        self.lr = tc.ld.bc_lr if self.w.alpha >= 1.0 else tc.ppo.lr
+        self.opt = torch.optim.Adam(params, lr=self.lr)
+        self.rng = np.random.default_rng(tc.seed)
+        self.buffer = Buffer(tc.dagger.buffer, self.n_obs, self.n_act)
+        self.iteration, self.samples, self.wall = 0, 0, 0.0
+        self._tb = None
+
+    # ------------------------------------------------------------------ run folder
+
+    @classmethod
+    def create(cls, config_path: Path | None, out: Path, backend: str, resume: bool, iterations: int | None = None) -> "Trainer":
+        """A new run from ``config_path`` in ``out``, or (``resume``) the run already in ``out``;
+        ``iterations`` extends a resumed run (everything else comes from its saved config)."""
+        out = Path(out)
+        if resume:
+            saved = out / "config.yaml"
+            if not (out / CHECKPOINT).is_file():
+                raise TrainConfigError(f"--resume: {out} has no {CHECKPOINT} to resume from")
+            tc = load_train_config(saved)
+            if iterations is not None:
+                tc = tc.model_copy(update={"iterations": iterations})
+            t = cls(tc, out, backend)
+            t.load(out / CHECKPOINT)
+            return t
+        if (out / CHECKPOINT).exists():
+            raise TrainConfigError(f"{out}: a run is already there (pass --resume to continue it, or choose another --out)")
+        if config_path is None:
+            raise TrainConfigError("a new run needs a training config")
+        tc = load_train_config(config_path)
+        out.mkdir(parents=True, exist_ok=True)
+        (out / "config.yaml").write_text(yaml.safe_dump(tc.model_dump(mode="json"), sort_keys=False))
+        return cls(tc, out, backend)
+
+    def state_dict(self) -> dict:
+        return {
+            "actor": self.actor.state_dict(),
+            "critic": self.critic.state_dict(),
+            "teacher": self.teacher.state_dict() if self.teacher else None,
+            "opt": self.opt.state_dict(),
+            "lr": self.lr,
+            "iteration": self.iteration,
+            "samples": self.samples,
+            "wall": self.wall,
+            "rng": self.rng.bit_generator.state,
+            "torch_rng": torch.get_rng_state(),
+            "card": self.card.model_dump(mode="json"),
+            "config": self.tc.model_dump(mode="json"),
+        }
+
+    def save(self) -> Path:
+        path = self.out / CHECKPOINT
+        tmp = path.with_suffix(".tmp")
+        torch.save(self.state_dict(), tmp)
+        os.replace(tmp, path)  # atomic: a stopped run never leaves a half-written checkpoint
+        return path
+
+    def load(self, path: Path) -> None:
+        sd = torch.load(path, weights_only=False)
+        self.actor.load_state_dict(sd["actor"])
+        self.critic.load_state_dict(sd["critic"])
+        if self.teacher is not None:
+            self.teacher.load_state_dict(sd["teacher"])
+        self.opt.load_state_dict(sd["opt"])
+        self.lr, self.iteration, self.samples, self.wall = sd["lr"], sd["iteration"], sd["samples"], sd["wall"]
+        self.rng.bit_generator.state = sd["rng"]
+        torch.set_rng_state(sd["torch_rng"])
+        for f in sorted((self.out / "data").glob("iter_*.npz")):  # the DAgger buffer, oldest first
+            if int(f.stem.split("_")[1]) < self.iteration:
+                d = np.load(f)
+                self.buffer.add(d["obs"], d["label"])
+
+    # ------------------------------------------------------------------ stages
+
+    def schedule(self) -> tuple[float, float]:
+        """(curriculum level, expert probability) of this iteration."""
+        c, d = self.tc.curriculum, self.tc.dagger
+        level = min(1.0, self.iteration / c.widen_iterations)
+        if self.iteration < self.tc.ld.warmup_iterations:
+            return level, 1.0  # warm-up: the student does not act yet
+        f = min(1.0, (self.iteration - self.tc.ld.warmup_iterations) / d.decay_iterations)
+        return level, (1 - f) * d.expert_prob[0] + f * d.expert_prob[1]
+
+    def weights(self) -> dict[str, np.ndarray]:
+        return {k: v.detach().cpu().numpy().copy() for k, v in self.actor.state_dict().items()}
+
+    def collect(self, pool, level: float, expert_prob: float, n: int, explore: bool) -> list[Result]:
+        w = self.weights()
+        tasks = [Task(draw_episode(self.rng, self.tc.curriculum, self.cfg, level, int(self.rng.integers(1 << 30))), w, expert_prob, explore) for _ in range(n)]
+        return pool.run(tasks)
+
+    def aggregate(self, eps: list) -> None:
+        obs = np.concatenate([e.obs for e in eps])
+        label = np.concatenate([e.label for e in eps])
+        data = self.out / "data"
+        data.mkdir(parents=True, exist_ok=True)
+        np.savez(data / f"iter_{self.iteration:05d}.npz", obs=obs, label=label)
+        self.buffer.add(obs, label)
+        with torch.no_grad():
+            t = torch.from_numpy(obs)
+            self.actor.norm.update(t)
+            if self.teacher is not None:
+                self.teacher.norm.update(t)
+            self.critic.norm.update(torch.from_numpy(np.concatenate([e.critic for e in eps])))
+
+    def advantages(self, eps: list) -> IterationData:
+        vals, advs, rets = [], [], []
+        with torch.no_grad():
+            for e in eps:
+                v = self.critic(torch.from_numpy(e.critic)).numpy()
+                a, r = gae(e.reward * self.tc.ppo.reward_scale, v, e.terminal, self.tc.ppo.gamma, self.tc.ppo.lam)
+                vals.append(v), advs.append(a), rets.append(r)
+        cat = np.concatenate
+        return IterationData(
+            cat([e.obs for e in eps]), cat([e.critic for e in eps]), cat([e.label for e in eps]), cat([e.action for e in eps]), cat([e.student for e in eps]), cat(advs), cat(rets), cat(vals)
+        )
+
+    def update(self, d: IterationData, warmup: bool) -> dict[str, float]:
+        tc, w = self.tc, self.w
+        on = np.flatnonzero(d.student) if (w.alpha < 1.0 and not warmup) else np.zeros(0, int)
+        ppo = None
+        if len(on) >= 8:
+            obs = torch.from_numpy(d.obs[on])
+            with torch.no_grad():
+                mu = self.actor(obs)[0]
+                logp = gaussian_log_prob(mu, self.actor.log_std, torch.from_numpy(d.action[on]))
+            ppo = PPOBatch(obs, torch.from_numpy(d.critic[on]), torch.from_numpy(d.action[on]), logp, mu, torch.from_numpy(d.value[on]), torch.from_numpy(d.advantage[on]), torch.from_numpy(d.ret[on]))
+        n_ppo = tc.ppo.epochs * int(np.ceil(len(on) / tc.ppo.minibatch)) if ppo is not None else 0
+        n_ld = min(tc.ld.bc_steps, max(1, tc.ld.bc_epochs * self.buffer.size // tc.ppo.minibatch))
+        logs: dict[str, list[float]] = {}
+        order = np.zeros(0, int)
+        for step in range(max(n_ppo, n_ld)):
+            obs_b, label_b = self.buffer.sample(self.rng, tc.ppo.minibatch)
+            loss_ld, parts = ld_loss(self.actor, self.teacher, obs_b, label_b, w, tc.ld, warmup)
+            loss = w.alpha * loss_ld if ppo is not None else loss_ld
+            if ppo is not None:
+                if len(order) < tc.ppo.minibatch // 2:
+                    order = np.concatenate([order, self.rng.permutation(len(on))])
+                i, order = order[: tc.ppo.minibatch], order[tc.ppo.minibatch :]
+                b = PPOBatch(*(x[i] for x in (ppo.obs, ppo.critic, ppo.action, ppo.old_logp, ppo.old_mu, ppo.old_value, ppo.advantage, ppo.ret)))
+                mu = self.actor(b.obs)[0]
+                loss_ppo, pparts = ppo_loss(mu, self.actor.log_std, self.critic(b.critic), b, tc.ppo)
+                loss = loss + (1 - w.alpha) * loss_ppo
+                parts.update(pparts)
+            self.opt.zero_grad()
+            if not torch.isfinite(loss):
+                logs.setdefault("nonfinite_steps", []).append(1.0)  # reported, and the step is not taken
+                continue
+            loss.backward()
+            for module in self._modules:  # each network's gradient clipped on its own: the critic's does not squash the actor's
+                torch.nn.utils.clip_grad_norm_(module.parameters(), tc.ppo.max_grad_norm)
+            self.opt.step()
+            if ppo is not None:
+                self.lr = adapt_lr(self.lr, parts["kl"], tc.ppo)
+                for g in self.opt.param_groups:
+                    g["lr"] = self.lr
+            for k, v in parts.items():
+                logs.setdefault(k, []).append(v)
+        out = {f"loss/{k}": float(np.mean(v)) for k, v in logs.items()}
+        out["train/lr"] = self.lr
+        out["train/steps"] = float(max(n_ppo, n_ld))
+        out["train/action_std"] = float(torch.exp(self.actor.log_std).mean())
+        return out
+
+    # ------------------------------------------------------------------ the loop
+
+    def _log(self, row: dict) -> None:
+        if self._tb is None:
+            from torch.utils.tensorboard import SummaryWriter
+
+            self._tb = SummaryWriter(str(self.out / "tb"))
+        for k, v in row.items():
+            if isinstance(v, (int, float)) and np.isfinite(v):
+                self._tb.add_scalar(k, v, self.samples)
+        self._tb.flush()
+        with open(self.out / "metrics.jsonl", "a") as f:
+            f.write(json.dumps(row) + "\n")
+
+    @staticmethod
+    def episode_stats(results: list[Result], prefix: str) -> dict[str, float]:
+        eps = [r.episode for r in results if r.episode is not None]
+        errs = [r.error.splitlines()[0] for r in results if r.error]
+        row: dict[str, float] = {f"{prefix}/episodes": float(len(results)), f"{prefix}/failed": float(len(errs))}
+        if eps:
+            row[f"{prefix}/falls"] = float(np.mean([e.stats.fell for e in eps]))
+            row[f"{prefix}/reward_per_tick"] = float(np.mean([e.stats.reward / max(e.stats.ticks, 1) for e in eps]))
+            row[f"{prefix}/episode_s"] = float(np.mean([e.stats.ticks for e in eps]) * 0.02)
+            td = [x for e in eps for x in e.stats.touchdown_errors]
+            if td:
+                row[f"{prefix}/e3d_mm"] = 1e3 * float(np.mean(td))
+            for k in eps[0].stats.terms:
+                row[f"{prefix}/term_{k}"] = float(np.mean([e.stats.terms.get(k, 0.0) for e in eps]))
+        return row
+
+    def train(self, progress: bool = True) -> None:
+        tc = self.tc
+        pool = make_pool(tc, self.backend)
+        bar = None
+        if progress:
+            from tqdm import tqdm
+
+            bar = tqdm(total=tc.iterations, initial=self.iteration, desc=f"train {tc.role}", unit="it")
+        try:
+            while self.iteration < tc.iterations:
+                t0 = time.perf_counter()
+                level, p_exp = self.schedule()  # 1
+                results = self.collect(pool, level, p_exp, tc.workers * tc.episodes_per_worker, explore=True)  # 2
+                eps = [r.episode for r in results if r.episode is not None and len(r.episode.reward) > 0]
+                row: dict = {"iteration": self.iteration, "level": level, "expert_prob": p_exp, **self.episode_stats(results, "rollout")}
+                row["errors"] = [r.error.splitlines()[0] for r in results if r.error]
+                if eps:
+                    self.aggregate(eps)  # 3
+                    data = self.advantages(eps)  # 4
+                    row.update(self.update(data, warmup=self.iteration < tc.ld.warmup_iterations))  # 5
+                    self.samples += int(sum(len(e.reward) for e in eps))
+                if tc.eval.episodes and (self.iteration + 1) % tc.eval.every == 0:  # 6
+                    row.update(self.episode_stats(self.collect(pool, 1.0, 0.0, tc.eval.episodes, explore=False), "eval"))
+                self.iteration += 1
+                dt = time.perf_counter() - t0
+                self.wall += dt
+                row.update({"samples": self.samples, "buffer": self.buffer.size, "wall_s": self.wall, "samples_per_s": sum(len(e.reward) for e in eps) / dt})
+                self._log(row)  # 7
+                if self.iteration % tc.checkpoint_every == 0 or self.iteration == tc.iterations:
+                    self.save()
+                if bar is not None:
+                    bar.update(1)
+                    bar.set_postfix(falls=row.get("rollout/falls"), rec=row.get("loss/rec_student"), samples=self.samples)
+        finally:
+            if bar is not None:
+                bar.close()
+            pool.close()
+            if self._tb is not None:
+                self._tb.close()

@@ -1,0 +1,144 @@
+"""Rollout workers: processes that each keep the experts and a student network, and run episodes.
+
+``local``: a pool of persistent processes on this machine (forkserver, the heavy modules preloaded),
+one per ``TrainConfig.workers``. ``ray``: the same workers as Ray actors (the ``ray`` extra), for a
+cluster; on one machine ``ray.init()`` starts a local one. Both take a list of episode specs and
+the actor's weights and return one :class:`Result` per spec, in order: an :class:`Episode`, or the
+failure (exception type and message) of an episode that raised — recorded, never hiding the
+others.
+"""
+
+from __future__ import annotations
+
+import multiprocessing as mp
+import traceback
+from concurrent.futures import ProcessPoolExecutor
+from dataclasses import dataclass
+from typing import Literal
+
+import numpy as np
+
+from .config import TrainConfig
+from .curriculum import EpisodeSpec
+from .rollout import Episode
+
+__all__ = ["Task", "Result", "WorkerPool", "make_pool"]
+
+Backend = Literal["local", "ray"]
+
+
+@dataclass
+class Task:
+    spec: EpisodeSpec
+    weights: dict[str, np.ndarray]  # the actor's state dict
+    expert_prob: float
+    explore: bool
+
+
+@dataclass
+class Result:
+    spec: EpisodeSpec
+    episode: Episode | None
+    error: str | None
+
+
+class _Worker:
+    """What one worker process holds: the robot, both experts, the student network, the rewards."""
+
+    def __init__(self, cfg_dict: dict) -> None:
+        import torch
+
+        from strider_plan.experts.policy import make_policy
+        from strider_plan.robots import load_robot_config
+
+        from .cards import NetworkPolicy
+        from .rewards import RewardFunction
+        from .trainer import build_actor, role_card
+
+        torch.set_num_threads(1)
+        self.tc = TrainConfig.model_validate(cfg_dict)
+        self.cfg = load_robot_config("g1")
+        self.experts = {"lower": make_policy("lower", self.cfg), "upper": make_policy("upper", self.cfg)}
+        card = role_card(self.tc)
+        self.actor = build_actor(self.tc, card, self.cfg)
+        from .networks import DeployedActor
+
+        self.policy = NetworkPolicy(card, self.cfg, DeployedActor(self.actor))
+        self.rewards = RewardFunction(self.tc.rewards.weights)
+        self._torch = torch
+
+    def run(self, task: Task) -> Result:
+        from .rollout import run_episode
+
+        try:
+            self.actor.load_state_dict({k: self._torch.as_tensor(v) for k, v in task.weights.items()})
+            log_std = task.weights["log_std"]
+            ep = run_episode(task.spec, self.cfg, self.tc.role, self.experts, self.policy, log_std, task.expert_prob, self.tc.dagger, self.tc.curriculum, self.rewards, task.explore)
+            return Result(task.spec, ep, ep.stats.failed)
+        except Exception as e:  # noqa: BLE001 - one failing episode is recorded, the others go on
+            return Result(task.spec, None, f"{type(e).__name__}: {e}\n{traceback.format_exc(limit=4)}")
+
+
+_WORKER: _Worker | None = None
+
+
+def _init(cfg_dict: dict) -> None:
+    global _WORKER
+    _WORKER = _Worker(cfg_dict)
+
+
+def _run(task: Task) -> Result:
+    assert _WORKER is not None
+    return _WORKER.run(task)
+
+
+class WorkerPool:
+    """Local persistent worker processes."""
+
+    def __init__(self, tc: TrainConfig) -> None:
+        ctx = mp.get_context("forkserver")
+        ctx.set_forkserver_preload(["numpy", "mujoco", "torch", "pinocchio", "strider_plan.experts.policy", "strider_plan.sim.env"])
+        self.ex = ProcessPoolExecutor(tc.workers, mp_context=ctx, initializer=_init, initargs=(tc.model_dump(mode="json"),))
+
+    def run(self, tasks: list[Task]) -> list[Result]:
+        return list(self.ex.map(_run, tasks))
+
+    def close(self) -> None:
+        self.ex.shutdown(cancel_futures=True)
+
+
+class RayPool:
+    """The same workers as Ray actors (``pip install -e '.[ray]'``)."""
+
+    def __init__(self, tc: TrainConfig) -> None:
+        import ray
+
+        if not ray.is_initialized():
+            ray.init(num_cpus=tc.workers, include_dashboard=False, log_to_driver=False)
+        actor_cls = ray.remote(num_cpus=1)(_RayWorker)
+        self._ray = ray
+        self.actors = [actor_cls.remote(tc.model_dump(mode="json")) for _ in range(tc.workers)]
+
+    def run(self, tasks: list[Task]) -> list[Result]:
+        refs = [self.actors[i % len(self.actors)].run.remote(t) for i, t in enumerate(tasks)]
+        return self._ray.get(refs)
+
+    def close(self) -> None:
+        for a in self.actors:
+            self._ray.kill(a)
+
+
+class _RayWorker:
+    def __init__(self, cfg_dict: dict) -> None:
+        self.w = _Worker(cfg_dict)
+
+    def run(self, task: Task) -> Result:
+        return self.w.run(task)
+
+
+def make_pool(tc: TrainConfig, backend: Backend) -> WorkerPool | RayPool:
+    if backend == "local":
+        return WorkerPool(tc)
+    if backend == "ray":
+        return RayPool(tc)
+    raise ValueError(f"--backend: expected local or ray, got {backend!r}")

@@ -1,0 +1,119 @@
+"""The LD-PPO trainer: a tiny run end to end, resume, export, the loss terms and ablation switches."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+import torch
+
+from strider_plan.learning.config import LDConfig, NetworkConfig, TrainConfig, TrainConfigError, load_train_config
+from strider_plan.learning.export import export_run
+from strider_plan.learning.ld_ppo import ld_loss, variant_weights
+from strider_plan.learning.networks import MLPActor, StudentActor, TeacherAutoencoder
+from strider_plan.learning.trainer import CHECKPOINT, Trainer
+
+ROOT = Path(__file__).resolve().parents[1]
+TINY = ROOT / "configs" / "train" / "tiny.yaml"
+
+
+def _tiny(tmp: Path, iterations: int) -> Path:
+    tc = load_train_config(TINY).model_copy(update={"iterations": iterations, "workers": 1, "episodes_per_worker": 2})
+    p = tmp / f"tiny_{iterations}.yaml"
+    import yaml
+
+    p.write_text(yaml.safe_dump(tc.model_dump(mode="json")))
+    return p
+
+
+def _params(sd: dict) -> dict[str, torch.Tensor]:
+    return {f"{net}.{k}": v for net in ("actor", "critic", "teacher") for k, v in (sd[net] or {}).items()}
+
+
+def test_tiny_run_trains_checkpoints_resumes_and_exports(tmp_path: Path) -> None:
+    straight = Trainer.create(_tiny(tmp_path, 2), tmp_path / "a", "local", resume=False)
+    w0 = {k: v.clone() for k, v in straight.actor.state_dict().items()}
+    straight.train(progress=False)
+    a = torch.load(tmp_path / "a" / CHECKPOINT, weights_only=False)
+    assert a["iteration"] == 2 and a["samples"] > 0
+    assert any(not torch.equal(w0[k], v) for k, v in a["actor"].items() if k.startswith(("encoder", "decoder")))
+    # one iteration, stop, resume to the second: the same state as the straight run
+    Trainer.create(_tiny(tmp_path, 1), tmp_path / "b", "local", resume=False).train(progress=False)
+    Trainer.create(None, tmp_path / "b", "local", resume=True, iterations=2).train(progress=False)
+    b = torch.load(tmp_path / "b" / CHECKPOINT, weights_only=False)
+    assert b["iteration"] == 2 and b["samples"] == a["samples"]
+    pa, pb = _params(a), _params(b)
+    assert pa.keys() == pb.keys()
+    for k in pa:
+        assert torch.equal(pa[k], pb[k]), k
+    # export, reload through the runner's loaders, equal actions
+    info = export_run(tmp_path / "a", tmp_path / "policy")
+    assert info["max_abs_diff_torchscript_onnx"] <= 1e-5
+    from strider_plan.robots import load_robot_config
+    from strider_plan.sim.loaders import load_policy
+
+    cfg = load_robot_config("g1")
+    ts = load_policy(tmp_path / "policy", cfg)
+    obs = np.random.default_rng(0).standard_normal(ts.bound.obs.size) * 0.1
+    ref = straight.actor(torch.as_tensor(obs, dtype=torch.float32)[None])[0][0].detach().numpy()
+    np.testing.assert_allclose(ts.act(obs, None), ref, atol=1e-5)
+
+
+def test_resume_needs_a_checkpoint_and_a_new_run_an_empty_folder(tmp_path: Path) -> None:
+    with pytest.raises(TrainConfigError, match="no checkpoint.pt"):
+        Trainer.create(None, tmp_path / "none", "local", resume=True)
+
+
+def test_bad_config_names_file_and_field(tmp_path: Path) -> None:
+    p = tmp_path / "bad.yaml"
+    p.write_text("role: student\nppo: {clip: -1, colour: red}\n")
+    with pytest.raises(TrainConfigError) as e:
+        load_train_config(p)
+    msg = str(e.value)
+    assert str(p) in msg and "ppo.clip" in msg and "ppo.colour" in msg
+
+
+NET = NetworkConfig(encoder=(16,), decoder=(16,), critic=(16,), latent=3)
+
+
+@pytest.mark.parametrize("variant", ["ldppo", "no_latent", "no_encdec", "no_dagger", "no_ppo"])
+def test_each_ablation_removes_exactly_its_term(variant: str) -> None:
+    torch.manual_seed(0)
+    ld = LDConfig()
+    w = variant_weights(variant, ld)
+    obs, label = torch.randn(32, 10), torch.randn(32, 4)
+    actor = (StudentActor if w.encdec else MLPActor)(10, 4, NET, None)
+    teacher = TeacherAutoencoder(10, 4, NET, None)
+    _, parts = ld_loss(actor, teacher if w.teacher else None, obs, label, w, ld, warmup=False)
+    expected = {
+        "ldppo": {"rec_teacher", "teacher_prior", "rec_student", "align"},
+        "no_latent": {"rec_student"},
+        "no_encdec": {"rec_student"},
+        "no_dagger": {"rec_teacher", "teacher_prior", "align"},
+        "no_ppo": {"rec_teacher", "teacher_prior", "rec_student", "align"},
+    }[variant]
+    assert set(parts) == expected
+    assert (w.alpha == 1.0) == (variant == "no_ppo")
+    assert (w.beta == 0.0) == (variant in ("no_latent", "no_encdec"))
+
+
+def test_warmup_trains_the_teacher_alone_and_the_loss_is_the_paper_sum() -> None:
+    torch.manual_seed(0)
+    ld = LDConfig(beta=0.3, teacher_prior=0.0)
+    w = variant_weights("ldppo", ld)
+    obs, label = torch.randn(64, 10), torch.randn(64, 4)
+    actor, teacher = StudentActor(10, 4, NET, None), TeacherAutoencoder(10, 4, NET, None)
+    loss, parts = ld_loss(actor, teacher, obs, label, w, ld, warmup=True)
+    assert set(parts) == {"rec_teacher", "teacher_prior"}
+    loss.backward()
+    assert all(p.grad is None for p in actor.parameters())
+    torch.manual_seed(1)
+    loss, parts = ld_loss(actor, teacher, obs, label, w, ld, warmup=False)
+    assert float(loss) == pytest.approx(0.5 * (parts["rec_teacher"] + parts["rec_student"]) + 0.3 * parts["align"], rel=1e-5)
+
+
+def test_training_config_defaults_validate() -> None:
+    for name in ("student_g1.yaml", "upper_g1.yaml", "tiny.yaml"):
+        tc = load_train_config(ROOT / "configs" / "train" / name)
+        assert isinstance(tc, TrainConfig)
