@@ -1,17 +1,25 @@
-"""Schema checks of the viewer's JSON requests: types, finite numbers, inside the map, no extra keys.
+"""The viewer's JSON requests as pydantic models: types, finite numbers, inside the map, no extra keys.
 
-Every failure raises `RequestError`, whose message goes back to the client with HTTP 400.
+Every failure raises `RequestError`, whose message (which field, what was expected, what came)
+goes back to the client with HTTP 400.
 """
 
 from __future__ import annotations
 
 import json
 import math
-from dataclasses import dataclass
-from typing import Literal
+from typing import Any, Literal
+
+from pydantic import BaseModel, ConfigDict, Field, ValidationError, ValidationInfo, field_validator, model_validator
+
+__all__ = ["MAX_BODY", "MAX_ABS_YAW", "RequestError", "parse_json_object", "FootholdRequest", "GoalRequest", "foothold_request", "goal_request", "empty_request"]
 
 #: Largest request body accepted (bytes).
 MAX_BODY = 16 * 1024
+#: A yaw beyond this (rad) is certainly a unit mistake (degrees sent as radians).
+MAX_ABS_YAW = 4 * math.pi
+
+Extent = tuple[float, float, float, float]
 
 
 class RequestError(ValueError):
@@ -39,76 +47,97 @@ def parse_json_object(raw: bytes) -> dict:
     return data
 
 
-def _only(body: dict, allowed: set[str]) -> None:
-    extra = sorted(set(body) - allowed)
-    if extra:
-        raise RequestError(f"unknown field(s) {extra}; expected only {sorted(allowed)}")
+class _PoseRequest(BaseModel):
+    """A point on the map and a yaw; ``context={"extent": (x0, y0, x1, y1)}`` bounds the point."""
+
+    model_config = ConfigDict(extra="forbid", frozen=True, strict=True)
+
+    x: float = Field(allow_inf_nan=False)
+    y: float = Field(allow_inf_nan=False)
+    yaw: float = Field(0.0, allow_inf_nan=False)
+
+    @field_validator("x", "y", mode="before")
+    @classmethod
+    def _given(cls, v: Any, info: ValidationInfo) -> Any:
+        if v is None:
+            raise ValueError(f"'{info.field_name}' is required (a finite number)")
+        return v
+
+    @field_validator("yaw", mode="before")
+    @classmethod
+    def _null_yaw(cls, v: Any) -> Any:
+        return 0.0 if v is None else v
+
+    @field_validator("yaw")
+    @classmethod
+    def _radians(cls, v: float) -> float:
+        if abs(v) > MAX_ABS_YAW:
+            raise ValueError(f"'yaw' must be in radians with |yaw| ≤ {MAX_ABS_YAW:.2f}, got {v}")
+        return v
+
+    @model_validator(mode="after")
+    def _inside(self, info: ValidationInfo) -> _PoseRequest:
+        x0, y0, x1, y1 = (info.context or {})["extent"]
+        if not (x0 <= self.x < x1 and y0 <= self.y < y1):
+            raise ValueError(f"point ({self.x:.3f}, {self.y:.3f}) lies outside the map x ∈ [{x0}, {x1}), y ∈ [{y0}, {y1})")
+        return self
 
 
-def _number(body: dict, key: str, default: float | None = None) -> float:
-    if key not in body or body[key] is None:
-        if default is None:
-            raise RequestError(f"'{key}' is required (a finite number)")
-        return default
-    v = body[key]
-    if isinstance(v, bool) or not isinstance(v, (int, float)):
-        raise RequestError(f"'{key}' must be a number, got {type(v).__name__} {v!r}")
-    if not math.isfinite(v):
-        raise RequestError(f"'{key}' must be finite, got {v!r}")
-    return float(v)
+class FootholdRequest(_PoseRequest):
+    """`{"x", "y", "yaw"?, "side"?}`: side is "left", "right", or "auto"/absent/null for the session's alternation (None)."""
+
+    side: Literal["left", "right"] | None = None
+
+    @field_validator("side", mode="before")
+    @classmethod
+    def _auto(cls, v: Any) -> Any:
+        return None if v in (None, "auto") else v
 
 
-def _inside(x: float, y: float, extent: tuple[float, float, float, float]) -> None:
-    x0, y0, x1, y1 = extent
-    if not (x0 <= x < x1 and y0 <= y < y1):
-        raise RequestError(f"point ({x:.3f}, {y:.3f}) lies outside the map x ∈ [{x0}, {x1}), y ∈ [{y0}, {y1})")
-
-
-#: A yaw beyond this (rad) is certainly a unit mistake (degrees sent as radians).
-MAX_ABS_YAW = 4 * math.pi
-
-
-def _yaw(body: dict) -> float:
-    yaw = _number(body, "yaw", 0.0)
-    if abs(yaw) > MAX_ABS_YAW:
-        raise RequestError(f"'yaw' must be in radians with |yaw| ≤ {MAX_ABS_YAW:.2f}, got {yaw}")
-    return yaw
-
-
-@dataclass(frozen=True)
-class FootholdRequest:
-    x: float
-    y: float
-    yaw: float
-    side: Literal["left", "right"] | None  # None: the session's alternation picks it
-
-
-def foothold_request(body: dict, extent: tuple[float, float, float, float]) -> FootholdRequest:
-    """`{"x", "y", "yaw"?, "side"?}`: side is "left", "right", or "auto"/absent for alternation."""
-    _only(body, {"x", "y", "yaw", "side"})
-    x, y = _number(body, "x"), _number(body, "y")
-    _inside(x, y, extent)
-    side = body.get("side", "auto")
-    if side is None:
-        side = "auto"
-    if side not in ("left", "right", "auto"):
-        raise RequestError(f'\'side\' must be "left", "right" or "auto", got {side!r}')
-    return FootholdRequest(x, y, _yaw(body), None if side == "auto" else side)
-
-
-@dataclass(frozen=True)
-class GoalRequest:
-    x: float
-    y: float
-    yaw: float
-
-
-def goal_request(body: dict, extent: tuple[float, float, float, float]) -> GoalRequest:
+class GoalRequest(_PoseRequest):
     """`{"x", "y", "yaw"?}`: a goal pose for the planner (pelvis x, y, yaw)."""
-    _only(body, {"x", "y", "yaw"})
-    x, y = _number(body, "x"), _number(body, "y")
-    _inside(x, y, extent)
-    return GoalRequest(x, y, _yaw(body))
+
+
+def _message(model: type[BaseModel], err: ValidationError) -> str:
+    """The old messages, one per problem: which field, what was expected, what came."""
+    out: list[str] = []
+    extra = sorted(str(e["loc"][0]) for e in err.errors() if e["type"] == "extra_forbidden")
+    if extra:
+        out.append(f"unknown field(s) {extra}; expected only {sorted(model.model_fields)}")
+    for e in err.errors():
+        key, kind, got = (str(e["loc"][0]) if e["loc"] else ""), e["type"], e.get("input")
+        if kind == "extra_forbidden":
+            continue
+        if kind == "missing":
+            out.append(f"'{key}' is required (a finite number)")
+        elif kind == "finite_number":
+            out.append(f"'{key}' must be finite, got {got!r}")
+        elif kind == "literal_error":
+            out.append(f'\'{key}\' must be "left", "right" or "auto", got {got!r}')
+        elif kind == "value_error":
+            out.append(str(e["ctx"]["error"]))
+        elif kind.startswith("float"):
+            out.append(f"'{key}' must be a number, got {type(got).__name__} {got!r}")
+        else:
+            out.append(f"'{key}': {e['msg']} (got {got!r})")
+    return "; ".join(out)
+
+
+def _parse(model: type[_PoseRequest], body: dict, extent: Extent) -> Any:
+    try:
+        return model.model_validate(body, context={"extent": extent})
+    except ValidationError as e:
+        raise RequestError(_message(model, e)) from None
+
+
+def foothold_request(body: dict, extent: Extent) -> FootholdRequest:
+    """A clicked foothold, checked against the map's extent."""
+    return _parse(FootholdRequest, body, extent)
+
+
+def goal_request(body: dict, extent: Extent) -> GoalRequest:
+    """A planner goal, checked against the map's extent."""
+    return _parse(GoalRequest, body, extent)
 
 
 def empty_request(body: dict, what: str) -> None:
