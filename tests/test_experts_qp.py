@@ -65,3 +65,22 @@ def test_solution_satisfies_full_dynamics_and_bounds(qp: WholeBodyQP, stance: di
             fs = qp.site(f"{side}_foot")
             acc = fs.J @ sol.qdd + fs.dJqd
             assert np.allclose(acc, -qp.p.contact_kd * fs.vel, atol=1e-6)
+
+
+def test_backends_agree(qp: WholeBodyQP) -> None:
+    """The same QP through qpsolvers' DAQP (the default) and OSQP: the same optimum."""
+    from strider_plan.experts.wbc import solve_problem
+
+    pel = qp.body_frame(CFG.base.link)
+    qp.com()
+    tasks = [qp.com_xy_task(np.array([0.5, -0.3]), 30.0), qp.qdd_task("pelvis_z", pel.J[2:3], pel.dJqd[2:3], np.array([1.0]), 10.0), qp.joint_task("posture", np.arange(CFG.nj), -0.5 * qp.qd, 0.05)]
+    qp.recorded = []
+    ref = qp.solve({"left": True, "right": True}, tasks)
+    problem, qp.recorded = qp.recorded[0], None
+    x = solve_problem(problem, "osqp")
+    assert x is not None
+    np.testing.assert_allclose(x[: qp.nv], ref.qdd, atol=1e-2)
+    # the split over a sole's four points is weakly determined (a 1e-7 regulariser): compare each foot's total
+    np.testing.assert_allclose(x[qp.nv :].reshape(2, -1, 3).sum(axis=1), ref.forces.sum(axis=1), atol=5.0)  # OSQP at 1e-6 tolerances
+    with pytest.raises(ValueError, match="QpParams.solver"):
+        QpParams(solver="cplex")

@@ -26,7 +26,7 @@ from .command import FOOT, ExpertInput
 from .config import ExpertParams
 from .rollout import Rollout, build_world
 
-__all__ = ["CaseResult", "run_bench", "run_stairs", "STAIRS_FEATURES", "STAIRS_STEPS", "PAPER_TABLE1_POSTURE", "main"]
+__all__ = ["CaseResult", "run_bench", "compare_qp_solvers", "run_stairs", "STAIRS_FEATURES", "STAIRS_STEPS", "PAPER_TABLE1_POSTURE", "main"]
 
 
 @dataclass
@@ -41,7 +41,7 @@ class CaseResult:
 
     def line(self) -> str:
         figs = " ".join(f"{k}={v:.4g}" for k, v in self.figures.items())
-        return f"{self.case:<22} fell={str(self.fell):<5} {figs}  | expert {self.expert_ms_mean:.2f} ms/tick (p95 {self.expert_ms_p95:.2f}, cpu {self.expert_cpu_ms_mean:.2f}), RTF {self.rtf:.1f}"
+        return f"{self.case:<22} fell={self.fell!s:<5} {figs}  | expert {self.expert_ms_mean:.2f} ms/tick (p95 {self.expert_ms_p95:.2f}, cpu {self.expert_cpu_ms_mean:.2f}), RTF {self.rtf:.1f}"
 
 
 #: The paper's Table I (real robot, LD-PPO): body-posture tracking MAE, height (cm), roll, pitch, yaw (deg).
@@ -148,7 +148,7 @@ STAIRS_STEPS = [(side, x, 0.12 if side == "left" else -0.12, z) for x, z in ((0.
 
 def run_stairs(
     cfg: RobotConfig, params: ExpertParams = ExpertParams(), step_time: float = 1.4, timestep: float = 0.005, payload: float = 0.0, payload_known: bool = True
-) -> tuple["_Runner", list[float]]:
+) -> tuple[_Runner, list[float]]:
     """Climb the stairs case (step-to, ``step_time`` s per step, from x = −0.30); returns the runner and
     the touch-down errors (m) against the planned world footholds (the commands are relative to the
     measured stance foot, so their own errors do not add up in ``Rollout.touchdowns``). ``payload``:
@@ -293,6 +293,54 @@ def run_bench(cfg: RobotConfig | None = None, params: ExpertParams = ExpertParam
     return out
 
 
+def compare_qp_solvers(cfg: RobotConfig | None = None, timestep: float = 0.005) -> list[dict[str, float | str]]:
+    """The QPs of one closed-loop run (standing, 4 flat steps of 0.25 m, 2 s of walking at 0.3 m/s,
+    solved by the default solver), each solved again by every :data:`~.wbc.QP_SOLVERS` backend:
+    per-solve time and the solution's difference from DAQP's (q̈ and contact forces)."""
+    import warnings
+
+    from .wbc import QP_SOLVERS, solve_problem
+
+    warnings.filterwarnings("ignore", module="qpsolvers")  # OSQP's sparse-conversion notices
+
+    cfg = cfg or load_robot_config("g1")
+    b = _Runner(cfg, build_world(cfg, timestep=timestep), ExpertParams())
+    qp = b.r.expert.qp
+    qp.recorded = []
+    b.stand(10)
+    b.steps([(("left", "right")[k % 2], 0.25, 0.22 if k % 2 == 0 else -0.22, 0.0, 0.0) for k in range(4)])
+    b.walk(np.array([0.3, 0.0, 0.0]), 2.0)
+    problems, qp.recorded = qp.recorded, None
+    ref: list[np.ndarray | None] = []
+    out = []
+    for solver in QP_SOLVERS:
+        times, dq, df, failed = [], [], [], 0
+        for k, prob in enumerate(problems):
+            t0 = time.perf_counter()
+            x = solve_problem(prob, solver)
+            times.append(time.perf_counter() - t0)
+            if solver == "daqp":
+                ref.append(x)
+            if x is None:
+                failed += 1
+            elif ref[k] is not None:
+                dq.append(float(np.max(np.abs(x[: qp.nv] - ref[k][: qp.nv]))))
+                df.append(float(np.max(np.abs(x[qp.nv :] - ref[k][qp.nv :]))))
+        out.append(
+            {
+                "solver": solver,
+                "problems": len(problems),
+                "failed": failed,
+                "solve_ms_median": 1e3 * float(np.median(times)),
+                "solve_ms_mean": 1e3 * float(np.mean(times)),
+                "max_dqdd": max(dq, default=float("nan")),
+                "median_dqdd": float(np.median(dq)) if dq else float("nan"),
+                "max_dforce_N": max(df, default=float("nan")),
+            }
+        )
+    return out
+
+
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     add_arguments(ap)
@@ -303,10 +351,24 @@ def add_arguments(ap: argparse.ArgumentParser) -> None:
     ap.add_argument("--timestep", type=float, default=0.005, help="simulator step (s); the sim layer's default is 0.005")
     ap.add_argument("--quick", action="store_true", help="shorter walks")
     ap.add_argument("--json", type=Path, help="also write the results here")
+    ap.add_argument("--solver", default="daqp", help="QP backend of the expert: daqp | osqp | proxqp (qpsolvers)")
+    ap.add_argument("--qp-compare", action="store_true", help="only compare the QP backends on the QPs of one run: per-solve time, difference from DAQP")
 
 
 def run_from_args(args: argparse.Namespace) -> int:
-    res = run_bench(timestep=args.timestep, quick=args.quick)
+    from dataclasses import replace
+
+    if args.qp_compare:
+        for row in compare_qp_solvers(timestep=args.timestep):
+            print(
+                f"{row['solver']:<7} {row['problems']} QPs, failed {row['failed']}: solve {row['solve_ms_median']:.3f} ms median ({row['solve_ms_mean']:.3f} mean);"
+                f" vs daqp max |Δq̈| {row['max_dqdd']:.2e} (median {row['median_dqdd']:.2e}), max |Δf| {row['max_dforce_N']:.2e} N",
+                flush=True,
+            )
+        return 0
+    params = ExpertParams()
+    params = replace(params, wbc=replace(params.wbc, solver=args.solver))
+    res = run_bench(params=params, timestep=args.timestep, quick=args.quick)
     for r in res:
         print(r.line(), flush=True)
     p = PAPER_TABLE1_POSTURE

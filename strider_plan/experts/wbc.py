@@ -9,8 +9,9 @@ eliminated through the actuated rows of the dynamics, ``τ = (M q̈ + h − Σ J
   two-sided torque bounds on the affine ``τ(x)``; forces of feet not in contact are bounded to zero;
 * cost: weighted least-squares tasks (:class:`Task`) plus small regularisers (on q̈, f and τ(x)).
 
-Solved with DAQP (dense dual active set) directly: 59 variables and 18–30 equality rows instead of
-88 and 47–59 with τ as variables (the same optimum). The state comes from a private
+Solved through qpsolvers (``QpParams.solver``: DAQP, a dense dual active set, by default; OSQP or
+ProxQP): 59 variables and 18–30 equality rows instead of 88 and 47–59 with τ as variables (the same
+optimum). The state comes from a private
 ``MjData`` (``mj_forward`` on the copied ``qpos``/``qvel``), so the caller's data is never modified.
 """
 
@@ -18,14 +19,14 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 
-import daqp
 import mujoco
 import numpy as np
+import qpsolvers
 
 from strider_plan.robots.config import SIDES, RobotConfig
 from strider_plan.robots.mujoco_model import mj_actuator_ids, mj_dof_adr, mj_joint_qpos_adr
 
-__all__ = ["QpParams", "Task", "FrameState", "WbcSolution", "WholeBodyQP", "QPFailure", "skew"]
+__all__ = ["QpParams", "QP_SOLVERS", "solve_problem", "Task", "FrameState", "WbcSolution", "WholeBodyQP", "QPFailure", "skew"]
 
 
 @dataclass(frozen=True)
@@ -42,6 +43,28 @@ class QpParams:
     reg_qdd: float = 1e-5  #: q̈ regulariser
     reg_force: float = 1e-7  #: contact-force regulariser (N⁻²)
     reg_tau: float = 1e-6  #: torque regulariser (N⁻² m⁻²)
+    solver: str = "daqp"  #: qpsolvers backend, one of QP_SOLVERS
+
+    def __post_init__(self) -> None:
+        if self.solver not in QP_SOLVERS:
+            raise ValueError(f"QpParams.solver: expected one of {', '.join(QP_SOLVERS)}, got {self.solver!r}")
+
+
+#: The QP backends the expert may use (qpsolvers names) and the settings each is called with: the
+#: iterative ones are run to tolerances near DAQP's exact active-set solution.
+QP_SOLVERS: dict[str, dict] = {
+    "daqp": {},
+    "osqp": {"eps_abs": 1e-6, "eps_rel": 1e-6, "max_iter": 20000, "polishing": True},
+    "proxqp": {"eps_abs": 1e-6, "eps_rel": 0.0, "max_iter": 10000, "backend": "dense"},
+}
+
+
+def solve_problem(problem: qpsolvers.Problem, solver: str) -> np.ndarray | None:
+    """The QP's solution by ``solver`` (a :data:`QP_SOLVERS` name); ``None`` when it finds none."""
+    sol = qpsolvers.solve_problem(problem, solver=solver, **QP_SOLVERS[solver])
+    if not sol.found or sol.x is None or not np.all(np.isfinite(sol.x)):
+        return None
+    return sol.x
 
 
 class QPFailure(RuntimeError):
@@ -125,6 +148,7 @@ class WholeBodyQP:
         self._blk_r = np.repeat(np.arange(5 * self.npts), 3)
         self._blk_c = np.tile(np.tile(np.arange(3), 5), self.npts) + np.repeat(3 * np.arange(self.npts), 15)
         self.diagnostics = False  #: record per-task residuals in each solution
+        self.recorded: list[qpsolvers.Problem] | None = None  #: a list: every solved problem is appended (the solver comparison)
         jr = model.jnt_range[[model.joint(j).id for j in cfg.joints]]
         margin = np.minimum(params.limit_margin, params.limit_margin_frac * (jr[:, 1] - jr[:, 0]))
         self.q_lo, self.q_hi = jr[:, 0] + margin, jr[:, 1] - margin
@@ -274,7 +298,6 @@ class WholeBodyQP:
                 A[:, :nv] = fs.J
                 A_eq.append(A)
                 b_eq.append(-fs.dJqd - p.contact_kd * fs.vel)
-        A_eq = np.vstack(A_eq)
         b_eq = np.concatenate(b_eq)
 
         # Inequalities (upper bounds): friction pyramids and minimum normal force per contact
@@ -336,17 +359,15 @@ class WholeBodyQP:
         P += p.reg_tau * (T.T @ T)  # ‖τ‖² regulariser through τ = T x + t0
         q += p.reg_tau * (T.T @ t0)
 
-        # DAQP: simple bounds first, then equality rows (sense 5), then general two-sided rows.
-        n_eq = len(b_eq)
-        A_all = np.vstack([A_eq, T, *G_rows])
-        h_all = np.concatenate(h_rows) if h_rows else np.zeros(0)
-        bu = np.concatenate([ub, b_eq, self.tau_max - t0, h_all])
-        bl = np.concatenate([lb, b_eq, -self.tau_max - t0, np.full(len(h_all), -1e30)])
-        sense = np.zeros(len(bu), dtype=np.intc)
-        sense[nx : nx + n_eq] = 5
-        x, _, flag, _ = daqp.solve(P, q, A_all, bu, bl, sense)
-        if flag < 1 or not np.all(np.isfinite(x)):
-            raise QPFailure(f"whole-body QP failed (DAQP exit {flag}; stance={stance}, tasks={[t.name for t in tasks]})")
+        # Two-sided torque rows as two one-sided blocks (qpsolvers' form G x ≤ h).
+        G = np.vstack([T, -T, *G_rows])
+        h = np.concatenate([self.tau_max - t0, self.tau_max + t0, *h_rows])
+        problem = qpsolvers.Problem(P, q, G, h, np.vstack(A_eq), b_eq, lb, ub)
+        if self.recorded is not None:
+            self.recorded.append(problem)
+        x = solve_problem(problem, self.p.solver)
+        if x is None:
+            raise QPFailure(f"whole-body QP failed ({self.p.solver}; stance={stance}, tasks={[t.name for t in tasks]})")
         qdd = x[:nv]
         tau = T @ x + t0
         sol = WbcSolution(qdd, x[iF].reshape(2, npts, 3), tau, qdd[dof])
