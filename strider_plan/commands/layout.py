@@ -44,7 +44,7 @@ CHANNELS: tuple[str, ...] = (
     "vx", "vy", "vyaw", "h", "roll", "pitch", "yaw",
     "left_x", "left_y", "left_z", "left_yaw",
     "right_x", "right_y", "right_z", "right_yaw",
-)  # fmt: skip
+)  # fmt: skip  # one row each: velocity and posture, left foot, right foot
 #: Pelvis velocity (vx, vy, vyaw).
 VEL = slice(0, 3)
 #: Posture (h, roll, pitch, yaw).

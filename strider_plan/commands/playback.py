@@ -108,9 +108,9 @@ class TaskFigures:
             d["stance"] = {s: {k: getattr(r.stance.foot(s), k) for k in ("x", "y", "z", "yaw")} for s in SIDES}
         if r is not None and r.ik is not None:
             ik = r.ik
-            d["posture"] = dict(zip(("height", "roll", "pitch", "yaw"), map(float, ik.posture.as_array())))  # type: ignore[attr-defined]
-            d["ik_residuals"] = {k: v.to_json() for k, v in ik.residuals.items()}  # type: ignore[attr-defined]
-            d["ik_feasible"] = bool(ik.feasible)  # type: ignore[attr-defined]
+            d["posture"] = dict(zip(("height", "roll", "pitch", "yaw"), map(float, ik.posture.as_array())))
+            d["ik_residuals"] = {k: v.to_json() for k, v in ik.residuals.items()}
+            d["ik_feasible"] = bool(ik.feasible)
         if r is not None and r.plan is not None:
             d["steps"] = len(r.plan.steps)
         return d
@@ -182,7 +182,7 @@ class KinematicPlayback:
                     p = xy + off
                     z = float(self.gen.heightmap().lookup(np.array(p[0]), np.array(p[1])))
                     self._walk_swing[s] = (self.feet[s].copy(), pose(rot_z(yaw_f), np.array([p[0], p[1], z])))
-                a, b = self._walk_swing[s]  # type: ignore[misc]
+                a, b = self._walk_swing[s]
                 sp = float(swing_progress(ph + dt / T))
                 w = float(swing_horizontal(sp))
                 ya, yb = np.arctan2(a[1, 0], a[0, 0]), np.arctan2(b[1, 0], b[0, 0])
@@ -192,7 +192,7 @@ class KinematicPlayback:
                 support = "right" if s == "left" else "left"
             else:
                 if self._walk_swing[s] is not None:
-                    self.feet[s] = self._walk_swing[s][1]  # type: ignore[index]
+                    self.feet[s] = self._walk_swing[s][1]
                     self._walk_swing[s] = None
         return support
 
@@ -211,7 +211,7 @@ class KinematicPlayback:
         else:
             for s in SIDES:  # a walk ended mid-swing: land the foot
                 if self._walk_swing[s] is not None:
-                    self.feet[s] = self._walk_swing[s][1]  # type: ignore[index]
+                    self.feet[s] = self._walk_swing[s][1]
                     self._walk_swing[s] = None
             support = tick.support
             if tick.swing is not None:
@@ -299,7 +299,7 @@ class KinematicPlayback:
                 ori.append(mine[-1].hand_orientation)
             task = self.scen.tasks[rep.index]
             if rep.type == "place" and mine and getattr(task, "at", None) is not None:
-                f.place_error_m = float(np.linalg.norm(mine[-1].objects[task.object][:3, 3] - np.asarray(task.at)))  # type: ignore[attr-defined]
+                f.place_error_m = float(np.linalg.norm(mine[-1].objects[task.object][:3, 3] - np.asarray(task.at)))
             if pos:
                 f.max_position_residual_m = float(max(pos))
                 f.max_orientation_residual_deg = float(np.rad2deg(max(ori)))

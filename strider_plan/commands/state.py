@@ -62,7 +62,7 @@ class MeasuredState:
     t: float = 0.0
 
     @classmethod
-    def from_pin_q(cls, cfg: RobotConfig, model: pin.Model, q: np.ndarray, t: float = 0.0) -> "MeasuredState":
+    def from_pin_q(cls, cfg: RobotConfig, model: pin.Model, q: np.ndarray, t: float = 0.0) -> MeasuredState:
         """From a Pinocchio/placo configuration (free flyer, xyzw)."""
         from ..robots import pin_joint_vector
 

@@ -46,7 +46,7 @@ class CommandFrame:
     attach_mass: dict[str, float] = field(default_factory=dict)  # held object -> its mass (kg, privileged: the scenario's ObjectSpec.mass)
 
     @staticmethod
-    def standing(t: float, height: float) -> "CommandFrame":
+    def standing(t: float, height: float) -> CommandFrame:
         c = np.zeros(COMMAND_DIM)
         c[H] = height
         return CommandFrame(t=t, command=c, phase=np.zeros(2), mode="stand")

@@ -24,8 +24,9 @@ Swing: eq. 11 height profile, smoothstep horizontal interpolation (``planning.sw
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
-from typing import Protocol
+from collections.abc import Callable
+from dataclasses import dataclass
+from typing import Literal, Protocol
 
 import numpy as np
 
@@ -73,7 +74,7 @@ class _Key:
     feet: list[FootPose]
     pelvis: np.ndarray | None  # (x, y, yaw) in walk mode
     heading: float
-    support: str  # both | left | right
+    support: Literal["both", "left", "right"]
     mode: str
     phase: np.ndarray
     command: np.ndarray
@@ -84,7 +85,7 @@ class _Key:
 class _Segment:
     t0: float
     t1: float
-    fn: object  # callable t -> _Key
+    fn: Callable[[float], _Key]
 
 
 class ScriptedSource:
@@ -125,7 +126,7 @@ class ScriptedSource:
     def _nominal_feet(self, pelvis: np.ndarray) -> list[FootPose]:
         half = self._half_width
         out = []
-        for k, side in enumerate(SIDES):
+        for side in SIDES:
             off = np.array([0.0, half if side == "left" else -half])
             xy = pelvis[:2] + rot_z(pelvis[2])[:2, :2] @ off
             out.append(FootPose(float(xy[0]), float(xy[1]), self._z(*xy), float(pelvis[2])))
@@ -243,8 +244,8 @@ class ScriptedSource:
     def key(self, t: float) -> _Key:
         for seg in self.segments:
             if t < seg.t1:
-                return seg.fn(max(t, seg.t0))  # type: ignore[operator]
-        return self.segments[-1].fn(self.segments[-1].t1 - 1e-9)  # type: ignore[operator]
+                return seg.fn(max(t, seg.t0))
+        return self.segments[-1].fn(self.segments[-1].t1 - 1e-9)
 
     def _solve_ik(self, k: _Key) -> Posture:
         if self._ik is None:
@@ -272,7 +273,7 @@ class ScriptedSource:
         tg = IKTargets(
             left_foot=T(k.feet[0]),
             right_foot=T(k.feet[1]),
-            support=k.support,  # type: ignore[arg-type]
+            support=k.support,
             posture=IKPosture(*map(float, k.command[POSTURE])),
             heading=k.heading,
             pelvis_xy=None if k.pelvis is None else k.pelvis[:2],
@@ -299,7 +300,7 @@ class GeneratorSource:
     """``strider_plan.commands`` as the runner's command stream (see the module docstring)."""
 
     def __init__(self, scen: Scenario, cfg: RobotConfig, policy_dt: float, *, posture: bool, kinematic: bool) -> None:
-        from strider_plan.commands.generator import CommandGenerator, GeneratorParams, GeneratorError
+        from strider_plan.commands.generator import CommandGenerator, GeneratorError, GeneratorParams
 
         self._GeneratorError = GeneratorError
         params = GeneratorParams(rate=1.0 / policy_dt)
