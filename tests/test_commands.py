@@ -6,7 +6,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from strider_plan.commands.generator import CommandGenerator, clamp_step
+from strider_plan.commands.footsteps import clamp_step
+from strider_plan.commands.generator import CommandGenerator
 from strider_plan.commands.playback import KinematicPlayback
 from strider_plan.commands.state import MeasuredState, RobotKinematics
 from strider_plan.frames import relative_yaw, world_to_frame_xy
@@ -105,7 +106,7 @@ def test_stance_relative_targets_equal_the_plan(mixed, cfg):
         assert got == pytest.approx([sr.x, sr.y, sr.z, sr.yaw], abs=2e-3)
         # independently: FK of the measured state → the stance-foot frame → the world target in it
         fr = kin.frames(m)
-        S = fr["right_foot" if step.side == "left" else "left_foot"]
+        S = fr.foot("right" if step.side == "left" else "left")
         syaw = np.arctan2(S[1, 0], S[0, 0])
         xy = world_to_frame_xy(np.array([step.x, step.y]), S[:2, 3], syaw)
         assert got == pytest.approx([xy[0], xy[1], step.z - S[2, 3], float(relative_yaw(step.yaw, syaw))], abs=1e-9)
@@ -172,7 +173,7 @@ def test_explicit_crossing_step_goes_through_the_planner(cfg):
 
 def test_explicit_step_onto_an_edge_is_refused(cfg):
     # the left sole half over the edge of a 0.10 m block: C1 and C2 fail, and the error says so
-    from strider_plan.commands.generator import GeneratorError
+    from strider_plan.commands.params import GeneratorError
 
     scen = _flat([{"type": "footsteps", "steps": [{"side": "left", "xy": [0.25, 0.12], "yaw": 0.0}]}], features=[{"type": "box", "center": [0.45, 0.12], "size": [0.4, 0.4], "height": 0.10}])
     with pytest.raises(GeneratorError, match=r"tasks\.0: explicit footstep rejected by the footstep planner's step checker .*c1, c2") as e:
@@ -188,7 +189,7 @@ def test_explicit_step_onto_an_edge_is_refused(cfg):
 
 def test_generator_clamps_a_crossing_step(cfg):
     # a plan (from the injected planner) whose target crosses the legs: the command keeps them uncrossed
-    from strider_plan.commands.generator import explicit_plan
+    from strider_plan.commands.footsteps import explicit_plan
     from strider_plan.planning.plan import FootPose
 
     def crossing(scen, start, goal, planner):
@@ -313,7 +314,7 @@ def test_playback_of_bundled_scenarios(cfg, name):
 
 
 def test_step_postures_are_clamped_to_ik_reach(cfg):
-    from strider_plan.commands.generator import explicit_plan
+    from strider_plan.commands.footsteps import explicit_plan
     from strider_plan.planning.plan import FootPose, Stance
 
     scen = _flat([{"type": "stand", "duration": 0.1}])
@@ -358,6 +359,7 @@ def test_stance_transfer_falls_back_to_the_planner(cfg):
     """The direct transfer to a stance 0.7 m ahead splits each foot's move halfway, onto the edge
     of a low bar: the checker refuses that step, and the planner's plan through the goal stance's
     footholds (every step valid) takes its place; a clear course keeps the direct transfer."""
+    from strider_plan.commands.expansion import stance_transfer
     from strider_plan.planning.plan import FootPose, Stance
     from strider_plan.planning.planner import verify_plan
 
@@ -367,7 +369,7 @@ def test_stance_transfer_falls_back_to_the_planner(cfg):
     for bar, planner in ((False, "explicit"), (True, "rrtconnect")):
         feats = [{"type": "box", "center": [0.40, 0.0], "size": [0.14, 1.0], "height": 0.05}] if bar else []
         gen = CommandGenerator(_flat([{"type": "stand", "duration": 0.1}], features=feats), cfg)
-        plan, why = gen._stance_transfer(start, goal)
+        plan, why = stance_transfer(gen, start, goal)
         assert plan is not None, why
         assert plan.planner == planner
         assert verify_plan(plan, gen.checker()) == []

@@ -4,7 +4,7 @@ long steps, yaw only where needed, and the 0.14 m gaps still crossed in one stra
 import numpy as np
 import pytest
 
-from strider_plan.commands.generator import clamp_step
+from strider_plan.commands.footsteps import clamp_step
 from strider_plan.footholds.filter import FilterParams
 from strider_plan.planning import FootstepPlanner, PlannerParams
 from strider_plan.planning.plan import StanceRelative

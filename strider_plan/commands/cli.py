@@ -22,7 +22,7 @@ def _fmt_pose(T: np.ndarray) -> str:
 
 def _ik(args: argparse.Namespace) -> int:
     from ..errors import UserError
-    from .generator import GeneratorError
+    from .params import GeneratorError
     from .playback import KinematicPlayback, PlaybackParams
 
     scen = load_scenario(args.scenario)

@@ -28,8 +28,10 @@ from ..robots import SIDES, RobotConfig, load_robot_config
 from ..scenario import Scenario
 from ..wbik.grasp import object_pose
 from ..wbik.solver import HandTarget, IKParams, IKTargets, Posture, WholeBodyIK, pose, support_centroid
-from .generator import CommandGenerator, GeneratorParams, TaskReport, plan_to_goal
+from .footsteps import plan_to_goal
+from .generator import CommandGenerator
 from .layout import VEL
+from .params import GeneratorParams, TaskReport
 from .state import CommandTick, MeasuredState
 
 __all__ = ["PlaybackParams", "TickRecord", "TaskFigures", "PlaybackResult", "KinematicPlayback"]

@@ -40,9 +40,9 @@ from .layout import POSTURE
 
 Mode = Literal["stand", "walk", "step"]
 
-__all__ = ["Mode", "MeasuredState", "RobotKinematics", "SwingReference", "CommandedStep", "StepRecord", "Event", "CommandTick", "foot_pose_of"]
+__all__ = ["Mode", "MeasuredState", "BodyFrames", "RobotKinematics", "SwingReference", "CommandedStep", "StepRecord", "Event", "CommandTick", "foot_pose_of"]
 
-#: Frames the generator reads by FK.
+#: Frames the generator reads by FK (the fields of BodyFrames).
 FK_FRAMES = ("pelvis", "trunk", "left_foot", "right_foot", "left_hand", "right_hand")
 
 
@@ -70,6 +70,34 @@ class MeasuredState:
         return cls(q[:3].copy(), xyzw_to_wxyz(q[3:7]), pin_joint_vector(cfg, model, q), t)
 
 
+@dataclass(frozen=True)
+class BodyFrames:
+    """The measured frame the generator reads each tick: world 4x4 poses (FK of a MeasuredState)."""
+
+    pelvis: np.ndarray
+    trunk: np.ndarray
+    left_foot: np.ndarray
+    right_foot: np.ndarray
+    left_hand: np.ndarray
+    right_hand: np.ndarray
+
+    def foot(self, side: str) -> np.ndarray:
+        """The ``left`` or ``right`` foot (sole) frame."""
+        return _by_side(side, self.left_foot, self.right_foot)
+
+    def hand(self, side: str) -> np.ndarray:
+        """The ``left`` or ``right`` hand frame."""
+        return _by_side(side, self.left_hand, self.right_hand)
+
+
+def _by_side(side: str, left: np.ndarray, right: np.ndarray) -> np.ndarray:
+    if side == "left":
+        return left
+    if side == "right":
+        return right
+    raise ValueError(f"side must be 'left' or 'right', got {side!r}")
+
+
 class RobotKinematics:
     """Pinocchio FK of the frames the generator needs, from a :class:`MeasuredState`."""
 
@@ -79,11 +107,11 @@ class RobotKinematics:
         self.data = self.model.createData()
         self._fid = {f: self.model.getFrameId(f) for f in FK_FRAMES}
 
-    def frames(self, m: MeasuredState) -> dict[str, np.ndarray]:
+    def frames(self, m: MeasuredState) -> BodyFrames:
         """World 4x4 poses of ``FK_FRAMES`` at the measured state."""
         q = pin_q(self.cfg, self.model, m.joints, m.base_pos, quat_to_mat(m.base_quat))
         pin.framesForwardKinematics(self.model, self.data, q)
-        return {f: self.data.oMf[i].homogeneous.copy() for f, i in self._fid.items()}
+        return BodyFrames(**{f: self.data.oMf[i].homogeneous.copy() for f, i in self._fid.items()})
 
 
 def foot_pose_of(T: np.ndarray) -> FootPose:

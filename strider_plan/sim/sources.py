@@ -300,7 +300,8 @@ class GeneratorSource:
     """``strider_plan.commands`` as the runner's command stream (see the module docstring)."""
 
     def __init__(self, scen: Scenario, cfg: RobotConfig, policy_dt: float, *, posture: bool, kinematic: bool) -> None:
-        from strider_plan.commands.generator import CommandGenerator, GeneratorError, GeneratorParams
+        from strider_plan.commands.generator import CommandGenerator
+        from strider_plan.commands.params import GeneratorError, GeneratorParams
 
         self._GeneratorError = GeneratorError
         params = GeneratorParams(rate=1.0 / policy_dt)
