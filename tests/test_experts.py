@@ -306,3 +306,27 @@ def test_step_down_012_then_stand(flat_model):
     assert len(r.touchdowns) == 2
     assert max(td.e3d for td in r.touchdowns) < 0.015
     assert abs(r.pelvis[2] - H) < 0.03  # standing at the nominal height on the lower level
+
+
+def test_unlabelled_ticks_advance_the_same_state(flat_model):
+    """An expert that solves the QP on every third tick only (``solve=False`` on the others) gives the
+    labels of one that solves on every tick, to the bit, on the ticks it labels."""
+    from strider_plan.experts.locomotion import LocomotionExpert
+
+    r = Rollout(CFG, flat_model)
+    shadow = LocomotionExpert(CFG, flat_model)
+    act = r.expert.act
+    labelled = []
+
+    def both(inp, data):
+        k = len(labelled)
+        q = shadow.act_state(inp, float(data.time), data.qpos, data.qvel, r.expert.foot_contact_force(data), solve=k % 3 == 0)
+        out = act(inp, data)
+        labelled.append(q is None or np.array_equal(q, out))
+        return out
+
+    r.expert.act = both
+    _stand(r, 10)
+    _steps(r, [("left", 0.25, 0.22, 0.0, 0.0), ("right", 0.25, -0.22, 0.0, 0.0)])
+    assert not r.fallen and len(r.touchdowns) == 2
+    assert all(labelled) and len(labelled) == 110

@@ -135,11 +135,14 @@ class LocomotionExpert:
         qvel: np.ndarray,
         sole_force: dict[str, float],
         foot_force3: np.ndarray | None = None,
-    ) -> np.ndarray:
+        solve: bool = True,
+    ) -> np.ndarray | None:
         """As :meth:`act`, from a MuJoCo ``qpos``/``qvel`` of this model and the vertical contact
         force (N) on each sole. ``foot_force3`` (2, 3): total contact force on each foot (world;
         left, right) feeds the external-load estimate (:mod:`.load`); without it no load is
-        compensated."""
+        compensated. ``solve=False`` advances every stage's state (phases, swing, DCM anchors,
+        load estimate, height reference) exactly as a labelled tick does, without the QP, and returns
+        ``None``: a trainer may label a subset of the ticks of a rollout it drives itself."""
         qp, ph = self.qp, self.phase
         qp.update(qpos, qvel)
         known_payload = bool(self.holding) and bool(self.payload_mass)
@@ -183,6 +186,10 @@ class LocomotionExpert:
 
         # 5-6. tasks and the QP
         tasks = self.tasks.build(inp, mode, a_xy, z_sup, swing_ref, self.arm_target, f_xy)
+        if not solve:
+            self.last_dxi = xi - xi_ref
+            ph.end_tick(inp, t)
+            return None
         qfrc_ext = LoadObserver.generalized_force(qp, self.holding, f_hand, f_xy)
         try:
             free = [self.idx_waist, self.idx_arms] + [self.geo.leg_idx[s] for s in SIDES if not stance[s]]

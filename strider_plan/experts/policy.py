@@ -131,6 +131,14 @@ class LowerExpertPolicy(_ExpertBase):
         self.expert.reset()
 
     def act(self, obs: np.ndarray, privileged) -> np.ndarray:
+        return self._tick(privileged, solve=True)
+
+    def advance(self, obs: np.ndarray, privileged) -> None:
+        """Advance the expert's phase, swing, DCM and filter state on this tick as :meth:`act` would,
+        without solving the QP (no label): label a subset of a rollout's ticks cheaply."""
+        self._tick(privileged, solve=False)
+
+    def _tick(self, privileged, solve: bool) -> np.ndarray | None:
         c0 = time.process_time()
         s, c = privileged.state, privileged.command
         qpos, qvel = self.state_map(s)
@@ -138,7 +146,10 @@ class LowerExpertPolicy(_ExpertBase):
         inp = ExpertInput(c.command, c.phase, mode=c.mode if c.mode in ("stand", "walk", "step") else None)
         forces = {side: float(s.foot_force[k, 2]) for k, side in enumerate(SIDES)}
         self.expert.holding = tuple(sorted({h for hands in c.attach.values() for h in hands}))
-        q_t = self.expert.act_state(inp, float(s.t), qpos, qvel, forces, np.asarray(s.foot_force, float))
+        q_t = self.expert.act_state(inp, float(s.t), qpos, qvel, forces, np.asarray(s.foot_force, float), solve=solve)
+        if q_t is None:
+            self._count(c0)
+            return None
         out = self.bound.action_for(q_t[self.bound.idx])
         self._count(c0)
         if self.trace is not None:
@@ -213,6 +224,14 @@ class UpperExpertPolicy(_ExpertBase):
         return np.clip(q, self._q_lo, self._q_hi)
 
     def act(self, obs: np.ndarray, privileged) -> np.ndarray:
+        return self._tick(privileged, solve=True)
+
+    def advance(self, obs: np.ndarray, privileged) -> None:
+        """Advance the expert's phase, swing, DCM and filter state on this tick as :meth:`act` would,
+        without solving the QP (no label): label a subset of a rollout's ticks cheaply."""
+        self._tick(privileged, solve=False)
+
+    def _tick(self, privileged, solve: bool) -> np.ndarray | None:
         c0 = time.process_time()
         s, c = privileged.state, privileged.command
         q = self.solve_ik(s, c.hand_pos, c.hand_R)
