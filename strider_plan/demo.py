@@ -60,7 +60,7 @@ def _demo(args: argparse.Namespace) -> int:
 
 
 def register(commands: argparse._SubParsersAction, bench: argparse._SubParsersAction) -> None:
-    p = commands.add_parser("demo", help="the main job on a scenario: filter, plan, IK, simulation, metrics")
+    p = commands.add_parser("demo", help="run the whole pipeline on a scenario: filter, plan, IK, simulation, metrics")
     p.add_argument("scenario", nargs="?", default="scenarios/stairs_box.yaml")
     p.add_argument("--out", default="out/demo")
     p.add_argument("--video", action="store_true", help="also render run.mp4 (slow with software rendering)")

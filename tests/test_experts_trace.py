@@ -8,7 +8,8 @@ import pytest
 
 import numpy as np
 
-from strider_plan.experts.trace import fidelity, format_rows, main
+from strider_plan.cli import main
+from strider_plan.experts.trace import fidelity, format_rows
 from strider_plan.sim.card import CardError
 from strider_plan.sim.runner import RunOptions, run
 
@@ -24,9 +25,9 @@ def test_trace_rows(tmp_path: Path, capsys) -> None:
         assert key in rows[-1], key
     text = format_rows(rows, 0.5, 0.6)
     assert len(text.splitlines()) == sum(0.5 <= r["t"] <= 0.6 for r in rows)
-    assert main([str(out), "--from", "0.5", "--to", "0.6", "--every", "2"]) == 0
+    assert main(["trace", str(out), "--from", "0.5", "--to", "0.6", "--every", "2"]) == 0
     assert "dxi=" in capsys.readouterr().out
-    assert main([str(out), "--fidelity"]) == 0
+    assert main(["trace", str(out), "--fidelity"]) == 0
     assert "com_z" in capsys.readouterr().out
 
 

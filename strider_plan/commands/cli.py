@@ -1,4 +1,4 @@
-"""Command: `ik` (kinematic playback of a scenario's command stream through the whole-body IK:
+"""Command: `playback` (kinematic playback of a scenario's command stream through the whole-body IK:
 posture, hand targets, residuals, reach-aware stances)."""
 
 from __future__ import annotations
@@ -92,7 +92,7 @@ def _ik(args: argparse.Namespace) -> int:
 
 
 def register(commands: argparse._SubParsersAction, bench: argparse._SubParsersAction) -> None:
-    p = commands.add_parser("ik", help="kinematic playback of a scenario: IK posture, hand targets, residuals, reach-aware stances")
+    p = commands.add_parser("playback", aliases=["ik"], help="play a scenario's command stream back kinematically through the IK: posture, hand targets, residuals, reach-aware stances")
     p.add_argument("scenario", help="scenario YAML")
     p.add_argument("--json", help="write the per-task figures as JSON here")
     p.add_argument("--html", help="write a self-contained meshcat recording (.html) or a PNG strip (.png)")

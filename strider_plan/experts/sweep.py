@@ -1,11 +1,12 @@
-"""``strider-plan bench seeds``: the experts over seeds of scenarios with the sim's reset noise.
+"""``strider-plan bench robustness``: a lower and an upper policy (default: the experts) over seeds of scenarios with the sim's reset noise.
 
 Each job is one ``(scenario, seed)`` run of :func:`strider_plan.sim.runner.run` with
-``--lower expert --upper expert`` and ``RunOptions.reset_noise`` = ``--reset-noise`` (the runner's
+``--lower``/``--upper`` (a policy name or folder: a shipped policy is evaluated exactly like the
+experts) and ``RunOptions.reset_noise`` = ``--reset-noise`` (the runner's
 seeded reset noise, scale 1 = joints ±0.02 rad, ±0.05 rad/s, base ±0.02 m xy, ±0.05 rad yaw,
 ±0.05 m/s). Jobs run in a process pool (``--workers``). Per scenario it prints falls/N and the
 means over the runs that define them: e_2D / e_3D at touch-down (mm), wrist position MAE (cm),
-velocity-tracking error (m/s), and each expert's CPU time per 50 Hz tick (lower, upper: ms of
+velocity-tracking error (m/s), and, where the experts run, each expert's CPU time per 50 Hz tick (lower, upper: ms of
 process time inside its ``act``; a loaded machine inflates it). Timings are printed, never asserted.
 """
 
@@ -39,6 +40,8 @@ class SeedJob:
     reset_noise: float
     scenario_dir: str = "scenarios"
     duration: float | None = None  #: stop after this many seconds (None: when the command stream is done)
+    lower: str = "expert"  #: lower policy: a name (strider_plan.sim.registry) or a policy folder
+    upper: str = "expert"  #: upper policy: a name or a policy folder
 
 
 @dataclass
@@ -75,13 +78,13 @@ def _scenario_path(job: SeedJob) -> Path:
 
 
 def run_job(job: SeedJob) -> SeedResult:
-    """One run of the experts (in a worker process)."""
+    """One run of the job's policies (in a worker process); the experts' CPU per tick where they run."""
     from strider_plan.experts import policy as expert_policy
     from strider_plan.sim.runner import RunOptions, run
 
     t0 = time.perf_counter()
     n0 = len(expert_policy.LIVE)
-    res = run(_scenario_path(job), RunOptions(lower="expert", upper="expert", seed=job.seed, reset_noise=job.reset_noise, progress=False, duration=job.duration))
+    res = run(_scenario_path(job), RunOptions(lower=job.lower, upper=job.upper, seed=job.seed, reset_noise=job.reset_noise, progress=False, duration=job.duration))
     created = expert_policy.LIVE[n0:]
     ticks = max((p.ticks for p in created), default=0)
     cpu = {role: sum(p.cpu_s for p in created if p.role == role) for role in ("lower", "upper")}
@@ -106,11 +109,11 @@ def run_job(job: SeedJob) -> SeedResult:
 PRELOAD = ("strider_plan.sim.runner", "strider_plan.experts.policy")
 
 
-def run_sweep(scenarios: list[str], seeds: list[int], reset_noise: float, workers: int = 1, scenario_dir: str = "scenarios") -> list[SeedResult]:
+def run_sweep(scenarios: list[str], seeds: list[int], reset_noise: float, workers: int = 1, scenario_dir: str = "scenarios", lower: str = "expert", upper: str = "expert") -> list[SeedResult]:
     """All ``(scenario, seed)`` jobs through :func:`strider_plan.jobs.run_jobs`, each in a fresh
     process (OMPL takes the run's seed only in a process that has not drawn from it yet:
     reproducible). A job that raises is a failed ``SeedResult`` with its ``error``; the sweep goes on."""
-    jobs = [SeedJob(s, k, reset_noise, scenario_dir) for s in scenarios for k in seeds]
+    jobs = [SeedJob(s, k, reset_noise, scenario_dir, lower=lower, upper=upper) for s in scenarios for k in seeds]
     for j in jobs:
         _scenario_path(j)  # fail before starting any worker
     results = run_jobs(run_job, jobs, PoolConfig(workers=workers, preload=PRELOAD))
@@ -149,6 +152,7 @@ def summarize(results: list[SeedResult]) -> dict[str, dict]:
 
 def format_table(summary: dict[str, dict], reset_noise: float, results: list[SeedResult] | None = None) -> str:
     """The per-scenario table; with ``results``, one line per failed run and its reason."""
+
     def f(v: float | None, fmt: str) -> str:
         return "-" if v is None else format(v, fmt)
 
@@ -178,6 +182,8 @@ def add_arguments(ap: argparse.ArgumentParser) -> None:
     ap.add_argument("--seed0", type=int, default=0, help="first seed")
     ap.add_argument("--reset-noise", type=float, default=1.0, help="scale of the runner's reset noise (0 = deterministic reset)")
     ap.add_argument("--workers", type=int, default=1, help="worker processes")
+    ap.add_argument("--lower", default="expert", help="lower policy: a name (expert, hold, replay, ...) or a policy folder (default expert)")
+    ap.add_argument("--upper", default="expert", help="upper policy: a name or a policy folder (default expert)")
     ap.add_argument("--json", type=Path, help="write per-run results and the summary here")
     ap.add_argument("--table", type=Path, metavar="JSON", help="only print the table of an earlier --json file (runs nothing)")
 
@@ -192,20 +198,32 @@ def run_from_args(args: argparse.Namespace) -> int:
     if not scenarios:
         from strider_plan.errors import UserError
 
-        raise UserError("bench seeds: --scenarios is empty")
+        raise UserError("bench robustness: --scenarios is empty")
+    from strider_plan.errors import UserError
+    from strider_plan.sim.card import CardError
+    from strider_plan.sim.registry import check_policy
+
+    for role in ("lower", "upper"):
+        try:
+            check_policy(getattr(args, role))
+        except CardError as e:
+            raise UserError(f"bench robustness: --{role}: {e}") from None
     seeds = list(range(args.seed0, args.seed0 + args.seeds))
     t0 = time.perf_counter()
     try:
-        results = run_sweep(scenarios, seeds, args.reset_noise, args.workers)
+        results = run_sweep(scenarios, seeds, args.reset_noise, args.workers, lower=args.lower, upper=args.upper)
     except FileNotFoundError as e:
         from strider_plan.errors import UserError
 
         raise UserError(str(e)) from None
     summary = summarize(results)
+    print(f"lower {args.lower}, upper {args.upper}")
     print(format_table(summary, args.reset_noise, results))
     print(f"{len(results)} runs ({sum(r.error is not None for r in results)} failed) in {time.perf_counter() - t0:.0f} s wall, {args.workers} worker(s)")
     if args.json:
         args.json.parent.mkdir(parents=True, exist_ok=True)
-        args.json.write_text(json.dumps({"reset_noise": args.reset_noise, "seeds": seeds, "summary": summary, "runs": [asdict(r) for r in results]}, indent=1))
+        args.json.write_text(
+            json.dumps({"lower": args.lower, "upper": args.upper, "reset_noise": args.reset_noise, "seeds": seeds, "summary": summary, "runs": [asdict(r) for r in results]}, indent=1)
+        )
         print(f"json: {args.json}")
     return 0

@@ -5,7 +5,7 @@ per 50 Hz tick: the command's phases and posture, the sole forces measured in Mu
 the swing (side, progress, target), the DCM ξ, its reference ξ_ref, the planned ZMP p_ref and the
 commanded one p_cmd, the CoM, the QP's normal force per foot, its CoP (from the solved point
 forces), its horizontal CoM acceleration against the commanded one, the floating base's q̈ and the
-joints at their torque limit. ``python -m strider_plan.experts.trace out/trace.json --from 10
+joints at their torque limit. ``strider-plan trace out/trace.json --from 10
 --to 11`` prints the rows of a time window.
 
 Each row also holds what the QP plans for its tick against what the tick then does: the CoM
@@ -25,7 +25,7 @@ import numpy as np
 
 from strider_plan.robots.config import SIDES
 
-__all__ = ["record", "format_rows", "fidelity", "format_fidelity", "main"]
+__all__ = ["record", "format_rows", "fidelity", "format_fidelity", "add_arguments", "run_from_args"]
 
 
 def _r(v, nd: int = 3) -> list[float]:
@@ -126,27 +126,27 @@ def format_fidelity(stats: dict[str, dict[str, float]]) -> str:
     return "\n".join(lines)
 
 
-def main(argv: list[str] | None = None) -> int:
-    ap = argparse.ArgumentParser(description="print rows of an expert trace (strider-plan run --trace)")
-    ap.add_argument("trace", type=Path)
+def add_arguments(ap: argparse.ArgumentParser) -> None:
+    ap.add_argument("trace", type=Path, help="trace JSON written by strider-plan run --trace")
     ap.add_argument("--from", dest="t0", type=float, default=0.0, help="first time (s)")
     ap.add_argument("--to", dest="t1", type=float, default=float("inf"), help="last time (s)")
     ap.add_argument("--every", type=int, default=1, help="print every N-th tick")
     ap.add_argument("--fidelity", action="store_true", help="instead: the QP's planned CoM and arm accelerations against the realised ones over the window")
-    a = ap.parse_args(argv)
+
+
+def run_from_args(a: argparse.Namespace) -> int:
+    """``strider-plan trace``: print the rows (or the fidelity table) of a trace window."""
+    from strider_plan.errors import UserError
+
     try:
         rows = json.loads(a.trace.read_text())
     except (OSError, json.JSONDecodeError) as e:
-        ap.exit(2, f"{a.trace}: cannot read an expert trace ({e})\n")
+        raise UserError(f"{a.trace}: cannot read an expert trace ({e})") from None
     if a.fidelity:
         try:
             print(format_fidelity(fidelity([r for r in rows if a.t0 <= r["t"] <= a.t1])))
         except ValueError as e:
-            ap.exit(2, f"{a.trace}: {e}\n")
+            raise UserError(f"{a.trace}: {e}") from None
         return 0
     print(format_rows(rows, a.t0, a.t1, a.every))
     return 0
-
-
-if __name__ == "__main__":
-    raise SystemExit(main())

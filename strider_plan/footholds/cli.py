@@ -1,4 +1,4 @@
-"""Commands: `check`, `footholds`, `show`, `bench filter`."""
+"""Commands: `footholds` (judge footholds), `map` (draw the filter's map), `bench filter`."""
 
 from __future__ import annotations
 
@@ -31,12 +31,6 @@ def filter_for(scen: Scenario, args: argparse.Namespace) -> FootholdFilter:
     cfg = load_robot_config(scen.robot)
     params = FilterParams.from_robot(cfg, eps=args.eps, z_max=args.z_max, kappa=args.kappa, c2=args.c2, patch=args.patch)
     return FootholdFilter(Terrain.from_scenario(scen).heightmap(), params)
-
-
-def _check(args: argparse.Namespace) -> int:
-    scen = load_scenario(args.scenario)
-    print(f"{args.scenario}: ok ({len(scen.terrain.features)} terrain features, {len(scen.objects)} objects, {len(scen.tasks)} tasks)")
-    return 0
 
 
 def _read_points(path: Path) -> list[dict]:
@@ -183,18 +177,14 @@ def _bench_filter(args: argparse.Namespace) -> int:
 
 
 def register(commands: argparse._SubParsersAction, bench: argparse._SubParsersAction) -> None:
-    p = commands.add_parser("check", help="validate a scenario file (exit 2 with the error)")
-    p.add_argument("scenario")
-    p.set_defaults(func=_check)
-
-    p = commands.add_parser("footholds", help="evaluate footholds with the three-criterion filter")
+    p = commands.add_parser("footholds", help="judge footholds of a scenario with the three-criterion filter (accepted, C1/C2/C3 verdicts)")
     p.add_argument("scenario")
     p.add_argument("--points", required=True, type=Path, help='JSON list of {"x","y","yaw","stance_yaw","stance_height"}')
     p.add_argument("--json", help="write the records here")
     add_filter_args(p)
     p.set_defaults(func=_footholds)
 
-    p = commands.add_parser("show", help="top-view PNG of the height map with accepted/rejected foothold regions")
+    p = commands.add_parser("map", aliases=["show"], help="draw a scenario's foothold map: a top-view PNG of the height map with accepted/rejected regions")
     p.add_argument("scenario")
     p.add_argument("--png", required=True)
     p.add_argument("--foot-yaw", type=float, default=0.0, help="foot yaw relative to the stance frame (rad)")

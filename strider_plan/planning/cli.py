@@ -50,7 +50,7 @@ class _Given(argparse.Action):
 
 
 def register(commands: argparse._SubParsersAction, bench: argparse._SubParsersAction) -> None:
-    p = commands.add_parser("plan", help="footstep plan of a scenario's footsteps task(s) or to --goal (exit 1 unless all solved)")
+    p = commands.add_parser("plan", help="plan footsteps for a scenario's footsteps task(s) or to --goal (exit 1 unless all solved)")
     p.add_argument("scenario")
     p.add_argument("--goal", nargs=3, type=float, metavar=("X", "Y", "YAW"), help="pelvis goal pose (default: the scenario's tasks)")
     p.add_argument("--planner", choices=PLANNER_NAMES, default="rrtconnect", action=_Given, help="OMPL body path + step search, or the A* footstep lattice (default rrtconnect)")

@@ -109,7 +109,7 @@ def register(commands: argparse._SubParsersAction, bench: argparse._SubParsersAc
     p.add_argument(
         "--trace",
         type=Path,
-        help="write the lower expert's per-tick internals here (DCM, ZMP, QP forces and CoP, swing); print a window with python -m strider_plan.experts.trace FILE --from T0 --to T1",
+        help="write the lower expert's per-tick internals here (DCM, ZMP, QP forces and CoP, swing); print a window with strider-plan trace FILE --from T0 --to T1",
     )
     p.add_argument("--video", type=Path, help="write an offscreen-rendered mp4 here (MUJOCO_GL=egl|osmesa)")
     p.add_argument("--plot", type=Path, help="write the overhead foothold plot (Fig. 5) here")

@@ -20,7 +20,7 @@ from strider_plan.sim.card import CardError
 from strider_plan.sim.loaders import load_policy
 from strider_plan.sim.policy import Policy
 
-__all__ = ["register_policy", "resolve_policy", "registered_names", "POLICIES_DIR"]
+__all__ = ["register_policy", "resolve_policy", "check_policy", "registered_names", "POLICIES_DIR", "ENTRY_POINT_GROUP"]
 
 #: Folder of trained policies (one sub-folder with a policy.yaml each), at the repository root.
 POLICIES_DIR = Path(__file__).resolve().parents[2] / "policies"
@@ -46,19 +46,43 @@ def registered_names() -> list[str]:
     return sorted({*BUILTIN, *_REGISTRY, *_declared()})
 
 
-def resolve_policy(spec: str, role: str, cfg: RobotConfig) -> Policy:
-    """A policy from a name or a path (see module docstring); a clear error when none fits."""
+def _find(spec: str) -> tuple[str, object] | None:
+    """What a name or path resolves to (kind, target), without building the policy; None: nothing."""
     if spec in BUILTIN:
-        return BUILTIN[spec](cfg, role)
+        return "builtin", BUILTIN[spec]
     if spec in _REGISTRY:
-        return _REGISTRY[spec](role, cfg)
+        return "registered", _REGISTRY[spec]
     declared = _declared()
     if spec in declared:
-        return declared[spec].load()(role, cfg)
-    p = Path(spec)
-    if p.exists():
-        return load_policy(p, cfg)
+        return "declared", declared[spec]
+    if Path(spec).exists():
+        return "folder", Path(spec)
     if (POLICIES_DIR / spec).is_dir():
-        return load_policy(POLICIES_DIR / spec, cfg)
+        return "folder", POLICIES_DIR / spec
+    return None
+
+
+def _unknown(spec: str) -> CardError:
     names = ", ".join(registered_names())
-    raise CardError(f"policy {spec!r}: not a built-in or declared name ({names}; declared: entry points of {ENTRY_POINT_GROUP!r}), not under {POLICIES_DIR}, not a path")
+    return CardError(f"policy {spec!r}: not a built-in or declared name ({names}; declared: entry points of {ENTRY_POINT_GROUP!r}), not under {POLICIES_DIR}, not a path")
+
+
+def check_policy(spec: str) -> None:
+    """Raise CardError, naming what exists, when ``spec`` is no policy name, folder or path (checks before a run starts)."""
+    if _find(spec) is None:
+        raise _unknown(spec)
+
+
+def resolve_policy(spec: str, role: str, cfg: RobotConfig) -> Policy:
+    """A policy from a name or a path (see module docstring); a clear error when none fits."""
+    found = _find(spec)
+    if found is None:
+        raise _unknown(spec)
+    kind, target = found
+    if kind == "builtin":
+        return target(cfg, role)
+    if kind == "registered":
+        return target(role, cfg)
+    if kind == "declared":
+        return target.load()(role, cfg)
+    return load_policy(target, cfg)
