@@ -73,7 +73,7 @@ def _scenario_path(job: SeedJob) -> Path:
         return p
     p = Path(job.scenario_dir) / f"{job.scenario}.yaml"
     if not p.is_file():
-        raise FileNotFoundError(f"bench seeds: no scenario file {p} (give a name under {job.scenario_dir}/ or a .yaml path)")
+        raise FileNotFoundError(f"bench robustness: no scenario file {p} (give a name under {job.scenario_dir}/ or a .yaml path)")
     return p
 
 

@@ -2,7 +2,7 @@
 
 Modules: ``solver`` (:class:`WholeBodyIK`, targets, residuals, verdict), ``grasp`` (grasp frames
 of scenario objects), ``reach`` (reach-aware stance selection, judged by the footstep planner's
-step checker), ``clearance`` (thigh/shin clearance of a pose against the height map), ``cli`` (``strider-plan ik``),
+step checker), ``clearance`` (thigh/shin clearance of a pose against the height map), ``cli`` (``strider-plan bench ik``),
 ``recording`` (meshcat / PNG playback of a scenario).
 """
 
