@@ -292,7 +292,7 @@ def test_carry_residual_at_touchdown(cfg):
     assert max(r.hand_position for r in td) < TOUCHDOWN_TOL and max(r.hand_orientation for r in td) < np.deg2rad(5.0)
     assert steps.max_position_residual_m < TOUCHDOWN_TOL
     # the carry pose keeps the hands' layout in the torso: left on the left, right on the right
-    carried = res.generator._carry
+    carried = res.generator.carry_pose
     assert carried is not None
     for s, sgn in (("left", 1.0), ("right", -1.0)):
         assert sgn * carried[s][1, 3] > 0.1
@@ -323,13 +323,13 @@ def test_step_postures_are_clamped_to_ik_reach(cfg):
     start = Stance(FootPose(0.0, w, 0.0, 0.0), FootPose(0.0, -w, 0.0, 0.0))
     plan = explicit_plan(cfg, start, [("left", FootPose(0.40, w, 0.0, 0.0)), ("right", FootPose(0.40, -w, 0.0, 0.0))], 1.0)
     nominal = np.array([cfg.pelvis_height, 0.0, 0.0, 0.0])
-    post = gen._plan_postures(plan, nominal)
+    post = gen.plan_postures(plan, nominal)
     # a 0.40 m stride cannot keep the standing height: the command drops to what the IK reaches
     assert post[0][0] < cfg.pelvis_height - 0.005
     # feet together again: the standing height is reachable and kept
     assert post[1][0] == pytest.approx(cfg.pelvis_height, abs=0.005)
     # an unreachable request (too tall, too much roll) comes back within reach and the command range
-    tall = gen._plan_postures(plan, np.array([0.95, 0.6, 0.0, 0.0]))
+    tall = gen.plan_postures(plan, np.array([0.95, 0.6, 0.0, 0.0]))
     lim = gen.ik().params.posture_limits
     for p_ in tall:
         assert p_[0] <= lim.height[1] + lim.tol and p_[1] <= lim.roll[1] + lim.tol

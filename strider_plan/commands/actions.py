@@ -139,7 +139,7 @@ class Steps(Action):
         assert self.plan is not None
         g.plans.append(self.plan)
         if g.p.clamp_step_postures:
-            self.postures = g._plan_postures(self.plan, g._posture_target.copy())
+            self.postures = g.plan_postures(self.plan, g._posture_target.copy())
 
     def tick(self, g: CommandGenerator, fr: BodyFrames) -> bool:
         plan = self.plan

@@ -41,7 +41,7 @@ def stance_transfer(gen: CommandGenerator, start: Stance, goal: Stance) -> tuple
             return plan, ""
     order = [s for s, _ in steps[::-1]]
     last = list(dict.fromkeys(order + ["right", "left"]))[:2][::-1]  # each foot once, the direct transfer's last foot last
-    wps = [Waypoint(s, goal.foot(s).x, goal.foot(s).y, goal.foot(s).yaw) for s in last]  # type: ignore[arg-type]
+    wps = [Waypoint(s, goal.foot(s).x, goal.foot(s).y, goal.foot(s).yaw) for s in last]
     plan, why = _plan_through(gen, start, wps)
     if plan is None:
         return None, f"the direct transfer fails the step checker ({'; '.join(problems)}) and {why}"
@@ -87,7 +87,7 @@ def expand_task(gen: CommandGenerator, i: int, fr: BodyFrames) -> list[Action]:
             if problems:
                 # not executable as given from the stance as measured: the planner places them as
                 # waypoints, with the steps in between that it needs (or says why it cannot)
-                plan, why = _plan_through(gen, start, [Waypoint(s, f.x, f.y, f.yaw) for s, f in tg])  # type: ignore[arg-type]
+                plan, why = _plan_through(gen, start, [Waypoint(s, f.x, f.y, f.yaw) for s, f in tg])
                 if plan is None:
                     raise GeneratorError(f"{gen.scen.name}: tasks.{i}: explicit footstep rejected by the footstep planner's step checker — {'; '.join(problems)}; as waypoints of the planner: {why}")
         else:

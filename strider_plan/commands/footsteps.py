@@ -98,7 +98,7 @@ def checked_plan(checker, start: Stance, targets: list[tuple[str, FootPose]], du
             h = float(chk.swing_height[0])
             if not keep_z:
                 f = FootPose(f.x, f.y, float(chk.z[0]), f.yaw)
-        steps.append(Step(side, f.x, f.y, f.z, f.yaw, stance_relative(f, stance), h, checker.model.duration(f.z - frm.z, duration)))  # type: ignore[arg-type]
+        steps.append(Step(side, f.x, f.y, f.z, f.yaw, stance_relative(f, stance), h, checker.model.duration(f.z - frm.z, duration)))
         feet[side] = f
     return FootstepPlan(start, steps, "solved", 0.0, planner="explicit"), problems
 
@@ -112,7 +112,7 @@ def explicit_plan(cfg: RobotConfig, start: Stance, targets: list[tuple[str, Foot
     steps = []
     for side, f in targets:
         stance = feet["right" if side == "left" else "left"]
-        steps.append(Step(side, f.x, f.y, f.z, f.yaw, stance_relative(f, stance), h, duration))  # type: ignore[arg-type]
+        steps.append(Step(side, f.x, f.y, f.z, f.yaw, stance_relative(f, stance), h, duration))
         feet[side] = f
     return FootstepPlan(start, steps, "solved", 0.0, planner="explicit")
 

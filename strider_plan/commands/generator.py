@@ -212,7 +212,7 @@ class CommandGenerator:
     def _stance(self, fr: BodyFrames) -> Stance:
         return Stance(foot_pose_of(fr.left_foot), foot_pose_of(fr.right_foot))
 
-    def _plan_postures(self, plan: FootstepPlan, want: np.ndarray) -> list[np.ndarray]:
+    def plan_postures(self, plan: FootstepPlan, want: np.ndarray) -> list[np.ndarray]:
         """Posture command for each step: ``want`` as reached by the IK at the stance after the step
         (both feet down, CoM at the support centroid), within the command range."""
         from ..wbik.reach import foot_T
@@ -329,8 +329,8 @@ class CommandGenerator:
             swing=self._swing if mode == "step" else None,
             step_index=self._step_index if mode == "step" else None,
             touchdown=self._touchdown,
-            support=support,  # type: ignore[arg-type]
-            height_ref=href,  # type: ignore[arg-type]
+            support=support,
+            height_ref=href,
             task_index=self._task,
             task_type=self.scen.tasks[self._task].type if self.scen.tasks else "",
             attached={k: list(v) for k, v in self.attached.items()},
@@ -350,3 +350,8 @@ class CommandGenerator:
     @property
     def done(self) -> bool:
         return self._done
+
+    @property
+    def carry_pose(self) -> dict[str, np.ndarray] | None:
+        """The hands' carry pose (4x4 per hand, torso frame) while an object is carried; None otherwise."""
+        return self._carry
