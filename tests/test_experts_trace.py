@@ -4,9 +4,8 @@ window; a lower policy without a trace is refused with a clear error."""
 import json
 from pathlib import Path
 
-import pytest
-
 import numpy as np
+import pytest
 
 from strider_plan.cli import main
 from strider_plan.experts.trace import fidelity, format_rows

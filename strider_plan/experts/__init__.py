@@ -33,4 +33,3 @@ __all__ = [
     "UpperExpertPolicy",
     "make_policy",
 ]
-
