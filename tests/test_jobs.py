@@ -64,7 +64,7 @@ def test_a_failed_seed_run_is_reported_not_counted() -> None:
     from strider_plan.experts.sweep import METRICS, SeedJob, SeedResult, format_table, summarize
 
     ok = SeedResult("flat_walk", 0, False, None, None, 4.0, 1.0, 3, 3, dict.fromkeys(METRICS, 1.0), {"lower": 2.0, "upper": 1.0}, 200)
-    bad = SeedResult.failed(SeedJob("flat_walk", 1, 1.0), JobResult(1, None, "RuntimeError: planner: no_plan"))
+    bad = SeedResult.failed("flat_walk", SeedJob("flat_walk", 1, 1.0), JobResult(1, None, "RuntimeError: planner: no_plan"))
     s = summarize([ok, bad])["flat_walk"]
     assert (s["runs"], s["failed"], s["failed_seeds"], s["falls"], s["e2d_mm"]) == (1, 1, [1], 0, 1.0)
     text = format_table(summarize([ok, bad]), 1.0, [ok, bad])

@@ -61,10 +61,9 @@ class SeedResult:
     error: str | None = None  #: why the run failed (the job raised: a planner error, a simulator error); None when it ran
 
     @staticmethod
-    def failed(job: SeedJob, r: JobResult) -> SeedResult:
-        """The record of a job that raised: no figures, its reason."""
-        name = Path(job.scenario).stem
-        return SeedResult(name, job.seed, False, None, None, 0.0, r.wall_s, 0, 0, {}, None, 0, r.error)
+    def failed(scenario: str, job: SeedJob, r: JobResult) -> SeedResult:
+        """The record of a job that raised: no figures, its reason (``scenario``: the scenario's name)."""
+        return SeedResult(scenario, job.seed, False, None, None, 0.0, r.wall_s, 0, 0, {}, None, 0, r.error)
 
 
 def _scenario_path(job: SeedJob) -> Path:
@@ -114,10 +113,11 @@ def run_sweep(scenarios: list[str], seeds: list[int], reset_noise: float, worker
     process (OMPL takes the run's seed only in a process that has not drawn from it yet:
     reproducible). A job that raises is a failed ``SeedResult`` with its ``error``; the sweep goes on."""
     jobs = [SeedJob(s, k, reset_noise, scenario_dir, lower=lower, upper=upper) for s in scenarios for k in seeds]
-    for j in jobs:
-        _scenario_path(j)  # fail before starting any worker
+    from strider_plan.scenario import load_scenario
+
+    names = {j.scenario: load_scenario(_scenario_path(j)).name for j in jobs}  # fail before starting any worker
     results = run_jobs(run_job, jobs, PoolConfig(workers=workers, preload=PRELOAD))
-    return [r.value if r.ok else SeedResult.failed(jobs[r.index], r) for r in results]
+    return [r.value if r.ok else SeedResult.failed(names[jobs[r.index].scenario], jobs[r.index], r) for r in results]
 
 
 def _mean(xs: list[float | None]) -> float | None:
