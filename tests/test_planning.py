@@ -280,7 +280,7 @@ def test_scenario_explicit_steps():
 
 
 def test_bench_job_and_summary():
-    from strider_plan.bench.plan import run_problem, summarise
+    from strider_plan.bench.plan import run_problem, summarize
     from strider_plan.bench.plan_suite import generate_suite
 
     suite = generate_suite("default", 0)
@@ -288,7 +288,7 @@ def test_bench_job_and_summary():
     assert generate_suite("default", 0)[7] == suite[7]  # seeded
     picks = [p for p in generate_suite("smoke", 0) if p.category in ("gap_crossable", "gap_uncrossable")]
     results = [run_problem(p, ("rrtconnect", "astar"), 1, TL, 1) for p in picks]
-    s = summarise(results, ("rrtconnect", "astar"))
+    s = summarize(results, ("rrtconnect", "astar"))
     for m in s.values():
         assert m["success_rate"] == 1.0 and m["no_plan_correct_rate"] == 1.0 and m["valid_footholds_rate"] == 1.0
 

@@ -123,7 +123,7 @@ def run_suite(problems: list[Problem], planners: tuple[str, ...], trials: int, t
 # ---------------------------------------------------------------------------- metrics
 
 
-def summarise(results: list[dict], planners: tuple[str, ...]) -> dict:
+def summarize(results: list[dict], planners: tuple[str, ...]) -> dict:
     """Per-planner metrics over the suite (see the module docstring and the issue's JSON keys)."""
     best: dict[str, int] = {}
     for r in results:
@@ -295,7 +295,7 @@ def main(args: argparse.Namespace) -> int:
         raise UserError(str(e)) from None
     failed = [r for r in results if "error" in r]
     ran = [r for r in results if "error" not in r]
-    summary = summarise(ran, planners)
+    summary = summarize(ran, planners)
     print(table(summary, ran))
     for r in failed:
         print(f"job failed: {r['name']}: {r['error']}")
