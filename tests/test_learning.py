@@ -61,7 +61,7 @@ def test_tiny_run_trains_checkpoints_resumes_and_exports(tmp_path: Path) -> None
 
 
 def test_resume_needs_a_checkpoint_and_a_new_run_an_empty_folder(tmp_path: Path) -> None:
-    with pytest.raises(TrainConfigError, match="no checkpoint.pt"):
+    with pytest.raises(TrainConfigError, match=r"no checkpoint\.pt"):
         Trainer.create(None, tmp_path / "none", "local", resume=True)
 
 

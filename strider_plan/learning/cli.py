@@ -46,3 +46,8 @@ def register(commands: argparse._SubParsersAction, bench: argparse._SubParsersAc
     p.add_argument("--out", required=True, help="policy folder to write (e.g. policies/student_g1)")
     p.add_argument("--name", default=None, help="policy name in the card")
     p.set_defaults(func=_export)
+    from . import bench as policy_bench
+
+    b = bench.add_parser("policies", help="inference cost per tick of the learned student and upper policy against the experts, on the same states")
+    policy_bench.add_arguments(b)
+    b.set_defaults(func=policy_bench.run_from_args)

@@ -121,11 +121,11 @@ def _flat_steps(rng: np.random.Generator, c: CurriculumConfig, cfg: RobotConfig,
 def _course(rng: np.random.Generator, level: float) -> dict:
     from strider_plan.bench import plan_suite
 
-    n = max(1, int(round(1 + level * (len(COURSES) - 1))))
+    n = max(1, round(1 + level * (len(COURSES) - 1)))
     name = COURSES[int(rng.integers(0, n))]
     make = getattr(plan_suite, name)
     args = {"stairs_up": (False,), "stones": (False,), "gap": (False,)}.get(name, ())
-    feats, goal, _, length = make(rng, *args)
+    feats, goal, _, _ = make(rng, *args)
     doc = plan_suite._scenario(f"train_{name}", feats, float(goal[0]))
     doc["tasks"] = [{"type": "stand", "duration": 0.5}, {"type": "footsteps", "goal": list(goal)}, {"type": "stand", "duration": 1.0}]
     return doc

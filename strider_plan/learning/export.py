@@ -40,7 +40,7 @@ def export_run(run: str | Path, out: str | Path, name: str | None = None) -> dic
     sd = torch.load(ck, weights_only=False)
     try:
         tc = TrainConfig.model_validate(sd["config"])
-    except Exception as e:  # noqa: BLE001 - pydantic's error, re-raised with the file
+    except Exception as e:
         raise TrainConfigError(f"{ck}: the saved config does not validate: {e}") from None
     cfg = load_robot_config("g1")
     card = ModelCard.model_validate(sd["card"])

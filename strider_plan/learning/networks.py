@@ -73,7 +73,7 @@ class Gaussian:
     def sample(self) -> torch.Tensor:
         return self.mu + torch.exp(0.5 * self.logvar) * torch.randn_like(self.mu)
 
-    def kl(self, other: "Gaussian") -> torch.Tensor:
+    def kl(self, other: Gaussian) -> torch.Tensor:
         """KL(self || other), summed over the last axis."""
         return 0.5 * (other.logvar - self.logvar + (torch.exp(self.logvar) + (self.mu - other.mu) ** 2) / torch.exp(other.logvar) - 1.0).sum(-1)
 

@@ -22,8 +22,8 @@ fall           −1 on the tick the robot falls
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass
-from typing import Callable
 
 import numpy as np
 

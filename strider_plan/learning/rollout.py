@@ -97,28 +97,58 @@ def run_episode(
     curriculum: CurriculumConfig,
     rewards: RewardFunction,
     explore: bool = True,
-) -> Episode:
-    """Run one episode (see the module docstring)."""
+) -> list[Episode]:
+    """Run one episode (see the module docstring). A fall ends a *life*: the scene (compiled once,
+    the costly part of an episode's set-up) is reset and a new life starts, until the episode's
+    tick budget is spent or its command stream is done; one :class:`Episode` per life."""
     from strider_plan.planning.ompl_body import seed_ompl
 
-    t_wall = time.perf_counter()
     seed_ompl(spec.seed)
-    rng = np.random.default_rng(spec.seed)
     scen = Scenario.model_validate(spec.scenario)
     k = curriculum.reset_noise
     n = RESET_NOISE
     sim_cfg = replace(SimConfig(), reset_noise=ResetNoise(n.joint_pos * k, n.joint_vel * k, n.base_xy * k, n.base_yaw * k, n.base_lin_vel * k))
     env = MujocoEnv(scen, cfg, sim_cfg)
+    budget = round(curriculum.episode_time / env.policy_dt)
+    lives: list[Episode] = []
+    while budget > 0:
+        ep = _life(env, scen, spec, len(lives), budget, cfg, role, experts, student, log_std, expert_prob, dagger, curriculum, rewards, explore)
+        lives.append(ep)
+        budget -= max(ep.stats.ticks, 1)
+        if not ep.terminal:  # done, cut by the budget, or failed: no new life
+            break
+    return lives
+
+
+def _life(
+    env: MujocoEnv,
+    scen: Scenario,
+    spec: EpisodeSpec,
+    life: int,
+    n_ticks: int,
+    cfg: RobotConfig,
+    role: Role,
+    experts: dict,
+    student: NetworkPolicy,
+    log_std: np.ndarray,
+    expert_prob: float,
+    dagger: DAggerConfig,
+    curriculum: CurriculumConfig,
+    rewards: RewardFunction,
+    explore: bool,
+) -> Episode:
+    t_wall = time.perf_counter()
+    seed = spec.seed + 7919 * life
+    rng = np.random.default_rng(seed)
     for pol in experts.values():
         pol.reset()
         b = pol.bound
         env.set_gains(b.kp[b.idx], b.kd[b.idx], b.joints)
-    state = env.reset(seed=spec.seed)
+    state = env.reset(seed=seed)
     source = GeneratorSource(scen, cfg, env.policy_dt, posture=False, kinematic=False)
     ctl = Controller(student, env.hm, env.config.height_scan_n, env.config.height_scan_spacing)
     ctl.reset(state.t)
     sb = student.bound
-    n_ticks = int(round(curriculum.episode_time / env.policy_dt))
     offsets = _smooth_offsets(rng, n_ticks, env.policy_dt, curriculum.hand_offset) if spec.kind == "upper" else None
     push_tick = int(rng.integers(n_ticks // 4, n_ticks)) if rng.random() < curriculum.push_prob else -1
     std = np.exp(log_std)
@@ -136,7 +166,7 @@ def run_episode(
         # 1. command
         try:
             cmd = source.frame(state)
-        except Exception as e:  # noqa: BLE001 - a generator or planner error ends the episode, recorded with its reason
+        except Exception as e:
             failed = f"command source: {type(e).__name__}: {e}"
             break
         if offsets is not None and cmd.hand_pos is not None:

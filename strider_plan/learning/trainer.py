@@ -30,12 +30,12 @@ import yaml
 from strider_plan.robots import RobotConfig, load_robot_config
 from strider_plan.sim.card import ModelCard, bind_card
 
-from .cards import training_card, residual_map
+from .cards import residual_map, training_card
 from .config import TrainConfig, TrainConfigError, load_train_config
 from .curriculum import draw_episode
 from .ld_ppo import ld_loss, variant_weights
 from .networks import Critic, MLPActor, StudentActor, TeacherAutoencoder
-from .ppo import PPOBatch, adapt_lr, gae, gaussian_log_prob, ppo_loss
+from .ppo import PPOBatch, adapt_lr, gae, gaussian_kl, gaussian_log_prob, ppo_loss
 from .workers import Result, Task, make_pool
 
 __all__ = ["Trainer", "build_actor", "role_card", "CHECKPOINT"]
@@ -104,8 +104,8 @@ class Trainer:
         self.critic = Critic(self.n_crit, tc.network)
         self._modules = [m for m in (self.actor, self.critic, self.teacher) if m is not None]
         params = [p for m in self._modules for p in m.parameters()]
-        self.lr = tc.ld.bc_lr if self.w.alpha >= 1.0 else tc.ppo.lr
-        self.opt = torch.optim.Adam(params, lr=self.lr)
+        self.lr = tc.ppo.lr  # the PPO term's rate, adapted by the KL rule
+        self.opt = torch.optim.Adam(params, lr=tc.ld.bc_lr)
         self.rng = np.random.default_rng(tc.seed)
         self.buffer = Buffer(tc.dagger.buffer, self.n_obs, self.n_act)
         self.iteration, self.samples, self.wall = 0, 0, 0.0
@@ -114,7 +114,7 @@ class Trainer:
     # ------------------------------------------------------------------ run folder
 
     @classmethod
-    def create(cls, config_path: Path | None, out: Path, backend: str, resume: bool, iterations: int | None = None) -> "Trainer":
+    def create(cls, config_path: Path | None, out: Path, backend: str, resume: bool, iterations: int | None = None) -> Trainer:
         """A new run from ``config_path`` in ``out``, or (``resume``) the run already in ``out``;
         ``iterations`` extends a resumed run (everything else comes from its saved config)."""
         out = Path(out)
@@ -234,7 +234,7 @@ class Trainer:
         n_ld = min(tc.ld.bc_steps, max(1, tc.ld.bc_epochs * self.buffer.size // tc.ppo.minibatch))
         logs: dict[str, list[float]] = {}
         order = np.zeros(0, int)
-        for step in range(max(n_ppo, n_ld)):
+        for _ in range(max(n_ppo, n_ld)):
             obs_b, label_b = self.buffer.sample(self.rng, tc.ppo.minibatch)
             loss_ld, parts = ld_loss(self.actor, self.teacher, obs_b, label_b, w, tc.ld, warmup)
             loss = w.alpha * loss_ld if ppo is not None else loss_ld
@@ -245,7 +245,9 @@ class Trainer:
                 b = PPOBatch(*(x[i] for x in (ppo.obs, ppo.critic, ppo.action, ppo.old_logp, ppo.old_mu, ppo.old_value, ppo.advantage, ppo.ret)))
                 mu = self.actor(b.obs)[0]
                 loss_ppo, pparts = ppo_loss(mu, self.actor.log_std, self.critic(b.critic), b, tc.ppo)
-                loss = loss + (1 - w.alpha) * loss_ppo
+                # the optimiser runs at the distillation rate; the PPO term is weighted so that it moves at
+                # its own, KL-adapted rate (the KL rule must not stall the distillation)
+                loss = loss + (1 - w.alpha) * (self.lr / tc.ld.bc_lr) * loss_ppo
                 parts.update(pparts)
             self.opt.zero_grad()
             if not torch.isfinite(loss):
@@ -256,9 +258,10 @@ class Trainer:
                 torch.nn.utils.clip_grad_norm_(module.parameters(), tc.ppo.max_grad_norm)
             self.opt.step()
             if ppo is not None:
-                self.lr = adapt_lr(self.lr, parts["kl"], tc.ppo)
-                for g in self.opt.param_groups:
-                    g["lr"] = self.lr
+                with torch.no_grad():  # the KL of this step on its PPO minibatch
+                    kl = float(gaussian_kl(mu.detach(), self.actor.log_std, self.actor(b.obs)[0], self.actor.log_std).mean())
+                parts["kl"] = kl
+                self.lr = adapt_lr(self.lr, kl, tc.ppo)
             for k, v in parts.items():
                 logs.setdefault(k, []).append(v)
         out = {f"loss/{k}": float(np.mean(v)) for k, v in logs.items()}
@@ -283,9 +286,9 @@ class Trainer:
 
     @staticmethod
     def episode_stats(results: list[Result], prefix: str) -> dict[str, float]:
-        eps = [r.episode for r in results if r.episode is not None]
+        eps = [e for r in results for e in r.episodes]
         errs = [r.error.splitlines()[0] for r in results if r.error]
-        row: dict[str, float] = {f"{prefix}/episodes": float(len(results)), f"{prefix}/failed": float(len(errs))}
+        row: dict[str, float] = {f"{prefix}/episodes": float(len(results)), f"{prefix}/lives": float(len(eps)), f"{prefix}/failed": float(len(errs))}
         if eps:
             row[f"{prefix}/falls"] = float(np.mean([e.stats.fell for e in eps]))
             row[f"{prefix}/reward_per_tick"] = float(np.mean([e.stats.reward / max(e.stats.ticks, 1) for e in eps]))
@@ -310,7 +313,7 @@ class Trainer:
                 t0 = time.perf_counter()
                 level, p_exp = self.schedule()  # 1
                 results = self.collect(pool, level, p_exp, tc.workers * tc.episodes_per_worker, explore=True)  # 2
-                eps = [r.episode for r in results if r.episode is not None and len(r.episode.reward) > 0]
+                eps = [e for r in results for e in r.episodes if len(e.reward) > 0]
                 row: dict = {"iteration": self.iteration, "level": level, "expert_prob": p_exp, **self.episode_stats(results, "rollout")}
                 row["errors"] = [r.error.splitlines()[0] for r in results if r.error]
                 if eps:

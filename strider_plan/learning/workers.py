@@ -3,8 +3,8 @@
 ``local``: a pool of persistent processes on this machine (forkserver, the heavy modules preloaded),
 one per ``TrainConfig.workers``. ``ray``: the same workers as Ray actors (the ``ray`` extra), for a
 cluster; on one machine ``ray.init()`` starts a local one. Both take a list of episode specs and
-the actor's weights and return one :class:`Result` per spec, in order: an :class:`Episode`, or the
-failure (exception type and message) of an episode that raised — recorded, never hiding the
+the actor's weights and return one :class:`Result` per spec, in order: its episodes (one per life), and
+the failure (exception type and message) of an episode that raised — recorded, never hiding the
 others.
 """
 
@@ -38,7 +38,7 @@ class Task:
 @dataclass
 class Result:
     spec: EpisodeSpec
-    episode: Episode | None
+    episodes: list[Episode]  # one per life (a fall starts a new life in the same scene)
     error: str | None
 
 
@@ -73,10 +73,10 @@ class _Worker:
         try:
             self.actor.load_state_dict({k: self._torch.as_tensor(v) for k, v in task.weights.items()})
             log_std = task.weights["log_std"]
-            ep = run_episode(task.spec, self.cfg, self.tc.role, self.experts, self.policy, log_std, task.expert_prob, self.tc.dagger, self.tc.curriculum, self.rewards, task.explore)
-            return Result(task.spec, ep, ep.stats.failed)
-        except Exception as e:  # noqa: BLE001 - one failing episode is recorded, the others go on
-            return Result(task.spec, None, f"{type(e).__name__}: {e}\n{traceback.format_exc(limit=4)}")
+            lives = run_episode(task.spec, self.cfg, self.tc.role, self.experts, self.policy, log_std, task.expert_prob, self.tc.dagger, self.tc.curriculum, self.rewards, task.explore)
+            return Result(task.spec, lives, next((e.stats.failed for e in lives if e.stats.failed), None))
+        except Exception as e:
+            return Result(task.spec, [], f"{type(e).__name__}: {e}\n{traceback.format_exc(limit=4)}")
 
 
 _WORKER: _Worker | None = None

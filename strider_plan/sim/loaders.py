@@ -99,7 +99,10 @@ class OnnxPolicy:
             raise CardError(f"{weights}: recurrent ONNX policies are not supported (export a TorchScript module)")
         self.bound = bound
         try:
-            self.session = ort.InferenceSession(str(weights), providers=["CPUExecutionProvider"])
+            opts = ort.SessionOptions()
+            opts.intra_op_num_threads = 1  # one policy step is a small graph: a thread pool costs more than it saves
+            opts.inter_op_num_threads = 1
+            self.session = ort.InferenceSession(str(weights), sess_options=opts, providers=["CPUExecutionProvider"])
         except Exception as e:  # onnxruntime raises its own types for a bad file
             raise CardError(f"{weights}: not a loadable ONNX model ({e})") from None
         inputs = self.session.get_inputs()
