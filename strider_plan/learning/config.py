@@ -80,6 +80,7 @@ class DAggerConfig(_Strict):
     expert_prob: tuple[float, float] = Field((0.8, 0.0), description="probability that the expert acts in a segment, at the first and the decay_iterations-th iteration (linear)")
     decay_iterations: int = Field(20, ge=1, description="iterations over which expert_prob goes from its first to its last value")
     segment: tuple[float, float] = Field((0.4, 1.6), description="length range (s) of the segments in which one controller (expert or student) acts")
+    drop_before_fall: float = Field(0.3, ge=0, description="labels of the last this-many seconds before a fall are not kept (states the expert cannot recover from)")
     action_noise: float = Field(0.0, ge=0, description="std (action units) of noise added to the expert's executed action (DART)")
 
 

@@ -2,7 +2,8 @@
 
 1. **schedule**: the curriculum level and the expert's mixing probability of this iteration;
 2. **collect**: the workers run the iteration's episodes (the experts label every tick);
-3. **aggregate**: the labelled samples join the bounded DAgger buffer; the normalisers update;
+3. **aggregate**: the labelled samples join the bounded DAgger buffer (except those of the last
+   ``drop_before_fall`` seconds before a fall, where the expert cannot recover); the normalisers update;
 4. **advantages**: the critic's values and GAE over each episode;
 5. **update**: LD-PPO steps — a distillation minibatch from the buffer and a PPO minibatch of the
    ticks the student acted on, ``(1 − α) L_PPO + α L_LD``; the KL rule adapts the learning rate;
@@ -29,6 +30,7 @@ import yaml
 
 from strider_plan.robots import RobotConfig, load_robot_config
 from strider_plan.sim.card import ModelCard, bind_card
+from strider_plan.sim.config import SimConfig
 
 from .cards import residual_map, training_card
 from .config import TrainConfig, TrainConfigError, load_train_config
@@ -41,6 +43,8 @@ from .workers import Result, Task, make_pool
 __all__ = ["Trainer", "build_actor", "role_card", "CHECKPOINT"]
 
 CHECKPOINT = "checkpoint.pt"
+#: The policy step of every training episode (the simulator's defaults: 5 ms x 4).
+POLICY_DT = SimConfig().policy_dt
 
 
 def role_card(tc: TrainConfig) -> ModelCard:
@@ -195,14 +199,16 @@ class Trainer:
         return pool.run(tasks)
 
     def aggregate(self, eps: list) -> None:
-        obs = np.concatenate([e.obs for e in eps])
-        label = np.concatenate([e.label for e in eps])
+        cut = round(self.tc.dagger.drop_before_fall / POLICY_DT)
+        keep = [len(e.reward) - cut if e.terminal else len(e.reward) for e in eps]
+        obs = np.concatenate([e.obs[: max(k, 0)] for e, k in zip(eps, keep, strict=True)])
+        label = np.concatenate([e.label[: max(k, 0)] for e, k in zip(eps, keep, strict=True)])
         data = self.out / "data"
         data.mkdir(parents=True, exist_ok=True)
         np.savez(data / f"iter_{self.iteration:05d}.npz", obs=obs, label=label)
         self.buffer.add(obs, label)
         with torch.no_grad():
-            t = torch.from_numpy(obs)
+            t = torch.from_numpy(np.concatenate([e.obs for e in eps]))
             self.actor.norm.update(t)
             if self.teacher is not None:
                 self.teacher.norm.update(t)
@@ -292,7 +298,7 @@ class Trainer:
         if eps:
             row[f"{prefix}/falls"] = float(np.mean([e.stats.fell for e in eps]))
             row[f"{prefix}/reward_per_tick"] = float(np.mean([e.stats.reward / max(e.stats.ticks, 1) for e in eps]))
-            row[f"{prefix}/episode_s"] = float(np.mean([e.stats.ticks for e in eps]) * 0.02)
+            row[f"{prefix}/episode_s"] = float(np.mean([e.stats.ticks for e in eps]) * POLICY_DT)
             td = [x for e in eps for x in e.stats.touchdown_errors]
             if td:
                 row[f"{prefix}/e3d_mm"] = 1e3 * float(np.mean(td))
