@@ -18,14 +18,14 @@ LAYERS: tuple[tuple[str, tuple[str, ...]], ...] = (
     ("data", ("strider_plan.robots", "strider_plan.scenario", "strider_plan.terrain")),
     ("draw", ("strider_plan.draw",)),
     ("footholds", ("strider_plan.footholds",)),
-    ("planning", ("strider_plan.planning",)),
-    ("bench", ("strider_plan.bench",)),
+    ("planning", ("strider_plan.planning", "strider_plan.bench.plan_suite")),
     ("wbik", ("strider_plan.wbik",)),
     ("commands", ("strider_plan.commands",)),
     ("sim", ("strider_plan.sim",)),
     ("experts", ("strider_plan.experts",)),
     ("learning", ("strider_plan.learning",)),
     ("viz", ("strider_plan.viz",)),
+    ("bench", ("strider_plan.bench",)),
     ("cli", ("strider_plan", "strider_plan.cli", "strider_plan.demo")),
 )
 

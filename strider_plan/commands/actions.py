@@ -9,7 +9,6 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
-from typing import TYPE_CHECKING
 
 import numpy as np
 import pinocchio as pin
@@ -18,11 +17,9 @@ from ..frames import frame_to_world_xy, rot_z, wrap_angle
 from ..planning.plan import FootPose, FootstepPlan, StanceRelative
 from ..planning.swing import LIFT_OFF, TOUCH_DOWN, swing_height, swing_horizontal, swing_progress
 from .clips import Clip
+from .context import GeneratorContext
 from .footsteps import clamp_step, stance_relative
 from .state import BodyFrames, Event, StepRecord, SwingReference, foot_pose_of
-
-if TYPE_CHECKING:
-    from .generator import CommandGenerator
 
 __all__ = ["GAIT_START", "Action", "Stand", "Walk", "Steps", "Pose", "Emit", "ClipPlay", "rate_limit", "blend_pose", "pose_close", "other_side"]
 
@@ -56,7 +53,7 @@ class Action:
 
     kind: str
 
-    def start(self, g: CommandGenerator, fr: BodyFrames) -> None:
+    def start(self, g: GeneratorContext, fr: BodyFrames) -> None:
         pass
 
 
@@ -65,7 +62,7 @@ class Stand(Action):
     duration: float = 0.0
     _t: float = 0.0
 
-    def tick(self, g: CommandGenerator, fr: BodyFrames) -> bool:
+    def tick(self, g: GeneratorContext, fr: BodyFrames) -> bool:
         g._mode = "stand"
         self._t += g.p.dt
         return self._t >= self.duration - 1e-9
@@ -79,7 +76,7 @@ class Walk(Action):
     _settle: float = -1.0
     _timeout: float = math.inf
 
-    def start(self, g: CommandGenerator, fr: BodyFrames) -> None:
+    def start(self, g: GeneratorContext, fr: BodyFrames) -> None:
         pel = g._pelvis_pose(fr)
         dist = float(np.hypot(*(self.to[:2] - pel[:2])))
         yaw = abs(float(wrap_angle(self.to[2] - pel[2])))
@@ -87,7 +84,7 @@ class Walk(Action):
         # start (and stop) the gait in double support: φ_L = GAIT_START (left landed, right preparing)
         g._gait_t = GAIT_START * g.p.gait_period
 
-    def tick(self, g: CommandGenerator, fr: BodyFrames) -> bool:
+    def tick(self, g: GeneratorContext, fr: BodyFrames) -> bool:
         p = g.p
         g._mode = "walk"
         self._t += p.dt
@@ -135,13 +132,13 @@ class Steps(Action):
     #: Posture command per step (clamped to IK reach at the stance after the step), or None.
     postures: list[np.ndarray] | None = None
 
-    def start(self, g: CommandGenerator, fr: BodyFrames) -> None:
+    def start(self, g: GeneratorContext, fr: BodyFrames) -> None:
         assert self.plan is not None
         g.plans.append(self.plan)
         if g.p.clamp_step_postures:
             self.postures = g.plan_postures(self.plan, g._posture_target.copy())
 
-    def tick(self, g: CommandGenerator, fr: BodyFrames) -> bool:
+    def tick(self, g: GeneratorContext, fr: BodyFrames) -> bool:
         plan = self.plan
         assert plan is not None
         if self._i >= len(plan.steps):
@@ -210,7 +207,7 @@ class Pose(Action):
     _held: float = 0.0
     _t: float = 0.0
 
-    def start(self, g: CommandGenerator, fr: BodyFrames) -> None:
+    def start(self, g: GeneratorContext, fr: BodyFrames) -> None:
         if self.posture is not None:
             g._posture_target = self.posture.copy()
         if self.hands is not None:
@@ -221,7 +218,7 @@ class Pose(Action):
         g._ref_joints = None if self.joints is None else np.asarray(self.joints, dtype=float).copy()
         g._ref_pelvis_R = None if self.pelvis_R is None else np.asarray(self.pelvis_R, dtype=float).copy()
 
-    def tick(self, g: CommandGenerator, fr: BodyFrames) -> bool:
+    def tick(self, g: GeneratorContext, fr: BodyFrames) -> bool:
         g._mode = "stand"
         self._t += g.p.dt
         if not g._targets_reached():
@@ -237,7 +234,7 @@ class Pose(Action):
 class Emit(Action):
     event: Event | None = None
 
-    def tick(self, g: CommandGenerator, fr: BodyFrames) -> bool:
+    def tick(self, g: GeneratorContext, fr: BodyFrames) -> bool:
         g._mode = "stand"
         assert self.event is not None
         g._events.append(self.event)
@@ -254,10 +251,10 @@ class ClipPlay(Action):
     duration: float = 0.0
     _t: float = 0.0
 
-    def start(self, g: CommandGenerator, fr: BodyFrames) -> None:
+    def start(self, g: GeneratorContext, fr: BodyFrames) -> None:
         g._clip, g._clip_t = self.clip, 0.0
 
-    def tick(self, g: CommandGenerator, fr: BodyFrames) -> bool:
+    def tick(self, g: GeneratorContext, fr: BodyFrames) -> bool:
         g._mode = "stand"
         self._t += g.p.dt
         if self._t >= self.duration - 1e-9:

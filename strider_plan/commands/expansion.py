@@ -8,7 +8,6 @@ through the grasp of the reach before and the IK; ``clip`` into a clip play and 
 from __future__ import annotations
 
 import math
-from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -17,17 +16,15 @@ from ..planning.plan import FootPose, FootstepPlan, Stance
 from ..planning.planner import Waypoint
 from ..scenario import CarryTask, ClipTask, FootstepsTask, PlaceTask, ReachTask, StandTask, WalkTask
 from .actions import Action, ClipPlay, Emit, Pose, Stand, Steps, Walk
+from .context import GeneratorContext
 from .footsteps import checked_plan, transfer_steps
 from .params import GeneratorError
 from .state import BodyFrames, Event
 
-if TYPE_CHECKING:
-    from .generator import CommandGenerator
-
 __all__ = ["expand_task", "stance_transfer"]
 
 
-def stance_transfer(gen: CommandGenerator, start: Stance, goal: Stance) -> tuple[FootstepPlan | None, str]:
+def stance_transfer(gen: GeneratorContext, start: Stance, goal: Stance) -> tuple[FootstepPlan | None, str]:
     """Steps from ``start`` to the stance ``goal``: the direct transfer (:func:`transfer_steps`)
     when the planner's checker accepts each of its steps, else the planner's own plan through
     the goal footholds as waypoints (last-moved foot last). (None, why) when neither works."""
@@ -48,7 +45,7 @@ def stance_transfer(gen: CommandGenerator, start: Stance, goal: Stance) -> tuple
     return plan, ""
 
 
-def _plan_through(gen: CommandGenerator, start: Stance, waypoints: list) -> tuple[FootstepPlan | None, str]:
+def _plan_through(gen: GeneratorContext, start: Stance, waypoints: list) -> tuple[FootstepPlan | None, str]:
     """The footstep planner's plan from ``start`` through ``waypoints`` (in order), or (None, why)."""
     plan = gen.footstep_planner().plan(start, waypoints=waypoints)
     if plan.status != "solved":
@@ -56,7 +53,7 @@ def _plan_through(gen: CommandGenerator, start: Stance, waypoints: list) -> tupl
     return plan, ""
 
 
-def expand_task(gen: CommandGenerator, i: int, fr: BodyFrames) -> list[Action]:
+def expand_task(gen: GeneratorContext, i: int, fr: BodyFrames) -> list[Action]:
     task = gen.scen.tasks[i]
     p = gen.p
     gen._task_clip = None
@@ -109,7 +106,7 @@ def expand_task(gen: CommandGenerator, i: int, fr: BodyFrames) -> list[Action]:
     raise GeneratorError(f"{gen.scen.name}: tasks.{i}: unknown task type {task.type!r}")
 
 
-def _expand_reach(gen: CommandGenerator, i: int, task: ReachTask, fr: BodyFrames) -> list[Action]:
+def _expand_reach(gen: GeneratorContext, i: int, task: ReachTask, fr: BodyFrames) -> list[Action]:
     from ..wbik.reach import select_stance
     from ..wbik.solver import Posture
 
@@ -141,7 +138,7 @@ def _expand_reach(gen: CommandGenerator, i: int, task: ReachTask, fr: BodyFrames
     return acts
 
 
-def _expand_carry(gen: CommandGenerator, i: int, task: CarryTask, fr: BodyFrames) -> list[Action]:
+def _expand_carry(gen: GeneratorContext, i: int, task: CarryTask, fr: BodyFrames) -> list[Action]:
     g = getattr(gen, "_grasp", None)
     if g is None or g.object != task.object:
         gen.reports[i].ok = False
@@ -173,7 +170,7 @@ def _expand_carry(gen: CommandGenerator, i: int, task: CarryTask, fr: BodyFrames
     return [Emit("attach", ev), Pose("lift", None, lifted, 0.0, None, carry=True), Pose("carry", gen._nominal_posture.copy(), hands, gen.p.carry_hold, None, carry=True)]
 
 
-def _carry_height(gen: CommandGenerator, name: str, g, fr: BodyFrames) -> float:
+def _carry_height(gen: GeneratorContext, name: str, g, fr: BodyFrames) -> float:
     """Torso-frame z of the grasp frame at which ``name``'s bottom clears the highest terrain
     under its footprint by ``carry_clearance`` with the robot standing at its nominal posture
     on its lower foot."""
@@ -190,7 +187,7 @@ def _carry_height(gen: CommandGenerator, name: str, g, fr: BodyFrames) -> float:
     return top + gen.p.carry_clearance + 0.5 * size[2] - (sole + gen._trunk_z0)
 
 
-def _expand_place(gen: CommandGenerator, i: int, task: PlaceTask, fr: BodyFrames) -> list[Action]:
+def _expand_place(gen: GeneratorContext, i: int, task: PlaceTask, fr: BodyFrames) -> list[Action]:
     from dataclasses import replace
 
     from ..wbik.solver import HandTarget, IKTargets, Posture, support_centroid, torso_hand_targets

@@ -44,7 +44,8 @@ generator places. Nothing else may place a foot.
 
 Modules: ``params`` (GeneratorParams, GeneratorError, TaskReport), ``footsteps`` (the planner
 entry, clamps, checked plans, stance transfers), ``expansion`` (a task → actions), ``actions``
-(stand, walk, steps, pose, emit, clip), this one (the generator's state and its tick).
+(stand, walk, steps, pose, emit, clip), ``context`` (what those two may read and set on the
+generator), this one (the generator's state and its tick).
 """
 
 from __future__ import annotations
