@@ -27,7 +27,7 @@ from typing import Any, Callable
 import numpy as np
 
 from ..jobs import JobResult, PoolConfig, run_jobs
-from .plan_suite import SUITES, Problem, generate_suite
+from .plan_suite import SUITES, Problem, generate_suite, start_stance
 
 DEFAULT_PLANNERS = ("rrtconnect", "rrtstar", "bitstar", "astar")
 #: The baseline that time and step ratios are taken against.
@@ -46,9 +46,11 @@ def run_problem(problem: Problem, planners: tuple[str, ...], trials: int, time_l
     t0 = time.perf_counter()
     planner = FootstepPlanner.from_scenario(scen, PlannerParams(time_limit=time_limit, clock="cpu"))
     prep = planner.terrain.build_time_s
+    start = start_stance(planner, problem)
     out: dict[str, Any] = {
         "name": problem.name,
         "category": problem.category,
+        "twin_of": problem.twin_of,
         "solvable": problem.solvable,
         "length_m": problem.length,
         "prep_ms": prep * 1e3,
@@ -60,7 +62,7 @@ def run_problem(problem: Problem, planners: tuple[str, ...], trials: int, time_l
         plans = []
         for _ in range(trials):
             c0 = time.process_time()
-            p = planner.plan(scen.start, problem.goal, planner=name)
+            p = planner.plan(start, problem.goal, planner=name)
             cpu = time.process_time() - c0
             plans.append(p)
             problems = verify_plan(p, planner.checker)

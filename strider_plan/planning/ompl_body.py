@@ -83,9 +83,11 @@ def plan_body_path(
     params: BodyPlanParams = BodyPlanParams(),
     clock: Callable[[], float] = time.perf_counter,
     region: np.ndarray | None = None,
+    clear: np.ndarray | None = None,
 ) -> tuple[BodyPath | None, str]:
     """A valid SE(2) pelvis path from `start` to `goal` (x, y, yaw), or (None, why). With
-    `region` (a block mask, `TerrainModel.region`) the pelvis also stays over it."""
+    `region` (a block mask, `TerrainModel.region`) the pelvis also stays over it; with `clear`
+    (`TerrainModel.body_clear`) it keeps its clearance from obstacles."""
     from ompl import base as ob
     from ompl import geometric as og
 
@@ -93,10 +95,10 @@ def plan_body_path(
     if planner not in PLANNERS:
         raise ValueError(f"unknown OMPL planner {planner!r}; choose from {sorted(PLANNERS)}")
     cls_name, anytime = PLANNERS[planner]
-    body_ok = tm.body_checker(region)
+    body_ok = tm.body_checker(region, clear)
     for name, pose in (("start", start), ("goal", goal)):
         if not body_ok(*pose):
-            return None, f"body {name} pose {tuple(round(v, 3) for v in pose)} has no steppable footholds near both feet"
+            return None, f"body {name} pose {tuple(round(v, 3) for v in pose)} has no steppable footholds near both feet or lies too close to an obstacle"
     space = ob.SE2StateSpace()
     bounds = ob.RealVectorBounds(2)
     x0, y0 = tm.origin

@@ -17,7 +17,7 @@ reachability relaxation (`TerrainModel.connected`).
 from __future__ import annotations
 
 import time
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, replace
 from typing import Callable, Literal, Sequence
 
 import numpy as np
@@ -74,6 +74,16 @@ class PlannerParams:
     #: Share of the time left that the guided step search may use before the unguided lattice
     #: search takes over (OMPL planners only).
     guided_share: float = 0.5
+    #: Heading error (rad) between the stance and the way the cost-to-go walks from it beyond
+    #: which the plan first turns the feet on the spot (`FootstepPlanner._turn_round`; None: never),
+    #: when the goal is farther than `turn_round_distance` (m).
+    turn_round: float | None = 1.2
+    turn_round_distance: float = 1.0
+    #: Anytime: after the first solution, a lattice search of weight `improve_weight` may run for
+    #: this many times the first solution's time (never past `time_limit`; 0: off), and its plan
+    #: replaces the first where it has fewer steps.
+    improve: float = 0.0
+    improve_weight: float = 2.0
 
     def __post_init__(self) -> None:
         if self.planner not in PLANNER_NAMES:
@@ -176,20 +186,25 @@ class FootstepPlanner:
         if goal_stance is not None:
             segments.append((GoalSpec({"left": goal_stance.left, "right": goal_stance.right}), tuple(float(v) for v in goal)))  # type: ignore[arg-type]
         steps: list[Step] = []
+        feet_z = {sd: stance.foot(sd).z for sd in ("left", "right")}
         messages: list[str] = []
         sides: tuple[Side, ...] = (first_side,) if first_side else ("left", "right")
         for k, (spec, body_goal) in enumerate(segments):
             why = self._certify(stance, spec)
             if why:
                 return FootstepPlan(self._start_of(start, stance, steps), steps, "no_plan", time.perf_counter() - t0, p.planner, rej, f"segment {k}: {why}")
+            turn, stance, sides = self._turn_round(stance, spec, sides, rej)
             res, msg = self._segment(stance, spec, body_goal, sides, p, deadline, rej, clock)
+            if turn:
+                msg = f"{len(turn)} steps turning on the spot first; {msg}"
             messages.append(msg)
-            if res.status != "solved":
+            if res.status == "no_plan":
                 return FootstepPlan(self._start_of(start, stance, steps), steps, res.status, time.perf_counter() - t0, p.planner, rej, f"segment {k}: {res.message}; {msg}")
-            feet_z = {sd: stance.foot(sd).z for sd in ("left", "right")}
-            for side, placed, st, h in res.nodes:
+            for side, placed, st, h in turn + res.nodes:
                 steps.append(self._step(side, placed, st, h, float(placed[2]) - feet_z[side]))
                 feet_z[side] = float(placed[2])
+            if res.status != "solved":  # timeout: the best plan so far (its steps are valid, the goal is not reached)
+                return FootstepPlan(self._start_of(start, stance, steps), steps, res.status, time.perf_counter() - t0, p.planner, rej, f"segment {k}: {res.message}; {msg}")
             stance = res.final or stance
             last = res.nodes[-1][0] if res.nodes else None
             sides = (("right",) if last == "left" else ("left",)) if last else sides
@@ -224,24 +239,95 @@ class FootstepPlanner:
                 return f"no steppable route reaches the {side} goal foothold ({f.x:.2f}, {f.y:.2f}): a gap or unsteppable region wider than a step separates it from the start"
             if not self.terrain.connected(starts, (f.x, f.y, f.z), with_c3=True):
                 return f"every route to the {side} goal foothold ({f.x:.2f}, {f.y:.2f}) needs a height change above z_max = {self.checker.filter.params.z_max} m (C3)"
+        field = self.terrain.goal_field([(f.x, f.y, f.z) for _, f in feet])
+        walk, _ = field.lookup(np.array([p[0] for p in starts]), np.array([p[1] for p in starts]))
+        if not np.isfinite(walk).any():  # the cost-to-go grid sees no way round: is there none at all?
+            for side, f in feet:
+                if self.terrain.walled_off(starts, (f.x, f.y)):
+                    return f"walls higher than any swing enclose the {side} goal foothold ({f.x:.2f}, {f.y:.2f}) or the start"
         return ""
+
+    def _turn_round(self, stance: Stance, spec: GoalSpec, sides: tuple[Side, ...], rej: dict[str, int]) -> tuple[list, Stance, tuple[Side, ...]]:
+        """Steps that turn the feet on the spot toward the way the cost-to-go walks from here,
+        when that way is more than `PlannerParams.turn_round` off the stance's heading and the
+        goal is farther than a step or two; (steps, stance after them, sides that may swing next).
+        Each step passes `StepChecker.check` against its stance foot; at the first that does not,
+        the turn stops there (the search turns the rest, as it always could). A lattice search
+        sees no progress while it turns round (eight steps for a half turn), so out of a dead end
+        it flooded hundreds of nodes."""
+        p, m = self.params, self.model
+        body = _body_of(stance)
+        ref = next(iter(spec.feet.values()))
+        if p.turn_round is None or np.hypot(ref.x - body[0], ref.y - body[1]) < p.turn_round_distance:
+            return [], stance, sides
+        field = self.terrain.goal_field([(f.x, f.y, f.z) for f in spec.feet.values()])
+        _, way = field.lookup(np.array([body[0]]), np.array([body[1]]))
+        if not np.isfinite(way[0]) or abs(float(relative_yaw(way[0], body[2]))) <= p.turn_round:
+            return [], stance, sides
+        err = float(relative_yaw(way[0], body[2]))
+        turn = np.sign(err)
+        feet = {"left": stance.left, "right": stance.right}
+        first: Side = "left" if turn > 0 else "right"  # the foot on the turning side opens the turn
+        side: Side = first if first in sides else sides[0]
+        steps: list = []
+        yaw, w2 = body[2], 0.5 * m.nominal_width
+        while abs(err) > p.search.turn_tolerance and len(steps) < 2 * int(np.ceil(np.pi / m.max_yaw)) + 2:
+            other = "right" if side == "left" else "left"
+            st, sw = feet[other], feet[side]
+            new_yaw = st.yaw + float(np.clip(relative_yaw(way[0], st.yaw), -0.9 * m.max_yaw, 0.9 * m.max_yaw))
+            sgn = side_sign(side)
+            tx, ty = body[0] - sgn * w2 * np.sin(new_yaw), body[1] + sgn * w2 * np.cos(new_yaw)
+            sp, fp = np.array([st.x, st.y, st.z, st.yaw]), np.array([sw.x, sw.y, sw.z, sw.yaw])
+            chk = self.checker.check(sp, fp, sgn, np.array([tx]), np.array([ty]), np.array([new_yaw]))
+            if not chk.accepted[0]:
+                break
+            placed = np.array([tx, ty, float(chk.z[0]), new_yaw])
+            steps.append((side, placed, sp, float(chk.swing_height[0])))
+            feet[side] = FootPose(float(tx), float(ty), float(chk.z[0]), float(new_yaw))
+            yaw = _body_of(Stance(feet["left"], feet["right"]))[2]
+            err = float(relative_yaw(way[0], yaw))
+            side = other
+        if not steps:
+            return [], stance, sides
+        return steps, Stance(feet["left"], feet["right"]), (side,)
 
     def _segment(
         self, stance: Stance, spec: GoalSpec, body_goal: Pose2, sides: tuple[Side, ...], p: PlannerParams, deadline: float, rej: dict[str, int], clock: Callable[[], float]
     ) -> tuple[SearchResult, str]:
+        """The first solution, then (anytime) a lattice search with a lighter weight in the time
+        `PlannerParams.improve` grants, kept where it needs fewer steps."""
+        t0 = clock()
+        res, msg = self._first(stance, spec, body_goal, sides, p, deadline, rej, clock)
+        if res.status != "solved" or not p.improve or not res.nodes:
+            return res, msg
+        now = clock()
+        until = min(deadline, now + p.improve * (now - t0))
+        sp = replace(p.search, astar_weight=p.improve_weight)
+        field = self.terrain.goal_field([(f.x, f.y, f.z) for f in spec.feet.values()])
+        better = footstep_search(self.checker, stance, spec, astar_heuristic(spec, self.model, sp, height=self.hm.lookup, field=field), sp, until, sides, rejections={}, clock=clock)
+        if better.status == "solved" and len(better.nodes) < len(res.nodes):
+            return better, f"{msg}; improved by a lattice search of weight {p.improve_weight:g} ({len(res.nodes)} -> {len(better.nodes)} steps, {better.expansions} expansions)"
+        return res, msg
+
+    def _first(
+        self, stance: Stance, spec: GoalSpec, body_goal: Pose2, sides: tuple[Side, ...], p: PlannerParams, deadline: float, rej: dict[str, int], clock: Callable[[], float]
+    ) -> tuple[SearchResult, str]:
         sp = p.search
-        lattice_h = astar_heuristic(spec, self.model, sp, height=self.hm.lookup)
+        field = self.terrain.goal_field([(f.x, f.y, f.z) for f in spec.feet.values()])
+        lattice_h = astar_heuristic(spec, self.model, sp, height=self.hm.lookup, field=field)
         if p.planner == "astar":
             res = footstep_search(self.checker, stance, spec, lattice_h, sp, deadline, sides, rejections=rej, clock=clock)
             return res, f"A* footstep lattice ({res.expansions} expansions)"
         body_start = _body_of(stance)
         region = self.terrain.region([(f.x, f.y, f.z) for f in (stance.left, stance.right)])
-        path, msg = plan_body_path(self.terrain, body_start, body_goal, p.planner, replace(p.body, time_budget=min(p.body.time_budget, max(0.0, deadline - clock()))), clock, region)
+        path, msg = plan_body_path(
+            self.terrain, body_start, body_goal, p.planner, replace(p.body, time_budget=min(p.body.time_budget, max(0.0, deadline - clock()))), clock, region, self.terrain.body_clear(field)
+        )
         if path is not None:
             self.body_paths.append(path)
             now = clock()
             guided_deadline = now + p.guided_share * max(0.0, deadline - now)
-            res = footstep_search(self.checker, stance, spec, guided_heuristic(path, spec, self.model, sp), sp, guided_deadline, sides, corridor=True, rejections=rej, clock=clock)
+            res = footstep_search(self.checker, stance, spec, guided_heuristic(path, spec, self.model, sp, field), sp, guided_deadline, sides, corridor=True, rejections=rej, clock=clock)
             if res.status == "solved":
                 return res, f"{msg}; steps laid along it ({res.expansions} expansions)"
             msg = f"{msg}; steps could not be laid in its corridor ({res.message})"

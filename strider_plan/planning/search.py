@@ -31,8 +31,9 @@ from typing import Callable, Protocol
 
 import numpy as np
 
-from .plan import FootPose, Side, Stance
 from ..frames import wrap_angle
+from .cost_to_go import GoalField
+from .plan import FootPose, Side, Stance
 from .step_model import REASON_NAMES, StepChecker, nan_to_zero, side_sign
 
 
@@ -92,6 +93,18 @@ class SearchParams:
     #: 1496): the end-game plateau of the elliptical reach (landing both feet exactly on a yawed
     #: goal stance) took weight 3 over a thousand expansions.
     astar_weight: float = 5.0
+    #: A foot's walk to the goal (cost-to-go) longer than this times the straight line (plus two
+    #: grid cells) is a detour: the lattice heuristic's heading then follows the walk, not the goal yaw.
+    detour_ratio: float = 1.05
+    #: Added to the straight-line distance of a foot the cost-to-go grid cuts off from the goal
+    #: (m; the grid is a relaxation up to its cells, so such a foot is penalised, not pruned).
+    cut_off_distance: float = 10.0
+    #: Cost per metre that a foot comes closer than wall_margin (m, cell centres) to an obstacle
+    #: (a wall: `cost_to_go`), so the search ranks footholds whose swings clear it first.
+    w_wall: float = 10.0
+    wall_margin: float = 0.25
+    #: Yaw error of a foot (rad) that the heuristics' turning bound (`turn_bound`) leaves free.
+    turn_tolerance: float = 0.3
     #: Greedy weight of the guided search's path-progress heuristic.
     guided_weight: float = 3.0
     #: Penalty per metre of a foot's deviation from its lane beside the body path (guided only).
@@ -151,12 +164,17 @@ class Heuristic(Protocol):
 
 @dataclass
 class SearchResult:
+    """A search's outcome: the steps to the goal (solved), or on `timeout` the steps to the node
+    the heuristic put nearest the goal (the best plan so far, possibly none)."""
+
     status: str  # solved / no_plan / timeout
     nodes: list[tuple[str, np.ndarray, np.ndarray, float]]  # (side, placed pose, stance pose, swing h)
     rejections: dict[str, int]
     expansions: int
     message: str = ""
     final: Stance | None = None
+    #: Path cost g of the last node (the search's own cost, comparable between searches of one goal).
+    cost: float = 0.0
 
 
 @dataclass
@@ -257,9 +275,12 @@ def footstep_search(
     if at_goal(nodes[0]):
         return SearchResult("solved", [], rej, 0, final=start)
     expansions = 0
+    best_h, best_i = np.inf, 0  # the node nearest the goal by the heuristic: the timeout's partial plan
     while open_:
         if clock() > deadline or expansions >= params.max_expansions:
-            return SearchResult("timeout", [], rej, expansions, f"search stopped after {expansions} expansions")
+            part = _reconstruct(nodes, best_i, rej, expansions)
+            part.status, part.message = "timeout", f"search stopped after {expansions} expansions (best partial plan: {len(part.nodes)} steps)"
+            return part
         _, _, ni = heapq.heappop(open_)
         node = nodes[ni]
         expansions += 1
@@ -370,6 +391,8 @@ def footstep_search(
             best_g[key] = g
             nodes.append(child)
             heapq.heappush(open_, (g + float(h[k]), counter, len(nodes) - 1))
+            if h[k] < best_h:
+                best_h, best_i = float(h[k]), len(nodes) - 1
             counter += 1
     return SearchResult("no_plan", [], rej, expansions, f"search exhausted after {expansions} expansions")
 
@@ -401,7 +424,7 @@ def _reconstruct(nodes: list[_Node], i: int, rej: dict[str, int], expansions: in
         i = n.parent
     chain.reverse()
     fp = lambda a: FootPose(*(float(v) for v in a))  # noqa: E731
-    return SearchResult("solved", chain, rej, expansions, final=Stance(fp(final.left), fp(final.right)))
+    return SearchResult("solved", chain, rej, expansions, final=Stance(fp(final.left), fp(final.right)), cost=final.g)
 
 
 # ---------------------------------------------------------------------------- heuristics
@@ -413,39 +436,88 @@ def heading_cost(dyaw: np.ndarray, params: SearchParams) -> np.ndarray:
     return params.w_heading * d + params.w_heading_sq * d * d
 
 
-def astar_heuristic(goal: GoalSpec, model: object, params: SearchParams, height: Callable[[np.ndarray, np.ndarray], np.ndarray] | None = None) -> Heuristic:
+def astar_heuristic(goal: GoalSpec, model: object, params: SearchParams, height: Callable[[np.ndarray, np.ndarray], np.ndarray] | None = None, field: GoalField | None = None) -> Heuristic:
     """Remaining steps ≥ (sum of each foot's distance to its goal foothold) / (2 · max_forward):
     a walking step moves one foot at most one stride, 2 · max_forward. With `height` (the map's
     conservative lookup), also the height cost still to pay, w_height · |goal z − z| per foot:
     each step pays w_height per metre its foot rises or drops. Both are lower bounds (up to the
-    conservative map's edge minimum), inflated by `astar_weight`."""
-    bound = _steps_bound(goal, model, params, height)
+    conservative map's edge minimum), inflated by `astar_weight`.
+
+    With `field` (the goal's `cost_to_go.GoalField`) a foot's distance is its walking distance
+    round walls and out of dead ends (never less than the straight line); where that walk is a
+    detour (the goal out of sight) the feet should face the way it goes, not the goal yaw, and
+    the steps still needed to turn them that way (`turn_bound`) count; feet near a wall pay
+    `wall_cost`."""
+    bound = _steps_bound(goal, model, params, height, field)
+    blend = params.heading_blend
 
     def h(side: str, x: np.ndarray, y: np.ndarray, yaw: np.ndarray, other: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        hv = bound(side, x, y, other)
+        ci = field.cells(x, y) if field is not None else None
+        co = field.cells(np.array([other[0]]), np.array([other[1]])) if field is not None else None
+        hv = bound(side, x, y, other, ci, co)
         g = goal.feet.get(side)
         go = goal.feet.get(_other(side))
         ref = g if g is not None else go
-        turn = heading_cost(yaw - ref.yaw, params) if ref is not None else np.zeros(x.shape)
-        return hv, turn
+        if ref is None:
+            return hv, np.zeros(x.shape)
+        if field is None:
+            return hv, heading_cost(yaw - ref.yaw, params)
+        err = yaw - facing(x, y, ref, ci)
+        hv = hv + turn_bound(err, float(other[3] - facing(np.array([other[0]]), np.array([other[1]]), ref, co)[0]), model, params, params.astar_weight)
+        return hv, heading_cost(err, params) + wall_cost(field, ci, params)
+
+    def facing(x: np.ndarray, y: np.ndarray, ref: FootPose, ci: np.ndarray) -> np.ndarray:
+        """The yaw feet at (x, y) (field cells `ci`) should face: the goal's, or the walk's where it is a detour."""
+        walk, way = field.dist[ci], field.direction[ci]  # type: ignore[union-attr]
+        eucl = np.hypot(x - ref.x, y - ref.y)
+        detour = np.isfinite(walk) & np.isfinite(way) & (walk > params.detour_ratio * eucl + 2.0 * field.walk.res) & (eucl > blend)  # type: ignore[union-attr]
+        return np.where(detour, way, ref.yaw)
 
     return h
 
 
-def _steps_bound(goal: GoalSpec, model: object, params: SearchParams, height: Callable[[np.ndarray, np.ndarray], np.ndarray] | None) -> Callable[[str, np.ndarray, np.ndarray, np.ndarray], np.ndarray]:
-    """`astar_heuristic`'s h without its heading term (see there)."""
+def wall_cost(field: GoalField | None, cells: np.ndarray, params: SearchParams) -> np.ndarray:
+    """w_wall per metre that feet in the field's `cells` come closer than wall_margin to an
+    obstacle of the goal's cost-to-go field (zero without a field)."""
+    if field is None or not params.w_wall:
+        return np.zeros(np.shape(cells))
+    return params.w_wall * np.maximum(0.0, params.wall_margin - field.obstacle_distance_flat[cells])
+
+
+def turn_bound(err: np.ndarray, err_other: float, model: object, params: SearchParams, weight: float) -> np.ndarray:
+    """Steps still needed to turn both feet by their yaw errors (rad) beyond `turn_tolerance`
+    each, times w_step and `weight`: a step turns its foot at most max_yaw past the stance foot,
+    so the two errors together fall by at most 2 · max_yaw a step. Without it a search that
+    must turn round (out of a dead end) sees no progress for the eight steps of a half turn."""
+    tol = params.turn_tolerance
+    e = np.maximum(np.abs(wrap_angle(err)) - tol, 0.0) + max(abs(float(wrap_angle(err_other))) - tol, 0.0)
+    return weight * params.w_step * e / (2.0 * model.max_yaw)  # type: ignore[attr-defined]
+
+
+def _steps_bound(goal: GoalSpec, model: object, params: SearchParams, height: Callable[[np.ndarray, np.ndarray], np.ndarray] | None, field: GoalField | None = None) -> Callable[..., np.ndarray]:
+    """`astar_heuristic`'s h without its heading term (see there): bound(side, x, y, other,
+    cells of (x, y), cell of other) with the cells from `field.cells` (None without a field)."""
     stride = 2.0 * model.max_forward  # type: ignore[attr-defined]
     scale = params.astar_weight * params.w_step / stride
     scale_z = params.astar_weight * params.w_height
 
-    def bound(side: str, x: np.ndarray, y: np.ndarray, other: np.ndarray) -> np.ndarray:
+    def dist(x: np.ndarray, y: np.ndarray, g: FootPose, ci: np.ndarray | None) -> np.ndarray:
+        d = np.hypot(x - g.x, y - g.y)
+        if field is None or ci is None:
+            return d
+        walk = field.dist[ci]
+        return np.maximum(d, np.where(np.isfinite(walk), walk, d + params.cut_off_distance))
+
+    def bound(side: str, x: np.ndarray, y: np.ndarray, other: np.ndarray, ci: np.ndarray | None = None, co: np.ndarray | None = None) -> np.ndarray:
+        if field is not None and ci is None:
+            ci, co = field.cells(x, y), field.cells(np.array([other[0]]), np.array([other[1]]))
         d = np.zeros(x.shape)
         g = goal.feet.get(side)
         if g is not None:
-            d = d + np.hypot(x - g.x, y - g.y)
+            d = d + dist(x, y, g, ci)
         go = goal.feet.get(_other(side))
         if go is not None:
-            d = d + np.hypot(other[0] - go.x, other[1] - go.y)
+            d = d + dist(np.array([other[0]]), np.array([other[1]]), go, co)
         hv = scale * d
         if height is not None:
             if g is not None:
@@ -521,7 +593,7 @@ class LaneField:
         return self.progress[j, i], np.where(inside, self.dist[j, i], np.inf)
 
 
-def guided_heuristic(path: BodyPath, goal: GoalSpec, model: object, params: SearchParams) -> Heuristic:
+def guided_heuristic(path: BodyPath, goal: GoalSpec, model: object, params: SearchParams, field: GoalField | None = None) -> Heuristic:
     """Greedy progress along the body path plus penalties on a foot's deviation from its lane and
     from the path's heading there; corridor via +inf."""
     stride = 2.0 * model.max_forward  # type: ignore[attr-defined]
@@ -531,7 +603,7 @@ def guided_heuristic(path: BodyPath, goal: GoalSpec, model: object, params: Sear
     nl = np.stack([-np.sin(heading_at), np.cos(heading_at)], axis=1)  # left normal at each path point
     lanes = {side: LaneField(path.xy + sgn * w2 * nl, path.s, params.corridor_halfwidth + 0.05) for side, sgn in (("left", 1.0), ("right", -1.0))}
     length = path.length
-    astar = _steps_bound(goal, model, SearchParams(astar_weight=1.0, w_step=params.w_step), None)
+    astar = _steps_bound(goal, model, SearchParams(astar_weight=1.0, w_step=params.w_step), None, field)
 
     def remaining(side: str, x: np.ndarray, y: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         prog, dev = lanes[side].lookup(x, y)
@@ -544,7 +616,9 @@ def guided_heuristic(path: BodyPath, goal: GoalSpec, model: object, params: Sear
         h_goal = astar(side, x, y, other)
         hv = scale * (rem_c + rem_o[0]) + h_goal
         heading = np.interp(prog, path.s, heading_at)
-        extra = params.w_lane * dev + heading_cost(yaw - heading, params)
+        prog_o, _ = lanes[_other(side)].lookup(np.array([other[0]]), np.array([other[1]]))
+        hv = hv + turn_bound(yaw - heading, float(other[3] - np.interp(prog_o[0], path.s, heading_at)), model, params, params.guided_weight)
+        extra = params.w_lane * dev + heading_cost(yaw - heading, params) + (wall_cost(field, field.cells(x, y), params) if field is not None else 0.0)
         return hv, np.where(dev <= params.corridor_halfwidth, extra, np.inf)
 
     return h

@@ -35,7 +35,9 @@ def swing_horizontal(s: np.ndarray | float) -> np.ndarray:
 # --------------------------------------------------------------------------- clearance over the map
 
 #: Swing samples (interior values of s) and sole points per sample used by the collision check.
-SWING_SAMPLES = 24
+#: 24 let a swing round a wall's end cut the wall's corner between two samples (a 0.42 m swing
+#: turning 0.6 rad: 0.08 m apex accepted where 48 samples need 0.87 m).
+SWING_SAMPLES = 48
 #: Terrain under a sole point counts as an obstacle when it rises above the straight blend of
 #: the heights under that point at lift-off and touch-down by more than this (m): 1 cm, half the
 #: filter's ε, so a plain slope or an accepted foothold's own unevenness is not an obstacle.

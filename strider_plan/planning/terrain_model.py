@@ -15,6 +15,11 @@
    within the step model's reach plus the block diagonal, height intervals within C3's z_max).
    Every real plan is a path in this graph, so start and goal in different components means no
    plan exists (up to the yaw sampling of the steppability map).
+4. The walls the relaxation in 3 steps over (`walled_off`): a cell whose top rises more than the
+   highest swing (`max_swing_height` above the higher of its lift-off and touch-down heights,
+   which differ by at most the swing foot's own rise limit) above every foothold the start's C3
+   components hold within a stride of it is a cell no sole passes over; feet on either side of a
+   band of such cells across the map can never meet.
 """
 
 from __future__ import annotations
@@ -29,6 +34,7 @@ from scipy.sparse import coo_matrix
 from scipy.sparse.csgraph import connected_components
 
 from ..footholds.filter import FootholdFilter
+from .cost_to_go import CostToGoParams, GoalField, Walkability
 from .step_model import StepModel
 
 
@@ -51,6 +57,14 @@ class TerrainModelParams:
     #: about a sole each side, ≈ 0.3 m) and the space between stepping stones, and keeps the
     #: pelvis off a gap floor 0.2 m beside a corridor.
     region_dilate: int = 2
+    #: Clearance of the pelvis from obstacles (`cost_to_go`: a wall, a ledge's face) beyond half
+    #: the nominal stance width (m): a sole's half-width plus a margin, so the
+    #: feet laid beside the body path keep off the wall and the path never hugs a wall's end.
+    body_clearance: float = 0.06
+    #: The cost-to-go grid (walls and dead ends priced in the heuristics).
+    cost_to_go: CostToGoParams = CostToGoParams()
+    #: Goal fields kept per map (`TerrainModel.goal_field`; least recently used dropped).
+    field_cache: int = 16
 
 
 class TerrainModel:
@@ -72,9 +86,12 @@ class TerrainModel:
         res = filt.evaluate(gx[None], gy[None], 0.0, self.yaws[:, None, None], 0.0)
         self.shape_ok = (res.c1 | res.c2) & np.isfinite(res.z)  # (K, ny, nx)
         self.mean_height = res.dz  # stance height 0: the patch mean
+        self.walk = Walkability(hm, filt.params.z_max, params.cost_to_go)
+        self._fields: dict[tuple, GoalField] = {}  # `goal_field`'s cache, most recent last
         self.body_valid = np.stack([self._body_valid(i) for i in range(k)])
         self._valid_lists = self.body_valid.tolist()  # for `body_checker`
         self._reach_graph()
+        self._walk_cells()
         self.build_time_s = time.perf_counter() - t0
 
     # ------------------------------------------------------------------ body validity
@@ -112,14 +129,14 @@ class TerrainModel:
         inside = (i >= 0) & (i < self.nx) & (j >= 0) & (j < self.ny)
         return np.clip(i, 0, self.nx - 1), np.clip(j, 0, self.ny - 1), inside
 
-    def body_checker(self, region: np.ndarray | None = None) -> Callable[[float, float, float], bool]:
+    def body_checker(self, region: np.ndarray | None = None, clear: np.ndarray | None = None) -> Callable[[float, float, float], bool]:
         """`body_ok` as a closure over nested lists (OMPL calls it per state, so Python-level
         indexing beats numpy scalar access), optionally also requiring the pelvis inside
-        `region` (a block mask from `region`)."""
+        `region` (a block mask from `region`) and on a `clear` cell (`body_clearance`)."""
         x0, y0 = self.origin
         r, nx, ny = self.params.resolution, self.nx, self.ny
         k_step, k_n = 2 * np.pi / self.params.yaw_bins, self.params.yaw_bins
-        valid = self._valid_lists
+        valid = self._valid_lists if clear is None else (self.body_valid & clear[None]).tolist()
         if region is None:
 
             def ok(x: float, y: float, yaw: float) -> bool:
@@ -237,6 +254,76 @@ class TerrainModel:
         if d > 0:
             mask = ndimage.binary_dilation(mask, structure=np.ones((3, 3), bool), iterations=d)
         return mask
+
+    def goal_field(self, goals: list[tuple[float, float, float]]) -> GoalField:
+        """The cost-to-go field of goal footholds (x, y, z), cached per goal: walkable are the
+        steppable cells in the goals' components of the reachability relaxation (C3)."""
+        key = tuple(tuple(round(v, 4) for v in g) for g in goals)
+        f = self._fields.pop(key, None)
+        if f is None:
+            comps: set[int] = set()
+            for gx, gy, gz in goals:
+                comps |= self.near_components(gx, gy, gz, with_c3=True)
+            comp = np.where(self._walk_block >= 0, self.labels_c3[np.maximum(self._walk_block, 0)], -1)
+            walkable = self._walk_steppable & np.isin(comp, np.fromiter(comps, np.int64, len(comps)))
+            f = self.walk.field([(g[0], g[1]) for g in goals], walkable)
+        self._fields[key] = f
+        while len(self._fields) > self.params.field_cache:
+            self._fields.pop(next(iter(self._fields)))
+        return f
+
+    def _walk_cells(self) -> None:
+        """Per cost-to-go cell: whether a steppability cell in it is steppable, and its block id
+        (−1: none); and per steppability cell its cost-to-go cell (for `body_clear`)."""
+        walk = self.walk
+        steppable = self.shape_ok.any(axis=0)
+        gx, gy = np.meshgrid(self.origin[0] + (np.arange(self.nx) + 0.5) * self.params.resolution, self.origin[1] + (np.arange(self.ny) + 0.5) * self.params.resolution)
+        self._cell_walk, inside = walk.cell_index(gx, gy)
+        self._cell_walk = np.where(inside, self._cell_walk, -1)
+        flat = np.zeros(walk.shape[0] * walk.shape[1], bool)
+        np.logical_or.at(flat, self._cell_walk[inside & steppable], True)
+        self._walk_steppable = flat.reshape(walk.shape)
+        cx, cy = walk.cell_centres()
+        ib = np.floor((cx - self.origin[0]) / self.block_size).astype(np.int64)
+        jb = np.floor((cy - self.origin[1]) / self.block_size).astype(np.int64)
+        ok = (ib >= 0) & (ib < self.block_ids.shape[1]) & (jb >= 0) & (jb < self.block_ids.shape[0])
+        self._walk_block = np.where(ok, self.block_ids[np.clip(jb, 0, self.block_ids.shape[0] - 1), np.clip(ib, 0, self.block_ids.shape[1] - 1)], -1)
+
+    def body_clear(self, field: GoalField) -> np.ndarray:
+        """(ny, nx): pelvis cells at least half the nominal stance width plus `body_clearance`
+        from the field's obstacles (a distance transform at this grid's resolution; an obstacle
+        cell of the coarser cost-to-go grid counts whole)."""
+        obstacle = np.where(self._cell_walk >= 0, field.obstacle.ravel()[np.maximum(self._cell_walk, 0)], False)
+        if not obstacle.any():
+            return np.ones(obstacle.shape, bool)
+        r = self.params.resolution
+        dist = ndimage.distance_transform_edt(~obstacle) * r - 0.5 * r
+        return dist >= 0.5 * self.model.nominal_width + self.params.body_clearance
+
+    def walled_off(self, starts: list[tuple[float, float, float]], goal: tuple[float, float]) -> bool:
+        """Whether walls no swing clears separate every start foot from `goal` (see the module
+        docstring, item 4; a relaxation: False whenever a plan may exist)."""
+        walk, m = self.walk, self.model
+        blocks = self.region(starts, dilate_blocks=0)
+        hi = np.where(blocks & self.block_ok, self.block_hi, -np.inf)
+        gx, gy = walk.cell_centres()
+        ib = np.clip(np.floor((gx - self.origin[0]) / self.block_size).astype(np.int64), 0, hi.shape[1] - 1)
+        jb = np.clip(np.floor((gy - self.origin[1]) / self.block_size).astype(np.int64), 0, hi.shape[0] - 1)
+        foot = hi[jb, ib]  # highest reachable foothold of each cell's block
+        stride = m.max_forward + m.max_backward + self.filter.params.sole.l_f + self.filter.params.sole.l_r
+        n = int(np.ceil(stride / walk.res))
+        near = ndimage.maximum_filter(foot, size=2 * n + 1, mode="constant", cval=-np.inf)
+        rise = m.step_up if m.max_swing_rise is None else min(m.step_up, m.max_swing_rise)
+        blocked = walk.top > near + m.max_swing_height + rise
+        # One cell of slack round every blocked band (the swing check samples its sole points, it
+        # does not sweep them), so only walls thicker than two cells certify anything.
+        passable = ~ndimage.binary_erosion(blocked, structure=np.ones((3, 3), bool), border_value=1)
+        labels, _ = ndimage.label(passable, structure=np.ones((3, 3), bool))
+        xs = np.array([s[0] for s in starts] + [goal[0]])
+        ys = np.array([s[1] for s in starts] + [goal[1]])
+        idx, inside = walk.cell_index(xs, ys)
+        lab = np.where(inside, labels.ravel()[idx], 0)
+        return bool(lab[-1] != 0 and all(a != 0 and a != lab[-1] for a in lab[:-1]))
 
     def connected(self, starts: list[tuple[float, float, float]], goal: tuple[float, float, float], with_c3: bool = True) -> bool:
         """Whether the relaxation links any start foot to a foothold one step from `goal`, or a
