@@ -117,3 +117,22 @@ def test_training_config_defaults_validate() -> None:
     for name in ("student_g1.yaml", "upper_g1.yaml", "tiny.yaml"):
         tc = load_train_config(ROOT / "configs" / "train" / name)
         assert isinstance(tc, TrainConfig)
+
+
+@pytest.mark.slow
+def test_ray_backend_runs_the_same_workers_on_a_local_two_cpu_ray(tmp_path: Path) -> None:
+    pytest.importorskip("ray", reason="the ray extra is not installed (pip install -e '.[ray]')")
+    import ray
+
+    tc = load_train_config(_tiny(tmp_path, 1)).model_copy(update={"workers": 2, "episodes_per_worker": 1})
+    cfg = tmp_path / "ray.yaml"
+    import yaml
+
+    cfg.write_text(yaml.safe_dump(tc.model_dump(mode="json")))
+    t = Trainer.create(cfg, tmp_path / "ray", "ray", resume=False)
+    try:
+        t.train(progress=False)
+    finally:
+        ray.shutdown()
+    sd = torch.load(tmp_path / "ray" / CHECKPOINT, weights_only=False)
+    assert sd["iteration"] == 1 and sd["samples"] > 0

@@ -2,7 +2,7 @@
 role: upper
 variant: ldppo
 seed: 2
-iterations: 300
+iterations: 110
 workers: 1
 episodes_per_worker: 4
 network: {encoder: [128, 64], decoder: [128, 64], critic: [128, 64], latent: 8, init_log_std: -2.5, max_offset: 8.0}

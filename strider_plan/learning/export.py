@@ -1,6 +1,8 @@
 """Export a training run as a deployable policy folder: ``policy.pt`` (TorchScript), ``policy.onnx``
 and the model card ``policy.yaml`` that ``strider-plan run --lower/--upper FOLDER`` reads.
 
+Beside them: ``train_config.yaml`` (the run's config) and ``curves.png`` (its training curves).
+
 The exported graph is the student path alone (:class:`~strider_plan.learning.networks.DeployedActor`):
 the observation normaliser, E_S's posterior mean as the latent, D_S, and the residual joint
 offsets. Both files are checked to give the same action to 1e-5 on random observations.
@@ -15,7 +17,8 @@ import numpy as np
 import torch
 
 from strider_plan.robots import load_robot_config
-from strider_plan.sim.card import CARD_FILE, ModelCard
+from strider_plan.robots.config import Gains
+from strider_plan.sim.card import CARD_FILE, ModelCard, bind_card
 
 from .config import TrainConfig, TrainConfigError
 from .networks import DeployedActor
@@ -29,6 +32,21 @@ MATCH_TOL = 1e-5
 
 class ExportError(ValueError):
     """A run that cannot be exported, or an export whose two formats disagree."""
+
+
+def _explicit(card: ModelCard, cfg) -> ModelCard:
+    """The card with the joints, q0, action scale and PD gains it was trained with written out per
+    joint, so that loading it guesses nothing from the robot config's defaults."""
+    b = bind_card(card, cfg)
+    full = [cfg.joints.index(j) for j in b.joints]
+    return card.model_copy(
+        update={
+            "joints": list(b.joints),
+            "q0": {j: float(b.q0[i]) for j, i in zip(b.joints, full, strict=True)},
+            "action_scale": {j: float(s) for j, s in zip(b.joints, b.scale, strict=True)},
+            "pd": {j: Gains(kp=float(b.kp[i]), kd=float(b.kd[i])) for j, i in zip(b.joints, full, strict=True)},
+        }
+    )
 
 
 def export_run(run: str | Path, out: str | Path, name: str | None = None) -> dict:
@@ -58,7 +76,7 @@ def export_run(run: str | Path, out: str | Path, name: str | None = None) -> dic
         f"LD-PPO variant {tc.variant}, role {tc.role}; trained {sd['iteration']} iterations, {sd['samples']} samples, "
         f"{sd['wall'] / 3600:.2f} h wall. Deployed with the student latent at its posterior mean (no sampling). policy.onnx holds the same graph."
     )
-    card = card.model_copy(update={"name": name or card.name, "notes": notes})
+    card = _explicit(card.model_copy(update={"name": name or card.name, "notes": notes}), cfg)
     card.write(out / CARD_FILE)
     # the check: TorchScript and ONNX give the same action
     import onnxruntime as ort
@@ -73,4 +91,8 @@ def export_run(run: str | Path, out: str | Path, name: str | None = None) -> dic
     if diff > MATCH_TOL:
         raise ExportError(f"{out}: TorchScript and ONNX disagree by {diff:.2e} (> {MATCH_TOL:.0e})")
     shutil.copy(run / "config.yaml", out / "train_config.yaml")
+    if (run / "metrics.jsonl").is_file():
+        from .curves import plot_curves
+
+        plot_curves({card.name: run}, out / "curves.png", title=f"{card.name}: training ({tc.variant})", role=tc.role)
     return {"out": str(out), "iteration": sd["iteration"], "samples": sd["samples"], "max_abs_diff_torchscript_onnx": diff}
