@@ -353,6 +353,13 @@ def add_arguments(ap: argparse.ArgumentParser) -> None:
     ap.add_argument("--json", type=Path, help="also write the results here")
     ap.add_argument("--solver", default="daqp", help="QP backend of the expert: daqp | osqp | proxqp (qpsolvers)")
     ap.add_argument("--qp-compare", action="store_true", help="only compare the QP backends on the QPs of one run: per-solve time, difference from DAQP")
+    ap.add_argument(
+        "--target-noise", metavar="SIGMAS", help="only run the target-noise cases: comma-separated σ (rad) of Gaussian noise on every lower joint target each tick (walking 8 s, 10 flat steps)"
+    )
+    ap.add_argument("--recovery", metavar="SIGMAS", help="only run the recovery cases: 0.3 s of target noise of each σ (rad) from mid-gait, then the expert alone")
+    ap.add_argument("--stairs-down", action="store_true", help="only descend the stairs case step-to (3 × 0.12 m)")
+    ap.add_argument("--runs", type=int, default=5, help="runs per target-noise or recovery case")
+    ap.add_argument("--seed0", type=int, default=0, help="first noise seed of the target-noise and recovery runs")
 
 
 def run_from_args(args: argparse.Namespace) -> int:
@@ -368,6 +375,21 @@ def run_from_args(args: argparse.Namespace) -> int:
         return 0
     params = ExpertParams()
     params = replace(params, wbc=replace(params.wbc, solver=args.solver))
+    if args.target_noise or args.recovery or args.stairs_down:
+        from .robustness import recovery_runs, run_stairs_down, target_noise_runs
+
+        for sigma in [float(x) for x in args.target_noise.split(",")] if args.target_noise else []:
+            for case, t_fall in target_noise_runs(sigma, args.runs, params=params, timestep=args.timestep, seed0=args.seed0).items():
+                falls = {args.seed0 + k: round(t, 2) for k, t in enumerate(t_fall) if t is not None}
+                print(f"target noise σ {sigma:g} rad, {case:<5}: falls {len(falls)}/{len(t_fall)} (seed: s into the gait {falls})", flush=True)
+        for sigma in [float(x) for x in args.recovery.split(",")] if args.recovery else []:
+            for case, ok in recovery_runs(sigma, args.runs, params=params, timestep=args.timestep, seed0=args.seed0).items():
+                print(f"recovery after 0.3 s of σ {sigma:g} rad, {case:<5}: {sum(ok)}/{len(ok)} recovered ({100.0 * sum(ok) / len(ok):.0f} %)", flush=True)
+        if args.stairs_down:
+            b = run_stairs_down(params=params, timestep=args.timestep)
+            e3 = [1e3 * td.e3d for td in b.r.touchdowns]
+            print(f"stairs down 3 × 0.12 m step-to: fell {b.r.fallen}, touched {len(e3)}/10, e_3D max {max(e3, default=float('nan')):.1f} mm", flush=True)
+        return 0
     res = run_bench(params=params, timestep=args.timestep, quick=args.quick)
     for r in res:
         print(r.line(), flush=True)

@@ -62,6 +62,9 @@ class Rollout:
     fall_height: float = 0.35  #: pelvis below this above the lower foot = fall (m)
     ground_z: float = 0.0  #: height of the ground under the start pose (soles placed there)
     hand_load: float = 0.0  #: a weight (kg) hung at the hands, split over both (world force −m g at the hand bodies; no inertia)
+    target_noise: float = 0.0  #: σ (rad) of independent Gaussian noise added to every lower-body (legs, waist) joint target each tick
+    noise_seed: int = 0  #: seed of that noise
+    noise_window: tuple[float, float] | None = None  #: apply the noise only for sim times in [t0, t1) (None: always)
 
     def __post_init__(self) -> None:
         self.data = mujoco.MjData(self.model)
@@ -78,6 +81,9 @@ class Rollout:
         self.fallen = False
         self._push: tuple[np.ndarray, float] | None = None
         self._pelvis = self.model.body(self.cfg.base.link).id
+        self._rng = np.random.default_rng(self.noise_seed)
+        j = self.cfg.joints
+        self._lower_idx = np.array([j.index(n) for n in (*self.cfg.groups.legs, *self.cfg.groups.waist)])
         self._hand_sites = [(self.model.site(f"{s}_hand").id, int(self.model.site(f"{s}_hand").bodyid[0])) for s in SIDES]
 
     def push(self, force: np.ndarray, duration: float) -> None:
@@ -95,6 +101,10 @@ class Rollout:
             f = self.expert.feet[side]
             pl = swing_before.plan
             self.touchdowns.append(Touchdown(side, self.data.time, np.array([*f.pos, f.yaw]), np.array([*pl.target, pl.target_yaw])))
+        w = self.noise_window
+        if self.target_noise > 0.0 and (w is None or w[0] <= self.data.time < w[1]):
+            q_t = q_t.copy()
+            q_t[self._lower_idx] += self._rng.normal(0.0, self.target_noise, len(self._lower_idx))
         self.data.ctrl[self.act_ids] = q_t
         for _ in range(self.substeps):
             if self._push is not None:
