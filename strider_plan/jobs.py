@@ -1,6 +1,6 @@
 """One job runner for every sweep: a process pool (local) or Ray actors, failures recorded, never raised.
 
-Used by ``bench plan`` (one planning problem a job), ``experts seeds`` (one seeded run a job) and
+Used by ``bench plan`` (one planning problem a job), ``bench robustness`` (one seeded run a job) and
 the trainer's evaluations.
 
 API::

@@ -41,7 +41,7 @@ class RunOptions:
     upper: str = "hold"
     #: Draws the reset noise and seeds OMPL (the footstep plan's body path). OMPL's RNG is global
     #: to the process and takes a seed only before its first draw: a fresh process per run (as
-    #: ``strider-plan run`` and ``bench seeds`` give) is reproducible; later runs in one process
+    #: ``strider-plan run`` and ``bench robustness`` give) is reproducible; later runs in one process
     #: continue its sequence.
     seed: int = 0
     json: Path | None = None
