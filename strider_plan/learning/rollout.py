@@ -67,6 +67,7 @@ class Episode:
     critic: np.ndarray
     label: np.ndarray
     action: np.ndarray
+    mu: np.ndarray  # the behaviour policy's action mean (where the student acted)
     student: np.ndarray  # bool: the student acted
     reward: np.ndarray
     terminal: bool  # ended by a fall (no bootstrap)
@@ -152,7 +153,7 @@ def _life(
     offsets = _smooth_offsets(rng, n_ticks, env.policy_dt, curriculum.hand_offset) if spec.kind == "upper" else None
     push_tick = int(rng.integers(n_ticks // 4, n_ticks)) if rng.random() < curriculum.push_prob else -1
     std = np.exp(log_std)
-    rows: dict[str, list] = {k: [] for k in ("obs", "critic", "label", "action", "student", "reward")}
+    rows: dict[str, list] = {k: [] for k in ("obs", "critic", "label", "action", "mu", "student", "reward")}
     terms_sum: dict[str, float] = {}
     touch: list[float] = []
     target_w: dict[int, np.ndarray] = {}
@@ -179,12 +180,12 @@ def _life(
         idx_u, q_u = _expert_targets(experts["upper"], state, cmd)
         ctrl = state.ctrl.copy()
         if role == "upper":
-            q_u, a, label, obs, crit = _student_tick(ctl, sb, state, cmd, q_u, student_on, explore, std, rng, dagger)
+            q_u, a, mu, label, obs, crit = _student_tick(ctl, sb, state, cmd, q_u, student_on, explore, std, rng, dagger)
         ctrl[idx_u] = q_u
         state_l = replace(state, ctrl=ctrl)
         idx_l, q_l = _expert_targets(experts["lower"], state_l, cmd)
         if role == "student":
-            q_l, a, label, obs, crit = _student_tick(ctl, sb, state_l, cmd, q_l, student_on, explore, std, rng, dagger)
+            q_l, a, mu, label, obs, crit = _student_tick(ctl, sb, state_l, cmd, q_l, student_on, explore, std, rng, dagger)
         expert_cpu += time.process_time() - c0
         # 4. simulator
         target = env.q_nominal.copy()
@@ -210,7 +211,7 @@ def _life(
         r, parts = rewards(ctx)
         for key, v in parts.items():
             terms_sum[key] = terms_sum.get(key, 0.0) + v
-        for key, v in (("obs", obs), ("critic", crit), ("label", label), ("action", a), ("student", student_on), ("reward", r)):
+        for key, v in (("obs", obs), ("critic", crit), ("label", label), ("action", a), ("mu", mu), ("student", student_on), ("reward", r)):
             rows[key].append(v)
         prev_a, prev_contact, prev_feet = a, state.contact.copy(), state.foot_pos.copy()
         if state.fallen:
@@ -240,6 +241,7 @@ def _life(
         critic=arr("critic", sb.privileged.size),
         label=arr("label", sb.n_action),
         action=arr("action", sb.n_action),
+        mu=arr("mu", sb.n_action),
         student=np.asarray(rows["student"], bool),
         reward=np.asarray(rows["reward"], np.float32),
         terminal=terminal,
@@ -254,19 +256,20 @@ def _expert_targets(pol, state, cmd) -> tuple[np.ndarray, np.ndarray]:
 
 def _student_tick(ctl: Controller, sb, state, cmd, q_expert: np.ndarray, student_on: bool, explore: bool, std: np.ndarray, rng: np.random.Generator, dagger: DAggerConfig):
     """The student's observation and action this tick; returns (executed targets, executed action,
-    expert label, actor obs, critic obs). The student's a_{t−1} is the executed action."""
+    behaviour mean (the student's action mean where it acts), expert label, actor obs, critic obs).
+    The student's a_{t−1} is the executed action."""
     ctx = ctl.context(state, cmd)
     obs = sb.obs.observe(ctx)
     crit = sb.privileged.observe(ctx)
     label = sb.action_for(q_expert)
     if student_on:
-        a = np.asarray(ctl.policy.act(obs, None), float)
-        if explore:
-            a = a + std * rng.standard_normal(a.shape)
+        mu = np.asarray(ctl.policy.act(obs, None), float)
+        a = mu + std * rng.standard_normal(mu.shape) if explore else mu
     else:
+        mu = label
         a = label + (dagger.action_noise * rng.standard_normal(label.shape) if dagger.action_noise > 0 and explore else 0.0)
     ctl.last_action = a
-    return sb.targets(a), a, label, obs, crit
+    return sb.targets(a), a, mu, label, obs, crit
 
 
 #: The swing-target (x, y, z) channels of the left and the right foot.

@@ -1,7 +1,10 @@
 """The training loop: one iteration reads as its stages.
 
-1. **schedule**: the curriculum level and the expert's mixing probability of this iteration;
-2. **collect**: the workers run the iteration's episodes (the experts label every tick);
+1. **schedule**: the curriculum level and the expert's mixing probability of the next iteration,
+   whose episodes the workers start at once, with the weights of now: collection runs while this
+   iteration updates (so the episodes lag the learner by one update; PPO uses the behaviour
+   policy's own action means, recorded in the rollouts);
+2. **collect**: this iteration's episodes come back (the experts label every tick);
 3. **aggregate**: the labelled samples join the bounded DAgger buffer (except those of the last
    ``drop_before_fall`` seconds before a fall, where the expert cannot recover); the normalisers update;
 4. **advantages**: the critic's values and GAE over each episode;
@@ -86,6 +89,8 @@ class IterationData:
     critic: np.ndarray
     label: np.ndarray
     action: np.ndarray
+    mu: np.ndarray  # the behaviour policy's mean (the weights the episodes ran with)
+    log_std: np.ndarray  # and its log std
     student: np.ndarray
     advantage: np.ndarray
     ret: np.ndarray
@@ -113,6 +118,8 @@ class Trainer:
         self.rng = np.random.default_rng(tc.seed)
         self.buffer = Buffer(tc.dagger.buffer, self.n_obs, self.n_act)
         self.iteration, self.samples, self.wall = 0, 0, 0.0
+        #: the episodes of the iteration being collected (with the weights they run with)
+        self.pending: list[Task] | None = None
         self._tb = None
 
     # ------------------------------------------------------------------ run folder
@@ -155,6 +162,7 @@ class Trainer:
             "torch_rng": torch.get_rng_state(),
             "card": self.card.model_dump(mode="json"),
             "config": self.tc.model_dump(mode="json"),
+            "pending": self.pending,
         }
 
     def save(self) -> Path:
@@ -174,6 +182,7 @@ class Trainer:
         self.lr, self.iteration, self.samples, self.wall = sd["lr"], sd["iteration"], sd["samples"], sd["wall"]
         self.rng.bit_generator.state = sd["rng"]
         torch.set_rng_state(sd["torch_rng"])
+        self.pending = sd.get("pending")
         for f in sorted((self.out / "data").glob("iter_*.npz")):  # the DAgger buffer, oldest first
             if int(f.stem.split("_")[1]) < self.iteration:
                 d = np.load(f)
@@ -181,22 +190,26 @@ class Trainer:
 
     # ------------------------------------------------------------------ stages
 
-    def schedule(self) -> tuple[float, float]:
-        """(curriculum level, expert probability) of this iteration."""
+    def schedule(self, iteration: int) -> tuple[float, float]:
+        """(curriculum level, expert probability) of an iteration."""
         c, d = self.tc.curriculum, self.tc.dagger
-        level = min(1.0, self.iteration / c.widen_iterations)
-        if self.iteration < self.tc.ld.warmup_iterations:
+        level = min(1.0, iteration / c.widen_iterations)
+        if iteration < self.tc.ld.warmup_iterations:
             return level, 1.0  # warm-up: the student does not act yet
-        f = min(1.0, (self.iteration - self.tc.ld.warmup_iterations) / d.decay_iterations)
+        f = min(1.0, (iteration - self.tc.ld.warmup_iterations) / d.decay_iterations)
         return level, (1 - f) * d.expert_prob[0] + f * d.expert_prob[1]
 
     def weights(self) -> dict[str, np.ndarray]:
         return {k: v.detach().cpu().numpy().copy() for k, v in self.actor.state_dict().items()}
 
-    def collect(self, pool, level: float, expert_prob: float, n: int, explore: bool) -> list[Result]:
+    def tasks(self, level: float, expert_prob: float, n: int, explore: bool) -> list[Task]:
+        """``n`` episodes drawn by the curriculum, to run with the actor's current weights."""
         w = self.weights()
-        tasks = [Task(draw_episode(self.rng, self.tc.curriculum, self.cfg, level, int(self.rng.integers(1 << 30))), w, expert_prob, explore) for _ in range(n)]
-        return pool.run(tasks)
+        return [Task(draw_episode(self.rng, self.tc.curriculum, self.cfg, level, int(self.rng.integers(1 << 30))), w, expert_prob, explore) for _ in range(n)]
+
+    def next_tasks(self, iteration: int) -> list[Task]:
+        level, p = self.schedule(iteration)
+        return self.tasks(level, p, self.tc.workers * self.tc.episodes_per_worker, explore=True)
 
     def aggregate(self, eps: list) -> None:
         cut = round(self.tc.dagger.drop_before_fall / POLICY_DT)
@@ -214,7 +227,7 @@ class Trainer:
                 self.teacher.norm.update(t)
             self.critic.norm.update(torch.from_numpy(np.concatenate([e.critic for e in eps])))
 
-    def advantages(self, eps: list) -> IterationData:
+    def advantages(self, eps: list, behaviour_log_std: np.ndarray) -> IterationData:
         vals, advs, rets = [], [], []
         with torch.no_grad():
             for e in eps:
@@ -223,7 +236,16 @@ class Trainer:
                 vals.append(v), advs.append(a), rets.append(r)
         cat = np.concatenate
         return IterationData(
-            cat([e.obs for e in eps]), cat([e.critic for e in eps]), cat([e.label for e in eps]), cat([e.action for e in eps]), cat([e.student for e in eps]), cat(advs), cat(rets), cat(vals)
+            obs=cat([e.obs for e in eps]),
+            critic=cat([e.critic for e in eps]),
+            label=cat([e.label for e in eps]),
+            action=cat([e.action for e in eps]),
+            mu=cat([e.mu for e in eps]),
+            log_std=np.asarray(behaviour_log_std, np.float32),
+            student=cat([e.student for e in eps]),
+            advantage=cat(advs),
+            ret=cat(rets),
+            value=cat(vals),
         )
 
     def update(self, d: IterationData, warmup: bool) -> dict[str, float]:
@@ -232,9 +254,8 @@ class Trainer:
         ppo = None
         if len(on) >= 8:
             obs = torch.from_numpy(d.obs[on])
-            with torch.no_grad():
-                mu = self.actor(obs)[0]
-                logp = gaussian_log_prob(mu, self.actor.log_std, torch.from_numpy(d.action[on]))
+            mu = torch.from_numpy(d.mu[on])  # the behaviour policy: the weights the episodes ran with
+            logp = gaussian_log_prob(mu, torch.from_numpy(d.log_std), torch.from_numpy(d.action[on]))
             ppo = PPOBatch(obs, torch.from_numpy(d.critic[on]), torch.from_numpy(d.action[on]), logp, mu, torch.from_numpy(d.value[on]), torch.from_numpy(d.advantage[on]), torch.from_numpy(d.ret[on]))
         n_ppo = tc.ppo.epochs * int(np.ceil(len(on) / tc.ppo.minibatch)) if ppo is not None else 0
         n_ld = min(tc.ld.bc_steps, max(1, tc.ld.bc_epochs * self.buffer.size // tc.ppo.minibatch))
@@ -315,20 +336,25 @@ class Trainer:
 
             bar = tqdm(total=tc.iterations, initial=self.iteration, desc=f"train {tc.role}", unit="it")
         try:
+            if self.pending is None:
+                self.pending = self.next_tasks(self.iteration)
+            handle = pool.submit(self.pending)
             while self.iteration < tc.iterations:
                 t0 = time.perf_counter()
-                level, p_exp = self.schedule()  # 1
-                results = self.collect(pool, level, p_exp, tc.workers * tc.episodes_per_worker, explore=True)  # 2
+                results = pool.gather(handle)  # 2. collect (started while the last update ran)
+                done, level, p_exp = self.pending, self.pending[0].spec.level, self.pending[0].expert_prob
+                self.pending = self.next_tasks(self.iteration + 1)  # 1. schedule the next iteration ...
+                handle = pool.submit(self.pending) if self.iteration + 1 < tc.iterations else None  # ... and start it now
                 eps = [e for r in results for e in r.episodes if len(e.reward) > 0]
                 row: dict = {"iteration": self.iteration, "level": level, "expert_prob": p_exp, **self.episode_stats(results, "rollout")}
                 row["errors"] = [r.error.splitlines()[0] for r in results if r.error]
                 if eps:
                     self.aggregate(eps)  # 3
-                    data = self.advantages(eps)  # 4
+                    data = self.advantages(eps, done[0].weights["log_std"])  # 4
                     row.update(self.update(data, warmup=self.iteration < tc.ld.warmup_iterations))  # 5
                     self.samples += int(sum(len(e.reward) for e in eps))
                 if tc.eval.episodes and (self.iteration + 1) % tc.eval.every == 0:  # 6
-                    row.update(self.episode_stats(self.collect(pool, 1.0, 0.0, tc.eval.episodes, explore=False), "eval"))
+                    row.update(self.episode_stats(pool.run(self.tasks(1.0, 0.0, tc.eval.episodes, explore=False)), "eval"))
                 self.iteration += 1
                 dt = time.perf_counter() - t0
                 self.wall += dt

@@ -100,8 +100,15 @@ class WorkerPool:
         ctx.set_forkserver_preload(["numpy", "mujoco", "torch", "pinocchio", "strider_plan.experts.policy", "strider_plan.sim.env"])
         self.ex = ProcessPoolExecutor(tc.workers, mp_context=ctx, initializer=_init, initargs=(tc.model_dump(mode="json"),))
 
+    def submit(self, tasks: list[Task]) -> list:
+        """Start the tasks; :meth:`gather` waits for their results (in order)."""
+        return [self.ex.submit(_run, t) for t in tasks]
+
+    def gather(self, handle: list) -> list[Result]:
+        return [f.result() for f in handle]
+
     def run(self, tasks: list[Task]) -> list[Result]:
-        return list(self.ex.map(_run, tasks))
+        return self.gather(self.submit(tasks))
 
     def close(self) -> None:
         self.ex.shutdown(cancel_futures=True)
@@ -119,9 +126,14 @@ class RayPool:
         self._ray = ray
         self.actors = [actor_cls.remote(tc.model_dump(mode="json")) for _ in range(tc.workers)]
 
+    def submit(self, tasks: list[Task]) -> list:
+        return [self.actors[i % len(self.actors)].run.remote(t) for i, t in enumerate(tasks)]
+
+    def gather(self, handle: list) -> list[Result]:
+        return self._ray.get(handle)
+
     def run(self, tasks: list[Task]) -> list[Result]:
-        refs = [self.actors[i % len(self.actors)].run.remote(t) for i, t in enumerate(tasks)]
-        return self._ray.get(refs)
+        return self.gather(self.submit(tasks))
 
     def close(self) -> None:
         for a in self.actors:
