@@ -294,7 +294,7 @@ class Trainer:
         out = {f"loss/{k}": float(np.mean(v)) for k, v in logs.items()}
         out["train/lr"] = self.lr
         out["train/steps"] = float(max(n_ppo, n_ld))
-        out["train/action_std"] = float(torch.exp(self.actor.log_std).mean())
+        out["train/action_std"] = float(torch.exp(self.actor.log_std.detach()).mean())
         return out
 
     # ------------------------------------------------------------------ the loop

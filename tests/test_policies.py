@@ -1,0 +1,48 @@
+"""The shipped policies under policies/: they load through their cards, their two formats agree, and
+they run on the robot (seconds of wall time)."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from strider_plan.robots import load_robot_config
+from strider_plan.scenario import Scenario
+from strider_plan.sim.card import load_card
+from strider_plan.sim.loaders import OnnxPolicy, TorchScriptPolicy, load_policy
+from strider_plan.sim.runner import RunOptions, run
+
+ROOT = Path(__file__).resolve().parents[1]
+POLICIES = ROOT / "policies"
+SHIPPED = ("upper_g1",)
+
+
+def _flat(tasks: list[dict]) -> Scenario:
+    return Scenario.model_validate(
+        {"name": "flat", "robot": "g1", "terrain": {"resolution": 0.02, "size": [6.0, 4.0], "origin": [-1.0, -2.0], "features": []}, "start": [0.0, 0.0, 0.0], "tasks": tasks}
+    )
+
+
+@pytest.mark.parametrize("name", SHIPPED)
+def test_shipped_policy_loads_and_its_torchscript_and_onnx_agree(name: str) -> None:
+    cfg = load_robot_config("g1")
+    folder = POLICIES / name
+    ts = load_policy(folder, cfg)
+    assert isinstance(ts, TorchScriptPolicy)
+    card = load_card(folder / "policy.yaml")
+    onnx = OnnxPolicy(ts.bound, folder / "policy.onnx")
+    assert card.observation.history == 6 and set(ts.bound.joints) == set(cfg.upper_joints if card.role == "upper" else cfg.lower_joints)
+    rng = np.random.default_rng(0)
+    for _ in range(5):
+        obs = rng.standard_normal(ts.bound.obs.size) * 0.2
+        np.testing.assert_allclose(ts.act(obs, None), onnx.act(obs, None), atol=1e-5)
+
+
+def test_shipped_upper_policy_tracks_a_clip_without_a_fall() -> None:
+    scen = _flat([{"type": "clip", "clip": {"procedural": "wave", "duration": 3.0}}])
+    res = run(scen, RunOptions(lower="expert", upper=str(POLICIES / "upper_g1"), progress=False))
+    s = res.report["summary"]
+    assert not res.report["fell"]
+    assert s["wrist_pos_mae_cm"] < 3.0
