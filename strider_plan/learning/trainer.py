@@ -342,17 +342,20 @@ class Trainer:
             while self.iteration < tc.iterations:
                 t0 = time.perf_counter()
                 results = pool.gather(handle)  # 2. collect (started while the last update ran)
+                t_wait = time.perf_counter() - t0
                 done, level, p_exp = self.pending, self.pending[0].spec.level, self.pending[0].expert_prob
                 self.pending = self.next_tasks(self.iteration + 1)  # 1. schedule the next iteration ...
                 handle = pool.submit(self.pending) if self.iteration + 1 < tc.iterations else None  # ... and start it now
                 eps = [e for r in results for e in r.episodes if len(e.reward) > 0]
                 row: dict = {"iteration": self.iteration, "level": level, "expert_prob": p_exp, **self.episode_stats(results, "rollout")}
                 row["errors"] = [r.error.splitlines()[0] for r in results if r.error]
+                t_up = time.perf_counter()
                 if eps:
                     self.aggregate(eps)  # 3
                     data = self.advantages(eps, done[0].weights["log_std"])  # 4
                     row.update(self.update(data, warmup=self.iteration < tc.ld.warmup_iterations))  # 5
                     self.samples += int(sum(len(e.reward) for e in eps))
+                row["time/wait_collect_s"], row["time/update_s"] = t_wait, time.perf_counter() - t_up
                 if tc.eval.episodes and (self.iteration + 1) % tc.eval.every == 0:  # 6
                     row.update(self.episode_stats(pool.run(self.tasks(1.0, 0.0, tc.eval.episodes, explore=False)), "eval"))
                 self.iteration += 1
