@@ -29,10 +29,10 @@ def _flat(tasks: list[dict]) -> Scenario:
 def test_shipped_policy_loads_and_its_torchscript_and_onnx_agree(name: str) -> None:
     cfg = load_robot_config("g1")
     folder = POLICIES / name
-    ts = load_policy(folder, cfg)
-    assert isinstance(ts, TorchScriptPolicy)
+    onnx = load_policy(folder, cfg)
+    assert isinstance(onnx, OnnxPolicy)  # the card runs the ONNX graph
     card = load_card(folder / "policy.yaml")
-    onnx = OnnxPolicy(ts.bound, folder / "policy.onnx")
+    ts = TorchScriptPolicy(onnx.bound, folder / "policy.pt")
     assert card.observation.history == 6 and set(ts.bound.joints) == set(cfg.upper_joints if card.role == "upper" else cfg.lower_joints)
     rng = np.random.default_rng(0)
     for _ in range(5):

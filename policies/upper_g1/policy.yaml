@@ -1,7 +1,7 @@
 name: upper_g1
 role: upper
-format: torchscript
-file: policy.pt
+format: onnx
+file: policy.onnx
 robot: g1
 joints: [left_shoulder_pitch_joint, left_shoulder_roll_joint, left_shoulder_yaw_joint,
   left_elbow_joint, left_wrist_roll_joint, left_wrist_pitch_joint, left_wrist_yaw_joint,

@@ -1,5 +1,6 @@
-"""Export a training run as a deployable policy folder: ``policy.pt`` (TorchScript), ``policy.onnx``
-and the model card ``policy.yaml`` that ``strider-plan run --lower/--upper FOLDER`` reads.
+"""Export a training run as a deployable policy folder: ``policy.onnx``, ``policy.pt`` (TorchScript, the
+same network) and the model card ``policy.yaml`` that ``strider-plan run --lower/--upper FOLDER``
+reads; the card points at the ONNX graph (the faster of the two on one CPU thread).
 
 Beside them: ``train_config.yaml`` (the run's config) and ``curves.png`` (its training curves).
 
@@ -76,7 +77,9 @@ def export_run(run: str | Path, out: str | Path, name: str | None = None) -> dic
         f"LD-PPO variant {tc.variant}, role {tc.role}; trained {sd['iteration']} iterations, {sd['samples']} samples, "
         f"{sd['wall'] / 3600:.2f} h wall. Deployed with the student latent at its posterior mean (no sampling). policy.onnx holds the same graph."
     )
-    card = _explicit(card.model_copy(update={"name": name or card.name, "notes": notes}), cfg)
+    # the card runs the ONNX graph: one policy step costs about 0.09 ms there against 0.23 ms through
+    # TorchScript (student, one thread); policy.pt is the same network for torch users
+    card = _explicit(card.model_copy(update={"name": name or card.name, "notes": notes, "format": "onnx", "file": "policy.onnx"}), cfg)
     card.write(out / CARD_FILE)
     # the check: TorchScript and ONNX give the same action
     import onnxruntime as ort
