@@ -95,6 +95,9 @@ class CurriculumConfig(_Strict):
     yaw: float = Field(0.5, ge=0, description="commanded torso yaw range +- (rad) at full width")
     hand_offset: float = Field(0.08, ge=0, description="random smooth offsets (m) added to clip hand targets (upper kind)")
     reset_noise: float = Field(1.0, ge=0, description="reset-noise scale (the runner's ResetNoise times this)")
+    friction: tuple[float, float] = Field((1.0, 1.0), description="domain randomisation: range of the friction scale drawn per episode ((1, 1): off)")
+    link_mass: tuple[float, float] = Field((1.0, 1.0), description="domain randomisation: range of each link's mass scale ((1, 1): off)")
+    gains: tuple[float, float] = Field((1.0, 1.0), description="domain randomisation: range of each joint's kp and kd scale ((1, 1): off)")
     push_prob: float = Field(0.2, ge=0, le=1, description="probability that an episode gets one random push")
     push_force: float = Field(60.0, ge=0, description="largest push (N, 0.1 s) on the torso")
 

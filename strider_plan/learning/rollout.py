@@ -27,7 +27,7 @@ import numpy as np
 from strider_plan.robots import SIDES, RobotConfig
 from strider_plan.scenario import Scenario
 from strider_plan.sim.command import channel_index
-from strider_plan.sim.config import ResetNoise, SimConfig
+from strider_plan.sim.config import DomainRandomization, ResetNoise, SimConfig
 from strider_plan.sim.env import MujocoEnv
 from strider_plan.sim.policy import Controller, Privileged
 from strider_plan.sim.sources import GeneratorSource
@@ -110,6 +110,11 @@ def run_episode(
     n = RESET_NOISE
     sim_cfg = replace(SimConfig(), reset_noise=ResetNoise(n.joint_pos * k, n.joint_vel * k, n.base_xy * k, n.base_yaw * k, n.base_lin_vel * k))
     env = MujocoEnv(scen, cfg, sim_cfg)
+    for pol in experts.values():  # the experts' gains (the student's card keeps the robot's)
+        env.set_gains(pol.bound.kp[pol.bound.idx], pol.bound.kd[pol.bound.idx], pol.bound.joints)
+    c = curriculum
+    if (c.friction, c.link_mass, c.gains) != ((1.0, 1.0),) * 3:
+        env.randomize(DomainRandomization(friction=c.friction, link_mass=c.link_mass, kp=c.gains, kd=c.gains), np.random.default_rng(spec.seed + 1))
     budget = round(curriculum.episode_time / env.policy_dt)
     lives: list[Episode] = []
     while budget > 0:
@@ -143,8 +148,6 @@ def _life(
     rng = np.random.default_rng(seed)
     for pol in experts.values():
         pol.reset()
-        b = pol.bound
-        env.set_gains(b.kp[b.idx], b.kd[b.idx], b.joints)
     state = env.reset(seed=seed)
     source = GeneratorSource(scen, cfg, env.policy_dt, posture=False, kinematic=False)
     ctl = Controller(student, env.hm, env.config.height_scan_n, env.config.height_scan_spacing)
