@@ -13,6 +13,8 @@ from typing import Literal
 import yaml
 from pydantic import BaseModel, ConfigDict, Field, ValidationError
 
+from strider_plan.validation import format_validation_error
+
 __all__ = [
     "TrainConfigError",
     "NetworkConfig",
@@ -155,8 +157,4 @@ def load_train_config(path: str | Path) -> TrainConfig:
     try:
         return TrainConfig.model_validate(data)
     except ValidationError as e:
-        lines = [f"{path}: invalid training config ({e.error_count()} error(s))"]
-        for err in e.errors():
-            got = f" (got {err['input']!r})" if "input" in err and not isinstance(err["input"], dict) else ""
-            lines.append(f"  {'.'.join(map(str, err['loc']))}: {err['msg']}{got}")
-        raise TrainConfigError("\n".join(lines)) from None
+        raise TrainConfigError(format_validation_error(str(path), "training config", e)) from None

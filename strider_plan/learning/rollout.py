@@ -37,7 +37,7 @@ from .config import CurriculumConfig, DAggerConfig
 from .curriculum import EpisodeSpec
 from .rewards import RewardContext, RewardFunction
 
-__all__ = ["Episode", "EpisodeStats", "run_episode", "RESET_NOISE"]
+__all__ = ["Episode", "EpisodeStats", "RolloutSetup", "run_episode", "RESET_NOISE"]
 
 #: Reset noise at scale 1 (the runner's ``--reset-noise 1.0``).
 RESET_NOISE = ResetNoise(joint_pos=0.02, joint_vel=0.05, base_xy=0.02, base_yaw=0.05, base_lin_vel=0.05)
@@ -86,19 +86,23 @@ def _smooth_offsets(rng: np.random.Generator, n: int, dt: float, amp: float) -> 
     return out
 
 
-def run_episode(
-    spec: EpisodeSpec,
-    cfg: RobotConfig,
-    role: Role,
-    experts: dict,
-    student: NetworkPolicy,
-    log_std: np.ndarray,
-    expert_prob: float,
-    dagger: DAggerConfig,
-    curriculum: CurriculumConfig,
-    rewards: RewardFunction,
-    explore: bool = True,
-) -> list[Episode]:
+@dataclass
+class RolloutSetup:
+    """What stays fixed across one worker's episodes of an iteration."""
+
+    cfg: RobotConfig
+    role: Role
+    experts: dict  # "lower" / "upper" -> the expert policies (built once per worker)
+    student: NetworkPolicy
+    log_std: np.ndarray  # exploration noise of the student's Gaussian
+    expert_prob: float  # probability that the expert acts in a segment
+    dagger: DAggerConfig
+    curriculum: CurriculumConfig
+    rewards: RewardFunction
+    explore: bool = True  # False: the student acts on its mean (evaluation)
+
+
+def run_episode(spec: EpisodeSpec, setup: RolloutSetup) -> list[Episode]:
     """Run one episode (see the module docstring). A fall ends a *life*: the scene (compiled once,
     the costly part of an episode's set-up) is reset and a new life starts, until the episode's
     tick budget is spent or its command stream is done; one :class:`Episode` per life."""
@@ -106,19 +110,19 @@ def run_episode(
 
     seed_ompl(spec.seed)
     scen = Scenario.model_validate(spec.scenario)
-    k = curriculum.reset_noise
+    c = setup.curriculum
     n = RESET_NOISE
+    k = c.reset_noise
     sim_cfg = replace(SimConfig(), reset_noise=ResetNoise(n.joint_pos * k, n.joint_vel * k, n.base_xy * k, n.base_yaw * k, n.base_lin_vel * k))
-    env = MujocoEnv(scen, cfg, sim_cfg)
-    for pol in experts.values():  # the experts' gains (the student's card keeps the robot's)
+    env = MujocoEnv(scen, setup.cfg, sim_cfg)
+    for pol in setup.experts.values():  # the experts' gains (the student's card keeps the robot's)
         env.set_gains(pol.bound.kp[pol.bound.idx], pol.bound.kd[pol.bound.idx], pol.bound.joints)
-    c = curriculum
     if (c.friction, c.link_mass, c.gains) != ((1.0, 1.0),) * 3:
         env.randomize(DomainRandomization(friction=c.friction, link_mass=c.link_mass, kp=c.gains, kd=c.gains), np.random.default_rng(spec.seed + 1))
-    budget = round(curriculum.episode_time / env.policy_dt)
+    budget = round(c.episode_time / env.policy_dt)
     lives: list[Episode] = []
     while budget > 0:
-        ep = _life(env, scen, spec, len(lives), budget, cfg, role, experts, student, log_std, expert_prob, dagger, curriculum, rewards, explore)
+        ep = _life(env, scen, spec, len(lives), budget, setup)
         lives.append(ep)
         budget -= max(ep.stats.ticks, 1)
         if not ep.terminal:  # done, cut by the budget, or failed: no new life
@@ -126,23 +130,9 @@ def run_episode(
     return lives
 
 
-def _life(
-    env: MujocoEnv,
-    scen: Scenario,
-    spec: EpisodeSpec,
-    life: int,
-    n_ticks: int,
-    cfg: RobotConfig,
-    role: Role,
-    experts: dict,
-    student: NetworkPolicy,
-    log_std: np.ndarray,
-    expert_prob: float,
-    dagger: DAggerConfig,
-    curriculum: CurriculumConfig,
-    rewards: RewardFunction,
-    explore: bool,
-) -> Episode:
+def _life(env: MujocoEnv, scen: Scenario, spec: EpisodeSpec, life: int, n_ticks: int, setup: RolloutSetup) -> Episode:
+    cfg, role, experts, student, log_std = setup.cfg, setup.role, setup.experts, setup.student, setup.log_std
+    expert_prob, dagger, curriculum, rewards, explore = setup.expert_prob, setup.dagger, setup.curriculum, setup.rewards, setup.explore
     t_wall = time.perf_counter()
     seed = spec.seed + 7919 * life
     rng = np.random.default_rng(seed)
@@ -193,13 +183,7 @@ def _life(
         # 4. simulator
         target = env.q_nominal.copy()
         target[idx_u], target[idx_l] = q_u, q_l
-        for obj, hands in cmd.attach.items():
-            held = env.attached(obj)
-            for s in SIDES:
-                if s in hands and s not in held:
-                    env.attach(obj, s)
-                elif s not in hands and s in held:
-                    env.detach(obj, s)
+        env.hold_as(cmd.attach)
         if tick == push_tick:
             ang = rng.uniform(0, 2 * np.pi)
             env.push("torso", curriculum.push_force * rng.uniform(0.3, 1.0) * np.array([np.cos(ang), np.sin(ang), 0.0]), 0.1)

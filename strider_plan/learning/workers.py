@@ -68,12 +68,13 @@ class _Worker:
         self._torch = torch
 
     def run(self, task: Task) -> Result:
-        from .rollout import run_episode
+        from .rollout import RolloutSetup, run_episode
 
         try:
             self.actor.load_state_dict({k: self._torch.as_tensor(v) for k, v in task.weights.items()})
             log_std = task.weights["log_std"]
-            lives = run_episode(task.spec, self.cfg, self.tc.role, self.experts, self.policy, log_std, task.expert_prob, self.tc.dagger, self.tc.curriculum, self.rewards, task.explore)
+            setup = RolloutSetup(self.cfg, self.tc.role, self.experts, self.policy, log_std, task.expert_prob, self.tc.dagger, self.tc.curriculum, self.rewards, task.explore)
+            lives = run_episode(task.spec, setup)
             return Result(task.spec, lives, next((e.stats.failed for e in lives if e.stats.failed), None))
         except Exception as e:
             return Result(task.spec, [], f"{type(e).__name__}: {e}\n{traceback.format_exc(limit=4)}")

@@ -405,6 +405,17 @@ class MujocoEnv:
         for s in SIDES if side is None else (side,):
             self.data.eq_active[self._eq(obj, s)] = 0
 
+    def hold_as(self, attach: dict[str, list[str]]) -> None:
+        """Attach and detach so that each object is held by the hands ``attach`` names (the
+        command's ``CommandFrame.attach``); objects it does not name keep their state."""
+        for obj, hands in attach.items():
+            held = self.attached(obj)
+            for s in SIDES:
+                if s in hands and s not in held:
+                    self.attach(obj, s)
+                elif s not in hands and s in held:
+                    self.detach(obj, s)
+
     def attached(self, obj: str) -> list[str]:
         return [s for s in SIDES if self.data.eq_active[self._eq(obj, s)]]
 

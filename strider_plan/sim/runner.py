@@ -159,13 +159,7 @@ def run(scenario: str | Path | Scenario, opts: RunOptions = RunOptions()) -> Run
         ctrl[idx] = q
         idx, q = lower_ctl.act(replace(state, ctrl=ctrl), cmd)
         target[idx] = q
-        for obj, hands in cmd.attach.items():
-            held = env.attached(obj)
-            for s in SIDES:
-                if s in hands and s not in held:
-                    env.attach(obj, s)
-                elif s not in hands and s in held:
-                    env.detach(obj, s)
+        env.hold_as(cmd.attach)
         if kinematic:
             assert cmd.posture is not None
             state = env.step_kinematic(cmd.posture.base_pos, cmd.posture.base_R, target)
