@@ -42,7 +42,7 @@ class DcmParams:
     zmp_forward: float = 0.035  #: ZMP reference ahead of the foot frame (the sole centre)
     lookahead_steps: int = 4  #: walking footsteps planned ahead for the DCM reference
     settle_time: float = 0.4  #: double support to the feet's middle when no step follows
-    ds_time_factor: float = 1.3  #: step mode: the double support lasts at least this × the shortest DCM transfer the soles' CoP range allows
+    ds_time_factor: float = 1.3  #: step mode with a lift-off gate (PhaseParams.max_lift_delay > 0): the double support lasts at least this × the shortest DCM transfer the soles' CoP range allows
     ds_cop_margin: float = 0.01  #: ... the soles' CoP extent is taken this far inside their edges
     adapt_until: float = 0.7  #: walking footholds follow the DCM error until this swing progress
     adapt_predict_steps: int = 8  #: sub-steps of the LIPM prediction of the touch-down DCM error under the clipped ankle law

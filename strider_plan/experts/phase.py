@@ -1,9 +1,11 @@
 """Stage 1 of the tick: the contact and phase state machine.
 
-A swing begins only at its lift-off crossing (φ passing ``LIFT_OFF``) and, once begun, keeps its own
-clock (the phase rate at lift-off), so a stop command mid-swing finishes the step. In step mode a
-lift-off gate may hold the swing (a loaded stance sole, a small DCM error, the double support's DCM
-transfer done) for at most ``max_lift_delay``. A swing ends at a detected touch-down.
+A swing begins at its lift-off crossing (φ passing ``LIFT_OFF``) and, once begun, keeps its own
+clock (the phase rate at lift-off), so a stop command mid-swing finishes the step; the expert keeps to
+the command's phase clock, so the phase a student observes is the phase being executed. In step mode
+an optional lift-off gate (``max_lift_delay`` > 0) holds the swing (a loaded stance sole, a small DCM
+error, the double support's DCM transfer done) for at most that long. A swing ends at a detected
+touch-down (from 0.8 of its progress on, or at any light contact once its time is over).
 """
 
 from __future__ import annotations
@@ -34,7 +36,7 @@ class PhaseParams:
     light_contact_force: float = 5.0  #: sole force that ends a swing once its planned time is over
     min_swing_time: float = 0.12  #: a lift-off delayed past this remaining swing time is skipped
     start_shift_time: float = 0.3  #: a walk's first swing needs this much double support after the walk command
-    max_lift_delay: float = 0.3  #: step mode: the longest the lift-off gate holds a swing past its phase (0: no gate)
+    max_lift_delay: float = 0.0  #: step mode: the longest the lift-off gate may hold a swing past its phase (0: none, the expert keeps to the command's phase clock; 0.3 before Session 7)
     lift_gate_max_stride: float = 0.35  #: step mode: only swings moving the foot at most this far (m) wait for load and DCM error
     lift_stance_load: float = 0.6  #: step mode: fraction of the weight the stance sole carries before a lift-off
     lift_dcm_tol: tuple[float, float] = (0.04, 0.015)  #: step mode: |ξ − ξ_ref| (forward, lateral in the stance-foot frame, m) allowed at lift-off
