@@ -17,6 +17,7 @@ move their foothold by the DCM error predicted at touch-down (the ankle's share 
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from dataclasses import dataclass
 from typing import NamedTuple
 
@@ -24,7 +25,7 @@ import numpy as np
 
 from strider_plan.frames import frame_to_world_xy, rot_z, world_to_frame_xy
 from strider_plan.planning.swing import LIFT_OFF, TOUCH_DOWN
-from strider_plan.robots.config import SIDES
+from strider_plan.robots.config import SIDES, SoleConfig, StepModelConfig
 
 from .command import VEL, ExpertInput, Mode
 from .geometry import LAT_SIGN, OTHER, FootState, clip, to_world_xy
@@ -100,7 +101,7 @@ class DcmPlanner:
     each :meth:`reference`; ``ds_lift`` is the world time the double support's transfer allows the
     lift-off (step mode)."""
 
-    def __init__(self, params: DcmParams, phase: ContactPhase, planner: SwingPlanner, sole, step_model) -> None:
+    def __init__(self, params: DcmParams, phase: ContactPhase, planner: SwingPlanner, sole: SoleConfig, step_model: StepModelConfig) -> None:
         self.p, self.phase, self.planner, self.sole, self.sm = params, phase, planner, sole, step_model
         self.reset()
 
@@ -192,7 +193,7 @@ class DcmPlanner:
         """Start a double-support DCM interpolation at the measured ξ (re-centring)."""
         self.ds_anchor = (t, xi.copy(), self.prev_xid_ref.copy())
 
-    def reference(self, mode: Mode, inp: ExpertInput, t: float, period: float, omega: float, xi: np.ndarray, support_points) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    def reference(self, mode: Mode, inp: ExpertInput, t: float, period: float, omega: float, xi: np.ndarray, support_points: Callable[[], np.ndarray]) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """(ξ_ref, ξ̇_ref, p_ref) now; ``support_points()`` gives both soles' contact points (world).
 
         Single support: exact backward recursion over the planned ZMP (:func:`dcm_reference`).
@@ -206,7 +207,7 @@ class DcmPlanner:
         self.prev_xid_ref = out[1]
         return out
 
-    def _reference(self, mode: Mode, inp: ExpertInput, t: float, period: float, omega: float, xi: np.ndarray, support_points) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    def _reference(self, mode: Mode, inp: ExpertInput, t: float, period: float, omega: float, xi: np.ndarray, support_points: Callable[[], np.ndarray]) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         ph = self.phase
         swings = self.future_swings(mode, inp, t, period)
         self.next_side = swings[0][0] if swings else None

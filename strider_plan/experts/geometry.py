@@ -8,6 +8,8 @@ from dataclasses import dataclass
 import mujoco
 import numpy as np
 
+from strider_plan.robots.config import RobotConfig
+
 __all__ = ["OTHER", "LAT_SIGN", "FootState", "RobotGeometry", "to_world_xy", "clip", "rotation_error"]
 
 OTHER = {"left": "right", "right": "left"}
@@ -64,7 +66,7 @@ class RobotGeometry:
     geom_side: np.ndarray  #: index in SIDES of each sole geom, −1 elsewhere
 
     @classmethod
-    def from_model(cls, cfg, model: mujoco.MjModel, reach_ratio: float) -> RobotGeometry:
+    def from_model(cls, cfg: RobotConfig, model: mujoco.MjModel, reach_ratio: float) -> RobotGeometry:
         from strider_plan.robots.config import SIDES
         from strider_plan.robots.mujoco_model import mj_qpos, mj_qpos_from_q0
 

@@ -14,6 +14,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .command import Mode
+from .wbc import WholeBodyQP
 
 __all__ = ["LoadParams", "LoadObserver"]
 
@@ -77,7 +78,7 @@ class LoadObserver:
         return shift
 
     @staticmethod
-    def generalized_force(qp, holding: tuple[str, ...], f_hand: float | None, f_xy: np.ndarray | None) -> np.ndarray | None:
+    def generalized_force(qp: WholeBodyQP, holding: tuple[str, ...], f_hand: float | None, f_xy: np.ndarray | None) -> np.ndarray | None:
         """Generalized force (nv) of the compensated load on ``qp``'s model (a
         :class:`~.wbc.WholeBodyQP` after ``com()``): the carried weight split over the holding hands
         (``Jᵀ F`` at the hand sites), the horizontal force at the CoM."""

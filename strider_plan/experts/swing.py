@@ -10,6 +10,7 @@ import numpy as np
 
 from strider_plan.frames import wrap_angle
 from strider_plan.planning.swing import LIFT_OFF, TOUCH_DOWN, swing_height, swing_horizontal
+from strider_plan.robots.config import StepModelConfig
 
 from .command import FOOT, VEL, ExpertInput, Mode
 from .geometry import LAT_SIGN, FootState, clip, to_world_xy
@@ -128,7 +129,7 @@ class SwingPlanner:
     """Footholds and swing plans from the command; ``step_model`` gives the step limits and the
     nominal clearance (``RobotConfig.step_model``)."""
 
-    def __init__(self, params: SwingParams, step_model, policy_dt: float) -> None:
+    def __init__(self, params: SwingParams, step_model: StepModelConfig, policy_dt: float) -> None:
         self.p, self.sm, self.dt = params, step_model, policy_dt
         self.reset()
 
