@@ -43,6 +43,7 @@ def test_tiny_run_trains_checkpoints_resumes_and_exports(tmp_path: Path) -> None
     Trainer.create(None, tmp_path / "b", "local", resume=True, iterations=2).train(progress=False)
     b = torch.load(tmp_path / "b" / CHECKPOINT, weights_only=False)
     assert b["iteration"] == 2 and b["samples"] == a["samples"]
+    assert torch.equal(a["final_actor"]["decoder.0.weight"], b["final_actor"]["decoder.0.weight"])
     pa, pb = _params(a), _params(b)
     assert pa.keys() == pb.keys()
     for k in pa:
@@ -56,6 +57,8 @@ def test_tiny_run_trains_checkpoints_resumes_and_exports(tmp_path: Path) -> None
     cfg = load_robot_config("g1")
     ts = load_policy(tmp_path / "policy", cfg)
     obs = np.random.default_rng(0).standard_normal(ts.bound.obs.size) * 0.1
+    assert a["final_actor"] is not None and a["final_iteration"] == 2  # the final fit on the aggregated buffer is what ships
+    straight.actor.load_state_dict(a["final_actor"])
     ref = straight.actor(torch.as_tensor(obs, dtype=torch.float32)[None])[0][0].detach().numpy()
     np.testing.assert_allclose(ts.act(obs, None), ref, atol=1e-5)
 

@@ -75,6 +75,8 @@ class LDConfig(_Strict):
     bc_epochs: int = Field(4, ge=1, description="passes over the aggregated DAgger buffer per iteration (capped by bc_steps)")
     bc_steps: int = Field(400, ge=1, description="most gradient steps on the aggregated buffer per iteration")
     bc_lr: float = Field(1e-3, gt=0, description="learning rate of the distillation steps")
+    final_steps: int = Field(0, ge=0, description="after the last iteration: this many distillation steps on the whole aggregated buffer, learning rate cosine-decayed from bc_lr to 0 (0: none)")
+    final_batch: int = Field(1024, ge=8, description="minibatch of the final distillation")
 
 
 class DAggerConfig(_Strict):

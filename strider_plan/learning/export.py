@@ -64,7 +64,8 @@ def export_run(run: str | Path, out: str | Path, name: str | None = None) -> dic
     cfg = load_robot_config("g1")
     card = ModelCard.model_validate(sd["card"])
     actor = build_actor(tc, card, cfg)
-    actor.load_state_dict(sd["actor"])
+    final = sd.get("final_actor")  # the final fit on the aggregated buffer, where the run made one
+    actor.load_state_dict(final if final is not None else sd["actor"])
     module = DeployedActor(actor).eval()
     n_obs = actor.norm.mean.numel()
     example = torch.zeros(1, n_obs)
@@ -74,7 +75,8 @@ def export_run(run: str | Path, out: str | Path, name: str | None = None) -> dic
     traced.save(str(out / "policy.pt"))
     torch.onnx.export(module, (example,), str(out / "policy.onnx"), input_names=["obs"], output_names=["action"], dynamic_axes={"obs": {0: "batch"}, "action": {0: "batch"}}, dynamo=False)
     notes = (
-        f"LD-PPO variant {tc.variant}, role {tc.role}; trained {sd['iteration']} iterations, {sd['samples']} samples, "
+        f"LD-PPO variant {tc.variant}, role {tc.role}; trained {sd['iteration']} iterations, {sd['samples']} samples"
+        f"{f', then {tc.ld.final_steps} final distillation steps on the aggregated buffer' if final is not None else ''}, "
         f"{sd['wall'] / 3600:.2f} h wall. Deployed with the student latent at its posterior mean (no sampling). policy.onnx holds the same graph."
     )
     # the card runs the ONNX graph: one policy step costs about 0.09 ms there against 0.23 ms through
@@ -98,4 +100,4 @@ def export_run(run: str | Path, out: str | Path, name: str | None = None) -> dic
         from .curves import plot_curves
 
         plot_curves({card.name: run}, out / "curves.png", title=f"{card.name}: training ({tc.variant})", role=tc.role)
-    return {"out": str(out), "iteration": sd["iteration"], "samples": sd["samples"], "max_abs_diff_torchscript_onnx": diff}
+    return {"out": str(out), "iteration": sd["iteration"], "samples": sd["samples"], "final_fit": final is not None, "max_abs_diff_torchscript_onnx": diff}

@@ -11,7 +11,11 @@
 5. **update**: LD-PPO steps — a distillation minibatch from the buffer and a PPO minibatch of the
    ticks the student acted on, ``(1 − α) L_PPO + α L_LD``; the KL rule adapts the learning rate;
 6. **evaluate** (every ``eval.every``): the student alone, no exploration, no expert;
-7. **log and checkpoint**: TensorBoard scalars, ``metrics.jsonl``, an atomic ``checkpoint.pt``.
+7. **log and checkpoint**: TensorBoard scalars, ``metrics.jsonl``, an atomic ``checkpoint.pt``;
+
+and after the last iteration, **the final fit** (``ld.final_steps``): a copy of the student
+distilled on the whole aggregated buffer with a cosine-decayed rate (DAgger's final policy); the
+checkpoint keeps it beside the training state, and ``export`` ships it.
 
 A run folder (``--out runs/NAME``) holds ``config.yaml``, ``checkpoint.pt`` (networks, optimiser,
 learning rate, counters, RNG states), ``data/iter_NNNNN.npz`` (each iteration's labelled samples:
@@ -120,6 +124,9 @@ class Trainer:
         self.iteration, self.samples, self.wall = 0, 0, 0.0
         #: the episodes of the iteration being collected (with the weights they run with)
         self.pending: list[Task] | None = None
+        #: the student after the final distillation (``ld.final_steps``) and the iteration it ran at
+        self.final_actor: dict | None = None
+        self.final_iteration = -1
         self._tb = None
 
     # ------------------------------------------------------------------ run folder
@@ -163,6 +170,8 @@ class Trainer:
             "card": self.card.model_dump(mode="json"),
             "config": self.tc.model_dump(mode="json"),
             "pending": self.pending,
+            "final_actor": self.final_actor,
+            "final_iteration": self.final_iteration,
         }
 
     def save(self) -> Path:
@@ -183,6 +192,7 @@ class Trainer:
         self.rng.bit_generator.state = sd["rng"]
         torch.set_rng_state(sd["torch_rng"])
         self.pending = sd.get("pending")
+        self.final_actor, self.final_iteration = sd.get("final_actor"), sd.get("final_iteration", -1)
         for f in sorted((self.out / "data").glob("iter_*.npz")):  # the DAgger buffer, oldest first
             if int(f.stem.split("_")[1]) < self.iteration:
                 d = np.load(f)
@@ -297,6 +307,43 @@ class Trainer:
         out["train/action_std"] = float(torch.exp(self.actor.log_std.detach()).mean())
         return out
 
+    def final_fit(self) -> dict[str, float]:
+        """The last stage of a run: ``ld.final_steps`` distillation steps on the whole aggregated
+        buffer (no PPO, cosine-decayed rate, a fresh optimiser) on a copy of the student and teacher.
+        DAgger's final policy is the one fit to the aggregate of every iteration's labels; the
+        iterations' short updates chase a growing buffer. The copy is what ``export`` ships; the
+        training state itself is untouched, so a resumed run goes on exactly."""
+        import copy
+
+        tc, n = self.tc, self.tc.ld.final_steps
+        actor, teacher = copy.deepcopy(self.actor), copy.deepcopy(self.teacher)
+        params = [p for m in (actor, teacher) if m is not None for p in m.parameters()]
+        opt = torch.optim.Adam(params, lr=tc.ld.bc_lr)
+        rng = np.random.default_rng([tc.seed, self.iteration])
+        logs: dict[str, list[float]] = {}
+        with torch.random.fork_rng():  # the training state's torch RNG is not advanced
+            torch.manual_seed(tc.seed + self.iteration)
+            self._final_steps(actor, teacher, opt, rng, n, logs)
+        self.final_actor = {k: v.detach().clone() for k, v in actor.state_dict().items()}
+        self.final_iteration = self.iteration
+        return {f"final/{k}": float(np.mean(v[-100:])) for k, v in logs.items()}
+
+    def _final_steps(self, actor, teacher, opt, rng: np.random.Generator, n: int, logs: dict) -> None:
+        tc = self.tc
+        for k in range(n):
+            for g in opt.param_groups:
+                g["lr"] = 0.5 * tc.ld.bc_lr * (1.0 + np.cos(np.pi * k / n))
+            obs_b, label_b = self.buffer.sample(rng, tc.ld.final_batch)
+            loss, parts = ld_loss(actor, teacher, obs_b, label_b, self.w, tc.ld, warmup=False)
+            opt.zero_grad()
+            loss.backward()
+            for module in (actor, teacher):
+                if module is not None:
+                    torch.nn.utils.clip_grad_norm_(module.parameters(), tc.ppo.max_grad_norm)
+            opt.step()
+            for key, v in parts.items():
+                logs.setdefault(key, []).append(v)
+
     # ------------------------------------------------------------------ the loop
 
     def _log(self, row: dict) -> None:
@@ -368,6 +415,13 @@ class Trainer:
                 if bar is not None:
                     bar.update(1)
                     bar.set_postfix(falls=row.get("rollout/falls"), rec=row.get("loss/rec_student"), samples=self.samples)
+            if tc.ld.final_steps and self.final_iteration != self.iteration and self.iteration >= tc.iterations:  # 8. the final fit
+                t0 = time.perf_counter()
+                row = {"iteration": self.iteration, **self.final_fit()}
+                self.wall += time.perf_counter() - t0
+                row.update({"samples": self.samples, "buffer": self.buffer.size, "wall_s": self.wall})
+                self._log(row)
+                self.save()
         finally:
             if bar is not None:
                 bar.close()
