@@ -210,8 +210,9 @@ def test_swing_collision_is_its_own_reason():
     stance = np.array([0.85, -0.12, 0.0, 0.0])
     chk = pl.checker.check(stance, np.array([0.7, 0.12, 0.0, 0.0]), 1.0, np.array([1.15]), np.array([0.12]), np.array([0.0]))
     assert not chk.accepted[0] and chk.reasons[0] == REASON_SWING
+    # No swing clears 0.45 m (the highest apex is 0.40 m): the wall across the map is certified.
     plan = pl.plan((0.0, 0.0, 0.0), (2.0, 0.0, 0.0), planner="astar", time_limit=3.0)
-    assert plan.status != "solved" and plan.rejections["swing_collision"] > 0
+    assert plan.status == "no_plan" and "walls" in plan.message, plan.message
 
 
 def test_bad_goal():

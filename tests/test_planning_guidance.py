@@ -89,7 +89,7 @@ def test_toe_screen_keeps_every_verdict():
     ],
 )
 def test_flat_swing_certificate_is_exact(features):
-    from strider_plan.planning.swing import FlatSwings
+    from strider_plan.planning.swing import SWING_SAMPLES, FlatSwings
 
     hm = make_terrain(features, resolution=0.02).heightmap()
     rng = np.random.default_rng(5)
@@ -100,8 +100,8 @@ def test_flat_swing_certificate_is_exact(features):
     ok = np.isfinite(start[:, 2]) & np.isfinite(target[:, 2])
     start, target = start[ok], target[ok]
     flat = FlatSwings(hm, G1_SOLE)
-    cleared = flat.clear(start, target, 24)
+    cleared = flat.clear(start, target, SWING_SAMPLES)
     assert 0.05 < cleared.mean() < 0.95  # both kinds present
-    full = required_clearance(hm, start, target, G1_SOLE, 0.08, 0.03)
+    full = required_clearance(hm, start, target, G1_SOLE, 0.08, 0.03, tall=flat.tall)  # the same reads, no certificate
     assert np.all(full[cleared] == 0.08)  # certified swings really meet no obstacle
     assert np.array_equal(required_clearance(hm, start, target, G1_SOLE, 0.08, 0.03, flat=flat), full)

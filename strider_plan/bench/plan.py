@@ -127,15 +127,19 @@ def run_suite(problems: list[Problem], planners: tuple[str, ...], trials: int, t
 
 def summarize(results: list[dict], planners: tuple[str, ...]) -> dict:
     """Per-planner metrics over the suite (see the module docstring and the issue's JSON keys)."""
+    crashed = [r for r in results if "error" in r]
+    all_results, results = results, [r for r in results if "error" not in r]
     best: dict[str, int] = {}
     for r in results:
         counts = [run["steps"] for name in planners for run in r["results"][name][:1] if run["status"] == "solved"]
         if counts:
             best[r["name"]] = min(counts)
+    by_name = {r["name"]: r for r in results}
     out: dict[str, dict] = {}
     for name in planners:
         solv = [r for r in results if r["solvable"]]
         unsolv = [r for r in results if not r["solvable"]]
+        n_solv = sum(r["solvable"] for r in all_results)  # a crashed solvable problem is a failure
         first = lambda r: r["results"][name][0]  # noqa: E731
         solved = [r for r in solv if first(r)["status"] == "solved"]
         times = [run["time_ms"] for r in solv for run in r["results"][name]]
@@ -144,9 +148,11 @@ def summarize(results: list[dict], planners: tuple[str, ...]) -> dict:
         all_steps = sum(run["steps"] for r in results for run in r["results"][name] if run["status"] == "solved")
         invalid = sum(run["invalid_steps"] for r in results for run in r["results"][name] if run["status"] == "solved")
         ratio_best = [first(r)["steps"] / best[r["name"]] for r in solved if best.get(r["name"])]
+        n_unsolv = len(all_results) - n_solv
         m = {
-            "success_rate": len(solved) / max(1, len(solv)),
-            "no_plan_correct_rate": sum(first(r)["status"] == "no_plan" for r in unsolv) / len(unsolv) if unsolv else float("nan"),
+            "success_rate": len(solved) / max(1, n_solv),
+            "no_plan_correct_rate": sum(first(r)["status"] == "no_plan" for r in unsolv) / n_unsolv if n_unsolv else float("nan"),
+            "crashes": len(crashed),
             "false_solved": sum(first(r)["status"] == "solved" for r in unsolv),
             "timeouts": sum(first(r)["status"] == "timeout" for r in results),
             "valid_footholds_rate": 1.0 - invalid / all_steps if all_steps else 1.0,
@@ -158,6 +164,14 @@ def summarize(results: list[dict], planners: tuple[str, ...]) -> dict:
             "step_ratio_to_best": float(np.mean(ratio_best)) if ratio_best else float("nan"),
             "fallback_rate": float(np.mean([first(r)["fallback"] for r in solv])) if solv else 0.0,
         }
+        # Noisy-start twins against their nominal-start problems: the correct outcome of each
+        # (solved where solvable, no_plan where not).
+        twins = [r for r in results if r.get("twin_of") in by_name]
+        if twins:
+            right = lambda r, first=first: first(r)["status"] == ("solved" if r["solvable"] else "no_plan")  # noqa: E731
+            m["noisy_correct_rate"] = float(np.mean([right(r) for r in twins]))
+            m["nominal_twin_correct_rate"] = float(np.mean([right(by_name[r["twin_of"]]) for r in twins]))
+            m["noisy_twins"] = len(twins)
         rep = [first(r)["replan"] for r in solv if "replan" in first(r)]
         if rep:
             m["replan_success_rate"] = float(np.mean([x["status"] == "solved" for x in rep]))
@@ -175,9 +189,13 @@ def summarize(results: list[dict], planners: tuple[str, ...]) -> dict:
 
 
 def table(summary: dict, results: list[dict]) -> str:
-    prep = [r["prep_ms"] for r in results]
+    prep = [r["prep_ms"] for r in results if "prep_ms" in r]
     n_s = sum(r["solvable"] for r in results)
-    head = f"{len(results)} problems ({n_s} solvable, {len(results) - n_s} unsolvable); terrain model (once per map) p50 {np.median(prep):.0f} ms, p95 {np.percentile(prep, 95):.0f} ms\n"
+    crashes = sum("error" in r for r in results)
+    head = (
+        f"{len(results)} problems ({n_s} solvable, {len(results) - n_s} unsolvable, {crashes} crashed); terrain model (once per map) "
+        f"p50 {np.median(prep) if prep else float('nan'):.0f} ms, p95 {np.percentile(prep, 95) if prep else float('nan'):.0f} ms\n"
+    )
     cols = ["planner", "success", "no_plan ok", "valid fh", "p50 ms", "p95 ms", "cpu p50", "cpu p95", "steps", "÷best", "t÷A*", "steps÷A*", "timeouts", "fallback"]
     rows = [cols]
     for name, m in summary.items():
@@ -202,6 +220,8 @@ def table(summary: dict, results: list[dict]) -> str:
     w = [max(len(r[i]) for r in rows) for i in range(len(cols))]
     lines = ["  ".join(c.rjust(w[i]) if i else c.ljust(w[i]) for i, c in enumerate(r)) for r in rows]
     for name, m in summary.items():
+        if "noisy_twins" in m:
+            lines.append(f"noisy starts ({name}, {m['noisy_twins']} twins): correct {m['noisy_correct_rate']:.1%}; the same problems from the nominal start: {m['nominal_twin_correct_rate']:.1%}")
         if "replan_cpu_p50_ms" in m:
             lines.append(
                 f"replan from mid-course ({name}): success {m['replan_success_rate']:.1%}, cpu p50 {m['replan_cpu_p50_ms']:.1f} ms, "

@@ -368,11 +368,13 @@ DEFAULT_SUITE: dict[str, tuple[Callable[[np.random.Generator], tuple], int]] = {
     "edge_start": (edge_start, 4),
 }
 
-#: Noisy-start twins per category (of its first problems), and the noise kinds they cycle through.
-NOISY_PER_CATEGORY = 2
+#: The noise kinds that noisy-start twins cycle through.
 NOISE_KINDS = ("yawed", "close", "wide", "jitter")
 
+#: Suites: "default" (≥ 100 problems), "smoke" (the first problem of each category).
 SUITES = {"default": DEFAULT_SUITE, "smoke": {k: (b, 1) for k, (b, _) in DEFAULT_SUITE.items()}}
+#: Noisy-start twins per category (of its first problems), per suite.
+NOISY_TWINS = {"default": 2, "smoke": 1}
 
 
 def start_noise(rng: np.random.Generator, kind: str) -> tuple[Offset, Offset]:
@@ -405,10 +407,10 @@ def generate_suite(name: str = "default", seed: int = 0) -> list[Problem]:
             x_min = min([-1.0] + [_x_extent(f)[0] - 1.2 for f in feats if f["type"] == "box" and f["height"] >= WALL])
             pname = f"{cat}_{k:02d}"
             problems.append(Problem(pname, cat, _scenario(pname, feats, x_max, float(np.floor(x_min / 0.02) * 0.02)), goal, solvable, length))
-    if name == "default":
+    if name in NOISY_TWINS:
         twins = []
         for ci, cat in enumerate(SUITES[name]):
-            mine = [p for p in problems if p.category == cat][:NOISY_PER_CATEGORY]
+            mine = [p for p in problems if p.category == cat][: NOISY_TWINS[name]]
             for k, p in enumerate(mine):
                 rng = np.random.default_rng([seed, ci, k, 1])
                 kind = "edge" if cat == "edge_start" else NOISE_KINDS[(ci + k) % len(NOISE_KINDS)]

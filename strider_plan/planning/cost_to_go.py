@@ -11,10 +11,12 @@ knight moves, so grid distances are within 3 % of Euclidean).
 Per goal (`Walkability.field`, cached by the caller): the *walkable* cells are the steppable
 ones the goal's components of the reachability relaxation hold (`TerrainModel.goal_field`), so
 the ground, stairs and stones count, a pit's floor or a wall's top do not. An *obstacle* is a
-cell that is not walkable and rises more than `rise` (C3's z_max) above the walkable cells next
-to it: a wall, the face of a ledge. Edges into obstacles, into cells within `foot_clearance` of
-one, and between walkable cells whose heights differ by more than `rise` are cut, edges near
-an obstacle cost more; every other cell links to its neighbours, so feet step over pits, gaps and the floor between stones. One
+cell whose top rises more than `rise` (C3's z_max) above the walkable cells within
+`obstacle_reach` (`Walkability.obstacles`): a wall, the face of a ledge, never a pit. Edges into
+obstacles or cells within `foot_clearance` of one, moves passing between two such cells, and
+edges between walkable cells whose heights differ by more than `rise` are cut; edges near an
+obstacle cost more; every other cell links to its neighbours, so feet step over pits, gaps and
+the floor between stones. One
 multi-source Dijkstra from the goal footholds' cells (scipy's csgraph) then gives each cell its
 walking distance to the nearer goal foot (a lower bound of a foot's walk, up to the grid and the
 price on walking near walls), and the direction in which it falls fastest (toward the ancestor `heading_hops`
@@ -62,7 +64,18 @@ class CostToGoParams:
     wall_soft: float = 0.25
     wall_factor: float = 1.0
     #: Cells up the shortest-path tree toward which the walking direction points.
-    heading_hops: int = 4
+    heading_hops: int = 2
+
+
+def _between(dj: int, di: int) -> tuple[tuple[int, int], tuple[int, int]]:
+    """Offsets (from a move's source) of the two cells the move (dj, di) passes between."""
+    if dj == 0 or di == 0:
+        return (0, 0), (dj, di)
+    if abs(dj) == abs(di):
+        return (dj, 0), (0, di)
+    if abs(di) == 2:
+        return (0, di // 2), (dj, di // 2)
+    return (dj // 2, 0), (dj // 2, di)
 
 
 class Walkability:
@@ -83,20 +96,26 @@ class Walkability:
         self.top = np.where(np.isnan(grid), np.inf, grid).max(axis=(1, 3))
         self.low = np.where(np.isnan(grid), -np.inf, grid).min(axis=(1, 3))
         ids = np.arange(ny * nx).reshape(ny, nx)
-        src, dst, wts = [], [], []
+        src, dst, wts, mid1, mid2 = [], [], [], [], []
         for dj, di in _MOVES:
             j1, i0, i1 = ny - dj, max(0, -di), nx - max(0, di)
             a, b = ids[0:j1, i0:i1].ravel(), ids[dj : j1 + dj, i0 + di : i1 + di].ravel()
             ok = np.isfinite(self.top.ravel()[a]) & np.isfinite(self.top.ravel()[b])
+            # The cells a diagonal or knight move passes between (axis moves: the ends): a move
+            # is cut with them, so no move slips through a wall one cell thick or across its corner.
+            (m1j, m1i), (m2j, m2i) = _between(dj, di)
             src.append(a[ok])
             dst.append(b[ok])
             wts.append(np.full(int(ok.sum()), self.res * float(np.hypot(dj, di))))
+            mid1.append(ids[m1j : j1 + m1j, i0 + m1i : i1 + m1i].ravel()[ok])
+            mid2.append(ids[m2j : j1 + m2j, i0 + m2i : i1 + m2i].ravel()[ok])
         s, d, w = np.concatenate(src), np.concatenate(dst), np.concatenate(wts)
-        s, d, w = np.concatenate([s, d]), np.concatenate([d, s]), np.concatenate([w, w])
-        # The CSR structure once; per goal only its weights change (`_edges` in CSR order).
+        m1, m2 = np.concatenate(mid1), np.concatenate(mid2)
+        s, d, w, m1, m2 = np.concatenate([s, d]), np.concatenate([d, s]), np.concatenate([w, w]), np.concatenate([m1, m1]), np.concatenate([m2, m2])
+        # The CSR structure once; per goal only its weights change (the edge arrays in CSR order).
         order = csr_matrix((np.arange(1, s.size + 1, dtype=float), (s, d)), shape=(ny * nx, ny * nx))
         perm = order.data.astype(np.int64) - 1
-        self._s, self._d, self._w = s[perm], d[perm], w[perm]
+        self._s, self._d, self._w, self._m1, self._m2 = s[perm], d[perm], w[perm], m1[perm], m2[perm]
         self._indices, self._indptr = order.indices, order.indptr
         self._jump = np.abs(self.top.ravel()[self._s] - self.top.ravel()[self._d])
 
@@ -137,6 +156,7 @@ class GoalField:
         obstacle = walk.obstacles(walkable)
         #: Obstacle cells (ny, nx).
         self.obstacle = obstacle
+        self.has_obstacles = bool(obstacle.any())
         #: Distance of each cell (ny, nx) to the nearest obstacle (m; +inf without any).
         self.obstacle_distance = ndimage.distance_transform_edt(~obstacle) * walk.res if obstacle.any() else np.full(walk.shape, np.inf)
         #: The same flattened, with a trailing +inf cell for points off the grid (`cells`).
@@ -144,7 +164,7 @@ class GoalField:
         od = self.obstacle_distance.ravel()
         cut = od < p.foot_clearance - 1e-9
         wk = walkable.ravel()
-        blocked = cut[walk._s] | cut[walk._d] | (wk[walk._s] & wk[walk._d] & (walk._jump > walk.rise))
+        blocked = cut[walk._s] | cut[walk._d] | cut[walk._m1] | cut[walk._m2] | (wk[walk._s] & wk[walk._d] & (walk._jump > walk.rise))
         near = np.minimum(od[walk._s], od[walk._d])
         w = walk._w * (1.0 + p.wall_factor * np.clip((p.wall_soft - near) / p.wall_soft, 0.0, 1.0))
         n = walk.shape[0] * walk.shape[1]
@@ -161,6 +181,17 @@ class GoalField:
             anc = np.where(pred[anc] >= 0, pred[anc], anc)
         di, dj = anc % nx - here % nx, anc // nx - here // nx
         self.direction = np.append(np.where((di != 0) | (dj != 0), np.arctan2(dj, di), np.nan), np.nan)
+
+    def crossing(self, start: np.ndarray, x: np.ndarray, y: np.ndarray, samples: int = 4, near: float = 0.09) -> np.ndarray:
+        """(M,) whether the straight line from `start` (x, y, ...) to each (x, y) passes within
+        `near` of an obstacle at any of `samples` interior points (all False without obstacles):
+        a swing there most likely meets the wall."""
+        if not self.has_obstacles:
+            return np.zeros(np.shape(x), bool)
+        t = (np.arange(1, samples + 1) / (samples + 1))[:, None]
+        px = float(start[0]) + t * (x - float(start[0]))[None, :]
+        py = float(start[1]) + t * (y - float(start[1]))[None, :]
+        return (self.obstacle_distance_flat[self.cells(px, py)] < near).any(axis=0)
 
     def cells(self, x: np.ndarray, y: np.ndarray) -> np.ndarray:
         """Index of each point's cell into `dist`, `direction` and `obstacle_distance_flat`

@@ -8,10 +8,16 @@ Planners (`PlannerParams.planner`):
   `message` says which happened.
 * `astar`: the footstep-lattice A* (IHMC / ViGIR style) with the same step model, filter and cost.
 
+Both search with the goal's cost-to-go field (`cost_to_go`: walking distance round walls and
+out of dead ends); the OMPL body path keeps its clearance from the field's obstacles.
+
 Every planned step went through `StepChecker.check` (step model ∧ (C1 ∨ C2) ∧ C3 ∧ swing
 clearance) against its stance foot. Before searching, the planner certifies `no_plan` where it
-can: goal footholds that the filter rejects, or a goal outside the start's component of the
-reachability relaxation (`TerrainModel.connected`).
+can: goal footholds that the filter rejects, a goal outside the start's component of the
+reachability relaxation (`TerrainModel.connected`), or walls no swing clears round the start or
+the goal (`TerrainModel.walled_off`). From any start stance it may first turn the feet on the
+spot toward the walk (`FootstepPlanner._turn_round`); on its time limit it returns the best plan
+so far with status `timeout`; `PlannerParams.improve` adds an anytime improvement pass.
 """
 
 from __future__ import annotations
@@ -304,7 +310,7 @@ class FootstepPlanner:
         until = min(deadline, now + p.improve * (now - t0))
         sp = replace(p.search, astar_weight=p.improve_weight)
         field = self.terrain.goal_field([(f.x, f.y, f.z) for f in spec.feet.values()])
-        better = footstep_search(self.checker, stance, spec, astar_heuristic(spec, self.model, sp, height=self.hm.lookup, field=field), sp, until, sides, rejections={}, clock=clock)
+        better = footstep_search(self.checker, stance, spec, astar_heuristic(spec, self.model, sp, height=self.hm.lookup, field=field), sp, until, sides, rejections={}, clock=clock, field=field)
         if better.status == "solved" and len(better.nodes) < len(res.nodes):
             return better, f"{msg}; improved by a lattice search of weight {p.improve_weight:g} ({len(res.nodes)} -> {len(better.nodes)} steps, {better.expansions} expansions)"
         return res, msg
@@ -316,7 +322,7 @@ class FootstepPlanner:
         field = self.terrain.goal_field([(f.x, f.y, f.z) for f in spec.feet.values()])
         lattice_h = astar_heuristic(spec, self.model, sp, height=self.hm.lookup, field=field)
         if p.planner == "astar":
-            res = footstep_search(self.checker, stance, spec, lattice_h, sp, deadline, sides, rejections=rej, clock=clock)
+            res = footstep_search(self.checker, stance, spec, lattice_h, sp, deadline, sides, rejections=rej, clock=clock, field=field)
             return res, f"A* footstep lattice ({res.expansions} expansions)"
         body_start = _body_of(stance)
         region = self.terrain.region([(f.x, f.y, f.z) for f in (stance.left, stance.right)])
@@ -327,11 +333,11 @@ class FootstepPlanner:
             self.body_paths.append(path)
             now = clock()
             guided_deadline = now + p.guided_share * max(0.0, deadline - now)
-            res = footstep_search(self.checker, stance, spec, guided_heuristic(path, spec, self.model, sp, field), sp, guided_deadline, sides, corridor=True, rejections=rej, clock=clock)
+            res = footstep_search(self.checker, stance, spec, guided_heuristic(path, spec, self.model, sp, field), sp, guided_deadline, sides, corridor=True, rejections=rej, clock=clock, field=field)
             if res.status == "solved":
                 return res, f"{msg}; steps laid along it ({res.expansions} expansions)"
             msg = f"{msg}; steps could not be laid in its corridor ({res.message})"
-        res = footstep_search(self.checker, stance, spec, lattice_h, sp, deadline, sides, rejections=rej, clock=clock)
+        res = footstep_search(self.checker, stance, spec, lattice_h, sp, deadline, sides, rejections=rej, clock=clock, field=field)
         return res, f"{msg}; lattice search fallback ({res.expansions} expansions)"
 
     def _step(self, side: str, placed: np.ndarray, stance: np.ndarray, h: float, swing_rise: float) -> Step:

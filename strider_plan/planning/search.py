@@ -103,6 +103,10 @@ class SearchParams:
     #: (a wall: `cost_to_go`), so the search ranks footholds whose swings clear it first.
     w_wall: float = 10.0
     wall_margin: float = 0.25
+    #: Added to the ranking (not the cost) of candidates whose swing crosses an obstacle of the
+    #: goal's cost-to-go field: round a wall's end the best-ranked candidates were those beyond
+    #: it, and nearly every one failed the swing check, batch after growing batch.
+    cross_penalty: float = 1000.0
     #: Yaw error of a foot (rad) that the heuristics' turning bound (`turn_bound`) leaves free.
     turn_tolerance: float = 0.3
     #: Greedy weight of the guided search's path-progress heuristic.
@@ -248,8 +252,11 @@ def footstep_search(
     corridor: bool = False,
     rejections: dict[str, int] | None = None,
     clock: Callable[[], float] = time.perf_counter,
+    field: GoalField | None = None,
 ) -> SearchResult:
-    """Best-first search from `start` until `goal` holds; `deadline` is a time on `clock`."""
+    """Best-first search from `start` until `goal` holds; `deadline` is a time on `clock`. With
+    the goal's cost-to-go `field`, candidates whose swing would cross an obstacle (a wall) are
+    evaluated after all others (`GoalField.crossing`)."""
     model = checker.model
     ldx, ldy, ldyaw = lattice(model, params)
     lattice_pre = _pre_cost(ldx, ldy, ldyaw, model, params)  # the same for every node
@@ -306,6 +313,8 @@ def footstep_search(
             pre = np.append(pre, _pre_cost(c * gdx + s * gdy, sign * (-s * gdx + c * gdy), float(wrap_angle(g_target.yaw - syaw)), model, params))  # type: ignore[union-attr]
         h_all, extra_all = heuristic(side, x, y, yaw, stance)
         f_est = node.g + pre + extra_all + h_all
+        if field is not None and field.has_obstacles:  # swings across a wall last: they nearly all fail the swing check
+            f_est = f_est + np.where(field.crossing(swing_from, x, y), params.cross_penalty, 0.0)
         z_map = checker.hm.lookup(x, y)  # conservative H(x, y): the toe cost's and the reach screen's target height
         toe_all = None
         if toe is not None:  # the toe cost ranks candidates before the filter, too (see `toe`)
@@ -505,8 +514,10 @@ def _steps_bound(goal: GoalSpec, model: object, params: SearchParams, height: Ca
         d = np.hypot(x - g.x, y - g.y)
         if field is None or ci is None:
             return d
-        walk = field.dist[ci]
-        return np.maximum(d, np.where(np.isfinite(walk), walk, d + params.cut_off_distance))
+        # The walk where it is a detour; the straight line where the grid's walk is within its
+        # own error of it (so open ground plans exactly as without the field).
+        walk = np.where(np.isfinite(field.dist[ci]), field.dist[ci], d + params.cut_off_distance)
+        return np.where(walk > params.detour_ratio * d + 2.0 * field.walk.res, walk, d)
 
     def bound(side: str, x: np.ndarray, y: np.ndarray, other: np.ndarray, ci: np.ndarray | None = None, co: np.ndarray | None = None) -> np.ndarray:
         if field is not None and ci is None:

@@ -36,8 +36,13 @@ def swing_horizontal(s: np.ndarray | float) -> np.ndarray:
 
 #: Swing samples (interior values of s) and sole points per sample used by the collision check.
 #: 24 let a swing round a wall's end cut the wall's corner between two samples (a 0.42 m swing
-#: turning 0.6 rad: 0.08 m apex accepted where 48 samples need 0.87 m).
+#: turning 0.6 rad: 0.08 m apex accepted where 48 samples need 0.87 m); 48 still let one
+#: through elsewhere, which `TALL_OBSTACLE` closes.
 SWING_SAMPLES = 48
+#: Terrain this much above both ends of a swing (m) is read by the planner's check as the
+#: highest cell within one cell of each sole point (`FlatSwings.tall`), so a wall's corner
+#: passed between two samples is still seen; risers and stones (lower) keep the exact read.
+TALL_OBSTACLE = 0.2
 #: Terrain under a sole point counts as an obstacle when it rises above the straight blend of
 #: the heights under that point at lift-off and touch-down by more than this (m): 1 cm, half the
 #: filter's ε, so a plain slope or an accepted foothold's own unevenness is not an obstacle.
@@ -100,7 +105,7 @@ def _over(px: np.ndarray, py: np.ndarray, foot: np.ndarray, sole: object) -> np.
 
 
 def _obstacles(
-    hm: object, start: np.ndarray, target: np.ndarray, sole: object, samples: int, margin: float, dilate: bool = False, pts: np.ndarray | None = None
+    hm: object, start: np.ndarray, target: np.ndarray, sole: object, samples: int, margin: float, dilate: bool = False, pts: np.ndarray | None = None, tall: np.ndarray | None = None
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Swing progress s (S,), straight line of the foot heights (M, S) and the height z_ref must
     reach at each sample (M, S): the highest obstacle plus its margin, −inf without obstacles.
@@ -108,7 +113,8 @@ def _obstacles(
     A sole point over the lift-off or touch-down footprint needs no margin there, only to stay
     above the ground it leaves or lands on, less `FOOTPRINT_SLACK` (otherwise no finite h could
     bring the foot down). `pts` (P, 2) replaces the 3×3 sole points (a subset gives a lower
-    bound of the need, point by point the same numbers).
+    bound of the need, point by point the same numbers). `tall` (`FlatSwings.tall`): terrain
+    more than `TALL_OBSTACLE` above both ends of the swing is read as its 3×3-cell maximum.
     """
     s = _progress(samples)
     if pts is None:
@@ -121,19 +127,24 @@ def _obstacles(
     terrain[np.isnan(terrain)] = -np.inf
     blend = (1 - s)[None, :, None] * terrain[:, :1, :] + s[None, :, None] * terrain[:, -1:, :]
     blend = np.where(np.isfinite(blend), blend, np.inf)
-    if dilate:  # what a sole point passes over between its neighbouring samples, too (edges are steps)
-        terrain = _dilate_samples(terrain)
+    if tall is not None:
+        t3 = tall[hm.flat_index(px, py)]  # type: ignore[attr-defined]
+        hi = np.maximum(start[:, 2], target[:, 2])[:, None, None] + TALL_OBSTACLE
+        terrain = np.where(t3 > hi, np.maximum(terrain, t3), terrain)
+    # With `dilate`, also what a sole point passes over between its neighbouring samples (edges
+    # are steps): the need is the larger of the plain and the dilated one (the dilated footprint
+    # test alone let a point just off its own footprint go without its margin).
+    versions = [terrain, _dilate_samples(terrain)] if dilate else [terrain]
     need = np.full(terrain.shape[:2], -np.inf)
     # Only swings with a point above its blend have obstacles; the footprint test runs on those.
-    above = terrain > blend + OBSTACLE_TOLERANCE
-    rows = np.flatnonzero(above.any(axis=(1, 2)))
+    above = [terr > blend + OBSTACLE_TOLERANCE for terr in versions]
+    rows = np.flatnonzero(above[-1].any(axis=(1, 2)) | above[0].any(axis=(1, 2)))
     if rows.size:
         pr, qr = px[rows], py[rows]
         own = _over(pr, qr, start[rows], sole) | _over(pr, qr, target[rows], sole)
-        if dilate:
-            own = _dilate_samples(own)
-        tr = terrain[rows]
-        need[rows] = np.where(above[rows], tr + np.where(own, -FOOTPRINT_SLACK, margin), -np.inf).max(axis=2)
+        for k, terr in enumerate(versions):
+            own_k = _dilate_samples(own) if k else own
+            need[rows] = np.maximum(need[rows], np.where(above[k][rows], terr[rows] + np.where(own_k, -FOOTPRINT_SLACK, margin), -np.inf).max(axis=2))
     line = (1 - s)[None, :] * start[:, 2:3] + s[None, :] * target[:, 2:3]
     return s[1:-1], line[:, 1:-1], need[:, 1:-1]
 
@@ -174,6 +185,8 @@ class FlatSwings:
         # A square of ± n cells holds the disc: looser bounds, but separable filters (ms, not tens).
         grid = hm.grid  # type: ignore[attr-defined]
         hi = ndimage.maximum_filter(np.where(np.isnan(grid), np.inf, grid), size=2 * n + 1, mode="constant", cval=np.inf)
+        #: Highest exact height within one cell of each cell, flattened, a trailing −inf off the map.
+        self.tall = np.append(ndimage.maximum_filter(np.where(np.isnan(grid), -np.inf, grid), size=3, mode="nearest").ravel(), -np.inf)
         lo = ndimage.minimum_filter(np.where(np.isnan(grid), -np.inf, grid), size=2 * n + 1, mode="constant", cval=-np.inf)
         self._hi, self._lo = np.append(hi.ravel(), np.inf), np.append(lo.ravel(), -np.inf)  # trailing cell: off the map
 
@@ -187,7 +200,16 @@ class FlatSwings:
 
 
 def required_clearance(
-    hm: object, start: np.ndarray, target: np.ndarray, sole: object, base: float, margin: float, samples: int = SWING_SAMPLES, screen_above: float | None = None, flat: FlatSwings | None = None
+    hm: object,
+    start: np.ndarray,
+    target: np.ndarray,
+    sole: object,
+    base: float,
+    margin: float,
+    samples: int = SWING_SAMPLES,
+    screen_above: float | None = None,
+    flat: FlatSwings | None = None,
+    tall: np.ndarray | None = None,
 ) -> np.ndarray:
     """Eq. 11's h for each swing from `start` to `target` ((M, 4) arrays of x, y, z, yaw): the
     base clearance, raised until z_ref(s) clears every obstacle under the sole by `margin`.
@@ -198,7 +220,8 @@ def required_clearance(
     h ≥ (obstacle + margin − line(s)) / (4 s (1 − s)). Each sample takes the highest terrain of
     its two neighbouring samples as well, so an edge crossed between samples is not missed.
 
-    With `flat` (the map's `FlatSwings`), swings it certifies get the base clearance unchecked.
+    With `flat` (the map's `FlatSwings`), swings it certifies get the base clearance unchecked,
+    and the others are read with its `tall` table (`TALL_OBSTACLE`; or pass `tall` itself).
     With `screen_above` (a limit, e.g. the highest allowed apex), the sole's front row is checked
     first: its h is a lower bound of the full one, so a swing whose front row alone needs more
     than the limit is returned with that bound (still above the limit) and the full 3×3 check
@@ -209,19 +232,19 @@ def required_clearance(
         h = np.full(start.shape[0], float(base))
         rest = np.flatnonzero(~flat.clear(start, target, samples))
         if rest.size:
-            h[rest] = required_clearance(hm, start[rest], target[rest], sole, base, margin, samples, screen_above)
+            h[rest] = required_clearance(hm, start[rest], target[rest], sole, base, margin, samples, screen_above, tall=flat.tall if tall is None else tall)
         return h
     if screen_above is not None and start.shape[0] > 1:
-        h = _clearance(hm, start, target, sole, base, margin, samples, _front_points(sole))
+        h = _clearance(hm, start, target, sole, base, margin, samples, _front_points(sole), tall)
         rest = np.flatnonzero(h <= screen_above)
         if rest.size:
-            h[rest] = _clearance(hm, start[rest], target[rest], sole, base, margin, samples, None)
+            h[rest] = _clearance(hm, start[rest], target[rest], sole, base, margin, samples, None, tall)
         return h
-    return _clearance(hm, start, target, sole, base, margin, samples, None)
+    return _clearance(hm, start, target, sole, base, margin, samples, None, tall)
 
 
-def _clearance(hm: object, start: np.ndarray, target: np.ndarray, sole: object, base: float, margin: float, samples: int, pts: np.ndarray | None) -> np.ndarray:
-    s, line, need = _obstacles(hm, start, target, sole, samples, margin, dilate=True, pts=pts)
+def _clearance(hm: object, start: np.ndarray, target: np.ndarray, sole: object, base: float, margin: float, samples: int, pts: np.ndarray | None, tall: np.ndarray | None = None) -> np.ndarray:
+    s, line, need = _obstacles(hm, start, target, sole, samples, margin, dilate=True, pts=pts, tall=tall)
     h = (need - line) / (4.0 * s * (1.0 - s))[None, :]
     return np.maximum(base, h.max(axis=1, initial=-np.inf))
 

@@ -16,10 +16,10 @@
    Every real plan is a path in this graph, so start and goal in different components means no
    plan exists (up to the yaw sampling of the steppability map).
 4. The walls the relaxation in 3 steps over (`walled_off`): a cell whose top rises more than the
-   highest swing (`max_swing_height` above the higher of its lift-off and touch-down heights,
-   which differ by at most the swing foot's own rise limit) above every foothold the start's C3
-   components hold within a stride of it is a cell no sole passes over; feet on either side of a
-   band of such cells across the map can never meet.
+   highest swing (`max_swing_height` above the higher of its lift-off and touch-down heights)
+   above every foothold the start's C3 components hold within a stride of it, plus the filter's
+   ε for patch means against foot heights, is a cell no sole passes over; feet on either side of
+   a band of such cells across the map can never meet.
 """
 
 from __future__ import annotations
@@ -313,11 +313,10 @@ class TerrainModel:
         stride = m.max_forward + m.max_backward + self.filter.params.sole.l_f + self.filter.params.sole.l_r
         n = int(np.ceil(stride / walk.res))
         near = ndimage.maximum_filter(foot, size=2 * n + 1, mode="constant", cval=-np.inf)
-        rise = m.step_up if m.max_swing_rise is None else min(m.step_up, m.max_swing_rise)
-        blocked = walk.top > near + m.max_swing_height + rise
-        # One cell of slack round every blocked band (the swing check samples its sole points, it
-        # does not sweep them), so only walls thicker than two cells certify anything.
-        passable = ~ndimage.binary_erosion(blocked, structure=np.ones((3, 3), bool), border_value=1)
+        # A blocked cell is 0.08 m across at the default grid, four map cells: the swing check's
+        # samples lie under 2 cm apart and read tall terrain one map cell round each sole point
+        # (`swing.TALL_OBSTACLE`), so no planned swing passes between two of them over it.
+        passable = ~(walk.top > near + m.max_swing_height + self.filter.params.eps)
         labels, _ = ndimage.label(passable, structure=np.ones((3, 3), bool))
         xs = np.array([s[0] for s in starts] + [goal[0]])
         ys = np.array([s[1] for s in starts] + [goal[1]])
