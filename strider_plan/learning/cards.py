@@ -21,9 +21,11 @@ from strider_plan.sim.config import SimConfig
 from strider_plan.sim.observations import PAPER_ACTOR_TERMS, PAPER_CRITIC_TERMS, PAPER_HISTORY, PAPER_UPPER_TERMS, TermSpec, select_joints
 from strider_plan.sim.policy import Privileged
 
-from .networks import ResidualMap
+from .config import TrainConfig
+from .ld_ppo import variant_weights
+from .networks import MLPActor, ResidualMap, StudentActor
 
-__all__ = ["Role", "training_card", "residual_map", "NetworkPolicy", "UPPER_CRITIC_TERMS"]
+__all__ = ["Role", "training_card", "role_card", "build_actor", "residual_map", "NetworkPolicy", "UPPER_CRITIC_TERMS"]
 
 Role = Literal["student", "upper"]
 
@@ -88,3 +90,16 @@ class NetworkPolicy:
             a = self.actor(torch.as_tensor(obs, dtype=torch.float32).reshape(1, -1))
         a = a[0] if isinstance(a, tuple) else a
         return a.numpy().reshape(-1).astype(float)
+
+
+def role_card(tc: TrainConfig) -> ModelCard:
+    """The card a run of ``tc`` trains and exports."""
+    return training_card(tc.role, "student_g1" if tc.role == "student" else "upper_g1", notes=f"LD-PPO variant {tc.variant}")
+
+
+def build_actor(tc: TrainConfig, card: ModelCard, cfg: RobotConfig) -> StudentActor | MLPActor:
+    """The actor of ``tc``'s variant for ``card`` (encoder–decoder, or the MLP of no_encdec)."""
+    b = bind_card(card, cfg)
+    res = residual_map(b) if tc.network.residual else None
+    cls = StudentActor if variant_weights(tc.variant, tc.ld).encdec else MLPActor
+    return cls(b.obs.size, b.n_action, tc.network, res)

@@ -21,9 +21,10 @@ from strider_plan.robots import load_robot_config
 from strider_plan.robots.config import Gains
 from strider_plan.sim.card import CARD_FILE, ModelCard, bind_card
 
+from .cards import build_actor
 from .config import TrainConfig, TrainConfigError
 from .networks import DeployedActor
-from .trainer import CHECKPOINT, build_actor
+from .trainer import CHECKPOINT
 
 __all__ = ["export_run", "ExportError"]
 

@@ -35,34 +35,23 @@ import numpy as np
 import torch
 import yaml
 
-from strider_plan.robots import RobotConfig, load_robot_config
-from strider_plan.sim.card import ModelCard, bind_card
+from strider_plan.robots import load_robot_config
+from strider_plan.sim.card import bind_card
 from strider_plan.sim.config import SimConfig
 
-from .cards import residual_map, training_card
+from .cards import build_actor, residual_map, role_card
 from .config import TrainConfig, TrainConfigError, load_train_config
 from .curriculum import draw_episode
 from .ld_ppo import ld_loss, variant_weights
-from .networks import Critic, MLPActor, StudentActor, TeacherAutoencoder
+from .networks import Critic, TeacherAutoencoder
 from .ppo import PPOBatch, adapt_lr, gae, gaussian_kl, gaussian_log_prob, ppo_loss
 from .workers import Result, Task, make_pool
 
-__all__ = ["Trainer", "build_actor", "role_card", "CHECKPOINT"]
+__all__ = ["Trainer", "CHECKPOINT"]
 
 CHECKPOINT = "checkpoint.pt"
 #: The policy step of every training episode (the simulator's defaults: 5 ms x 4).
 POLICY_DT = SimConfig().policy_dt
-
-
-def role_card(tc: TrainConfig) -> ModelCard:
-    return training_card(tc.role, "student_g1" if tc.role == "student" else "upper_g1", notes=f"LD-PPO variant {tc.variant}")
-
-
-def build_actor(tc: TrainConfig, card: ModelCard, cfg: RobotConfig) -> StudentActor | MLPActor:
-    b = bind_card(card, cfg)
-    res = residual_map(b) if tc.network.residual else None
-    cls = StudentActor if variant_weights(tc.variant, tc.ld).encdec else MLPActor
-    return cls(b.obs.size, b.n_action, tc.network, res)
 
 
 class Buffer:

@@ -51,9 +51,8 @@ class _Worker:
         from strider_plan.experts.policy import make_policy
         from strider_plan.robots import load_robot_config
 
-        from .cards import NetworkPolicy
+        from .cards import NetworkPolicy, build_actor, role_card
         from .rewards import RewardFunction
-        from .trainer import build_actor, role_card
 
         torch.set_num_threads(1)
         self.tc = TrainConfig.model_validate(cfg_dict)
