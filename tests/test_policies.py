@@ -16,7 +16,7 @@ from strider_plan.sim.runner import RunOptions, run
 
 ROOT = Path(__file__).resolve().parents[1]
 POLICIES = ROOT / "policies"
-SHIPPED = ("upper_g1",)
+SHIPPED = ("upper_g1", "student_g1")
 
 
 def _flat(tasks: list[dict]) -> Scenario:
@@ -46,3 +46,15 @@ def test_shipped_upper_policy_tracks_a_clip_without_a_fall() -> None:
     s = res.report["summary"]
     assert not res.report["fell"]
     assert s["wrist_pos_mae_cm"] < 3.0
+
+
+def test_shipped_student_stands_five_seconds() -> None:
+    res = run(_flat([{"type": "stand", "duration": 5.0}]), RunOptions(lower=str(POLICIES / "student_g1"), upper=str(POLICIES / "upper_g1"), progress=False))
+    assert not res.report["fell"], res.report["fall_reason"]
+
+
+@pytest.mark.xfail(strict=True, reason="the shipped student falls about 1 s into the walk (6.06 s; policies/student_g1/TRAINING.md): the issue's target, not met yet")
+def test_shipped_student_stands_then_walks_two_metres() -> None:
+    tasks = [{"type": "stand", "duration": 5.0}, {"type": "walk", "to": [2.0, 0.0, 0.0], "speed": 0.4}, {"type": "stand", "duration": 1.0}]
+    res = run(_flat(tasks), RunOptions(lower=str(POLICIES / "student_g1"), upper=str(POLICIES / "upper_g1"), progress=False))
+    assert not res.report["fell"], res.report["fall_reason"]

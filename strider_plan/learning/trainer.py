@@ -374,7 +374,7 @@ class Trainer:
         try:
             if self.pending is None:
                 self.pending = self.next_tasks(self.iteration)
-            handle = pool.submit(self.pending)
+            handle = pool.submit(self.pending) if self.iteration < tc.iterations else None
             while self.iteration < tc.iterations:
                 t0 = time.perf_counter()
                 results = pool.gather(handle)  # 2. collect (started while the last update ran)
