@@ -12,7 +12,7 @@ from pathlib import Path
 
 import pytest
 
-from strider_plan.experts.sweep import SeedJob, run_job, summarize, format_table
+from strider_plan.experts.sweep import SeedJob, format_table, run_job, summarize
 
 SCENARIOS = Path(__file__).resolve().parents[1] / "scenarios"
 

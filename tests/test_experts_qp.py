@@ -37,7 +37,7 @@ def _contact_jacobian(qp: WholeBodyQP) -> np.ndarray:
 
 @pytest.mark.parametrize("stance", [{"left": True, "right": True}, {"left": True, "right": False}])
 def test_solution_satisfies_full_dynamics_and_bounds(qp: WholeBodyQP, stance: dict[str, bool]) -> None:
-    com, _ = qp.com()
+    _com, _ = qp.com()  # computes the CoM terms the tasks read
     pel = qp.body_frame(CFG.base.link)
     tasks = [qp.com_xy_task(np.array([0.5, -0.3]), 30.0), qp.qdd_task("pelvis_z", pel.J[2:3], pel.dJqd[2:3], np.array([1.0]), 10.0), qp.joint_task("posture", np.arange(CFG.nj), -0.5 * qp.qd, 0.05)]
     sol = qp.solve(stance, tasks)
@@ -82,5 +82,5 @@ def test_backends_agree(qp: WholeBodyQP) -> None:
     np.testing.assert_allclose(x[: qp.nv], ref.qdd, atol=1e-2)
     # the split over a sole's four points is weakly determined (a 1e-7 regulariser): compare each foot's total
     np.testing.assert_allclose(x[qp.nv :].reshape(2, -1, 3).sum(axis=1), ref.forces.sum(axis=1), atol=5.0)  # OSQP at 1e-6 tolerances
-    with pytest.raises(ValueError, match="QpParams.solver"):
+    with pytest.raises(ValueError, match=r"QpParams\.solver"):
         QpParams(solver="cplex")

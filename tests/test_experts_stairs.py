@@ -4,8 +4,8 @@ from pathlib import Path
 
 import numpy as np
 
-from strider_plan.experts.config import ExpertParams
 from strider_plan.experts.bench import STAIRS_FEATURES, STAIRS_STEPS, run_stairs
+from strider_plan.experts.config import ExpertParams
 from strider_plan.experts.swing import riser_window_start
 from strider_plan.robots import load_robot_config
 from strider_plan.scenario import load_scenario

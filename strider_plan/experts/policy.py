@@ -173,9 +173,9 @@ class UpperExpertPolicy(_ExpertBase):
     (``CommandFrame.hand_pos``/``hand_R``), from the measured body pose, plus the static torque
     of the arm over kp; the nominal arm posture when no hand target is given."""
 
-    def __init__(self, cfg: RobotConfig, params: ArmIKParams = ArmIKParams()) -> None:
+    def __init__(self, cfg: RobotConfig, params: ArmIKParams | None = None) -> None:
         super().__init__(cfg, "upper")
-        self.p = params
+        self.p = params if params is not None else ArmIKParams()
         self.data = mujoco.MjData(self.model)
         self.dof, self.qadr = self.state_map.dof, self.state_map.qadr
         j = cfg.joints

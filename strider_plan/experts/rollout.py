@@ -12,7 +12,7 @@ from dataclasses import dataclass, field
 import mujoco
 import numpy as np
 
-from strider_plan.frames import rot_z, yaw_of_mat
+from strider_plan.frames import yaw_of_mat
 from strider_plan.robots.config import SIDES, RobotConfig
 from strider_plan.robots.mujoco_model import build_mjspec, mj_actuator_ids, mj_base_qpos_adr, mj_qpos_from_q0
 
