@@ -35,10 +35,11 @@ def swing_horizontal(s: np.ndarray | float) -> np.ndarray:
 # --------------------------------------------------------------------------- clearance over the map
 
 #: Swing samples (interior values of s) and sole points per sample used by the collision check.
-#: 24 let a swing round a wall's end cut the wall's corner between two samples (a 0.42 m swing
-#: turning 0.6 rad: 0.08 m apex accepted where 48 samples need 0.87 m); 48 still let one
-#: through elsewhere, which `TALL_OBSTACLE` closes.
-SWING_SAMPLES = 48
+#: Alone, 24 let a swing round a wall's end cut the wall's corner between two samples (a 0.42 m
+#: swing turning 0.6 rad: 0.08 m apex accepted where 48 samples need 0.87 m); `TALL_OBSTACLE`
+#: closes that. 48 (tried) also found stair swings a little higher, left a bench stairs course
+#: unsolved by A* and cost about 1.4x the CPU.
+SWING_SAMPLES = 24
 #: Terrain this much above both ends of a swing (m) is read by the planner's check as the
 #: highest cell within one cell of each sole point (`FlatSwings.tall`), so a wall's corner
 #: passed between two samples is still seen; risers and stones (lower) keep the exact read.
