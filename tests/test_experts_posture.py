@@ -3,7 +3,7 @@
 figures (bench: h 1.6 cm, roll 0.29°, pitch 0.53°, yaw 0.90° over eight steps each way; the
 paper's Table I, real robot: 3.43 cm, 1.00°, 0.96°, 4.58°)."""
 
-from strider_plan.experts.bench import _Runner
+from strider_plan.experts.bench import BenchRunner
 from strider_plan.experts.config import ExpertParams
 from strider_plan.experts.rollout import build_world
 from strider_plan.robots import load_robot_config
@@ -12,7 +12,7 @@ CFG = load_robot_config("g1")
 
 
 def test_posture_held_while_stepping() -> None:
-    b = _Runner(CFG, build_world(CFG), ExpertParams())
+    b = BenchRunner(CFG, build_world(CFG), ExpertParams())
     b.stand(10)
     b.ramp_posture([-0.08, 0.0, 0.3, 0.5])
     b.track_posture = True

@@ -4,7 +4,7 @@ while walking, and a recovery from a state reached by 0.3 s of joint-target nois
 import numpy as np
 import pytest
 
-from strider_plan.experts.bench import _Runner
+from strider_plan.experts.bench import BenchRunner
 from strider_plan.experts.config import ExpertParams
 from strider_plan.experts.robustness import recovery_runs, run_stairs_down
 from strider_plan.experts.rollout import build_world
@@ -27,7 +27,7 @@ def test_stairs_descent_step_to():
 @pytest.mark.parametrize("fy", [60.0, -60.0])
 def test_lateral_push_while_walking(fy):
     """Walking at 0.3 m/s, a 60 N × 0.1 s push from either side at 2 s: no fall, still walking forward."""
-    b = _Runner(CFG, build_world(CFG), ExpertParams())
+    b = BenchRunner(CFG, build_world(CFG), ExpertParams())
     b.stand(10)
     vel = b.walk(np.array([0.3, 0.0, 0.0]), 5.0, push=(2.0, np.array([0.0, fy, 0.0])))
     b.stand(25)

@@ -59,10 +59,10 @@ def test_stairs_up_carrying_a_known_payload():
 
 def test_payload_in_the_qp_dynamics_holds_the_weight():
     """Standing with 3 kg at the hands: with its mass modelled, the QP's foot forces carry robot + payload."""
-    from strider_plan.experts.bench import _Runner
+    from strider_plan.experts.bench import BenchRunner
     from strider_plan.experts.rollout import build_world
 
-    b = _Runner(CFG, build_world(CFG), ExpertParams(), hand_load=3.0)
+    b = BenchRunner(CFG, build_world(CFG), ExpertParams(), hand_load=3.0)
     b.r.expert.holding, b.r.expert.payload_mass = ("left", "right"), 3.0
     b.stand(50)
     fz = b.r.expert.debug.solution.forces[:, :, 2].sum()

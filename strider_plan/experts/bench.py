@@ -48,7 +48,10 @@ class CaseResult:
 PAPER_TABLE1_POSTURE = {"h_cm": 3.428, "roll_deg": 0.998, "pitch_deg": 0.964, "yaw_deg": 4.582}
 
 
-class _Runner:
+class BenchRunner:
+    """One closed-loop expert run on a bench world: posture-command offsets, their tracking errors,
+    pushes and walking helpers for the bench cases (and the tests that check them)."""
+
     def __init__(self, cfg: RobotConfig, model, params: ExpertParams, **kw) -> None:
         self.r = Rollout(cfg, model, params, **kw)
         self.h = cfg.pelvis_height
@@ -148,7 +151,7 @@ STAIRS_STEPS = [(side, x, 0.12 if side == "left" else -0.12, z) for x, z in ((0.
 
 def run_stairs(
     cfg: RobotConfig, params: ExpertParams = ExpertParams(), step_time: float = 1.4, timestep: float = 0.005, payload: float = 0.0, payload_known: bool = True
-) -> tuple[_Runner, list[float]]:
+) -> tuple[BenchRunner, list[float]]:
     """Climb the stairs case (step-to, ``step_time`` s per step, from x = −0.30); returns the runner and
     the touch-down errors (m) against the planned world footholds (the commands are relative to the
     measured stance foot, so their own errors do not add up in ``Rollout.touchdowns``). ``payload``:
@@ -159,7 +162,7 @@ def run_stairs(
     from strider_plan.terrain.terrain import Terrain
 
     scen = parse_scenario({"name": "stairs", "terrain": {"resolution": 0.02, "size": [4.0, 2.0], "origin": [-1.0, -1.0], "features": STAIRS_FEATURES}})
-    b = _Runner(cfg, build_world(cfg, Terrain.from_scenario(scen), timestep=timestep), params, pose=(-0.30, 0.0, 0.0), hand_load=payload)
+    b = BenchRunner(cfg, build_world(cfg, Terrain.from_scenario(scen), timestep=timestep), params, pose=(-0.30, 0.0, 0.0), hand_load=payload)
     if payload > 0.0:
         b.r.expert.holding = ("left", "right")
         b.r.expert.payload_mass = payload if payload_known else None
@@ -190,7 +193,7 @@ def run_bench(cfg: RobotConfig | None = None, params: ExpertParams = ExpertParam
     out: list[CaseResult] = []
 
     # standing, pushes from 8 directions
-    b = _Runner(cfg, flat, params)
+    b = BenchRunner(cfg, flat, params)
     b.stand(50)
     com0 = b.r.data.subtree_com[1][:2].copy()
     peaks = {}
@@ -210,7 +213,7 @@ def run_bench(cfg: RobotConfig | None = None, params: ExpertParams = ExpertParam
     for name, (dh, pitch, yaw) in (("posture_h-0.08", (-0.08, 0.0, 0.0)), ("posture_pitch+-0.3", (0.0, 0.3, 0.0)), ("posture_yaw+-0.5", (0.0, 0.0, 0.5))):
         errs = []
         for sign in (1.0, -1.0) if dh == 0.0 else (1.0,):
-            b = _Runner(cfg, flat, params)
+            b = BenchRunner(cfg, flat, params)
             target = np.array([dh, 0.0, sign * pitch, sign * yaw])
             for k in range(125):
                 b.posture = min(1.0, k / 50) * target
@@ -225,7 +228,7 @@ def run_bench(cfg: RobotConfig | None = None, params: ExpertParams = ExpertParam
     # over 1 s of standing), 8 flat steps of 0.25 m each way; errors over the steps of both runs
     errs, e2d, fell = [], [], False
     for sign in (1.0, -1.0):
-        b = _Runner(cfg, flat, params)
+        b = BenchRunner(cfg, flat, params)
         b.stand(10)
         b.ramp_posture([-0.08, 0.0, sign * 0.3, sign * 0.5])
         b.track_posture = True
@@ -241,7 +244,7 @@ def run_bench(cfg: RobotConfig | None = None, params: ExpertParams = ExpertParam
     out.append(res)
 
     # discrete flat steps: 10 × 0.30 m at 1.0 s
-    b = _Runner(cfg, flat, params)
+    b = BenchRunner(cfg, flat, params)
     b.stand(10)
     b.steps([(("left", "right")[k % 2], 0.30, 0.22 if k % 2 == 0 else -0.22, 0.0, 0.0) for k in range(10)])
     b.stand(25)
@@ -258,7 +261,7 @@ def run_bench(cfg: RobotConfig | None = None, params: ExpertParams = ExpertParam
         ("step_down_0.10", [{"type": "box", "center": [-0.2, 0.0], "size": [0.8, 1.2], "height": 0.10}], [("left", 0.30, 0.24, -0.10, 0.0), ("right", 0.10, -0.24, 0.0, 0.0)], 0.10),
         ("step_down_0.12", [{"type": "box", "center": [-0.2, 0.0], "size": [0.8, 1.2], "height": 0.12}], [("left", 0.30, 0.24, -0.12, 0.0), ("right", 0.10, -0.24, 0.0, 0.0)], 0.12),
     ):
-        b = _Runner(cfg, build_world(cfg, terrain(feats), timestep=timestep), params, ground_z=z0)
+        b = BenchRunner(cfg, build_world(cfg, terrain(feats), timestep=timestep), params, ground_z=z0)
         b.stand(10)
         b.steps(seq)
         b.stand(50)
@@ -275,7 +278,7 @@ def run_bench(cfg: RobotConfig | None = None, params: ExpertParams = ExpertParam
 
     secs = 4.0 if quick else 8.0
     for name, v in (("walk_0.4", (0.4, 0.0, 0.0)), ("walk_0.2_lat0.1", (0.2, 0.1, 0.0)), ("turn_0.5", (0.0, 0.0, 0.5)), ("walk_0.4_turn0.2", (0.4, 0.0, 0.2))):
-        b = _Runner(cfg, flat, params)
+        b = BenchRunner(cfg, flat, params)
         b.stand(10)
         vel = b.walk(np.array(v, float), secs)
         b.stand(50)
@@ -285,7 +288,7 @@ def run_bench(cfg: RobotConfig | None = None, params: ExpertParams = ExpertParam
         out.append(b.result(name, figs))
 
     for name, f in (("walk_push_60N_front", (-60, 0, 0)), ("walk_push_60N_back", (60, 0, 0)), ("walk_push_60N_left", (0, -60, 0)), ("walk_push_60N_right", (0, 60, 0))):
-        b = _Runner(cfg, flat, params)
+        b = BenchRunner(cfg, flat, params)
         b.stand(10)
         b.walk(np.array([0.3, 0.0, 0.0]), 5.0, push=(2.0, np.array(f, float)))
         b.stand(50)
@@ -304,7 +307,7 @@ def compare_qp_solvers(cfg: RobotConfig | None = None, timestep: float = 0.005) 
     warnings.filterwarnings("ignore", module="qpsolvers")  # OSQP's sparse-conversion notices
 
     cfg = cfg or load_robot_config("g1")
-    b = _Runner(cfg, build_world(cfg, timestep=timestep), ExpertParams())
+    b = BenchRunner(cfg, build_world(cfg, timestep=timestep), ExpertParams())
     qp = b.r.expert.qp
     qp.recorded = []
     b.stand(10)

@@ -17,7 +17,7 @@ import numpy as np
 from strider_plan.robots import load_robot_config
 from strider_plan.robots.config import RobotConfig
 
-from .bench import STAIRS_FEATURES, _Runner
+from .bench import STAIRS_FEATURES, BenchRunner
 from .config import ExpertParams
 from .rollout import build_world
 
@@ -31,7 +31,7 @@ def _flat_steps(n: int) -> list[tuple]:
     return [(("left", "right")[k % 2], 0.30, 0.22 if k % 2 == 0 else -0.22, 0.0, 0.0) for k in range(n)]
 
 
-def _gait(b: _Runner, case: str, seconds: float) -> None:
+def _gait(b: BenchRunner, case: str, seconds: float) -> None:
     if case == "walk":
         b.walk(np.array([0.4, 0.0, 0.0]), seconds)
     else:
@@ -46,7 +46,7 @@ def target_noise_runs(sigma: float, runs: int, cfg: RobotConfig | None = None, p
     out: dict[str, list[float | None]] = {"walk": [], "steps": []}
     for case in out:
         for k in range(seed0, seed0 + runs):
-            b = _Runner(cfg, flat, params, target_noise=sigma, noise_seed=k)
+            b = BenchRunner(cfg, flat, params, target_noise=sigma, noise_seed=k)
             b.stand(10)
             t0 = b.r.data.time
             _gait(b, case, 8.0 if case == "walk" else 10.0)
@@ -64,7 +64,7 @@ def recovery_runs(sigma: float, trials: int, cfg: RobotConfig | None = None, par
     for case in out:
         for k in range(seed0, seed0 + trials):
             rng = np.random.default_rng(k)
-            b = _Runner(cfg, flat, params, target_noise=sigma, noise_seed=k)
+            b = BenchRunner(cfg, flat, params, target_noise=sigma, noise_seed=k)
             b.stand(10)
             t0 = b.r.data.time + float(rng.uniform(1.0, 3.0))
             b.r.noise_window = (t0, t0 + 0.3)
@@ -74,7 +74,7 @@ def recovery_runs(sigma: float, trials: int, cfg: RobotConfig | None = None, par
     return out
 
 
-def run_stairs_down(cfg: RobotConfig | None = None, params: ExpertParams = ExpertParams(), step_time: float = 1.4, timestep: float = 0.005) -> _Runner:
+def run_stairs_down(cfg: RobotConfig | None = None, params: ExpertParams = ExpertParams(), step_time: float = 1.4, timestep: float = 0.005) -> BenchRunner:
     """Descend the stairs case step-to from its landing (facing −x); the runner after 1 s of standing."""
     from strider_plan.frames import rot_z, wrap_angle
     from strider_plan.scenario import parse_scenario
@@ -82,7 +82,7 @@ def run_stairs_down(cfg: RobotConfig | None = None, params: ExpertParams = Exper
 
     cfg = cfg or load_robot_config("g1")
     scen = parse_scenario({"name": "stairs", "terrain": {"resolution": 0.02, "size": [4.0, 2.0], "origin": [-1.0, -1.0], "features": STAIRS_FEATURES}})
-    b = _Runner(cfg, build_world(cfg, Terrain.from_scenario(scen), timestep=timestep), params, pose=(1.57, 0.0, np.pi), ground_z=0.36)
+    b = BenchRunner(cfg, build_world(cfg, Terrain.from_scenario(scen), timestep=timestep), params, pose=(1.57, 0.0, np.pi), ground_z=0.36)
     b.stand(10)
     for side, x, y, z in STAIRS_DOWN_STEPS:
         st = b.r.expert.feet["right" if side == "left" else "left"]
