@@ -18,7 +18,7 @@ from strider_plan.planning.step_model import REASON_SWING, StepModel, side_sign
 from strider_plan.planning.swing import SWING_SAMPLES, swing_min_clearance
 from strider_plan.robots import load_robot_config
 
-from .conftest import G1_SOLE, make_terrain
+from .conftest import G1_SOLE, SCENARIOS, make_terrain
 
 CFG = load_robot_config("g1")
 MODEL = StepModel.from_robot(CFG)
@@ -145,7 +145,7 @@ def test_narrow_corridor():
 def test_stepping_stones_scenario():
     from strider_plan.scenario import load_scenario
 
-    scen = load_scenario("scenarios/stepping_stones.yaml")
+    scen = load_scenario(SCENARIOS / "stepping_stones.yaml")
     pl = FootstepPlanner.from_scenario(scen, PlannerParams(time_limit=TL))
     plan = pl.plan(scen.start, (3.6, 0.0, 0.0))
     assert plan.status == "solved", plan.message
@@ -236,13 +236,13 @@ def test_plan_json_contract(tmp_path):
 
 def test_cli_plan(tmp_path, capsys):
     out, png = tmp_path / "plan.json", tmp_path / "plan.png"
-    rc = cli_main(["plan", "scenarios/stepping_stones.yaml", "--json", str(out), "--png", str(png)])
+    rc = cli_main(["plan", str(SCENARIOS / "stepping_stones.yaml"), "--json", str(out), "--png", str(png)])
     assert rc == 0
     d = json.loads(out.read_text())
     assert d["status"] == "solved" and d["steps"] and png.stat().st_size > 10_000
-    rc = cli_main(["plan", "scenarios/stepping_stones.yaml", "--goal", "0.6", "0.0", "0.0"])  # soles across the pit's edge
+    rc = cli_main(["plan", str(SCENARIOS / "stepping_stones.yaml"), "--goal", "0.6", "0.0", "0.0"])  # soles across the pit's edge
     assert rc == 2 and "bad goal" in capsys.readouterr().err
-    assert cli_main(["plan", "scenarios/stepping_stones.yaml", "--goal", "40", "0", "0"]) == 2
+    assert cli_main(["plan", str(SCENARIOS / "stepping_stones.yaml"), "--goal", "40", "0", "0"]) == 2
 
 
 def test_scenario_explicit_steps():
@@ -274,7 +274,7 @@ def test_scenario_explicit_steps():
     plans, _ = plan_scenario(FootstepPlanner.from_scenario(short, PlannerParams(time_limit=TL)), short)
     assert plans[0].status == "no_plan" and "not steppable" in plans[0].message
     # ... and trash_pedal's 0.30 m pedal takes the sole.
-    tp = load_scenario("scenarios/trash_pedal.yaml")
+    tp = load_scenario(SCENARIOS / "trash_pedal.yaml")
     plans, _ = plan_scenario(FootstepPlanner.from_scenario(tp, PlannerParams(time_limit=TL)), tp)
     assert plans[0].status == "solved", plans[0].message
     recheck(FootstepPlanner.from_scenario(tp, PlannerParams(time_limit=TL)), plans[0])
@@ -315,7 +315,7 @@ def test_goal_off_the_start_lattice_is_reached():
     foothold lands in a grid cell that lattice feet also occupy and must not be pruned by them."""
     from strider_plan.scenario import load_scenario
 
-    scen = load_scenario("scenarios/rough.yaml")
+    scen = load_scenario(SCENARIOS / "rough.yaml")
     pl = FootstepPlanner.from_scenario(scen, PlannerParams(time_limit=TL))
     x = -0.0015
     start = Stance(FootPose(x, 0.1185, 0.0, 0.0), FootPose(x, -0.1185, 0.0, 0.0))
