@@ -45,7 +45,7 @@ from .curriculum import draw_episode
 from .ld_ppo import ld_loss, variant_weights
 from .networks import Critic, TeacherAutoencoder
 from .ppo import PPOBatch, adapt_lr, gae, gaussian_kl, gaussian_log_prob, ppo_loss
-from .workers import Result, Task, make_pool
+from .workers import Result, Task, make_pool, run_evaluation
 
 __all__ = ["Trainer", "CHECKPOINT"]
 
@@ -393,7 +393,7 @@ class Trainer:
                     self.samples += int(sum(len(e.reward) for e in eps))
                 row["time/wait_collect_s"], row["time/update_s"] = t_wait, time.perf_counter() - t_up
                 if tc.eval.episodes and (self.iteration + 1) % tc.eval.every == 0:  # 6
-                    row.update(self.episode_stats(pool.run(self.tasks(1.0, 0.0, tc.eval.episodes, explore=False)), "eval"))
+                    row.update(self.episode_stats(run_evaluation(tc, self.tasks(1.0, 0.0, tc.eval.episodes, explore=False), self.backend), "eval"))
                 self.iteration += 1
                 dt = time.perf_counter() - t0
                 self.wall += dt

@@ -5,7 +5,8 @@ one per ``TrainConfig.workers``. ``ray``: the same workers as Ray actors (the ``
 cluster; on one machine ``ray.init()`` starts a local one. Both take a list of episode specs and
 the actor's weights and return one :class:`Result` per spec, in order: its episodes (one per life), and
 the failure (exception type and message) of an episode that raised — recorded, never hiding the
-others.
+others. The student-alone evaluations go through the project's job runner instead
+(:func:`run_evaluation`, ``strider_plan.jobs``): a fresh process per episode.
 """
 
 from __future__ import annotations
@@ -22,7 +23,7 @@ from .config import TrainConfig
 from .curriculum import EpisodeSpec
 from .rollout import Episode
 
-__all__ = ["Task", "Result", "WorkerPool", "make_pool"]
+__all__ = ["Task", "Result", "WorkerPool", "RayPool", "make_pool", "run_evaluation"]
 
 Backend = Literal["local", "ray"]
 
@@ -92,12 +93,16 @@ def _run(task: Task) -> Result:
     return _WORKER.run(task)
 
 
+#: What every worker process imports before its first episode.
+_PRELOAD = ("numpy", "mujoco", "torch", "pinocchio", "strider_plan.experts.policy", "strider_plan.sim.env")
+
+
 class WorkerPool:
     """Local persistent worker processes."""
 
     def __init__(self, tc: TrainConfig) -> None:
         ctx = mp.get_context("forkserver")
-        ctx.set_forkserver_preload(["numpy", "mujoco", "torch", "pinocchio", "strider_plan.experts.policy", "strider_plan.sim.env"])
+        ctx.set_forkserver_preload(list(_PRELOAD))
         self.ex = ProcessPoolExecutor(tc.workers, mp_context=ctx, initializer=_init, initargs=(tc.model_dump(mode="json"),))
 
     def submit(self, tasks: list[Task]) -> list:
@@ -146,6 +151,24 @@ class _RayWorker:
 
     def run(self, task: Task) -> Result:
         return self.w.run(task)
+
+
+def _evaluation_job(job: tuple[dict, Task]) -> Result:
+    """One evaluation episode in a process of its own (``strider_plan.jobs``): the worker's state is
+    built for it, so the result does not depend on what ran before."""
+    cfg_dict, task = job
+    return _Worker(cfg_dict).run(task)
+
+
+def run_evaluation(tc: TrainConfig, tasks: list[Task], backend: Backend) -> list[Result]:
+    """The student-alone evaluation episodes through the project's one job runner
+    (``strider_plan.jobs.run_jobs``, a fresh process a job); a job that fails is recorded."""
+    from strider_plan.jobs import PoolConfig, run_jobs
+
+    cfg = tc.model_dump(mode="json")
+    config = PoolConfig(workers=min(tc.workers, max(len(tasks), 1)), backend=backend, preload=_PRELOAD)
+    out = run_jobs(_evaluation_job, [(cfg, t) for t in tasks], config)
+    return [r.value if r.ok and r.value is not None else Result(t.spec, [], r.error) for r, t in zip(out, tasks, strict=True)]
 
 
 def make_pool(tc: TrainConfig, backend: Backend) -> WorkerPool | RayPool:
