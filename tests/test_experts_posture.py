@@ -3,7 +3,7 @@
 figures (bench: h 1.6 cm, roll 0.29°, pitch 0.53°, yaw 0.90° over eight steps each way; the
 paper's Table I, real robot: 3.43 cm, 1.00°, 0.96°, 4.58°)."""
 
-from strider_plan.experts.bench import BenchRunner
+from strider_plan.experts.bench_runner import BenchRunner
 from strider_plan.experts.config import ExpertParams
 from strider_plan.experts.rollout import build_world
 from strider_plan.robots import load_robot_config

@@ -4,7 +4,7 @@ while walking, and a recovery from a state reached by 0.3 s of joint-target nois
 import numpy as np
 import pytest
 
-from strider_plan.experts.bench import BenchRunner
+from strider_plan.experts.bench_runner import BenchRunner
 from strider_plan.experts.config import ExpertParams
 from strider_plan.experts.robustness import recovery_runs, run_stairs_down
 from strider_plan.experts.rollout import build_world

@@ -59,7 +59,7 @@ def test_stairs_up_carrying_a_known_payload():
 
 def test_payload_in_the_qp_dynamics_holds_the_weight():
     """Standing with 3 kg at the hands: with its mass modelled, the QP's foot forces carry robot + payload."""
-    from strider_plan.experts.bench import BenchRunner
+    from strider_plan.experts.bench_runner import BenchRunner
     from strider_plan.experts.rollout import build_world
 
     b = BenchRunner(CFG, build_world(CFG), ExpertParams(), hand_load=3.0)

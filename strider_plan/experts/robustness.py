@@ -17,7 +17,7 @@ import numpy as np
 from strider_plan.robots import load_robot_config
 from strider_plan.robots.config import RobotConfig
 
-from .bench import STAIRS_FEATURES, BenchRunner
+from .bench_runner import STAIRS_FEATURES, BenchRunner
 from .config import ExpertParams
 from .rollout import build_world
 
