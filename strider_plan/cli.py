@@ -28,6 +28,7 @@ COMMAND_MODULES = (
     "strider_plan.experts.cli",
     "strider_plan.viz.cli",
     "strider_plan.learning.cli",
+    "strider_plan.reproduce.cli",
     "strider_plan.demo",
 )
 

@@ -24,6 +24,7 @@ LAYERS: tuple[tuple[str, tuple[str, ...]], ...] = (
     ("sim", ("strider_plan.sim",)),
     ("experts", ("strider_plan.experts",)),
     ("learning", ("strider_plan.learning",)),
+    ("reproduce", ("strider_plan.reproduce",)),
     ("viz", ("strider_plan.viz",)),
     ("bench", ("strider_plan.bench",)),
     ("cli", ("strider_plan", "strider_plan.cli", "strider_plan.demo")),
