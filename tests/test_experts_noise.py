@@ -23,6 +23,7 @@ def _run(name: str, seed: int, noise: float, duration: float | None):
     return run(SCENARIOS / f"{name}.yaml", RunOptions(lower="expert", upper="expert", seed=seed, reset_noise=noise, progress=False, duration=duration))
 
 
+@pytest.mark.slow
 def test_flat_walk_noisy_start_seed6():
     """Walk start from a noisy reset: the first swing waits for the weight shift (fell at 2.4 s)."""
     res = _run("flat_walk", 6, 1.0, 4.0)
@@ -30,6 +31,7 @@ def test_flat_walk_noisy_start_seed6():
     assert res.report["sim_time_s"] >= 3.9
 
 
+@pytest.mark.slow
 def test_flat_walk_noisy_seed5_step_adaptation():
     """10 s of walking from a noisy reset (fell at 8.7 s with the double-counted adaptation)."""
     res = _run("flat_walk", 5, 1.0, 10.0)
