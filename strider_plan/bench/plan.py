@@ -20,9 +20,10 @@ import argparse
 import json
 import os
 import time
+from collections.abc import Callable
 from dataclasses import replace
 from pathlib import Path
-from typing import Any, Callable
+from typing import Any
 
 import numpy as np
 
@@ -140,7 +141,10 @@ def summarize(results: list[dict], planners: tuple[str, ...]) -> dict:
         solv = [r for r in results if r["solvable"]]
         unsolv = [r for r in results if not r["solvable"]]
         n_solv = sum(r["solvable"] for r in all_results)  # a crashed solvable problem is a failure
-        first = lambda r: r["results"][name][0]  # noqa: E731
+
+        def first(r: dict, name: str = name) -> dict:
+            return r["results"][name][0]
+
         solved = [r for r in solv if first(r)["status"] == "solved"]
         times = [run["time_ms"] for r in solv for run in r["results"][name]]
         cpu = [run["cpu_ms"] for r in solv for run in r["results"][name]]

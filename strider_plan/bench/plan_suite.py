@@ -10,8 +10,8 @@ right answer; solvable ones keep every feature inside the step model with margin
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass
-from typing import Callable
 
 import numpy as np
 

@@ -11,8 +11,8 @@ per step where the corridor is easy (measured in `strider-plan bench plan`).
 from __future__ import annotations
 
 import time
+from collections.abc import Callable
 from dataclasses import dataclass
-from typing import Callable
 
 import numpy as np
 

@@ -75,7 +75,7 @@ class FootstepPlan:
         return d
 
     @classmethod
-    def from_json(cls, d: dict) -> "FootstepPlan":
+    def from_json(cls, d: dict) -> FootstepPlan:
         start = Stance(FootPose(**d["start"]["left"]), FootPose(**d["start"]["right"]))
         steps = [Step(**{**s, "stance_relative": StanceRelative(**s["stance_relative"])}) for s in d["steps"]]
         return cls(start, steps, d["status"], d["planning_time_s"], d.get("planner", ""), d.get("rejections", {}), d.get("message", ""))

@@ -23,8 +23,9 @@ so far with status `timeout`; `PlannerParams.improve` adds an anytime improvemen
 from __future__ import annotations
 
 import time
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, replace
-from typing import Callable, Literal, Sequence
+from typing import Literal
 
 import numpy as np
 
@@ -116,7 +117,7 @@ class FootstepPlanner:
         self.body_paths: list[BodyPath] = []
 
     @classmethod
-    def from_scenario(cls, scen: object, params: PlannerParams = PlannerParams(), **model_overrides: float) -> "FootstepPlanner":
+    def from_scenario(cls, scen: object, params: PlannerParams = PlannerParams(), **model_overrides: float) -> FootstepPlanner:
         """The scenario's height map and its robot's filter and step-model defaults."""
         from ..robots import load_robot_config
         from ..terrain.terrain import Terrain
@@ -235,7 +236,6 @@ class FootstepPlanner:
         starts = [(f.x, f.y, f.z) for f in (stance.left, stance.right)]
         feet = list(spec.feet.items())
         if len(feet) == 2:
-            (_, a), (_, b) = feet
             for (sa, fa), (_, fb) in ((feet[0], feet[1]), (feet[1], feet[0])):
                 r = self.checker.filter.evaluate(fa.x, fa.y, relative_yaw(fa.yaw, fb.yaw), fb.yaw, fb.z)
                 if not bool(r.accepted):
@@ -348,9 +348,9 @@ class FootstepPlanner:
 
 def _body_of(stance: Stance) -> Pose2:
     """Pelvis pose over a stance: the feet's midpoint, their mean heading."""
-    l, r = stance.left, stance.right
-    yaw = float(np.arctan2(np.sin(l.yaw) + np.sin(r.yaw), np.cos(l.yaw) + np.cos(r.yaw)))
-    return (0.5 * (l.x + r.x), 0.5 * (l.y + r.y), yaw)
+    lf, rf = stance.left, stance.right
+    yaw = float(np.arctan2(np.sin(lf.yaw) + np.sin(rf.yaw), np.cos(lf.yaw) + np.cos(rf.yaw)))
+    return (0.5 * (lf.x + rf.x), 0.5 * (lf.y + rf.y), yaw)
 
 
 def verify_plan(plan: FootstepPlan, checker: StepChecker) -> list[str]:

@@ -140,7 +140,7 @@ class StepModel:
             raise ValueError(f"step model: nominal_width {self.nominal_width} must lie in (lateral_min, lateral_max)")
 
     @classmethod
-    def from_robot(cls, cfg: object, **overrides: float | str | None) -> "StepModel":
+    def from_robot(cls, cfg: object, **overrides: float | str | None) -> StepModel:
         """The robot config's `step_model` block plus the FK stance width, then `overrides`."""
         s = cfg.step_model  # type: ignore[attr-defined]
         base = cls(
@@ -293,7 +293,7 @@ class StepChecker:
         self._toe: dict[tuple[float, ...], object] = {}
         self._flat: FlatSwings | None = None  # see precompute_flat_swings
 
-    def toe_rise(self, ahead: tuple[float, ...]) -> "ToeRise":
+    def toe_rise(self, ahead: tuple[float, ...]) -> ToeRise:
         """The map's `planning.toe.ToeRise` for these shifts, built once per checker."""
         from .toe import ToeRise
 

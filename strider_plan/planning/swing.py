@@ -71,7 +71,7 @@ def _sole_points(sole: object) -> np.ndarray:
     return pts
 
 
-@functools.lru_cache(maxsize=None)
+@functools.cache
 def _progress(samples: int) -> np.ndarray:
     """The check's swing progress values: `samples` interior ones plus both ends (read-only)."""
     s = np.linspace(0.0, 1.0, samples + 2)
@@ -79,7 +79,7 @@ def _progress(samples: int) -> np.ndarray:
     return s
 
 
-@functools.lru_cache(maxsize=None)
+@functools.cache
 def _progress_weights(samples: int) -> np.ndarray:
     """`swing_horizontal` at `_progress(samples)` (read-only)."""
     w = swing_horizontal(_progress(samples))
