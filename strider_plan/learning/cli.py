@@ -37,7 +37,7 @@ def register(commands: argparse._SubParsersAction, bench: argparse._SubParsersAc
     p.add_argument("config", help="training config YAML (configs/train/*.yaml)")
     p.add_argument("--out", required=True, help="run folder (checkpoints, TensorBoard logs, data)")
     p.add_argument("--resume", action="store_true", help="continue the run in --out from its checkpoint")
-    p.add_argument("--iterations", type=int, default=None, help="with --resume: train up to this many iterations in all")
+    p.add_argument("--iterations", type=int, default=None, help="train up to this many iterations in all (overrides the config's; with --resume, extends the run)")
     p.add_argument("--backend", choices=["local", "ray"], default="local", help="rollout workers: local processes or Ray actors")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
     p.set_defaults(func=_train)

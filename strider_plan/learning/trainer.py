@@ -123,7 +123,8 @@ class Trainer:
     @classmethod
     def create(cls, config_path: Path | None, out: Path, backend: str, resume: bool, iterations: int | None = None) -> Trainer:
         """A new run from ``config_path`` in ``out``, or (``resume``) the run already in ``out``;
-        ``iterations`` extends a resumed run (everything else comes from its saved config)."""
+        ``iterations`` overrides the config's count (a resumed run takes everything else from its
+        saved config)."""
         out = Path(out)
         if resume:
             saved = out / "config.yaml"
@@ -140,6 +141,8 @@ class Trainer:
         if config_path is None:
             raise TrainConfigError("a new run needs a training config")
         tc = load_train_config(config_path)
+        if iterations is not None:
+            tc = tc.model_copy(update={"iterations": iterations})
         out.mkdir(parents=True, exist_ok=True)
         (out / "config.yaml").write_text(yaml.safe_dump(tc.model_dump(mode="json"), sort_keys=False))
         return cls(tc, out, backend)
