@@ -1,10 +1,14 @@
 """Model-based experts: whole-body inverse-dynamics QP teachers for stand / walk / step, and arm IK.
 
-Modules: ``config`` (every gain and threshold), ``command`` (the 15-D command + phases an expert
-reads), ``wbc`` (the QP on MuJoCo's dynamics, DAQP), ``dcm`` (ZMP plan → DCM reference),
-``swing`` (eq. 11 swing reference), ``predictive_pd`` (QP → 50 Hz PD target), ``locomotion``
-(the lower expert), ``policy`` (sim-layer Policy wrappers, ``make_policy``), ``rollout`` (a bare
-50 Hz loop for tests and benchmarks), ``bench``.
+Modules, the 50 Hz tick's stages first: ``phase`` (contact and phase state machine, the lift-off
+gate), ``swing`` (footholds and the eq. 11 swing plan), ``dcm`` (ZMP plan, DCM reference, step
+adaptation), ``load`` (the load observer), ``tasks`` (the QP's tasks), ``wbc`` (the QP on MuJoCo's
+dynamics, through qpsolvers), ``predictive_pd`` (QP → 50 Hz PD target); ``locomotion`` (the lower
+expert: the stages in order), ``geometry`` (small shared helpers), ``config`` (the live
+parameters), ``command`` (the 15-D command + phases an expert reads), ``policy`` (sim-layer Policy
+wrappers, ``make_policy``), ``rollout`` (a bare 50 Hz loop for tests and benchmarks),
+``bench_runner`` / ``bench`` / ``robustness`` (``bench experts``), ``sweep`` (``bench
+robustness``), ``trace`` (``strider-plan trace``).
 
 ``expert`` is declared in ``pyproject.toml`` as an entry point of ``strider_plan.policies``
 (``make_policy``), so ``strider-plan run --lower expert --upper expert`` resolves to these experts
