@@ -58,7 +58,8 @@ def start_stance(planner: object, problem: Problem) -> object:
     return Stance(*feet)
 
 
-def _scenario(name: str, features: list[dict], x_max: float, x_min: float = -1.0) -> dict:
+def scenario_document(name: str, features: list[dict], x_max: float, x_min: float = -1.0) -> dict:
+    """The scenario document of a course: its features on a map from ``x_min`` past ``x_max``, start at the origin."""
     size_x = float(np.ceil((x_max - x_min + 0.8) / 0.02) * 0.02)
     return {"name": name, "robot": "g1", "start": [0.0, 0.0, 0.0], "terrain": {"resolution": 0.02, "size": [size_x, 2 * HALF_WIDTH], "origin": [x_min, -HALF_WIDTH], "features": features}}
 
@@ -406,7 +407,7 @@ def generate_suite(name: str = "default", seed: int = 0) -> list[Problem]:
             x_max = max(goal[0], max((f.get("center", f.get("start", [0.0]))[0] for f in feats), default=0.0))
             x_min = min([-1.0] + [_x_extent(f)[0] - 1.2 for f in feats if f["type"] == "box" and f["height"] >= WALL])
             pname = f"{cat}_{k:02d}"
-            problems.append(Problem(pname, cat, _scenario(pname, feats, x_max, float(np.floor(x_min / 0.02) * 0.02)), goal, solvable, length))
+            problems.append(Problem(pname, cat, scenario_document(pname, feats, x_max, float(np.floor(x_min / 0.02) * 0.02)), goal, solvable, length))
     if name in NOISY_TWINS:
         twins = []
         for ci, cat in enumerate(SUITES[name]):

@@ -47,7 +47,7 @@ class EpisodeSpec:
     level: float
 
 
-def _flat(name: str, lo: np.ndarray, hi: np.ndarray) -> dict:
+def _flat(lo: np.ndarray, hi: np.ndarray) -> dict:
     lo, hi = np.floor(lo - 1.5), np.ceil(hi + 1.5)
     return {"resolution": 0.02, "size": [float(hi[0] - lo[0]), float(hi[1] - lo[1])], "origin": [float(lo[0]), float(lo[1])], "features": []}
 
@@ -73,7 +73,7 @@ def _posture(rng: np.random.Generator, c: CurriculumConfig, level: float, p_zero
 
 def _stand(rng: np.random.Generator, c: CurriculumConfig, level: float) -> dict:
     tasks = [{"type": "stand", "duration": round(float(rng.uniform(1.0, 2.5)), 2), **_posture(rng, c, level, 0.2)} for _ in range(int(rng.integers(3, 6)))]
-    return {"name": "train_stand", "terrain": _flat("stand", np.zeros(2), np.zeros(2)), "tasks": tasks}
+    return {"name": "train_stand", "terrain": _flat(np.zeros(2), np.zeros(2)), "tasks": tasks}
 
 
 def _walk(rng: np.random.Generator, c: CurriculumConfig, level: float, clip: str | None = None) -> dict:
@@ -92,7 +92,7 @@ def _walk(rng: np.random.Generator, c: CurriculumConfig, level: float, clip: str
         tasks.append(task)
     tasks.append({"type": "stand", "duration": 1.0})
     pts = np.array(pts)
-    return {"name": "train_walk", "terrain": _flat("walk", pts.min(0), pts.max(0)), "tasks": tasks}
+    return {"name": "train_walk", "terrain": _flat(pts.min(0), pts.max(0)), "tasks": tasks}
 
 
 def _flat_steps(rng: np.random.Generator, c: CurriculumConfig, cfg: RobotConfig, level: float) -> dict:
@@ -115,7 +115,7 @@ def _flat_steps(rng: np.random.Generator, c: CurriculumConfig, cfg: RobotConfig,
         side = "right" if side == "left" else "left"
     pts = np.array([s["xy"] for s in steps])
     tasks = [{"type": "stand", "duration": 0.5}, {"type": "footsteps", "steps": steps, **_posture(rng, c, level, 0.5)}, {"type": "stand", "duration": 1.0}]
-    return {"name": "train_steps", "terrain": _flat("steps", pts.min(0), pts.max(0)), "tasks": tasks}
+    return {"name": "train_steps", "terrain": _flat(pts.min(0), pts.max(0)), "tasks": tasks}
 
 
 def _course(rng: np.random.Generator, level: float) -> dict:
@@ -126,7 +126,7 @@ def _course(rng: np.random.Generator, level: float) -> dict:
     make = getattr(plan_suite, name)
     args = {"stairs_up": (False,), "stones": (False,), "gap": (False,)}.get(name, ())
     feats, goal, _, _ = make(rng, *args)
-    doc = plan_suite._scenario(f"train_{name}", feats, float(goal[0]))
+    doc = plan_suite.scenario_document(f"train_{name}", feats, float(goal[0]))
     doc["tasks"] = [{"type": "stand", "duration": 0.5}, {"type": "footsteps", "goal": list(goal)}, {"type": "stand", "duration": 1.0}]
     return doc
 
@@ -145,7 +145,7 @@ def draw_episode(rng: np.random.Generator, c: CurriculumConfig, cfg: RobotConfig
     else:
         clip = _CLIPS[int(rng.integers(0, len(_CLIPS)))]
         if rng.random() < 0.5:
-            doc = {"name": "train_upper", "terrain": _flat("upper", np.zeros(2), np.zeros(2))}
+            doc = {"name": "train_upper", "terrain": _flat(np.zeros(2), np.zeros(2))}
             doc["tasks"] = [{"type": "clip", "clip": {"procedural": clip, "duration": round(float(rng.uniform(3.0, 6.0)), 2)}, **_posture(rng, c, level, 0.5)}]
         else:
             doc = _walk(rng, c, level, clip=clip)

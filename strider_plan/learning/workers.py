@@ -112,9 +112,6 @@ class WorkerPool:
     def gather(self, handle: list) -> list[Result]:
         return [f.result() for f in handle]
 
-    def run(self, tasks: list[Task]) -> list[Result]:
-        return self.gather(self.submit(tasks))
-
     def close(self) -> None:
         self.ex.shutdown(cancel_futures=True)
 
@@ -136,9 +133,6 @@ class RayPool:
 
     def gather(self, handle: list) -> list[Result]:
         return self._ray.get(handle)
-
-    def run(self, tasks: list[Task]) -> list[Result]:
-        return self.gather(self.submit(tasks))
 
     def close(self) -> None:
         for a in self.actors:
