@@ -12,7 +12,9 @@
   the feet in contact, the lower foot when none is), torso roll/pitch in the heading frame, torso
   yaw relative to the pelvis.
 * Wrist (hand frame) position error (MAE, median, P95, cm) and geodesic orientation error (deg)
-  wherever the command carries hand targets.
+  wherever the command carries hand targets: both hands pooled in the summary, each hand apart in
+  the report's ``wrists`` (with ``n``) and every sample's errors in ``wrist_errors`` (so that
+  runs can be pooled: the paper's Table II pools samples, not runs' figures).
 * vel_err_mean: mean |(v_x, v_y)_cmd − (v_x, v_y)| (m/s, pelvis heading frame) in walk mode.
 * Falls (``MujocoEnv`` fall check) end the run and are reported, never hidden. Samples after a
   fall are not recorded. A figure that does not apply is ``null``.
@@ -30,7 +32,7 @@ from strider_plan.planning.swing import LIFT_OFF
 from strider_plan.sim.command import CommandedStep, CommandFrame
 from strider_plan.sim.state import SimState
 
-__all__ = ["Sample", "MetricsRecorder", "step_errors", "SUMMARY_KEYS"]
+__all__ = ["Sample", "MetricsRecorder", "step_errors", "wrist_errors", "wrist_stats", "SUMMARY_KEYS"]
 
 SUMMARY_KEYS = (
     "steps_commanded", "steps_touched", "e2d_mm_mean", "e3d_mm_mean", "yaw_err_deg_mean",
@@ -91,6 +93,22 @@ def step_errors(target: FootPose, stance: FootPose, measured: FootPose) -> dict[
         "e3d_mm": 1e3 * float(np.sqrt(d[0] ** 2 + d[1] ** 2 + ez**2)),
         "yaw_err_deg": float(np.degrees(wrap_angle(measured.yaw - target.yaw))),
     }
+
+
+def wrist_errors(samples: list[Sample]) -> dict[str, dict[str, np.ndarray]]:
+    """Per hand (left, right): the position error (cm) and geodesic orientation error (deg) of
+    every sample whose command carries hand targets."""
+    hs = [s for s in samples if s.command.hand_pos is not None and s.command.hand_R is not None]
+    pos = np.array([100 * np.linalg.norm(s.hand_pos - s.command.hand_pos, axis=1) for s in hs]).reshape(-1, 2)
+    ori = np.array([np.degrees(geodesic_angle(s.hand_R, s.command.hand_R)) for s in hs]).reshape(-1, 2)
+    return {side: {"pos_cm": pos[:, k], "ori_deg": ori[:, k]} for side, k in _SIDE.items()}
+
+
+def wrist_stats(pos_cm: np.ndarray, ori_deg: np.ndarray) -> dict[str, float | int | None]:
+    """n, position MAE / median / P95 (cm) and orientation MAE (deg) of pooled wrist errors (None when empty)."""
+    if len(pos_cm) == 0:
+        return {"n": 0, "pos_mae_cm": None, "pos_median_cm": None, "pos_p95_cm": None, "ori_mae_deg": None}
+    return {"n": len(pos_cm), "pos_mae_cm": float(np.mean(pos_cm)), "pos_median_cm": float(np.median(pos_cm)), "pos_p95_cm": float(np.percentile(pos_cm, 95)), "ori_mae_deg": float(np.mean(ori_deg))}
 
 
 def _mean(x: list[float] | np.ndarray) -> float | None:
@@ -183,21 +201,25 @@ class MetricsRecorder:
                 out[f"{n}_mae_deg"] = float(np.degrees(np.mean(np.abs(wrap_angle(rpy[:, i] - cmd[:, 4 + i])))))
         else:
             out.update(height_mae_cm=None, roll_mae_deg=None, pitch_mae_deg=None, yaw_mae_deg=None)
-        hs = [s for s in S if s.command.hand_pos is not None and s.command.hand_R is not None]
-        if hs:
-            pe = np.concatenate([100 * np.linalg.norm(s.hand_pos - s.command.hand_pos, axis=1) for s in hs])
-            oe = np.concatenate([np.degrees(geodesic_angle(s.hand_R, s.command.hand_R)) for s in hs])
-            out.update(wrist_pos_mae_cm=float(pe.mean()), wrist_pos_median_cm=float(np.median(pe)), wrist_pos_p95_cm=float(np.percentile(pe, 95)), wrist_ori_mae_deg=float(oe.mean()))
-        else:
-            out.update(wrist_pos_mae_cm=None, wrist_pos_median_cm=None, wrist_pos_p95_cm=None, wrist_ori_mae_deg=None)
+        we = wrist_errors(S)
+        w = wrist_stats(np.concatenate([e["pos_cm"] for e in we.values()]), np.concatenate([e["ori_deg"] for e in we.values()]))
+        out.update(wrist_pos_mae_cm=w["pos_mae_cm"], wrist_pos_median_cm=w["pos_median_cm"], wrist_pos_p95_cm=w["pos_p95_cm"], wrist_ori_mae_deg=w["ori_mae_deg"])
         ws = [s for s in S if s.command.mode == "walk"]
         out["vel_err_mean"] = _mean([float(np.linalg.norm(s.vel_xy - s.command.command[:2])) for s in ws])
         return {k: out[k] for k in SUMMARY_KEYS}
 
     def report(self, steps: list[CommandedStep], fell: bool, fall_time: float | None, extra: dict | None = None) -> dict:
-        """The run's JSON document: ``{"fell", "fall_time_s", "summary", "steps", ...extra}``."""
+        """The run's JSON document: ``{"fell", "fall_time_s", "summary", "steps", "wrists", "wrist_errors", ...extra}``."""
         recs = self.step_records(steps)
-        doc = {"fell": bool(fell), "fall_time_s": fall_time, "summary": self.summary(steps, recs), "steps": recs}
+        we = wrist_errors(self.samples)
+        doc = {
+            "fell": bool(fell),
+            "fall_time_s": fall_time,
+            "summary": self.summary(steps, recs),
+            "steps": recs,
+            "wrists": {side: wrist_stats(e["pos_cm"], e["ori_deg"]) for side, e in we.items()},
+            "wrist_errors": {side: {k: np.round(v, 4).tolist() for k, v in e.items()} for side, e in we.items()},
+        }
         if extra:
             doc.update(extra)
         return doc

@@ -1,0 +1,117 @@
+"""Seeded closed-loop evaluations shared by the reproductions (Tables I and II), cached per run.
+
+One job is one ``(scenario, seed, lower, upper)`` run of :func:`strider_plan.sim.runner.run` with
+the runner's seeded reset noise — the job :class:`strider_plan.experts.sweep.SeedJob` of ``bench
+robustness``, run through the one job runner :func:`strider_plan.jobs.run_jobs` (a fresh process a
+run, so OMPL takes the run's seed; a run that raises is recorded with its reason and the others go
+on). What is kept of a run is its metrics document (``strider_plan.sim.metrics``) less the
+per-step records: falls, the summary, each wrist's figures and every sample's wrist errors (the
+paper pools samples).
+
+Each finished run is written to ``CACHE/<key>.json``; the key hashes the job and the files it
+depends on (the scenario file, the policy folders' weights and cards), so a rerun reuses what is
+still valid and runs only what is missing or stale.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import time
+from collections.abc import Callable
+from dataclasses import asdict
+from pathlib import Path
+
+from strider_plan.errors import UserError
+from strider_plan.experts.sweep import PRELOAD, SeedJob
+from strider_plan.jobs import JobResult, PoolConfig, run_jobs
+
+__all__ = ["REPO", "CACHE", "scenario_file", "job_key", "run_report", "evaluate", "KEPT"]
+
+#: The repository root (scenarios/, policies/, runs/, docs/ are found from here, not from the working directory).
+REPO = Path(__file__).resolve().parents[2]
+#: Where finished evaluation runs are kept (runs/ is not under version control).
+CACHE = REPO / "runs" / "reproduce" / "eval"
+#: The report keys kept of a run.
+KEPT = ("scenario", "seed", "lower", "upper", "fell", "fall_time_s", "fall_reason", "sim_time_s", "wall_time_s", "summary", "wrists", "wrist_errors")
+
+
+def scenario_file(name: str) -> Path:
+    """A scenario name (``scenarios/<name>.yaml`` of the repository) or a .yaml path."""
+    p = Path(name)
+    if p.suffix in (".yaml", ".yml"):
+        if not p.is_file():
+            raise UserError(f"no scenario file {p}")
+        return p.resolve()
+    p = REPO / "scenarios" / f"{name}.yaml"
+    if not p.is_file():
+        raise UserError(f"no scenario {name!r} (expected {p} or a .yaml path)")
+    return p
+
+
+def _policy_files(spec: str) -> list[Path]:
+    """The files a policy argument depends on: a folder's card and weights (a built-in name: none)."""
+    p = Path(spec)
+    if not p.is_dir():
+        return []
+    return sorted(f for f in p.iterdir() if f.suffix in (".yaml", ".pt", ".onnx"))
+
+
+def job_key(job: SeedJob) -> str:
+    """A name for the job's cached result: readable, plus a hash of the job and its input files."""
+    h = hashlib.sha256(json.dumps(asdict(job), sort_keys=True).encode())
+    for f in [Path(job.scenario), *_policy_files(job.lower), *_policy_files(job.upper)]:
+        h.update(f.read_bytes())
+    short = {s: Path(s).name for s in (job.lower, job.upper)}
+    return f"{Path(job.scenario).stem}_{short[job.lower]}_{short[job.upper]}_s{job.seed}_{h.hexdigest()[:12]}"
+
+
+def run_report(job: SeedJob) -> dict:
+    """One run (in a worker process): the kept part of its metrics document."""
+    from strider_plan.sim.runner import RunOptions, run
+
+    res = run(Path(job.scenario), RunOptions(lower=job.lower, upper=job.upper, seed=job.seed, reset_noise=job.reset_noise, progress=False, duration=job.duration))
+    return {k: res.report.get(k) for k in KEPT}
+
+
+def evaluate(jobs: list[SeedJob], workers: int = 1, cache: Path | None = CACHE, fresh: bool = False, progress: Callable[[str], None] | None = print) -> list[dict]:
+    """One record per job, in the jobs' order: the cached one where valid (unless ``fresh``), else a
+    new run. A job that raised is ``{"scenario", "seed", "lower", "upper", "error"}`` (not cached)."""
+    from strider_plan.sim.card import CardError
+    from strider_plan.sim.registry import check_policy
+
+    for spec in {s for j in jobs for s in (j.lower, j.upper)}:
+        try:
+            check_policy(spec)
+        except CardError as e:
+            raise UserError(f"policy {spec!r}: {e}") from None
+    keys = [job_key(j) for j in jobs]
+    out: list[dict | None] = [None] * len(jobs)
+    if cache is not None and not fresh:
+        for i, k in enumerate(keys):
+            f = cache / f"{k}.json"
+            if f.is_file():
+                out[i] = json.loads(f.read_text())
+    todo = [i for i, r in enumerate(out) if r is None]
+    if progress:
+        progress(f"evaluation: {len(jobs) - len(todo)} of {len(jobs)} runs reused from {cache}, {len(todo)} to run with {workers} worker(s)")
+    t0 = time.perf_counter()
+
+    def done(r: JobResult) -> None:
+        if progress:
+            j = jobs[todo[r.index]]
+            what = r.error if not r.ok else (f"fell at {r.value['fall_time_s']:.1f} s" if r.value["fell"] else "no fall")
+            progress(f"  {Path(j.scenario).stem} seed {j.seed} {j.lower} / {j.upper}: {what} ({r.wall_s:.0f} s; {time.perf_counter() - t0:.0f} s so far)")
+
+    results = run_jobs(run_report, [jobs[i] for i in todo], PoolConfig(workers=workers, preload=PRELOAD), progress=done)
+    for r in results:
+        i = todo[r.index]
+        j = jobs[i]
+        if r.ok:
+            out[i] = r.value
+            if cache is not None:
+                cache.mkdir(parents=True, exist_ok=True)
+                (cache / f"{keys[i]}.json").write_text(json.dumps(r.value))
+        else:
+            out[i] = {"scenario": Path(j.scenario).stem, "seed": j.seed, "lower": j.lower, "upper": j.upper, "error": r.error}
+    return [r for r in out if r is not None]
