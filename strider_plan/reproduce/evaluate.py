@@ -8,7 +8,7 @@ on). What is kept of a run is its metrics document (``strider_plan.sim.metrics``
 per-step records: falls, the summary, each wrist's figures and every sample's wrist errors (the
 paper pools samples).
 
-Each finished run is written to ``CACHE/<key>.json``; the key hashes the job and the files it
+Each finished run is written to ``CACHE/<key>.json`` as it finishes; the key hashes the job and the files it
 depends on (the scenario file, the policy folders' weights and cards), so a rerun reuses what is
 still valid and runs only what is missing or stale.
 """
@@ -98,6 +98,9 @@ def evaluate(jobs: list[SeedJob], workers: int = 1, cache: Path | None = CACHE, 
     t0 = time.perf_counter()
 
     def done(r: JobResult) -> None:
+        if r.ok and cache is not None:  # kept as each run finishes: a stopped evaluation loses only the runs under way
+            cache.mkdir(parents=True, exist_ok=True)
+            (cache / f"{keys[todo[r.index]]}.json").write_text(json.dumps(r.value))
         if progress:
             j = jobs[todo[r.index]]
             what = r.error if not r.ok else (f"fell at {r.value['fall_time_s']:.1f} s" if r.value["fell"] else "no fall")
@@ -109,9 +112,6 @@ def evaluate(jobs: list[SeedJob], workers: int = 1, cache: Path | None = CACHE, 
         j = jobs[i]
         if r.ok:
             out[i] = r.value
-            if cache is not None:
-                cache.mkdir(parents=True, exist_ok=True)
-                (cache / f"{keys[i]}.json").write_text(json.dumps(r.value))
         else:
             out[i] = {"scenario": Path(j.scenario).stem, "seed": j.seed, "lower": j.lower, "upper": j.upper, "error": r.error}
     return [r for r in out if r is not None]
