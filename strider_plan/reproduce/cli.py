@@ -15,7 +15,9 @@ OUT_DIR = Path(__file__).resolve().parents[2] / "docs" / "reproduction"
 
 
 def _command() -> str:
-    return "strider-plan " + " ".join(shlex.quote(a) for a in sys.argv[1:]) if sys.argv and "strider-plan" in Path(sys.argv[0]).name else "strider-plan reproduce ..."
+    """The command line as typed (``strider-plan reproduce …``), for the page's provenance."""
+    argv = sys.argv[1:]
+    return "strider-plan " + " ".join(shlex.quote(a) for a in argv) if argv[:1] == ["reproduce"] else "strider-plan reproduce …"
 
 
 def _seeds(args: argparse.Namespace) -> list[int]:
