@@ -204,3 +204,15 @@ def test_reproduce_cli_rejects_bad_input(capsys) -> None:
     assert "no training config" in capsys.readouterr().err
     assert main(["reproduce", "table1", "--variants", "ldppo,bogus", "--no-train"]) == 2
     assert "unknown variant" in capsys.readouterr().err
+
+
+@pytest.mark.slow
+def test_table1_trains_a_missing_run_on_the_tiny_config_and_then_reuses_it(tmp_path: Path) -> None:
+    plan = ablation.AblationPlan(ROOT / "configs" / "train" / "tiny.yaml", budget=1, seeds=(0,), variants=("no_ppo",), root=tmp_path)
+    lines: list[str] = []
+    assert ablation.ensure_runs(plan, progress=lines.append) == {}
+    (state,) = ablation.plan_runs(plan)
+    assert state.status == "done" and (state.path / "policy" / "policy.onnx").is_file()
+    lines.clear()
+    assert ablation.ensure_runs(plan, progress=lines.append) == {}  # reused: nothing trains
+    assert not any("trained" in x for x in lines) and "1 of 1 finished" in lines[0]
