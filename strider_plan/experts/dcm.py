@@ -222,6 +222,17 @@ class DcmPlanner:
         self.ds_next_side = next_side
         t_a, xi_a, xid_a = self.ds_anchor
         g = self.p
+        if mode == "walk" and swings and swings[0][1] > 0.0:
+            # walking: the short double support keeps the exact recursion over a ZMP line from the
+            # foot that carried the last swing to the next stance foot, so the DCM error is not
+            # forgotten at the touch-down (the next foothold's adaptation sees all of it)
+            side = swings[0][0]
+            c_from, c_to = self.foot_centre(ph.feet[side]), self.foot_centre(ph.feet[OTHER[side]])
+            t_lift = swings[0][1]
+            frac = float(np.clip((t - t_a) / max(t + t_lift - t_a, 1e-6), 0.0, 1.0))
+            p_now = c_from + frac * (c_to - c_from)
+            segs = self._ss_segments(swings, mode, period, t_lift)
+            return dcm_reference([ZmpSegment(t_lift, p_now, c_to), *segs], omega)
         if swings:
             t_lift = swings[0][1]
             xi_e, xid_e, _ = dcm_reference(self._ss_segments(swings, mode, period, t_lift), omega)

@@ -19,7 +19,7 @@ from dataclasses import dataclass
 import mujoco
 import numpy as np
 
-from strider_plan.frames import rot_z, yaw_of_mat
+from strider_plan.frames import yaw_of_mat
 from strider_plan.robots.config import SIDES, RobotConfig
 
 from .command import ExpertInput, H, Mode, infer_mode
@@ -152,8 +152,6 @@ class LocomotionExpert:
                 qp.add_point_mass(hs.J[:3], hs.dJqd[:3], self.payload_mass / len(self.holding))
         mode = infer_mode(inp)
         measured = self.measured_feet()
-        pel = qp.body_frame(self.geo.base_link)
-        self.swing_planner.observe_velocity(rot_z(-float(yaw_of_mat(pel.rot)))[:2, :2] @ pel.vel[:2], mode)
 
         # 1-2. contacts, phases and the swing
         period = ph.period(inp, t, mode)

@@ -23,8 +23,6 @@ class SwingParams:
     """Footholds and swing paths (lengths in m, times in s)."""
 
     stance_width: float = 0.20  #: walking: lateral distance between the foot frames
-    velocity_gain: float = 1.0  #: walking step length uses v + k (v − v̄), v̄ the measured forward velocity, low-passed
-    velocity_filter_tau: float = 0.8  #: time constant of v̄
     horizontal_end: float = 0.9  #: swing progress at which the foot is over its target (then descends)
     level_tolerance: float = 0.02  #: |Δz| below this is a level step
     up_horizontal_start: float = 0.0  #: a target above the stance sole: the foot lifts alone until this progress
@@ -134,12 +132,7 @@ class SwingPlanner:
         self.reset()
 
     def reset(self) -> None:
-        self.v_avg: np.ndarray | None = None  #: low-passed pelvis velocity, heading frame
-
-    def observe_velocity(self, v_head: np.ndarray, mode: Mode) -> None:
-        """Low-pass the measured pelvis velocity (heading frame) while walking."""
-        a = min(1.0, self.dt / self.p.velocity_filter_tau)
-        self.v_avg = v_head.copy() if self.v_avg is None or mode != "walk" else (1.0 - a) * self.v_avg + a * v_head
+        """The planner keeps no state between swings."""
 
     def walk_target(self, side: str, stance: FootState, v: np.ndarray, t_half: float) -> FootState:
         """Walking foothold of ``side`` relative to the stance foot for velocity command ``v``."""
@@ -162,10 +155,7 @@ class SwingPlanner:
         """The swing of ``side`` from ``start``: its target and path window."""
         g = self.p
         if mode == "walk":
-            v = inp.command[VEL].copy()
-            # forward only: the lateral sway velocity does not average out over a step
-            v[0] += g.velocity_gain * (v[0] - self.v_avg[0])
-            tgt = self.walk_target(side, stance, v, 0.5 * period)
+            tgt = self.walk_target(side, stance, inp.command[VEL], 0.5 * period)
         else:
             tgt = self.step_target(side, stance, inp)
         dz = float(tgt.pos[2] - start.pos[2])

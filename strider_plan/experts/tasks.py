@@ -62,7 +62,9 @@ class TaskParams:
     max_crouch: float = 0.10  #: the reach cap lowers the pelvis below the command by at most this
     pelvis_z_rate: float = 0.25  #: largest rising rate of the pelvis height reference (m/s)
     pelvis_z_rate_down: float = 1.0  #: largest lowering rate (m/s)
-    pelvis_z_acc: tuple[float, float] = (-4.0, 4.0)  #: bounds of the pelvis-height task's acceleration while a foot swings (m/s²)
+    walk_pelvis_z_rate_down: float = 0.25  #: the same while walking (the reach cap's drop at a touch-down took the vertical force out of the short double support)
+    walk_crouch: float = 0.06  #: walking: the pelvis height reference is this far below the command (bent knees: the reach cap stays inactive, a knee-torque error moves the vertical force less)
+    pelvis_z_acc: tuple[float, float] = (-4.0, 4.0)  #: bounds of the pelvis-height task's acceleration while a foot swings and throughout walking (m/s²)
     step_down_drop: float = 0.10  #: a swing ending this much lower than it starts uses TaskWeights.com_xy_step_down
     unload_time: float = 0.08  #: the foot about to lift is unloaded over this time
     load_time: float = 0.04  #: a landed foot takes up load over this time
@@ -137,17 +139,19 @@ class TaskBuilder:
         tasks = [qp.com_xy_task(a_xy, w.com_xy_step_down if self._stepping_down(mode) else w.com_xy, f_xy)]
         # pelvis height above the support, capped by leg reach
         pel = qp.body_frame(self.geo.base_link)
-        z_cmd = z_sup + max(float(inp.command[H]), tp.min_height)
+        walking = mode == "walk"
+        z_cmd = z_sup + max(float(inp.command[H]), tp.min_height) - (tp.walk_crouch if walking else 0.0)
         # the reach cap may lower the pelvis by at most max_crouch (a short landing beats a collapse)
         z_des = max(min(z_cmd, self.height_cap(float(pel.pos[2]), self.dcm.next_target)), z_cmd - tp.max_crouch)
         # rate-limited reference (the cap and the support height jump at contact changes)
         dt = self.dt
         if self.z_ref is None:
             self.z_ref = float(pel.pos[2])
-        dz = float(np.clip(z_des - self.z_ref, -tp.pelvis_z_rate_down * dt, tp.pelvis_z_rate * dt))
+        rate_down = tp.walk_pelvis_z_rate_down if walking else tp.pelvis_z_rate_down
+        dz = float(np.clip(z_des - self.z_ref, -rate_down * dt, tp.pelvis_z_rate * dt))
         self.z_ref += dz
         az = tp.pelvis_z.kp * (self.z_ref - pel.pos[2]) + tp.pelvis_z.kd * (dz / dt - pel.vel[2])
-        if ph.swing is not None:
+        if ph.swing is not None or walking:
             az = clip(float(az), *tp.pelvis_z_acc)
         tasks.append(qp.qdd_task("pelvis_z", pel.J[2:3], pel.dJqd[2:3], np.array([az]), w.pelvis_z))
         # pelvis level, heading = mean foot yaw (the swing foot's target yaw while it swings)
