@@ -47,6 +47,7 @@ class NetworkConfig(_Strict):
     critic: tuple[int, ...] = Field((256, 128), description="hidden sizes of the critic on the privileged layout")
     latent: int = Field(16, ge=1, description="size of the skill latent z (student and teacher)")
     init_log_std: float = Field(-2.0, description="initial log std of the Gaussian action noise (action units)")
+    max_log_std: float = Field(0.0, description="the log std is clamped to at most this after every update (keeps exploration below what the teachers absorb)")
     max_offset: float = Field(4.0, gt=0, description="the decoder output is bounded to +- this (action units) by a scaled tanh: 1 rad at action scale 0.25")
     residual: bool = Field(True, description="the action is (q - q0)/scale of the current frame plus the decoder output")
 

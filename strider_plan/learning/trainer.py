@@ -286,6 +286,8 @@ class Trainer:
             for module in self._modules:  # each network's gradient clipped on its own: the critic's does not squash the actor's
                 torch.nn.utils.clip_grad_norm_(module.parameters(), tc.ppo.max_grad_norm)
             self.opt.step()
+            with torch.no_grad():
+                self.actor.log_std.clamp_(max=tc.network.max_log_std)
             if ppo is not None:
                 with torch.no_grad():  # the KL of this step on its PPO minibatch
                     kl = float(gaussian_kl(mu.detach(), self.actor.log_std, self.actor(b.obs)[0], self.actor.log_std).mean())
