@@ -69,6 +69,7 @@ class WristRow:
     pos_median_cm: float | None
     pos_p95_cm: float | None
     ori_mae_deg: float | None
+    fall_s: tuple[float, float] | None = None  #: earliest and latest fall time (s) of the runs that fell
 
 
 def jobs_for(pairs: list[tuple[str, str]], scenarios: list[str], seeds: list[int], reset_noise: float) -> list[SeedJob]:
@@ -90,7 +91,9 @@ def wrist_rows(records: list[dict], pairs: list[tuple[str, str]], scenarios: lis
                 ori = np.concatenate([np.asarray(r["wrist_errors"][wrist]["ori_deg"], float) for r in ok] or [np.zeros(0)])
                 s = wrist_stats(pos, ori)
                 figures = (s["pos_mae_cm"], s["pos_median_cm"], s["pos_p95_cm"], s["ori_mae_deg"])
-                rows.append(WristRow(label(lo), label(up), Path(scen).stem, wrist, len(ok), sum(bool(r["fell"]) for r in ok), len(sel) - len(ok), int(s["n"]), *figures))
+                t_fall = [float(r["fall_time_s"]) for r in ok if r["fell"] and r.get("fall_time_s") is not None]
+                fall_s = (min(t_fall), max(t_fall)) if t_fall else None
+                rows.append(WristRow(label(lo), label(up), Path(scen).stem, wrist, len(ok), sum(bool(r["fell"]) for r in ok), len(sel) - len(ok), int(s["n"]), *figures, fall_s))
     return rows
 
 
@@ -137,12 +140,17 @@ def discussion(rows: list[WristRow], seeds: list[int], reset_noise: float) -> st
             continue
         ratio = [x.pos_mae_cm / sim[x.wrist][1] for x in (r, right) if x.pos_mae_cm is not None]
         verdict = "below" if max(ratio) < 1 else "above" if min(ratio) > 1 else "about"
-        falls = f"{r.falls} of {r.runs} runs fell" + (" (their samples up to the fall count)" if r.falls else "")
+        falls = f"{r.falls} of {r.runs} runs fell" + (f" at {r.fall_s[0]:.1f}–{r.fall_s[1]:.1f} s (their samples up to the fall count)" if r.fall_s else "")
+        if r.falls == r.runs:
+            falls += "; every run fell, so these are the errors of its first seconds (mostly standing), not of tracking while it walks or steps"
         out.append(
             f"- {name}: position MAE {r.pos_mae_cm:.2f} / {right.pos_mae_cm:.2f} cm (left / right), {verdict} the paper's simulation "
             f"({sim['left'][1]:.2f} / {sim['right'][1]:.2f} cm); P95 {r.pos_p95_cm:.2f} / {right.pos_p95_cm:.2f} cm against {sim['left'][3]:.2f} / {sim['right'][3]:.2f}; "
             f"orientation {r.ori_mae_deg:.1f} / {right.ori_mae_deg:.1f}° against {sim['left'][4]:.1f} / {sim['right'][4]:.1f}°; {falls}; n {r.n:,} a wrist."
         )
+    for r in rows:
+        if r.scenario != "all" and r.pos_mae_cm is not None and r.pos_mae_cm > 3 * sim[r.wrist][1]:
+            out.append(f"- `{r.lower}` / `{r.upper}` on {r.scenario}, {r.wrist} wrist: MAE {r.pos_mae_cm:.1f} cm, median {r.pos_median_cm:.1f} cm — the hands do not follow these targets.")
     out += [
         "",
         f"Seeds {seeds[0]}–{seeds[-1]}, reset noise ×{reset_noise:g} (the runner's: joints ±0.02 rad, base ±0.02 m, ±0.05 rad yaw); "
