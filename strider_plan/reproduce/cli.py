@@ -36,7 +36,7 @@ def _names(text: str, what: str) -> list[str]:
 def _table3(args: argparse.Namespace) -> int:
     from .table3 import write
 
-    out = write(Path(args.out) if args.out else OUT_DIR / "table3.md", args.candidates, args.seed)
+    out = write(Path(args.out) if args.out else OUT_DIR / "table3.md", args.candidates, args.seed, _command())
     print(out.read_text())
     print(f"written: {out}")
     return 0

@@ -40,5 +40,5 @@ def revision() -> str:
 def stamp(command: str, wall_s: float | None = None) -> str:
     """The page's provenance line: the command, the machine, the date and the wall time."""
     when = time.strftime("%Y-%m-%d %H:%M UTC", time.gmtime())
-    took = f", {wall_s / 60:.1f} min wall" if wall_s is not None else ""
+    took = "" if wall_s is None else f", {wall_s:.0f} s wall" if wall_s < 60 else f", {wall_s / 60:.1f} min wall"
     return f"Command: `{command}`  \nMachine: {machine()}  \nCode: {revision()}  \nDate: {when}{took}"
