@@ -43,7 +43,7 @@ def _table3(args: argparse.Namespace) -> int:
 
 
 def _table2(args: argparse.Namespace) -> int:
-    from .machine import stamp
+    from .machine import revision, stamp
     from .table2 import DEFAULT_PAIRS, discussion, failures, markdown, run_table2
 
     pairs = [tuple(p) for p in args.pair] if args.pair else list(DEFAULT_PAIRS)
@@ -51,13 +51,13 @@ def _table2(args: argparse.Namespace) -> int:
     seeds = _seeds(args)
     if args.workers < 1:
         raise UserError(f"--workers must be >= 1, got {args.workers}")
-    t0 = time.perf_counter()
+    t0, code = time.perf_counter(), revision()
     rows, records = run_table2(pairs, scenarios, seeds, args.reset_noise, args.workers, args.fresh)
     table = markdown(rows)
     fails = failures(records)
     text = (
         "# Table II: wrist tracking\n\n"
-        + stamp(_command(), time.perf_counter() - t0)
+        + stamp(_command(), time.perf_counter() - t0, code)
         + f"  \n(runs reused from earlier invocations count their own time, not this one's)\n\n{table}\n\n"
         + ("Failed runs (not counted):\n\n" + "\n".join(fails) + "\n\n" if fails else "")
         + discussion(rows, seeds, args.reset_noise)
@@ -74,16 +74,16 @@ def _table2(args: argparse.Namespace) -> int:
 
 def _fig5(args: argparse.Namespace) -> int:
     from .fig5 import DEFAULT_PAIRS, markdown, run_fig5
-    from .machine import stamp
+    from .machine import revision, stamp
 
     pairs = [(lo, up, f"{Path(lo).name}_{Path(up).name}") for lo, up in args.pair] if args.pair else list(DEFAULT_PAIRS)
     out_dir = Path(args.out_dir) if args.out_dir else OUT_DIR
-    t0 = time.perf_counter()
+    t0, code = time.perf_counter(), revision()
     results = run_fig5(pairs, out_dir, args.scenario, video=not args.no_video)
     body = markdown(results, pairs)
     text = (
         "# Fig. 5: footholds on the stepping stones, commanded against executed\n\n"
-        + stamp(_command(), time.perf_counter() - t0)
+        + stamp(_command(), time.perf_counter() - t0, code)
         + "\n\n"
         + f"One run a controller pair of `scenarios/{Path(args.scenario).stem}.yaml` from the deterministic reset (seed 0, no reset noise), as "
         + "`strider-plan run … --plot … --video …` runs it. Red: the commanded footholds (pose and yaw); green: the executed first touchdowns "
@@ -134,16 +134,16 @@ def _budget_note(plan) -> str:
 
 def _table1(args: argparse.Namespace) -> int:
     from .ablation import earlier_runs, markdown, run_table1
-    from .machine import stamp
+    from .machine import revision, stamp
 
     plan = _plan(args)
-    t0 = time.perf_counter()
+    t0, code = time.perf_counter(), revision()
     rows, _ = run_table1(plan, train=not args.no_train, workers=args.workers, rate_from=earlier_runs(), fresh=args.fresh)
     table = markdown(rows)
     fails = [f"- {r.variant} {x}" for r in rows for x in r.failed]
     text = (
         "# Table I: the LD-PPO ablation\n\n"
-        + stamp(_command(), time.perf_counter() - t0)
+        + stamp(_command(), time.perf_counter() - t0, code)
         + "  \n"
         + _budget_note(plan)
         + "\n\n"

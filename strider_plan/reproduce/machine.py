@@ -37,8 +37,9 @@ def revision() -> str:
     return head + (f" with uncommitted changes in {', '.join(changed)}" if changed else "")
 
 
-def stamp(command: str, wall_s: float | None = None) -> str:
-    """The page's provenance line: the command, the machine, the date and the wall time."""
+def stamp(command: str, wall_s: float | None = None, code: str | None = None) -> str:
+    """The page's provenance lines: the command, the machine, the code (``code``: the
+    :func:`revision` taken when the command started; default now), the date and the wall time."""
     when = time.strftime("%Y-%m-%d %H:%M UTC", time.gmtime())
     took = "" if wall_s is None else f", {wall_s:.0f} s wall" if wall_s < 60 else f", {wall_s / 60:.1f} min wall"
-    return f"Command: `{command}`  \nMachine: {machine()}  \nCode: {revision()}  \nDate: {when}{took}"
+    return f"Command: `{command}`  \nMachine: {machine()}  \nCode: {code or revision()}  \nDate: {when}{took}"
