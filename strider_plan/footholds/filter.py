@@ -135,6 +135,16 @@ def _unit_offsets(n: int) -> tuple[np.ndarray, np.ndarray]:
     return neg, pos
 
 
+@dataclass(frozen=True)
+class PatchOffsets:
+    """Patch geometry of fixed candidates (`FootholdFilter.patch_offsets`): sample offsets along
+    the stance frame's x (N, M) and y (N, M) axes and the interior x samples' fractions (N−2, M)."""
+
+    dxs: np.ndarray
+    dys: np.ndarray
+    fx: np.ndarray
+
+
 #: FilterResult's per-candidate fields and their dtypes.
 _FIELDS = (("accepted", bool), ("c1", bool), ("c2", bool), ("c3", bool), ("z", float), ("dz", float), ("reasons", np.uint8))
 
@@ -186,26 +196,54 @@ class FootholdFilter:
         fields = {k: v.reshape(shape) for k, v in out.items()}
         return FilterResult(**fields, heights=None if heights is None else heights.reshape(shape + (n, n)))
 
-    def _evaluate_chunk(self, x: np.ndarray, y: np.ndarray, yaw_rel: np.ndarray, stance_yaw: np.ndarray, stance_height: np.ndarray) -> dict:
-        p, hm, n = self.params, self.hm, self.params.patch
-        a, b, c = envelope(yaw_rel, p)
-        cs, sn = np.cos(stance_yaw), np.sin(stance_yaw)
+    def patch_offsets(self, yaw_rel: np.ndarray) -> PatchOffsets:
+        """The patch geometry of candidates turned by `yaw_rel` (1-D) relative to their stance
+        foot, for `evaluate_rows` (the planner's batch path: computed once per lattice)."""
+        a, b, c = envelope(np.asarray(yaw_rel, dtype=float).ravel(), self.params)
+        return PatchOffsets(*self._offsets(a, b, c))
+
+    def evaluate_rows(self, x: np.ndarray, y: np.ndarray, offsets: PatchOffsets, rows: np.ndarray, stance_yaw: float, stance_height: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """The batch path: (accepted, reasons, z) of candidates at world (x, y) (1-D) whose patch
+        geometry is row `rows` of `offsets` (`patch_offsets`), all beside one stance foot (world
+        yaw `stance_yaw`, height `stance_height`). The same samples and criteria as `evaluate`,
+        without its broadcasting and its per-criterion record."""
+        dxs, dys, fx = offsets.dxs[:, rows], offsets.dys[:, rows], offsets.fx[:, rows]
+        res = self._verdicts(self._heights(x, y, dxs, dys, np.cos(stance_yaw), np.sin(stance_yaw)), fx, stance_height)
+        return res["accepted"], res["reasons"], res["z"]
+
+    def _offsets(self, a: np.ndarray, b: np.ndarray, c: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Sample offsets (eq. 2) along the stance frame's x (N, M) and y (N, M) axes of
+        envelopes (a, b, c), and the interior x samples' fractions of the way from −a to b (N−2, M)."""
+        dxs = -a * self._neg[:, None] + b * self._pos[:, None]
+        dys = c * (self._pos - self._neg)[:, None]
+        fx = (a * (1 - self._neg[1:-1, None]) + b * self._pos[1:-1, None]) / (a + b)
+        return dxs, dys, fx
+
+    def _heights(self, x: np.ndarray, y: np.ndarray, dxs: np.ndarray, dys: np.ndarray, cs: np.ndarray | float, sn: np.ndarray | float) -> np.ndarray:
+        """Conservative heights (N, N, M) of the patch samples (NaN off the map): sample (i, k)
+        sits dxs[i] along the stance frame's x axis (world yaw with cosine `cs`, sine `sn`) and
+        dys[k] along its y axis."""
+        hm = self.hm
         inv = 1.0 / hm.resolution
         ny, nx = hm.shape
         # Candidate centre and the stance-frame axes in cell units.
         gx, gy = (x - hm.origin[0]) * inv, (y - hm.origin[1]) * inv
         ux, uy, vx, vy = cs * inv, sn * inv, -sn * inv, cs * inv
-        # All N×N samples at once, as arrays (N, N, M): sample (i, k) sits dxs[i] along the
-        # stance frame's x axis and dys[k] along its y axis.
-        dxs = -a * self._neg[:, None] + b * self._pos[:, None]  # (N, M)
-        dys = c * (self._pos - self._neg)[:, None]  # (N, M)
         row_x, row_y = (gx + ux * dxs)[:, None, :], (gy + uy * dxs)[:, None, :]
         ci = np.floor(row_x + vx * dys[None, :, :]).astype(np.int64)
         cj = np.floor(row_y + vy * dys[None, :, :]).astype(np.int64)
         idx = cj * nx + ci
         # Off the map: a negative index reads as a huge unsigned one, so two comparisons do.
         np.putmask(idx, (ci.view(np.uint64) >= nx) | (cj.view(np.uint64) >= ny), ny * nx)
-        h = hm._flat[idx]  # conservative heights (N, N, M), NaN off the map
+        return hm._flat[idx]
+
+    def _evaluate_chunk(self, x: np.ndarray, y: np.ndarray, yaw_rel: np.ndarray, stance_yaw: np.ndarray, stance_height: np.ndarray) -> dict:
+        dxs, dys, fx = self._offsets(*envelope(yaw_rel, self.params))
+        return self._verdicts(self._heights(x, y, dxs, dys, np.cos(stance_yaw), np.sin(stance_yaw)), fx, stance_height)
+
+    def _verdicts(self, h: np.ndarray, fx: np.ndarray, stance_height: np.ndarray | float) -> dict:
+        """The criteria (eqs. 3-6) on patch heights `h` (N, N, M) with column fractions `fx`."""
+        p, n = self.params, self.params.patch
         flat = h.reshape(n * n, -1)
         hmax = flat.max(axis=0)
         hmin = flat.min(axis=0)
@@ -216,7 +254,6 @@ class FootholdFilter:
         if p.c2 == "planar" and n > 2:
             tol = p.eps
             # Columns: interior x offsets, a fraction fx of the way from −a to b.
-            fx = (a * (1 - self._neg[1:-1, None]) + b * self._pos[1:-1, None]) / (a + b)  # (N−2, M)
             col = np.abs(h[1:-1] - h[:1] - (h[-1:] - h[:1]) * fx[:, None, :]) <= tol
             # Rows: interior y offsets, evenly spaced from −c to c.
             fy = (np.arange(1, n - 1) / (n - 1))[None, :, None]
