@@ -118,11 +118,24 @@ class Walkability:
         self._s, self._d, self._w, self._m1, self._m2 = s[perm], d[perm], w[perm], m1[perm], m2[perm]
         self._indices, self._indptr = order.indices, order.indptr
         self._jump = np.abs(self.top.ravel()[self._s] - self.top.ravel()[self._d])
+        self._map_cells: np.ndarray | None = None  # `map_cells`
 
     def cell_centres(self) -> tuple[np.ndarray, np.ndarray]:
         """World x and y of every cell centre, each (ny, nx)."""
         ny, nx = self.shape
         return np.meshgrid(self.origin[0] + (np.arange(nx) + 0.5) * self.res, self.origin[1] + (np.arange(ny) + 0.5) * self.res)
+
+    def map_cells(self, hm: HeightMap) -> np.ndarray:
+        """This grid's flat cell index of every cell of `hm` (this grid's map), flattened, with a
+        trailing entry for off-map points (`HeightMap.flat_index`); ny·nx (off the grid) where a
+        map cell lies outside the grid. Built once: a candidate's cell is then one gather."""
+        if self._map_cells is None:
+            ny, nx = self.shape
+            k = round(self.res / hm.resolution)
+            j, i = np.divmod(np.arange(hm.shape[0] * hm.shape[1]), hm.shape[1])
+            j, i = j // k, i // k
+            self._map_cells = np.append(np.where((j < ny) & (i < nx), j * nx + i, ny * nx), ny * nx)
+        return self._map_cells
 
     def cell_index(self, x: np.ndarray, y: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """(flat index, inside) of the cell holding each point."""
@@ -149,6 +162,9 @@ class Walkability:
 
 class GoalField:
     """Walking distance to the nearer goal foothold and the walking direction, per grid cell."""
+
+    #: `crossing`: a swing line passing this close to an obstacle (m) most likely meets it.
+    CROSSING_NEAR = 0.09
 
     def __init__(self, walk: Walkability, goals: list[tuple[float, float]], walkable: np.ndarray) -> None:
         self.walk = walk
@@ -182,7 +198,7 @@ class GoalField:
         di, dj = anc % nx - here % nx, anc // nx - here // nx
         self.direction = np.append(np.where((di != 0) | (dj != 0), np.arctan2(dj, di), np.nan), np.nan)
 
-    def crossing(self, start: np.ndarray, x: np.ndarray, y: np.ndarray, samples: int = 4, near: float = 0.09) -> np.ndarray:
+    def crossing(self, start: np.ndarray, x: np.ndarray, y: np.ndarray, samples: int = 4, near: float = CROSSING_NEAR) -> np.ndarray:
         """(M,) whether the straight line from `start` (x, y, ...) to each (x, y) passes within
         `near` of an obstacle at any of `samples` interior points (all False without obstacles):
         a swing there most likely meets the wall."""
@@ -192,6 +208,10 @@ class GoalField:
         px = float(start[0]) + t * (x - float(start[0]))[None, :]
         py = float(start[1]) + t * (y - float(start[1]))[None, :]
         return (self.obstacle_distance_flat[self.cells(px, py)] < near).any(axis=0)
+
+    def map_cells(self, hm: HeightMap) -> np.ndarray:
+        """`Walkability.map_cells`: the index into `dist` of every map cell (one gather a candidate)."""
+        return self.walk.map_cells(hm)
 
     def cells(self, x: np.ndarray, y: np.ndarray) -> np.ndarray:
         """Index of each point's cell into `dist`, `direction` and `obstacle_distance_flat`

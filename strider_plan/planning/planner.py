@@ -112,6 +112,9 @@ class FootstepPlanner:
         self.terrain = TerrainModel(self.checker.filter, model, params.terrain)
         if params.search.w_toe:
             self.checker.toe_rise(params.search.toe_ahead)  # per-map tables, built with the terrain model
+            self.checker.flat_area(params.search.toe_ahead, params.search.toe_tolerance)
+        else:
+            self.checker.flat_area((), np.inf)
         self.checker.precompute_flat_swings()
         #: The OMPL body paths the last `plan` call laid its steps along (for pictures).
         self.body_paths: list[BodyPath] = []

@@ -1,11 +1,12 @@
 """Best-first footstep search over a lattice of step candidates: the engine of both planners.
 
-A node is a stance (both feet) plus the side that swings next. Expanding a node ranks every
-lattice candidate of the swing foot (forward × lateral × yaw offsets in the stance-foot frame,
-inside the step model, plus the goal's foothold for that side when present) by the cost known
-before the filter (step cost without dz, heuristic, toe cost), runs `StepChecker.check` on
-chunks in that order, runs the swing-clearance check on the accepted ones best first (in growing
-batches while some fail) until `keep_per_expansion` survive, and pushes them.
+A node is a stance (both feet) plus the side that swings next. Expanding a node
+(`planning.expansion`) ranks every lattice candidate of the swing foot (forward × lateral × yaw
+offsets in the stance-foot frame, inside the step model, plus the goal's foothold for that side
+when present) by the cost known before the filter (step cost without dz, heuristic, toe cost),
+runs the step model and the filter's batch path on chunks in that order, runs the
+swing-clearance check on the accepted ones best first (in growing batches while some fail)
+until `keep_per_expansion` survive, and pushes them.
 
 * A* lattice planner (IHMC / ViGIR style): heuristic = a lower bound on the remaining steps from
   the feet's distances to their goal footholds plus the height change still to pay, weighted
@@ -28,14 +29,17 @@ import heapq
 import time
 from collections.abc import Callable
 from dataclasses import dataclass, field
-from typing import Protocol
+from typing import TYPE_CHECKING, Protocol
 
 import numpy as np
 
 from ..frames import wrap_angle
 from .cost_to_go import GoalField
 from .plan import FootPose, Side, Stance
-from .step_model import REASON_NAMES, StepChecker, nan_to_zero, side_sign
+from .step_model import REASON_NAMES, StepChecker, nan_to_zero
+
+if TYPE_CHECKING:
+    from .expansion import Candidates
 
 
 @dataclass(frozen=True)
@@ -140,8 +144,12 @@ class SearchParams:
     #: Candidates run through the filter in the first chunk (later chunks double), best-first by
     #: their pre-filter cost.
     eval_chunk: int = 96
-    #: Growth factor of the swing-check batch after a batch in which some candidates failed it
-    #: (the first batch is just the candidates still wanted).
+    #: Swing checks in an expansion's first batch (at least the candidates still wanted): one
+    #: call on 12 swings costs little more than on 6, and on uneven ground a first batch of just
+    #: the 6 wanted left a second call in most expansions (1.9 calls an expansion on the bench
+    #: subset). The plans do not depend on it (the survivors are the first clear ones in order).
+    swing_first_batch: int = 12
+    #: Growth factor of the swing-check batch after a batch in which some candidates failed it.
     swing_batch_growth: int = 4
     #: Duplicate detection grid for placed feet (m, rad).
     dedupe_xy: float = 0.02
@@ -162,8 +170,8 @@ class GoalSpec:
 
 
 class Heuristic(Protocol):
-    def __call__(self, side: str, x: np.ndarray, y: np.ndarray, yaw: np.ndarray, other: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """(h, extra cost) for candidates of `side` placed beside the other foot `other` (x, y, z, yaw)."""
+    def __call__(self, side: str, cand: Candidates, other: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """(h, extra cost) for candidates `cand` (`expansion.Candidates`) of `side` placed beside the other foot `other` (x, y, z, yaw)."""
         ...
 
 
@@ -219,8 +227,9 @@ def long_cost(dx: np.ndarray | float, model: object, params: SearchParams) -> np
 
 
 def _pre_cost(dx: np.ndarray | float, dy_side: np.ndarray | float, dyaw: np.ndarray | float, model: object, params: SearchParams) -> np.ndarray:
-    """The part of `step_cost` known before the filter runs (everything but the height change),
-    from stance-frame offsets (`dy_side` toward the swing side)."""
+    """The step cost known before the filter runs, from stance-frame offsets (`dy_side` toward
+    the swing side): everything but the height change, which the expansion adds once the map's
+    height is read (w_height per metre of |dz|)."""
     return (
         params.w_step
         + params.w_yaw * np.abs(dyaw)
@@ -228,18 +237,6 @@ def _pre_cost(dx: np.ndarray | float, dy_side: np.ndarray | float, dyaw: np.ndar
         + params.w_backward * np.maximum(0.0, -np.asarray(dx))
         + long_cost(dx, model, params)
     )
-
-
-def step_cost(chk: object, sign: float, model: object, params: SearchParams) -> np.ndarray:
-    """Cost of each candidate step (vector), from its stance-frame offsets."""
-    return (
-        params.w_step
-        + params.w_height * np.abs(nan_to_zero(chk.dz))
-        + params.w_yaw * np.abs(chk.dyaw)  # type: ignore[attr-defined]
-        + params.w_width * np.abs(sign * chk.dy - model.nominal_width)  # type: ignore[attr-defined]
-        + params.w_backward * np.maximum(0.0, -chk.dx)
-        + long_cost(chk.dx, model, params)
-    )  # type: ignore[attr-defined]
 
 
 def footstep_search(
@@ -255,14 +252,13 @@ def footstep_search(
     clock: Callable[[], float] = time.perf_counter,
     field: GoalField | None = None,
 ) -> SearchResult:
-    """Best-first search from `start` until `goal` holds; `deadline` is a time on `clock`. With
-    the goal's cost-to-go `field`, candidates whose swing would cross an obstacle (a wall) are
-    evaluated after all others (`GoalField.crossing`)."""
-    model = checker.model
-    ldx, ldy, ldyaw = lattice(model, params)
-    lattice_pre = _pre_cost(ldx, ldy, ldyaw, model, params)  # the same for every node
-    toe = checker.toe_rise(params.toe_ahead) if params.w_toe else None
-    sole = checker.filter.params.sole
+    """Best-first search from `start` until `goal` holds; `deadline` is a time on `clock`. Each
+    node is expanded by `expansion.Expansion` (all its candidates in a few vectorised calls).
+    With the goal's cost-to-go `field`, candidates whose swing would cross an obstacle (a wall)
+    are evaluated after all others (`GoalField.crossing`)."""
+    from .expansion import Expansion
+
+    exp = Expansion(checker, params, field)
     rej = rejections if rejections is not None else {}
     for name in REASON_NAMES.values():
         rej.setdefault(name, 0)
@@ -284,6 +280,7 @@ def footstep_search(
         return SearchResult("solved", [], rej, 0, final=start)
     expansions = 0
     best_h, best_i = np.inf, 0  # the node nearest the goal by the heuristic: the timeout's partial plan
+    cell_size = np.array([params.dedupe_xy, params.dedupe_xy, params.dedupe_yaw])
     while open_:
         if clock() > deadline or expansions >= params.max_expansions:
             part = _reconstruct(nodes, best_i, rej, expansions)
@@ -293,136 +290,39 @@ def footstep_search(
         node = nodes[ni]
         expansions += 1
         side = node.next_side
-        sign = side_sign(side)
-        stance, swing_from = node.foot(_other(side)), node.foot(side)
-        sx, sy, _, syaw = stance
-        c, s = np.cos(syaw), np.sin(syaw)
-        dy = sign * ldy
-        x = sx + c * ldx - s * dy
-        y = sy + s * ldx + c * dy
-        yaw = syaw + ldyaw
-        g_target = goal.feet.get(side)
-        n_lat = x.size
-        if g_target is not None and np.hypot(g_target.x - sx, g_target.y - sy) <= model.reach + 1e-9:
-            x, y, yaw = np.append(x, g_target.x), np.append(y, g_target.y), np.append(yaw, g_target.yaw)
-        # Lazy, best-first evaluation: rank every candidate by its cost and heuristic without dz
-        # (known before the filter runs), then run the filter on chunks in that order until
-        # enough are accepted. Most expansions evaluate one chunk, not the whole lattice.
-        pre = lattice_pre
-        if x.size > n_lat:  # the goal foothold's offsets in the stance-foot frame
-            gdx, gdy = g_target.x - sx, g_target.y - sy  # type: ignore[union-attr]
-            pre = np.append(pre, _pre_cost(c * gdx + s * gdy, sign * (-s * gdx + c * gdy), float(wrap_angle(g_target.yaw - syaw)), model, params))  # type: ignore[union-attr]
-        h_all, extra_all = heuristic(side, x, y, yaw, stance)
-        f_est = node.g + pre + extra_all + h_all
-        if field is not None and field.has_obstacles:  # swings across a wall last: they nearly all fail the swing check
-            f_est = f_est + np.where(field.crossing(swing_from, x, y), params.cross_penalty, 0.0)
-        z_map = checker.hm.lookup(x, y)  # conservative H(x, y): the toe cost's and the reach screen's target height
-        toe_all = None
-        if toe is not None:  # the toe cost ranks candidates before the filter, too (see `toe`)
-            # Priced for the best `toe_candidates` by the rest of f (the others stay behind them).
-            near = np.arange(x.size) if x.size <= params.toe_candidates else np.argpartition(f_est, params.toe_candidates)[: params.toe_candidates]
-            tx, ty = x[near] - swing_from[0], y[near] - swing_from[1]
-            travel = np.where(np.hypot(tx, ty) < 1e-6, yaw[near], np.arctan2(ty, tx))  # turned in place: along its heading
-            toe_all = np.zeros(x.size)
-            toe_all[near] = params.w_toe * toe.rise(sole, x[near], y[near], yaw[near], z_map[near], travel, params.toe_tolerance)
-            f_est = f_est + toe_all
-        order = np.argsort(f_est, kind="stable")
-        order = order[np.isfinite(f_est[order])]
-        if x.size > n_lat and n_lat in order[params.eval_chunk :]:
-            order = np.concatenate([[n_lat], order[order != n_lat]])
-        # The step model's reach test needs only the target's map height (`StepChecker.reach_screen`:
-        # exactly `check`'s verdict), so candidates out of reach never reach the filter; they are
-        # counted with reason "reach" up to where the chunks below stop.
-        in_reach = checker.reach_screen(stance, swing_from, sign, x[order], y[order], yaw[order], z_map[order])
-        order = order[in_reach]
-        got_i: list[np.ndarray] = []
-        got_c: list[np.ndarray] = []
-        n_got = 0
-        c0, chunk = 0, params.eval_chunk
-        while c0 < order.size:  # chunks double, so a node whose candidates mostly fail costs few filter calls
-            sub = order[c0 : c0 + chunk]
-            c0, chunk = c0 + chunk, 2 * chunk
-            chk = checker.check(stance, swing_from, sign, x[sub], y[sub], yaw[sub], with_swing=False, screened=True)
-            _count(rej, chk.reasons)
-            ok = np.flatnonzero(chk.accepted)
-            cost_sub = step_cost(chk, sign, model, params)
-            batch = first_batch = params.keep_per_expansion - n_got
-            while ok.size and n_got < params.keep_per_expansion:
-                # The swing check (the dearest part) runs on as many accepted candidates as are
-                # still wanted, best first; when some fail it, the next batch is `swing_batch_growth`
-                # times larger (one call on many candidates costs little more than on a few). The
-                # survivors are the first clear ones in order, whatever the batch sizes.
-                take, ok = ok[:batch], ok[batch:]
-                # After a batch with failures, more are likely: screen the next by the toe first.
-                swh = checker.swing_heights(swing_from, x[sub[take]], y[sub[take]], chk.z[take], yaw[sub[take]], screen=batch > first_batch)
-                clear = swh <= model.max_swing_height
-                ci = np.flatnonzero(clear)[: params.keep_per_expansion - n_got]
-                used = ci[-1] + 1 if n_got + ci.size >= params.keep_per_expansion else take.size
-                rej["swing_collision"] += int(np.count_nonzero(~clear[:used]))
-                got_i.append(sub[take[ci]])
-                got_c.append((cost_sub[take[ci]], chk.z[take[ci]], swh[ci]))  # type: ignore[arg-type]
-                n_got += ci.size
-                batch = max(batch, params.keep_per_expansion) * params.swing_batch_growth
-            if n_got >= params.keep_per_expansion:
-                break
-        rej["reach"] += _reach_rejections(in_reach, c0)
-        if n_got == 0:
+        ch = exp.expand(side, node.foot(_other(side)), node.foot(side), node.g, goal.feet.get(side), heuristic, rej)
+        if ch is None:
             continue
-        idx = np.concatenate(got_i)
-        cost, zs, sw = (np.concatenate([cz[j] for cz in got_c]) for j in range(3))  # type: ignore[index]
-        extra, h = extra_all[idx], h_all[idx]
-        if toe_all is not None:
-            cost = cost + toe_all[idx]
-        f = node.g + cost + extra + h + params.w_swing * (sw - model.swing_clearance)
-        keep = np.argsort(f, kind="stable")[: params.keep_per_expansion]
-        if x.size > n_lat and n_lat in idx and n_lat not in idx[keep]:  # the goal foothold is always kept
-            keep = np.append(keep, int(np.flatnonzero(idx == n_lat)[0]))
-        idx, cost, zs, extra, h, sw = idx[keep], cost[keep], zs[keep], extra[keep], h[keep], sw[keep]
-        poses = np.stack([x[idx], y[idx], zs, yaw[idx]], axis=1)
-        cells = np.rint(poses[:, [0, 1, 3]] / np.array([params.dedupe_xy, params.dedupe_xy, params.dedupe_yaw])).astype(np.int64).tolist()
+        idx = ch.idx
+        poses = np.stack([ch.cand.x[idx], ch.cand.y[idx], ch.z, ch.cand.yaw[idx]], axis=1)
+        cells = np.rint(poses[:, [0, 1, 3]] / cell_size).astype(np.int64).tolist()
+        gs = (node.g + ch.cost).tolist()
+        hs = ch.h.tolist()
         for k in range(idx.size):
             i = int(idx[k])
             placed = poses[k]
-            g = node.g + float(cost[k] + extra[k]) + params.w_swing * (float(sw[k]) - model.swing_clearance)
+            g = gs[k]
             left, right = (placed, node.right) if side == "left" else (node.left, placed)
-            child = _Node(left, right, _other(side), ni, g, side, float(sw[k]))
+            child = _Node(left, right, _other(side), ni, g, side, float(ch.swing_h[k]))
             # A child that completes the goal ends the search before any duplicate pruning: the
             # keys name the placed foot only, so an earlier placement on this goal foothold with
             # the other foot elsewhere (lower g) would otherwise prune the one finishing move.
             # With the comfort cost that end-game stalled A* on 15 % of the bench suite.
-            if i >= n_lat and at_goal(child):
+            if i == ch.goal_row and at_goal(child):
                 nodes.append(child)
                 return _reconstruct(nodes, len(nodes) - 1, rej, expansions)
             # The exact goal foothold has a key of its own: in a shared grid cell a lattice foot
             # a millimetre off the goal would otherwise prune it, and the goal could never hold.
-            key = (side, "goal") if i == n_lat else (side, *cells[k])
+            key = (side, "goal") if i == ch.goal_row else (side, *cells[k])
             if best_g.get(key, np.inf) <= g:
                 continue
             best_g[key] = g
             nodes.append(child)
-            heapq.heappush(open_, (g + float(h[k]), counter, len(nodes) - 1))
-            if h[k] < best_h:
-                best_h, best_i = float(h[k]), len(nodes) - 1
+            heapq.heappush(open_, (g + hs[k], counter, len(nodes) - 1))
+            if hs[k] < best_h:
+                best_h, best_i = hs[k], len(nodes) - 1
             counter += 1
     return SearchResult("no_plan", [], rej, expansions, f"search exhausted after {expansions} expansions")
-
-
-def _reach_rejections(in_reach: np.ndarray, evaluated: int) -> int:
-    """Candidates screened out by reach ahead of the `evaluated`-th in-reach one (all when the
-    chunks ran through every in-reach candidate)."""
-    passed = np.flatnonzero(in_reach)
-    if evaluated >= passed.size:
-        return int(in_reach.size - passed.size)
-    return int(passed[evaluated - 1] + 1 - evaluated)
-
-
-def _count(rej: dict[str, int], reasons: np.ndarray) -> None:
-    """Add each reason bit's count (one bincount over the uint8 reason codes)."""
-    counts = np.bincount(reasons.astype(np.uint8, copy=False), minlength=1)
-    for code in np.flatnonzero(counts[1:]) + 1:
-        for bit, name in REASON_NAMES.items():
-            if code & bit:
-                rej[name] += int(counts[code])
 
 
 def _reconstruct(nodes: list[_Node], i: int, rej: dict[str, int], expansions: int) -> SearchResult:
@@ -461,10 +361,11 @@ def astar_heuristic(goal: GoalSpec, model: object, params: SearchParams, height:
     bound = _steps_bound(goal, model, params, height, field)
     blend = params.heading_blend
 
-    def h(side: str, x: np.ndarray, y: np.ndarray, yaw: np.ndarray, other: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        ci = field.cells(x, y) if field is not None else None
+    def h(side: str, cand: Candidates, other: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        x, y, yaw = cand.x, cand.y, cand.yaw
+        ci = cand.field_cell if field is not None else None
         co = field.cells(np.array([other[0]]), np.array([other[1]])) if field is not None else None
-        hv = bound(side, x, y, other, ci, co)
+        hv = bound(side, x, y, other, ci, co, cand.z)
         g = goal.feet.get(side)
         go = goal.feet.get(_other(side))
         ref = g if g is not None else go
@@ -506,7 +407,8 @@ def turn_bound(err: np.ndarray, err_other: float, model: object, params: SearchP
 
 def _steps_bound(goal: GoalSpec, model: object, params: SearchParams, height: Callable[[np.ndarray, np.ndarray], np.ndarray] | None, field: GoalField | None = None) -> Callable[..., np.ndarray]:
     """`astar_heuristic`'s h without its heading term (see there): bound(side, x, y, other,
-    cells of (x, y), cell of other) with the cells from `field.cells` (None without a field)."""
+    cells of (x, y), cell of other, map heights of (x, y)) with the cells from `field.cells`
+    (None without a field) and the heights from `height` (None: read them)."""
     stride = 2.0 * model.max_forward  # type: ignore[attr-defined]
     scale = params.astar_weight * params.w_step / stride
     scale_z = params.astar_weight * params.w_height
@@ -520,7 +422,7 @@ def _steps_bound(goal: GoalSpec, model: object, params: SearchParams, height: Ca
         walk = np.where(np.isfinite(field.dist[ci]), field.dist[ci], d + params.cut_off_distance)
         return np.where(walk > params.detour_ratio * d + 2.0 * field.walk.res, walk, d)
 
-    def bound(side: str, x: np.ndarray, y: np.ndarray, other: np.ndarray, ci: np.ndarray | None = None, co: np.ndarray | None = None) -> np.ndarray:
+    def bound(side: str, x: np.ndarray, y: np.ndarray, other: np.ndarray, ci: np.ndarray | None = None, co: np.ndarray | None = None, z: np.ndarray | None = None) -> np.ndarray:
         if field is not None and ci is None:
             ci, co = field.cells(x, y), field.cells(np.array([other[0]]), np.array([other[1]]))
         d = np.zeros(x.shape)
@@ -533,7 +435,7 @@ def _steps_bound(goal: GoalSpec, model: object, params: SearchParams, height: Ca
         hv = scale * d
         if height is not None:
             if g is not None:
-                hv = hv + scale_z * nan_to_zero(np.abs(g.z - height(x, y)))
+                hv = hv + scale_z * nan_to_zero(np.abs(g.z - (height(x, y) if z is None else z)))
             if go is not None:
                 hv = hv + scale_z * abs(go.z - float(other[2]))
         return hv
@@ -617,20 +519,18 @@ def guided_heuristic(path: BodyPath, goal: GoalSpec, model: object, params: Sear
     length = path.length
     astar = _steps_bound(goal, model, SearchParams(astar_weight=1.0, w_step=params.w_step), None, field)
 
-    def remaining(side: str, x: np.ndarray, y: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        prog, dev = lanes[side].lookup(x, y)
-        return (length - prog) + np.minimum(dev, 1e3), dev
-
-    def h(side: str, x: np.ndarray, y: np.ndarray, yaw: np.ndarray, other: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    def h(side: str, cand: Candidates, other: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        x, y, yaw = cand.x, cand.y, cand.yaw
         prog, dev = lanes[side].lookup(x, y)
         rem_c = (length - prog) + np.minimum(dev, 1e3)
-        rem_o, _ = remaining(_other(side), np.array([other[0]]), np.array([other[1]]))
-        h_goal = astar(side, x, y, other)
-        hv = scale * (rem_c + rem_o[0]) + h_goal
+        ox, oy = np.array([other[0]]), np.array([other[1]])
+        prog_o, dev_o = lanes[_other(side)].lookup(ox, oy)  # the other foot: its remaining path and heading
+        rem_o = float(length - prog_o[0]) + min(float(dev_o[0]), 1e3)
+        h_goal = astar(side, x, y, other, cand.field_cell, field.cells(ox, oy) if field is not None else None)
+        hv = scale * (rem_c + rem_o) + h_goal
         heading = np.interp(prog, path.s, heading_at)
-        prog_o, _ = lanes[_other(side)].lookup(np.array([other[0]]), np.array([other[1]]))
         hv = hv + turn_bound(yaw - heading, float(other[3] - np.interp(prog_o[0], path.s, heading_at)), model, params, params.guided_weight)
-        extra = params.w_lane * dev + heading_cost(yaw - heading, params) + (wall_cost(field, field.cells(x, y), params) if field is not None else 0.0)
+        extra = params.w_lane * dev + heading_cost(yaw - heading, params) + (wall_cost(field, cand.field_cell, params) if field is not None else 0.0)
         return hv, np.where(dev <= params.corridor_halfwidth, extra, np.inf)
 
     return h

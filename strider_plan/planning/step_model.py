@@ -13,6 +13,7 @@ apex. Every rejection names its reasons as bits, the filter's plus `REASON_REACH
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, fields, replace
 from typing import TYPE_CHECKING
 
@@ -22,7 +23,7 @@ from ..footholds.filter import REASON_NAMES as FILTER_REASON_NAMES
 from ..footholds.filter import FilterParams, FootholdFilter
 from ..frames import wrap_angle
 from ..terrain.heightmap import HeightMap
-from .swing import FlatSwings, required_clearance
+from .swing import OBSTACLE_TOLERANCE, FlatSwings, _sole_points, required_clearance
 
 if TYPE_CHECKING:
     from .toe import ToeRise
@@ -292,6 +293,7 @@ class StepChecker:
         self.model = model
         self._toe: dict[tuple[float, ...], object] = {}
         self._flat: FlatSwings | None = None  # see precompute_flat_swings
+        self._flat_areas: dict[tuple, FlatArea] = {}
 
     def toe_rise(self, ahead: tuple[float, ...]) -> ToeRise:
         """The map's `planning.toe.ToeRise` for these shifts, built once per checker."""
@@ -301,6 +303,13 @@ class StepChecker:
         if key not in self._toe:
             self._toe[key] = ToeRise(self.hm, key)
         return self._toe[key]  # type: ignore[return-value]
+
+    def flat_area(self, ahead: tuple[float, ...], toe_tolerance: float) -> FlatArea:
+        """The map's `FlatArea` for the toe cost's shifts and tolerance, built once per checker."""
+        key = (tuple(float(a) for a in ahead), float(toe_tolerance))
+        if key not in self._flat_areas:
+            self._flat_areas[key] = FlatArea(self, max(key[0], default=0.0), key[1])
+        return self._flat_areas[key]
 
     def check(self, stance: np.ndarray, swing_from: np.ndarray, sign: float, x: np.ndarray, y: np.ndarray, yaw: np.ndarray, *, with_swing: bool = True, screened: bool = False) -> StepCheck:
         """Candidates (x, y, yaw) (world) for the swing foot now at `swing_from` = (x, y, z, yaw),
@@ -343,14 +352,18 @@ class StepChecker:
         travel = np.hypot(x - float(swing_from[0]), y - float(swing_from[1])) if self.model.max_high_stride is not None else None
         return self.model.reach_ok(dx, sign * dy, dyaw, nan_to_zero(dz)) & self.model.swing_rise_ok(nan_to_zero(z - float(swing_from[2])), travel)
 
-    def reach_screen(self, stance: np.ndarray, swing_from: np.ndarray, sign: float, x: np.ndarray, y: np.ndarray, yaw: np.ndarray, z: np.ndarray | None = None) -> np.ndarray:
+    def reach_screen(
+        self, stance: np.ndarray, swing_from: np.ndarray, sign: float, x: np.ndarray, y: np.ndarray, yaw: np.ndarray, z: np.ndarray | None = None, offsets: tuple[np.ndarray, ...] | None = None
+    ) -> np.ndarray:
         """`check`'s step-model verdict alone, for a fraction of its cost: the target height it
         tests is the map's conservative H(x, y), which is exactly the filter's centre sample, so a
         candidate this rejects is rejected by `check` with reason "reach", and one it passes
         passes `check`'s reach test (the filter and swing checks still apply). `z`: those
-        heights when the caller has already read them (`hm.lookup(x, y)`)."""
+        heights when the caller has already read them (`hm.lookup(x, y)`); `offsets`: the
+        candidates' (dx, dy, dyaw) in the stance-foot frame when the caller knows them (a
+        lattice laid out in that frame)."""
         x, y, yaw = (np.asarray(v, dtype=float).ravel() for v in (x, y, yaw))
-        dx, dy, dyaw = self._offsets(stance, x, y, yaw)
+        dx, dy, dyaw = self._offsets(stance, x, y, yaw) if offsets is None else offsets
         z = self.hm.lookup(x, y) if z is None else np.asarray(z, dtype=float).ravel()
         return self._reach(dx, dy, dyaw, z - float(stance[2]), z, swing_from, sign, x, y)
 
@@ -382,3 +395,55 @@ class StepChecker:
         bad = idx[h > self.model.max_swing_height]
         chk.accepted[bad] = False
         chk.reasons[bad] |= REASON_SWING
+
+
+class FlatArea:
+    """Where a whole expansion's verdicts are known without running the filter, the swing check
+    or the toe cost: map cells round which the terrain is level.
+
+    A cell is flat when every exact height within `n` cells of it (a square) lies within `tol`
+    of every other, all on the map, with `n` covering the step model's reach plus the farthest
+    patch sample (eq. 1's envelope at the largest yaw change), sole point or toe shift from a
+    candidate, plus two cells (the cell holding a point, the conservative map's 3×3 minimum).
+    `tol` is the smallest of the swing check's `OBSTACLE_TOLERANCE`, the filter's ε and z_max
+    and the toe cost's tolerance. For a stance foot on a flat cell, and a swing foot no farther
+    from it than the reach, every candidate the step model accepts is then exactly accepted by
+    the filter (range ≤ ε: C1; |mean − stance| ≤ z_max: C3), swings at the base clearance (no
+    point rises above its blend by more than `OBSTACLE_TOLERANCE`: no obstacle) and has no rise
+    ahead of its toe — what the full checks return, for none of their cost.
+    """
+
+    def __init__(self, checker: StepChecker, toe_ahead: float, toe_tolerance: float) -> None:
+        from scipy import ndimage
+
+        from ..footholds.filter import envelope
+
+        hm, fp, m = checker.hm, checker.filter.params, checker.model
+        a, b, c = envelope(np.linspace(0.0, m.max_yaw, 65), fp)
+        patch = float(np.max(np.hypot(np.maximum(a, b), c)))
+        sole = float(np.max(np.hypot(*_sole_points(fp.sole).T))) + toe_ahead + hm.resolution
+        self.reach = m.reach
+        self.n = int(np.ceil((m.reach + max(patch, sole)) / hm.resolution)) + 2
+        self.tol = min(OBSTACLE_TOLERANCE, fp.eps, fp.z_max, toe_tolerance)
+        size = 2 * self.n + 1
+        hi = ndimage.maximum_filter(np.where(np.isnan(hm.grid), np.inf, hm.grid), size=size, mode="constant", cval=np.inf)
+        lo = ndimage.minimum_filter(np.where(np.isnan(hm.grid), -np.inf, hm.grid), size=size, mode="constant", cval=-np.inf)
+        #: Flat per map cell, flattened, a trailing False off the map (`HeightMap.flat_index`).
+        self.flat = np.append((hi - lo <= self.tol).ravel(), False)
+        self.hm = hm
+
+    def covers(self, stance: np.ndarray, swing_from: np.ndarray) -> bool:
+        """Whether every candidate step of the foot at `swing_from` beside the stance foot
+        `stance` (x, y, ...) has the verdicts the class docstring names."""
+        if math.hypot(float(swing_from[0] - stance[0]), float(swing_from[1] - stance[1])) > self.reach:
+            return False
+        return bool(self.flat[self.cell(float(stance[0]), float(stance[1]))])
+
+    def cell(self, x: float, y: float) -> int:
+        """`HeightMap.flat_index` of one point, in Python floats (the same arithmetic, without
+        numpy's per-call cost)."""
+        hm = self.hm
+        ny, nx = hm.shape
+        i = math.floor((x - hm.origin[0]) * (1.0 / hm.resolution))
+        j = math.floor((y - hm.origin[1]) * (1.0 / hm.resolution))
+        return j * nx + i if 0 <= i < nx and 0 <= j < ny else ny * nx

@@ -124,12 +124,13 @@ def _obstacles(
     c, sn = np.cos(poses[..., 2:3]), np.sin(poses[..., 2:3])
     px = poses[..., 0:1] + c * pts[:, 0] - sn * pts[:, 1]
     py = poses[..., 1:2] + sn * pts[:, 0] + c * pts[:, 1]
-    terrain = hm.lookup_exact(px, py)  # type: ignore[attr-defined]  (M, S+2, P)
+    cell = hm.flat_index(px, py)  # type: ignore[attr-defined]  (M, S+2, P): one index for both reads below
+    terrain = hm._flat_exact[cell]  # type: ignore[attr-defined]  (`HeightMap.lookup_exact`)
     terrain[np.isnan(terrain)] = -np.inf
     blend = (1 - s)[None, :, None] * terrain[:, :1, :] + s[None, :, None] * terrain[:, -1:, :]
     blend = np.where(np.isfinite(blend), blend, np.inf)
     if tall is not None:
-        t3 = tall[hm.flat_index(px, py)]  # type: ignore[attr-defined]
+        t3 = tall[cell]
         hi = np.maximum(start[:, 2], target[:, 2])[:, None, None] + TALL_OBSTACLE
         terrain = np.where(t3 > hi, np.maximum(terrain, t3), terrain)
     # With `dilate`, also what a sole point passes over between its neighbouring samples (edges

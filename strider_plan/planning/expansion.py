@@ -1,0 +1,235 @@
+"""One node's expansion: every lattice candidate of the swing foot through ranking, the step
+model, the filter's batch path, the swing check and the cost, in a few vectorised calls.
+
+Per search (`Expansion`, once): the lattice of candidate offsets in the stance-foot frame
+(`search.lattice`), their cost known before the filter (`search._pre_cost`) and their filter
+patch geometry (`FootholdFilter.patch_offsets`: eq. 1's envelope and eq. 2's offsets depend only
+on the yaw change, which the lattice fixes), the map's `step_model.FlatArea` and, with a goal
+field, the cost-to-go cell of every map cell.
+
+Per node (`Expansion.expand`):
+
+1. the candidates in the world (one rotation of the lattice) plus the goal's foothold for the
+   swing side when it is within reach; the map cell and conservative height of each (one
+   gather), which the heuristic, the toe cost and the step model's reach test all read;
+2. the rank f = g + pre-filter cost + heuristic (+ the toe cost on the best `toe_candidates`,
+   + `cross_penalty` where the swing would cross a wall of the goal field, only when a wall is
+   within a step of the stance foot); the step model on all (its verdict needs only the map
+   height, `StepChecker.reach_screen`);
+3. the filter's batch path (`FootholdFilter.evaluate_rows`) on the in-reach candidates in rank
+   order, in chunks that double, and the swing check (`StepChecker.swing_heights`) on the
+   accepted ones best first, in batches that grow while some fail, until `keep_per_expansion`
+   survive; the step cost is the pre-filter cost plus the height change.
+
+Where the stance foot stands on a `FlatArea` cell, steps 2-3 skip the toe cost, the filter and
+the swing check: there they accept every in-reach candidate at the base clearance (exactly, see
+`FlatArea`). A candidate the expansion keeps has passed every check `StepChecker.check` runs.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..frames import wrap_angle
+from .cost_to_go import GoalField
+from .plan import FootPose
+from .step_model import StepChecker, nan_to_zero, side_sign
+
+
+@dataclass
+class Candidates:
+    """One node's candidate footholds of the swing foot (world, 1-D arrays of one length)."""
+
+    x: np.ndarray
+    y: np.ndarray
+    yaw: np.ndarray
+    #: Conservative map height H(x, y) (NaN off the map) and the map cell (`HeightMap.flat_index`).
+    z: np.ndarray
+    cell: np.ndarray
+    #: Cell of the goal's cost-to-go field (`GoalField.cells`; None without a field).
+    field_cell: np.ndarray | None = None
+
+
+@dataclass
+class Children:
+    """The candidates an expansion keeps (rows of its `Candidates`), best by f first."""
+
+    cand: Candidates
+    idx: np.ndarray
+    cost: np.ndarray  # step cost + heuristic extra + swing cost: g(child) − g(node)
+    z: np.ndarray
+    swing_h: np.ndarray
+    h: np.ndarray
+    #: Index of the goal's foothold in `cand` (−1: not a candidate this time).
+    goal_row: int
+
+
+class Expansion:
+    """The per-search tables and the per-node expansion (see the module docstring)."""
+
+    def __init__(self, checker: StepChecker, params: object, field: GoalField | None = None) -> None:
+        from .search import _pre_cost, lattice
+
+        self.checker, self.params, self.field = checker, params, field
+        model = self.model = checker.model
+        self.ldx, self.ldy, self.ldyaw = lattice(model, params)
+        self.pre = _pre_cost(self.ldx, self.ldy, self.ldyaw, model, params)  # the same for every node
+        self.patch = checker.filter.patch_offsets(self.ldyaw)
+        self.toe = checker.toe_rise(params.toe_ahead) if params.w_toe else None  # type: ignore[attr-defined]
+        self.flat = checker.flat_area(params.toe_ahead, params.toe_tolerance) if params.w_toe else checker.flat_area((), np.inf)  # type: ignore[attr-defined]
+        self.sole = checker.filter.params.sole
+        hm = checker.hm
+        self.hm = hm
+        self.map_field = field.map_cells(hm) if field is not None else None
+        #: A wall farther than this from the stance foot (m) meets no candidate's swing line
+        #: (`GoalField.crossing`: its points lie within the reach of the stance foot, `near` of them).
+        self.cross_far = model.reach + GoalField.CROSSING_NEAR + np.sqrt(2.0) * (field.walk.res if field is not None else 0.0)
+
+    def candidates(self, side: str, stance: np.ndarray, goal_foot: FootPose | None) -> tuple[Candidates, tuple[np.ndarray, np.ndarray, np.ndarray], np.ndarray, int]:
+        """The node's candidates, their (dx, dy, dyaw) in the stance-foot frame, their pre-filter
+        cost and the goal foothold's row (−1 when it is out of reach)."""
+        sign = side_sign(side)
+        sx, sy, _, syaw = (float(v) for v in stance)
+        c, s = np.cos(syaw), np.sin(syaw)
+        dy = sign * self.ldy
+        x = sx + c * self.ldx - s * dy
+        y = sy + s * self.ldx + c * dy
+        yaw = syaw + self.ldyaw
+        offsets = (self.ldx, dy, self.ldyaw)
+        pre = self.pre
+        goal_row = -1
+        if goal_foot is not None and np.hypot(goal_foot.x - sx, goal_foot.y - sy) <= self.model.reach + 1e-9:
+            goal_row = x.size
+            x, y, yaw = np.append(x, goal_foot.x), np.append(y, goal_foot.y), np.append(yaw, goal_foot.yaw)
+            gdx, gdy = goal_foot.x - sx, goal_foot.y - sy
+            gx, gy, gyaw = c * gdx + s * gdy, -s * gdx + c * gdy, float(wrap_angle(goal_foot.yaw - syaw))
+            offsets = (np.append(self.ldx, gx), np.append(dy, gy), np.append(self.ldyaw, gyaw))
+            from .search import _pre_cost
+
+            pre = np.append(pre, _pre_cost(gx, sign * gy, gyaw, self.model, self.params))
+        cell = self.hm.flat_index(x, y)
+        field_cell = self.map_field[cell] if self.map_field is not None else None
+        return Candidates(x, y, yaw, self.hm._flat[cell], cell, field_cell), offsets, pre, goal_row
+
+    def expand(self, side: str, stance: np.ndarray, swing_from: np.ndarray, g: float, goal_foot: FootPose | None, heuristic: object, rej: dict[str, int]) -> Children | None:
+        """The children of a node (g: its cost) whose `side` foot swings from `swing_from` beside
+        the stance foot `stance` (x, y, z, yaw); None when every candidate fails. Rejections are
+        counted into `rej` by reason."""
+        p, model, checker = self.params, self.model, self.checker
+        sign = side_sign(side)
+        cand, offsets, pre, goal_row = self.candidates(side, stance, goal_foot)
+        x, y, yaw, z_map = cand.x, cand.y, cand.yaw, cand.z
+        h_all, extra_all = heuristic(side, cand, stance)  # type: ignore[operator]
+        f_est = g + pre + extra_all + h_all
+        flat = self.flat.covers(stance, swing_from)
+        field = self.field
+        if field is not None and field.has_obstacles and not flat and field.obstacle_distance_flat[self.map_field[self.flat.cell(float(stance[0]), float(stance[1]))]] <= self.cross_far:  # type: ignore[index]
+            # Swings across a wall last: they nearly all fail the swing check.
+            f_est = f_est + np.where(field.crossing(swing_from, x, y), p.cross_penalty, 0.0)  # type: ignore[attr-defined]
+        toe_all = None
+        if self.toe is not None and not flat:  # the toe cost ranks candidates before the filter, too (`search.SearchParams.w_toe`)
+            # Priced for the best `toe_candidates` by the rest of f (the others stay behind them).
+            near = np.arange(x.size) if x.size <= p.toe_candidates else np.argpartition(f_est, p.toe_candidates)[: p.toe_candidates]  # type: ignore[attr-defined]
+            tx, ty = x[near] - swing_from[0], y[near] - swing_from[1]
+            travel = np.where(np.hypot(tx, ty) < 1e-6, yaw[near], np.arctan2(ty, tx))  # turned in place: along its heading
+            toe_all = np.zeros(x.size)
+            toe_all[near] = p.w_toe * self.toe.rise(self.sole, x[near], y[near], yaw[near], z_map[near], travel, p.toe_tolerance)  # type: ignore[attr-defined]
+            f_est = f_est + toe_all
+        order = np.argsort(f_est, kind="stable")
+        order = order[np.isfinite(f_est[order])]
+        if goal_row >= 0 and goal_row in order[p.eval_chunk :]:  # type: ignore[attr-defined]
+            order = np.concatenate([[goal_row], order[order != goal_row]])
+        # The step model's reach test needs only the target's map height (`StepChecker.reach_screen`:
+        # exactly `check`'s verdict), so candidates out of reach never reach the filter; they are
+        # counted with reason "reach" up to where the chunks below stop.
+        in_reach = checker.reach_screen(stance, swing_from, sign, x[order], y[order], yaw[order], z_map[order], offsets=tuple(o[order] for o in offsets))
+        order = order[in_reach]
+        if flat:
+            got, evaluated = order[: p.keep_per_expansion], min(order.size, p.keep_per_expansion)  # type: ignore[attr-defined]
+            zs, sw = z_map[got], np.full(got.size, model.swing_clearance)
+        else:
+            got, zs, sw, evaluated = self._checked(order, cand, stance, swing_from, rej)
+        rej["reach"] += _reach_rejections(in_reach, evaluated)
+        if got.size == 0:
+            return None
+        cost = pre[got] + p.w_height * np.abs(nan_to_zero(zs - float(stance[2]))) + extra_all[got]  # type: ignore[attr-defined]
+        if toe_all is not None:
+            cost = cost + toe_all[got]
+        cost = cost + p.w_swing * (sw - model.swing_clearance)  # type: ignore[attr-defined]
+        h = h_all[got]
+        keep = np.argsort(cost + h, kind="stable")[: p.keep_per_expansion]  # type: ignore[attr-defined]
+        if goal_row >= 0 and goal_row in got and goal_row not in got[keep]:  # the goal foothold is always kept
+            keep = np.append(keep, int(np.flatnonzero(got == goal_row)[0]))
+        return Children(cand, got[keep], cost[keep], zs[keep], sw[keep], h[keep], goal_row)
+
+    def _checked(self, order: np.ndarray, cand: Candidates, stance: np.ndarray, swing_from: np.ndarray, rej: dict[str, int]) -> tuple[np.ndarray, np.ndarray, np.ndarray, int]:
+        """The first `keep_per_expansion` of the in-reach candidates `order` that the filter and
+        the swing check accept: (rows, heights, swing apexes, how many were evaluated)."""
+        p, model, checker = self.params, self.model, self.checker
+        x, y, yaw = cand.x, cand.y, cand.yaw
+        n_lat = self.ldx.size
+        syaw, sz = float(stance[3]), float(stance[2])
+        want = p.keep_per_expansion  # type: ignore[attr-defined]
+        got_i: list[np.ndarray] = []
+        got_z: list[np.ndarray] = []
+        got_h: list[np.ndarray] = []
+        n_got = 0
+        c0, chunk = 0, p.eval_chunk  # type: ignore[attr-defined]
+        while c0 < order.size:  # chunks double, so a node whose candidates mostly fail costs few filter calls
+            sub = order[c0 : c0 + chunk]
+            c0, chunk = c0 + chunk, 2 * chunk
+            lat = sub[sub < n_lat]
+            if lat.size == sub.size:
+                ok_f, reasons, zf = checker.filter.evaluate_rows(x[sub], y[sub], self.patch, sub, syaw, sz)
+            else:  # the goal's foothold: its own yaw change (the full filter, one candidate)
+                res = checker.filter.evaluate(x[sub], y[sub], wrap_angle(yaw[sub] - syaw), syaw, sz)
+                ok_f, reasons, zf = res.accepted, res.reasons, res.z
+            ok = np.flatnonzero(ok_f)
+            if ok.size < sub.size:
+                _count(rej, reasons)
+            batch = first_batch = max(want - n_got, p.swing_first_batch)  # type: ignore[attr-defined]
+            while ok.size and n_got < want:
+                # The swing check (the dearest part) runs on as many accepted candidates as are
+                # still wanted, best first; when some fail it, the next batch is `swing_batch_growth`
+                # times larger (one call on many candidates costs little more than on a few). The
+                # survivors are the first clear ones in order, whatever the batch sizes.
+                take, ok = ok[:batch], ok[batch:]
+                # After a batch with failures, more are likely: screen the next by the toe first.
+                rows = sub[take]
+                swh = checker.swing_heights(swing_from, x[rows], y[rows], zf[take], yaw[rows], screen=batch > first_batch)
+                clear = swh <= model.max_swing_height
+                ci = np.flatnonzero(clear)[: want - n_got]
+                used = ci[-1] + 1 if n_got + ci.size >= want else take.size
+                rej["swing_collision"] += int(np.count_nonzero(~clear[:used]))
+                got_i.append(rows[ci])
+                got_z.append(zf[take[ci]])
+                got_h.append(swh[ci])
+                n_got += ci.size
+                batch = max(batch, want) * p.swing_batch_growth  # type: ignore[attr-defined]
+            if n_got >= want:
+                break
+        if not got_i:
+            return np.zeros(0, np.int64), np.zeros(0), np.zeros(0), c0
+        return np.concatenate(got_i), np.concatenate(got_z), np.concatenate(got_h), c0
+
+
+def _reach_rejections(in_reach: np.ndarray, evaluated: int) -> int:
+    """Candidates screened out by reach ahead of the `evaluated`-th in-reach one (all when the
+    chunks ran through every in-reach candidate)."""
+    passed = np.flatnonzero(in_reach)
+    if evaluated >= passed.size:
+        return int(in_reach.size - passed.size)
+    return int(passed[evaluated - 1] + 1 - evaluated) if evaluated > 0 else 0
+
+
+def _count(rej: dict[str, int], reasons: np.ndarray) -> None:
+    """Add each reason bit's count (one bincount over the uint8 reason codes)."""
+    from .step_model import REASON_NAMES
+
+    counts = np.bincount(reasons.astype(np.uint8, copy=False), minlength=1)
+    for code in np.flatnonzero(counts[1:]) + 1:
+        for bit, name in REASON_NAMES.items():
+            if code & bit:
+                rej[name] += int(counts[code])

@@ -1,0 +1,106 @@
+"""The vectorised expansion: the filter's batch path gives `evaluate`'s verdicts, the flat-area
+certificate gives the full checks' verdicts, and an expansion keeps only candidates that
+`StepChecker.check` accepts."""
+
+import numpy as np
+import pytest
+
+from strider_plan.footholds.filter import FilterParams
+from strider_plan.frames import wrap_angle
+from strider_plan.planning.expansion import Expansion
+from strider_plan.planning.search import SearchParams, astar_heuristic, lattice
+from strider_plan.planning.step_model import StepChecker, StepModel, side_sign
+from strider_plan.robots import load_robot_config
+
+from .conftest import make_terrain
+
+CFG = load_robot_config("g1")
+MODEL = StepModel.from_robot(CFG)
+FPARAMS = FilterParams.from_robot(CFG).with_(patch=5)
+SP = SearchParams()
+COURSES = [
+    [{"type": "stairs", "start": [1.0, 0.0], "width": 1.6, "steps": 3, "tread": 0.30, "riser": 0.13}],
+    [{"type": "rough", "min": [0.5, -1.0], "max": [2.0, 1.0], "amplitude": 0.02, "seed": 4, "cell": 0.15}],
+    [{"type": "gap", "center": [1.5, 0.0], "length": 0.10, "width": 3.2, "floor": -1.0}, {"type": "box", "center": [2.6, 0.8], "size": [0.3, 0.3], "height": 0.8}],
+]
+
+
+def _stances(hm, rng, m):
+    """Random stance feet (x, y, z, yaw) on the map and swing feet beside them."""
+    st = np.c_[rng.uniform(-1.2, 3.4, m), rng.uniform(-1.5, 1.5, m), np.zeros(m), rng.uniform(-np.pi, np.pi, m)]
+    st[:, 2] = hm.lookup(st[:, 0], st[:, 1])
+    sw = st + np.c_[rng.uniform(-0.3, 0.3, m), rng.uniform(-0.3, 0.3, m), np.zeros(m), rng.uniform(-0.3, 0.3, m)]
+    sw[:, 2] = hm.lookup(sw[:, 0], sw[:, 1])
+    ok = np.isfinite(st[:, 2]) & np.isfinite(sw[:, 2])
+    return st[ok], sw[ok]
+
+
+@pytest.mark.parametrize("features", COURSES, ids=["stairs", "rough", "gap_wall"])
+def test_batch_filter_path_matches_evaluate(features):
+    hm = make_terrain(features, size=(6.0, 4.0), origin=(-2.0, -2.0), resolution=0.02).heightmap()
+    ck = StepChecker(hm, FPARAMS, MODEL)
+    ldx, ldy, ldyaw = lattice(MODEL, SP)
+    offsets = ck.filter.patch_offsets(ldyaw)
+    rng = np.random.default_rng(7)
+    for stance, _ in zip(*_stances(hm, rng, 30), strict=True):
+        sx, sy, sz, syaw = stance
+        rows = rng.choice(ldx.size, 200, replace=False)
+        c, s = np.cos(syaw), np.sin(syaw)
+        x, y = sx + c * ldx[rows] - s * ldy[rows], sy + s * ldx[rows] + c * ldy[rows]
+        acc, reasons, z = ck.filter.evaluate_rows(x, y, offsets, rows, syaw, sz)
+        ref = ck.filter.evaluate(x, y, wrap_angle(ldyaw[rows]), syaw, sz)
+        assert np.array_equal(acc, ref.accepted) and np.array_equal(reasons, ref.reasons)
+        assert np.array_equal(z, ref.z, equal_nan=True)
+
+
+@pytest.mark.parametrize("features", COURSES, ids=["stairs", "rough", "gap_wall"])
+def test_flat_area_certificate_is_exact(features):
+    hm = make_terrain(features, size=(6.0, 4.0), origin=(-2.0, -2.0), resolution=0.02).heightmap()
+    ck = StepChecker(hm, FPARAMS, MODEL)
+    ck.precompute_flat_swings()
+    flat = ck.flat_area(SP.toe_ahead, SP.toe_tolerance)
+    toe = ck.toe_rise(SP.toe_ahead)
+    ldx, ldy, ldyaw = lattice(MODEL, SP)
+    rng = np.random.default_rng(11)
+    covered = 0
+    for stance, swing in zip(*_stances(hm, rng, 80), strict=True):
+        if not flat.covers(stance, swing):
+            continue
+        covered += 1
+        sign = 1.0 if rng.random() < 0.5 else -1.0
+        sx, sy, _, syaw = stance
+        c, s = np.cos(syaw), np.sin(syaw)
+        x, y, yaw = sx + c * ldx - s * sign * ldy, sy + s * ldx + c * sign * ldy, syaw + ldyaw
+        reach = ck.reach_screen(stance, swing, sign, x, y, yaw)
+        chk = ck.check(stance, swing, sign, x[reach], y[reach], yaw[reach])
+        assert chk.accepted.all() and np.all(chk.swing_height == MODEL.swing_clearance)
+        assert np.all(toe.rise(FPARAMS.sole, x, y, yaw, hm.lookup(x, y), rng.uniform(-np.pi, np.pi, x.size), SP.toe_tolerance) == 0.0)
+    assert 0 < covered < 80  # both kinds of stance present
+
+
+@pytest.mark.parametrize("features", COURSES, ids=["stairs", "rough", "gap_wall"])
+def test_expansion_keeps_only_checked_candidates(features):
+    from strider_plan.planning.plan import FootPose
+
+    hm = make_terrain(features, size=(6.0, 4.0), origin=(-2.0, -2.0), resolution=0.02).heightmap()
+    ck = StepChecker(hm, FPARAMS, MODEL)
+    ck.precompute_flat_swings()
+    goal = {"left": FootPose(2.8, 0.12, float(hm.lookup(np.array(2.8), np.array(0.12))), 0.0), "right": FootPose(2.8, -0.12, float(hm.lookup(np.array(2.8), np.array(-0.12))), 0.0)}
+    from strider_plan.planning.search import GoalSpec
+
+    h = astar_heuristic(GoalSpec(goal), MODEL, SP, height=hm.lookup)
+    exp = Expansion(ck, SP)
+    rng = np.random.default_rng(13)
+    kept = 0
+    for stance, swing in zip(*_stances(hm, rng, 25), strict=True):
+        side = "left" if rng.random() < 0.5 else "right"
+        rej = {k: 0 for k in ("c1", "c2", "c3", "off_map", "reach", "swing_collision")}
+        ch = exp.expand(side, stance, swing, 0.0, goal[side], h, rej)
+        if ch is None:
+            continue
+        i = ch.idx
+        chk = ck.check(stance, swing, side_sign(side), ch.cand.x[i], ch.cand.y[i], ch.cand.yaw[i])
+        assert chk.accepted.all(), [chk.reasons]
+        assert np.allclose(chk.swing_height, ch.swing_h) and np.array_equal(chk.z, ch.z)
+        kept += i.size
+    assert kept > 0
