@@ -73,6 +73,17 @@ class BodyPlanParams:
     #: shortcuts), "rope" (ropeShortcutPath) or "none". Rope (default): on the bench suite the
     #: same path lengths as "max" (within 1 %) for a quarter of its state checks.
     simplify: str = "rope"
+    #: Try the straight body path first (start to goal, yaw turning evenly, checked every
+    #: `check_fraction` cell like OMPL's motions): where it is valid it is the shortest path,
+    #: which RRTConnect's shortcut and the anytime planners converge to, and OMPL is not run
+    #: (its Python validity callbacks cost 5-30 ms a plan on the bench's open courses).
+    straight_first: bool = True
+    #: B-spline smoothing passes after the shortcut (OMPL's smoothBSpline, each change checked
+    #: for validity; 0: none). Round a maze's or a dead end's corners the shortcut path turns
+    #: sharply, its lanes fold and the step search floods them: on six maze, dead-end and wall
+    #: courses (three plans each) 5 passes left 1 time-out against 4 without, and the solved
+    #: plans took 0.5x the CPU (about 1 ms of extra state checks a plan).
+    smooth: int = 5
 
 
 def plan_body_path(
@@ -99,6 +110,10 @@ def plan_body_path(
     for name, pose in (("start", start), ("goal", goal)):
         if not body_ok(*pose):
             return None, f"body {name} pose {tuple(round(v, 3) for v in pose)} has no steppable footholds near both feet or lies too close to an obstacle"
+    if params.straight_first:
+        line, n = _straight(start, goal, params.check_fraction * tm.params.resolution)
+        if all(body_ok(float(a), float(b), float(c)) for a, b, c in line):
+            return _densify(line[[0]], goal, params.spacing), f"body path: the straight line ({n} state checks, OMPL not needed)"
     space = ob.SE2StateSpace()
     bounds = ob.RealVectorBounds(2)
     x0, y0 = tm.origin
@@ -146,8 +161,20 @@ def plan_body_path(
             simp.ropeShortcutPath(path)
         elif params.simplify != "none":
             raise ValueError(f"unknown simplify {params.simplify!r}; choose max, reduce, rope or none")
+        if params.smooth:
+            simp.smoothBSpline(path, params.smooth)
     pts = np.array([[path.getState(i).getX(), path.getState(i).getY(), path.getState(i).getYaw()] for i in range(path.getStateCount())])
     return _densify(pts, goal, params.spacing), f"body path: OMPL {cls_name}, {checks[0]} state checks"
+
+
+def _straight(start: tuple[float, float, float], goal: tuple[float, float, float], step: float) -> tuple[np.ndarray, int]:
+    """Poses every `step` m (at least both ends) on the straight line from `start` to `goal`,
+    the yaw turning evenly the short way round (as OMPL's SE(2) interpolation does), and their count."""
+    n = max(2, int(np.ceil(np.hypot(goal[0] - start[0], goal[1] - start[1]) / step)) + 1)
+    t = np.linspace(0.0, 1.0, n)
+    dyaw = (goal[2] - start[2] + np.pi) % (2 * np.pi) - np.pi
+    pts = np.stack([start[0] + t * (goal[0] - start[0]), start[1] + t * (goal[1] - start[1]), start[2] + t * dyaw], axis=1)
+    return pts, n
 
 
 def _densify(pts: np.ndarray, goal: tuple[float, float, float], spacing: float) -> BodyPath:
