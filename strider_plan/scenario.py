@@ -16,7 +16,7 @@ from typing import Annotated, Literal
 import yaml
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator, model_validator
 
-from .validation import format_validation_error
+from .validation import format_validation_error, read_yaml_mapping
 
 Vec2 = tuple[float, float]
 Vec3 = tuple[float, float, float]
@@ -324,14 +324,7 @@ def parse_scenario(data: object, *, source: Path = Path("<memory>")) -> Scenario
 def load_scenario(path: str | Path) -> Scenario:
     """Read and validate a scenario YAML file."""
     path = Path(path)
-    try:
-        text = path.read_text()
-    except OSError as e:
-        raise ScenarioError(f"{path}: cannot read ({e.strerror})") from None
-    try:
-        data = yaml.safe_load(text)
-    except yaml.YAMLError as e:
-        raise ScenarioError(f"{path}: not valid YAML: {e}") from None
+    data = read_yaml_mapping(path, "scenario", ScenarioError)
     return parse_scenario(data, source=path)
 
 

@@ -10,10 +10,9 @@ from __future__ import annotations
 from pathlib import Path
 from typing import Literal
 
-import yaml
-from pydantic import BaseModel, ConfigDict, Field, ValidationError
+from pydantic import BaseModel, ConfigDict, Field
 
-from strider_plan.validation import format_validation_error
+from strider_plan.validation import load_yaml_model
 
 __all__ = [
     "TrainConfigError",
@@ -150,14 +149,4 @@ class TrainConfig(_Strict):
 
 def load_train_config(path: str | Path) -> TrainConfig:
     """Read and validate a training config; errors name the file and each bad field."""
-    path = Path(path)
-    try:
-        data = yaml.safe_load(path.read_text())
-    except (OSError, yaml.YAMLError) as e:
-        raise TrainConfigError(f"{path}: cannot read the training config ({e})") from None
-    if not isinstance(data, dict):
-        raise TrainConfigError(f"{path}: expected a mapping of fields, got {type(data).__name__}")
-    try:
-        return TrainConfig.model_validate(data)
-    except ValidationError as e:
-        raise TrainConfigError(format_validation_error(str(path), "training config", e)) from None
+    return load_yaml_model(path, TrainConfig, "training config", TrainConfigError)

@@ -22,10 +22,9 @@ from pathlib import Path
 from typing import Any, Literal
 
 import numpy as np
-import yaml
-from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator, model_validator
+from pydantic import BaseModel, ConfigDict, Field, field_validator, model_validator
 
-from ..validation import format_validation_error
+from ..validation import load_yaml_model
 
 __all__ = [
     "RobotConfigError",
@@ -435,13 +434,4 @@ def load_robot_config(name_or_path: str | Path = "g1") -> RobotConfig:
             raise RobotConfigError(f"unknown robot {s!r}: packaged robots are {packaged_robot_names()}; or pass a YAML path")
     if not path.is_file():
         raise RobotConfigError(f"{path}: robot config file not found")
-    try:
-        data = yaml.safe_load(path.read_text())
-    except yaml.YAMLError as exc:
-        raise RobotConfigError(f"{path}: not valid YAML: {exc}") from exc
-    if not isinstance(data, dict):
-        raise RobotConfigError(f"{path}: expected a mapping at the top level, got {type(data).__name__}")
-    try:
-        return RobotConfig.model_validate(data)
-    except ValidationError as exc:
-        raise RobotConfigError(format_validation_error(str(path), "robot config", exc)) from None
+    return load_yaml_model(path, RobotConfig, "robot config", RobotConfigError)

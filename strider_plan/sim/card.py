@@ -36,11 +36,12 @@ from typing import Any, Literal
 
 import numpy as np
 import yaml
-from pydantic import BaseModel, ConfigDict, Field, ValidationError
+from pydantic import BaseModel, ConfigDict, Field
 
 from strider_plan.robots import RobotConfig
 from strider_plan.robots.config import Gains
 from strider_plan.sim.observations import ObservationBuilder, ObsLayoutError, TermSpec
+from strider_plan.validation import load_yaml_model
 
 __all__ = ["CardError", "ObsSection", "SimRates", "ModelCard", "BoundCard", "load_card", "bind_card", "CARD_FILE"]
 
@@ -103,18 +104,7 @@ class ModelCard(_Strict):
 
 def load_card(path: str | Path) -> ModelCard:
     """Read and validate a ``policy.yaml``."""
-    path = Path(path)
-    try:
-        data = yaml.safe_load(path.read_text())
-    except (OSError, yaml.YAMLError) as e:
-        raise CardError(f"{path}: cannot read the model card ({e})") from None
-    try:
-        return ModelCard.model_validate(data)
-    except ValidationError as e:
-        lines = [f"{path}: invalid model card"]
-        for err in e.errors():
-            lines.append(f"  {'.'.join(map(str, err['loc']))}: {err['msg']}")
-        raise CardError("\n".join(lines)) from None
+    return load_yaml_model(path, ModelCard, "model card", CardError)
 
 
 @dataclass
