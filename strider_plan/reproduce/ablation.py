@@ -247,7 +247,8 @@ def ensure_runs(plan: AblationPlan, train: bool = True, rate_from: list[Path] = 
     for s, job in jobs:  # one at a time: the trainer's own rollout workers use the cores
         r = run_jobs(train_job, [job], PoolConfig(workers=1))[0]
         if r.ok:
-            left = estimate_s(plan, plan_runs(plan), measured_rate(plan, rate_from))
+            pending = [x for x in plan_runs(plan) if (x.variant, x.seed) not in failures]  # a failed run is not tried again in this invocation
+            left = estimate_s(plan, pending, measured_rate(plan, rate_from))
             more = f"; the rest about {left / 60:.1f} min at the rate measured so far" if left else ""
             progress(f"  trained {s.variant} seed {s.seed}: {r.value['iterations']} iterations, {r.value['samples']} samples, {r.wall_s / 60:.1f} min{more}")
         else:
