@@ -167,6 +167,8 @@ def test_finished_runs_are_reused_and_the_rest_estimated_from_samples_per_second
     fails = ablation.ensure_runs(plan, train=False, progress=lines.append)
     assert any("about 0.2 min" in x for x in lines)  # 10 s, printed before anything would train
     assert set(fails) == {("ldppo", 1), ("no_latent", 0), ("no_latent", 1)} and "--no-train" in fails[("ldppo", 1)]
+    ablation._record_failure(plan, ablation.run_state(plan, "no_latent", 0), "failed: RuntimeError: boom")
+    assert ablation.ensure_runs(plan, train=False, progress=lines.append)[("no_latent", 0)].endswith("its last training failed: RuntimeError: boom")
 
 
 def test_table1_means_and_spread_over_training_seeds(tmp_path: Path) -> None:

@@ -22,6 +22,7 @@
 
 from __future__ import annotations
 
+import json
 import shutil
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -209,6 +210,21 @@ def train_job(job: TrainJob) -> dict:
     return {"iterations": t.iteration, "samples": t.samples, "wall_s": t.wall}
 
 
+def _failure_log(plan: AblationPlan) -> dict[str, str]:
+    """The last training failure of each run (``<folder>/failures.json``: run name -> reason)."""
+    f = plan.folder / "failures.json"
+    return json.loads(f.read_text()) if f.is_file() else {}
+
+
+def _record_failure(plan: AblationPlan, s: RunState, why: str | None) -> None:
+    log = _failure_log(plan)
+    log.pop(f"{s.variant}_s{s.seed}", None)
+    if why:
+        log[f"{s.variant}_s{s.seed}"] = why
+    plan.folder.mkdir(parents=True, exist_ok=True)
+    (plan.folder / "failures.json").write_text(json.dumps(log, indent=1))
+
+
 def _needs_export(path: Path) -> bool:
     pol = path / "policy" / "policy.yaml"
     return not pol.is_file() or pol.stat().st_mtime < (path / "checkpoint.pt").stat().st_mtime
@@ -233,8 +249,10 @@ def ensure_runs(plan: AblationPlan, train: bool = True, rate_from: list[Path] = 
             its = sum(plan.budget - s.iterations for s in todo)
             progress(f"to train: {its} iterations over {len(todo)} run(s), about {est / 60:.1f} min ({per_it:.0f} samples an iteration at {per_s:.0f} samples/s, measured in {where})")
         if not train:
+            earlier = _failure_log(plan)
             for s in todo:
-                failures[(s.variant, s.seed)] = f"not trained ({s.status}, {s.iterations}/{plan.budget} iterations; --no-train)"
+                why = earlier.get(f"{s.variant}_s{s.seed}")
+                failures[(s.variant, s.seed)] = f"not trained ({s.status}, {s.iterations}/{plan.budget} iterations; --no-train)" + (f"; its last training {why}" if why else "")
             todo = []
     jobs = []
     for s in todo:
@@ -254,6 +272,7 @@ def ensure_runs(plan: AblationPlan, train: bool = True, rate_from: list[Path] = 
         else:
             failures[(s.variant, s.seed)] = f"training failed: {r.error}"
             progress(f"  {s.variant} seed {s.seed}: training failed: {r.error}")
+        _record_failure(plan, s, None if r.ok else f"failed: {r.error}")
     for s in plan_runs(plan):
         if s.status == "done" and (s.variant, s.seed) not in failures and _needs_export(s.path):
             from strider_plan.learning.export import export_run
