@@ -112,7 +112,8 @@ def test_evaluation_cache_is_reused_and_keyed_on_the_policy_files(tmp_path: Path
     job = SeedJob(scen, 9000, 1.0)
     (tmp_path / "cache").mkdir()
     (tmp_path / "cache" / f"{evaluate.job_key(job)}.json").write_text(json.dumps({"scenario": "bullet_dodge", "cached": True}))
-    assert evaluate.evaluate([job], cache=tmp_path / "cache", progress=None) == [{"scenario": "bullet_dodge", "cached": True}]  # nothing runs
+    (rec,) = evaluate.evaluate([job], cache=tmp_path / "cache", progress=None)  # nothing runs
+    assert rec["cached"] and "finished_utc" in rec  # when: the cache file's time
     with pytest.raises(UserError, match="no scenario"):
         evaluate.scenario_file("no_such_scenario")
     with pytest.raises(UserError, match="policy"):
@@ -218,3 +219,9 @@ def test_table1_trains_a_missing_run_on_the_tiny_config_and_then_reuses_it(tmp_p
     lines.clear()
     assert ablation.ensure_runs(plan, progress=lines.append) == {}  # reused: nothing trains
     assert not any("trained" in x for x in lines) and "1 of 1 finished" in lines[0]
+
+
+def test_provenance_names_the_code_and_when_the_runs_were_made() -> None:
+    recs = [{"code": "abc1234", "finished_utc": "2026-12-18 12:00"}, {"finished_utc": "2026-12-18 12:30"}, {"error": "X: y"}]
+    text = evaluate.provenance(recs)
+    assert text.startswith("2 runs (1 failed), finished 2026-12-18 12:00 – 2026-12-18 12:30 UTC") and "abc1234 (1)" in text and "unrecorded" in text

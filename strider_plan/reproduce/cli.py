@@ -43,6 +43,7 @@ def _table3(args: argparse.Namespace) -> int:
 
 
 def _table2(args: argparse.Namespace) -> int:
+    from .evaluate import provenance
     from .machine import revision, stamp
     from .table2 import DEFAULT_PAIRS, discussion, failures, markdown, run_table2
 
@@ -58,7 +59,7 @@ def _table2(args: argparse.Namespace) -> int:
     text = (
         "# Table II: wrist tracking\n\n"
         + stamp(_command(), time.perf_counter() - t0, code)
-        + f"  \n(runs reused from earlier invocations count their own time, not this one's)\n\n{table}\n\n"
+        + f"  \nRuns: {provenance(records)} (a run reused from the cache is not re-made and its time is not in the wall time above)\n\n{table}\n\n"
         + ("Failed runs (not counted):\n\n" + "\n".join(fails) + "\n\n" if fails else "")
         + discussion(rows, seeds, args.reset_noise)
         + "\n"

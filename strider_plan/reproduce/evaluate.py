@@ -26,7 +26,7 @@ from strider_plan.errors import UserError
 from strider_plan.experts.sweep import PRELOAD, SeedJob
 from strider_plan.jobs import JobResult, PoolConfig, run_jobs
 
-__all__ = ["REPO", "CACHE", "scenario_file", "job_key", "run_report", "evaluate", "KEPT"]
+__all__ = ["REPO", "CACHE", "scenario_file", "job_key", "run_report", "evaluate", "provenance", "KEPT"]
 
 #: The repository root (scenarios/, policies/, runs/, docs/ are found from here, not from the working directory).
 REPO = Path(__file__).resolve().parents[2]
@@ -92,12 +92,20 @@ def evaluate(jobs: list[SeedJob], workers: int = 1, cache: Path | None = CACHE, 
             f = cache / f"{k}.json"
             if f.is_file():
                 out[i] = json.loads(f.read_text())
+                out[i].setdefault("finished_utc", time.strftime("%Y-%m-%d %H:%M", time.gmtime(f.stat().st_mtime)))
     todo = [i for i, r in enumerate(out) if r is None]
     if progress:
         progress(f"evaluation: {len(jobs) - len(todo)} of {len(jobs)} runs reused from {cache}, {len(todo)} to run with {workers} worker(s)")
     t0 = time.perf_counter()
 
+    from .machine import revision
+
+    code = revision()
+
     def done(r: JobResult) -> None:
+        if r.ok:
+            r.value["code"] = code  # what a cached run was made with
+            r.value["finished_utc"] = time.strftime("%Y-%m-%d %H:%M", time.gmtime())
         if r.ok and cache is not None:  # kept as each run finishes: a stopped evaluation loses only the runs under way
             cache.mkdir(parents=True, exist_ok=True)
             (cache / f"{keys[todo[r.index]]}.json").write_text(json.dumps(r.value))
@@ -115,3 +123,15 @@ def evaluate(jobs: list[SeedJob], workers: int = 1, cache: Path | None = CACHE, 
         else:
             out[i] = {"scenario": Path(j.scenario).stem, "seed": j.seed, "lower": j.lower, "upper": j.upper, "error": r.error}
     return [r for r in out if r is not None]
+
+
+def provenance(records: list[dict]) -> str:
+    """Which code and when the runs behind a table were made (a cached run keeps its own)."""
+    ok = [r for r in records if "error" not in r]
+    by_code: dict[str, int] = {}
+    for r in ok:
+        c = r.get("code", "unrecorded (cached before runs kept their commit)")
+        by_code[c] = by_code.get(c, 0) + 1
+    when = sorted(r["finished_utc"] for r in ok if "finished_utc" in r)
+    span = f", finished {when[0]} – {when[-1]} UTC" if when else ""
+    return f"{len(ok)} runs ({len(records) - len(ok)} failed){span}; made with: " + "; ".join(f"{c} ({n})" for c, n in by_code.items())
