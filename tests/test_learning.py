@@ -139,3 +139,24 @@ def test_ray_backend_runs_the_same_workers_on_a_local_two_cpu_ray(tmp_path: Path
         ray.shutdown()
     sd = torch.load(tmp_path / "ray" / CHECKPOINT, weights_only=False)
     assert sd["iteration"] == 1 and sd["samples"] > 0
+
+
+def test_the_student_trains_beside_the_shipped_arms_policy() -> None:
+    """``arms: upper_g1``: the arms follow the shipped upper policy, not the upper expert."""
+    import yaml
+
+    from strider_plan.learning.curriculum import draw_episode
+    from strider_plan.learning.rollout import RolloutSetup, run_episode
+    from strider_plan.learning.workers import _Worker
+
+    data = yaml.safe_load(TINY.read_text())
+    w = _Worker({**data, "arms": "upper_g1"})
+    assert w.arms is not None and w.arms.card.name == "upper_g1"
+    spec = draw_episode(np.random.default_rng(0), w.tc.curriculum, w.cfg, 1.0, 3)
+    arm_calls = []
+    act = w.arms.act
+    w.arms.act = lambda obs, priv: arm_calls.append(1) or act(obs, priv)
+    setup = RolloutSetup(w.cfg, "student", w.experts, w.policy, np.full(15, -3.0), 0.5, w.tc.dagger, w.tc.curriculum, w.rewards, True, w.arms)
+    lives = run_episode(spec, setup)
+    ticks = sum(e.stats.ticks for e in lives)
+    assert ticks > 0 and len(arm_calls) == ticks and not any(e.stats.failed for e in lives)

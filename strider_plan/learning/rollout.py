@@ -4,7 +4,9 @@ A tick reads as its stages (the runner's order: the upper body acts first, the l
 arms' new targets):
 
 1. command: the scenario's command generator ticks on the measured state;
-2. upper: the upper expert labels; the upper student acts in its segments (``role: upper``);
+2. upper: the upper expert labels; the upper student acts in its segments (``role: upper``); for
+   ``role: student`` the arms are driven by ``TrainConfig.arms`` (the upper expert, or the shipped
+   upper policy the student is deployed beside);
 3. lower: the lower expert labels; the student acts in its segments (``role: student``);
 4. step the simulator with both targets (objects attached as the command says, pushes applied);
 5. reward, and the sample (actor and critic observations, label, executed action, who acted).
@@ -29,7 +31,7 @@ from strider_plan.scenario import Scenario
 from strider_plan.sim.command import channel_index
 from strider_plan.sim.config import DomainRandomization, ResetNoise, SimConfig
 from strider_plan.sim.env import MujocoEnv
-from strider_plan.sim.policy import Controller, Privileged
+from strider_plan.sim.policy import Controller, Policy, Privileged
 from strider_plan.sim.sources import GeneratorSource
 
 from .cards import NetworkPolicy, Role
@@ -100,6 +102,7 @@ class RolloutSetup:
     curriculum: CurriculumConfig
     rewards: RewardFunction
     explore: bool = True  # False: the student acts on its mean (evaluation)
+    arms: Policy | None = None  # role student: the policy driving the arms (None: the upper expert)
 
 
 def run_episode(spec: EpisodeSpec, setup: RolloutSetup) -> list[Episode]:
@@ -115,7 +118,7 @@ def run_episode(spec: EpisodeSpec, setup: RolloutSetup) -> list[Episode]:
     k = c.reset_noise
     sim_cfg = replace(SimConfig(), reset_noise=ResetNoise(n.joint_pos * k, n.joint_vel * k, n.base_xy * k, n.base_yaw * k, n.base_lin_vel * k))
     env = MujocoEnv(scen, setup.cfg, sim_cfg)
-    for pol in setup.experts.values():  # the experts' gains (the student's card keeps the robot's)
+    for pol in (*setup.experts.values(), *([setup.arms] if setup.arms is not None else [])):  # the experts' and the arms' gains (the student's card keeps the robot's)
         env.set_gains(pol.bound.kp[pol.bound.idx], pol.bound.kd[pol.bound.idx], pol.bound.joints)
     if (c.friction, c.link_mass, c.gains) != ((1.0, 1.0),) * 3:
         env.randomize(DomainRandomization(friction=c.friction, link_mass=c.link_mass, kp=c.gains, kd=c.gains), np.random.default_rng(spec.seed + 1))
@@ -142,6 +145,9 @@ def _life(env: MujocoEnv, scen: Scenario, spec: EpisodeSpec, life: int, n_ticks:
     source = GeneratorSource(scen, cfg, env.policy_dt, posture=False, kinematic=False)
     ctl = Controller(student, env.hm, env.config.height_scan_n, env.config.height_scan_spacing)
     ctl.reset(state.t)
+    arms = Controller(setup.arms, env.hm, env.config.height_scan_n, env.config.height_scan_spacing) if setup.arms is not None and role == "student" else None
+    if arms is not None:
+        arms.reset(state.t)
     sb = student.bound
     offsets = _smooth_offsets(rng, n_ticks, env.policy_dt, curriculum.hand_offset) if spec.kind == "upper" else None
     push_tick = int(rng.integers(n_ticks // 4, n_ticks)) if rng.random() < curriculum.push_prob else -1
@@ -170,7 +176,7 @@ def _life(env: MujocoEnv, scen: Scenario, spec: EpisodeSpec, life: int, n_ticks:
             student_on = rng.random() >= expert_prob
         # 2.-3. upper, then lower; the expert of the trained role labels, the student may act
         c0 = time.process_time()
-        idx_u, q_u = _expert_targets(experts["upper"], state, cmd)
+        idx_u, q_u = arms.act(state, cmd) if arms is not None else _expert_targets(experts["upper"], state, cmd)
         ctrl = state.ctrl.copy()
         if role == "upper":
             q_u, a, mu, label, obs, crit = _student_tick(ctl, sb, state, cmd, q_u, student_on, explore, std, rng, dagger)

@@ -51,6 +51,7 @@ class _Worker:
 
         from strider_plan.experts.policy import make_policy
         from strider_plan.robots import load_robot_config
+        from strider_plan.sim.registry import resolve_policy
 
         from .cards import NetworkPolicy, build_actor, role_card
         from .rewards import RewardFunction
@@ -59,6 +60,7 @@ class _Worker:
         self.tc = TrainConfig.model_validate(cfg_dict)
         self.cfg = load_robot_config("g1")
         self.experts = {"lower": make_policy("lower", self.cfg), "upper": make_policy("upper", self.cfg)}
+        self.arms = resolve_policy(self.tc.arms, "upper", self.cfg) if self.tc.role == "student" and self.tc.arms != "expert" else None
         card = role_card(self.tc)
         self.actor = build_actor(self.tc, card, self.cfg)
         from .networks import DeployedActor
@@ -73,7 +75,7 @@ class _Worker:
         try:
             self.actor.load_state_dict({k: self._torch.as_tensor(v) for k, v in task.weights.items()})
             log_std = task.weights["log_std"]
-            setup = RolloutSetup(self.cfg, self.tc.role, self.experts, self.policy, log_std, task.expert_prob, self.tc.dagger, self.tc.curriculum, self.rewards, task.explore)
+            setup = RolloutSetup(self.cfg, self.tc.role, self.experts, self.policy, log_std, task.expert_prob, self.tc.dagger, self.tc.curriculum, self.rewards, task.explore, self.arms)
             lives = run_episode(task.spec, setup)
             return Result(task.spec, lives, next((e.stats.failed for e in lives if e.stats.failed), None))
         except Exception as e:
