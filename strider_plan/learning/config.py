@@ -138,7 +138,7 @@ class TrainConfig(_Strict):
     episodes_per_worker: int = Field(2, ge=1, description="episodes each worker runs per iteration")
     threads: int = Field(1, ge=1, description="torch threads of the learner")
     checkpoint_every: int = Field(1, ge=1, description="write a checkpoint every this many iterations")
-    arms: str = Field("expert", description="role student: the upper-body policy that drives the arms in the episodes (a policy name or folder, e.g. upper_g1: the arms the student is deployed beside); expert: the upper expert")
+    arms: str = Field("expert", description="role student: the policy driving the arms (a policy name or folder, e.g. upper_g1, the arms it is deployed beside; expert: the upper expert)")
     network: NetworkConfig = NetworkConfig()
     ppo: PPOConfig = PPOConfig()
     ld: LDConfig = LDConfig()
