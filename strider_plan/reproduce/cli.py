@@ -16,7 +16,7 @@ OUT_DIR = Path(__file__).resolve().parents[2] / "docs" / "reproduction"
 
 def _command() -> str:
     """The command line as typed (``strider-plan reproduce …``), for the page's provenance."""
-    argv = sys.argv[1:]
+    argv = ["…" if k > 0 and sys.argv[k] == "--note" else a for k, a in enumerate(sys.argv[1:])]  # the note is on the page itself
     return "strider-plan " + " ".join(shlex.quote(a) for a in argv) if argv[:1] == ["reproduce"] else "strider-plan reproduce …"
 
 

@@ -140,9 +140,10 @@ def discussion(rows: list[WristRow], seeds: list[int], reset_noise: float) -> st
             continue
         ratio = [x.pos_mae_cm / sim[x.wrist][1] for x in (r, right) if x.pos_mae_cm is not None]
         verdict = "below" if max(ratio) < 1 else "above" if min(ratio) > 1 else "about"
-        falls = f"{r.falls} of {r.runs} runs fell" + (f" at {r.fall_s[0]:.1f}–{r.fall_s[1]:.1f} s (their samples up to the fall count)" if r.fall_s else "")
+        when = "" if not r.fall_s else f" at {r.fall_s[0]:.1f} s" if r.fall_s[0] == r.fall_s[1] else f" at {r.fall_s[0]:.1f}–{r.fall_s[1]:.1f} s"
+        falls = f"{r.falls} of {r.runs} runs fell{when}" + (" (their samples up to the fall count)" if r.fall_s else "")
         if r.falls == r.runs:
-            falls += "; every run fell, so these are the errors of its first seconds (mostly standing), not of tracking while it walks or steps"
+            falls += "; every run fell, so these are the errors of its first seconds only, not of tracking through the tasks"
         out.append(
             f"- {name}: position MAE {r.pos_mae_cm:.2f} / {right.pos_mae_cm:.2f} cm (left / right), {verdict} the paper's simulation "
             f"({sim['left'][1]:.2f} / {sim['right'][1]:.2f} cm); P95 {r.pos_p95_cm:.2f} / {right.pos_p95_cm:.2f} cm against {sim['left'][3]:.2f} / {sim['right'][3]:.2f}; "
