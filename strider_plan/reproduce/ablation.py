@@ -374,6 +374,8 @@ def plot_fig3(plan: AblationPlan, png: Path) -> tuple[Path, list[str]]:
             if pts:
                 ax.plot(*zip(*pts, strict=True), ls, color=color, lw=1.2, marker="." if len(pts) < 10 else None, label=f"{s.variant} s{s.seed}")
     for ax, title in zip(axes, ("reward per tick (rollouts)", "foothold e_3D at touchdown (mm, rollouts)"), strict=True):
+        if not ax.lines:
+            ax.text(0.5, 0.5, "no data in these runs' metrics\n(no commanded step touched down)", ha="center", va="center", transform=ax.transAxes, fontsize=9, color="0.4")
         ax.set_title(title, fontsize=9)
         ax.set_xlabel("samples")
         ax.grid(alpha=0.3)

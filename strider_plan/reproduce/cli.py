@@ -135,11 +135,12 @@ def _budget_note(plan) -> str:
 
 def _table1(args: argparse.Namespace) -> int:
     from .ablation import earlier_runs, markdown, run_table1
+    from .evaluate import provenance
     from .machine import revision, stamp
 
     plan = _plan(args)
     t0, code = time.perf_counter(), revision()
-    rows, _ = run_table1(plan, train=not args.no_train, workers=args.workers, rate_from=earlier_runs(), fresh=args.fresh)
+    rows, records = run_table1(plan, train=not args.no_train, workers=args.workers, rate_from=earlier_runs(), fresh=args.fresh)
     table = markdown(rows)
     fails = [f"- {r.variant} {x}" for r in rows for x in r.failed]
     text = (
@@ -147,7 +148,7 @@ def _table1(args: argparse.Namespace) -> int:
         + stamp(_command(), time.perf_counter() - t0, code)
         + "  \n"
         + _budget_note(plan)
-        + "\n\n"
+        + f"  \nEvaluation runs: {provenance(records)}\n\n"
         + args.note
         + f"Protocol: each run's student is the lower body (the upper expert moves the arms) on `{'stepping_stones'}` (e_2D, e_3D at first touchdown, in the "
         + "stance-foot command frame) and `bullet_dodge` (stepping over stones with torso leans and arm swings: posture MAE of pelvis height, torso roll, "
