@@ -241,6 +241,7 @@ def add_arguments(ap: argparse.ArgumentParser) -> None:
     )
     ap.add_argument("--recovery", metavar="SIGMAS", help="only run the recovery cases: 0.3 s of target noise of each σ (rad) from mid-gait, then the expert alone")
     ap.add_argument("--stairs-down", action="store_true", help="only descend the stairs case step-to (3 × 0.12 m)")
+    ap.add_argument("--pushes", action="store_true", help="only the push cases: 80 N × 0.1 s from 8 directions walking at 0.4 m/s (two push times), 120 N × 0.1 s from 8 standing")
     ap.add_argument("--runs", type=int, default=5, help="runs per target-noise or recovery case")
     ap.add_argument("--seed0", type=int, default=0, help="first noise seed of the target-noise and recovery runs")
 
@@ -258,8 +259,8 @@ def run_from_args(args: argparse.Namespace) -> int:
         return 0
     params = ExpertParams()
     params = replace(params, wbc=replace(params.wbc, solver=args.solver))
-    if args.target_noise or args.recovery or args.stairs_down:
-        from .robustness import recovery_runs, run_stairs_down, target_noise_runs
+    if args.target_noise or args.recovery or args.stairs_down or args.pushes:
+        from .robustness import push_runs, recovery_runs, run_stairs_down, target_noise_runs
 
         for sigma in [float(x) for x in args.target_noise.split(",")] if args.target_noise else []:
             for case, t_fall in target_noise_runs(sigma, args.runs, params=params, timestep=args.timestep, seed0=args.seed0).items():
@@ -272,6 +273,11 @@ def run_from_args(args: argparse.Namespace) -> int:
             b = run_stairs_down(params=params, timestep=args.timestep)
             e3 = [1e3 * td.e3d for td in b.r.touchdowns]
             print(f"stairs down 3 × 0.12 m step-to: fell {b.r.fallen}, touched {len(e3)}/10, e_3D max {max(e3, default=float('nan')):.1f} mm", flush=True)
+        if args.pushes:
+            for case, ok in push_runs(params=params, timestep=args.timestep).items():
+                force = "120 N" if case == "stand" else "80 N"
+                fell = [deg for deg, survived in ok.items() if not survived]
+                print(f"push {force} × 0.1 s, {case:<9}: survived {len(ok) - len(fell)}/{len(ok)} (fell from {fell} deg)", flush=True)
         return 0
     res = run_bench(params=params, timestep=args.timestep, quick=args.quick)
     for r in res:

@@ -8,6 +8,8 @@
   such noise (σ 0.05 or 0.1 rad) starts at a random time 1.0–3.0 s into the gait; the expert then
   goes on alone for 3 s more. Recovered = no fall.
 * Stairs down: the stairs case of :func:`~.bench.run_stairs` descended step-to from its landing.
+* Pushes: 0.1 s pushes on the pelvis from 8 directions (every 45°), walking at 0.4 m/s (at 2.0 and
+  2.2 s into the walk: two phases of the gait) and standing; survived = no fall 3 s after the push.
 """
 
 from __future__ import annotations
@@ -21,7 +23,7 @@ from .bench_runner import STAIRS_FEATURES, BenchRunner
 from .config import ExpertParams
 from .rollout import build_world
 
-__all__ = ["target_noise_runs", "recovery_runs", "run_stairs_down", "STAIRS_DOWN_STEPS"]
+__all__ = ["target_noise_runs", "recovery_runs", "push_runs", "run_stairs_down", "STAIRS_DOWN_STEPS"]
 
 #: step-to footholds down the stairs case facing −x (side, world x, y, z): sole centres on the tread centres
 STAIRS_DOWN_STEPS = [(side, x, -0.12 if side == "left" else 0.12, z) for x, z in ((1.27, 0.36), (0.97, 0.36), (0.67, 0.24), (0.37, 0.12), (0.0, 0.0)) for side in ("left", "right")]
@@ -71,6 +73,28 @@ def recovery_runs(sigma: float, trials: int, cfg: RobotConfig | None = None, par
             _gait(b, case, 7.0)
             b.stand(10)
             out[case].append(not b.r.fallen)
+    return out
+
+
+def push_runs(walk_force: float = 80.0, stand_force: float = 120.0, cfg: RobotConfig | None = None, params: ExpertParams = ExpertParams(), timestep: float = 0.005) -> dict[str, dict[int, bool]]:
+    """Survived (per push direction in degrees, 0 = +x) 0.1 s pushes of ``walk_force`` N while walking at
+    0.4 m/s (keys ``walk_2.0s``, ``walk_2.2s``: the push time) and of ``stand_force`` N while standing."""
+    cfg = cfg or load_robot_config("g1")
+    flat = build_world(cfg, timestep=timestep)
+    out: dict[str, dict[int, bool]] = {"walk_2.0s": {}, "walk_2.2s": {}, "stand": {}}
+    for deg in range(0, 360, 45):
+        u = np.array([np.cos(np.radians(deg)), np.sin(np.radians(deg)), 0.0])
+        for key, t_push in (("walk_2.0s", 2.0), ("walk_2.2s", 2.2)):
+            b = BenchRunner(cfg, flat, params)
+            b.stand(10)
+            b.walk(np.array([0.4, 0.0, 0.0]), t_push + 3.0, push=(t_push, walk_force * u))
+            b.stand(25)
+            out[key][deg] = not b.r.fallen
+        b = BenchRunner(cfg, flat, params)
+        b.stand(25)
+        b.r.push(stand_force * u, 0.1)
+        b.stand(150)
+        out["stand"][deg] = not b.r.fallen
     return out
 
 
