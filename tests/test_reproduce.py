@@ -109,6 +109,7 @@ def test_evaluation_cache_is_reused_and_keyed_on_the_policy_files(tmp_path: Path
     (pol / "policy.yaml").write_text("b")
     assert evaluate.job_key(job) != k0  # a retrained policy is evaluated again
     assert evaluate.job_key(SeedJob(scen, 9001, 1.0)) != evaluate.job_key(SeedJob(scen, 9000, 1.0))
+    assert evaluate._portable(scen) == "scenarios/bullet_dodge.yaml"  # the key holds no checkout's absolute path
     job = SeedJob(scen, 9000, 1.0)
     (tmp_path / "cache").mkdir()
     (tmp_path / "cache" / f"{evaluate.job_key(job)}.json").write_text(json.dumps({"scenario": "bullet_dodge", "cached": True}))

@@ -57,9 +57,17 @@ def _policy_files(spec: str) -> list[Path]:
     return sorted(f for f in p.iterdir() if f.suffix in (".yaml", ".pt", ".onnx"))
 
 
+def _portable(spec: str) -> str:
+    """A path inside the repository relative to it (so a cache is valid in any checkout), anything else as given."""
+    p = Path(spec)
+    return str(p.relative_to(REPO)) if p.is_absolute() and p.is_relative_to(REPO) else spec
+
+
 def job_key(job: SeedJob) -> str:
-    """A name for the job's cached result: readable, plus a hash of the job and its input files."""
-    h = hashlib.sha256(json.dumps(asdict(job), sort_keys=True).encode())
+    """A name for the job's cached result: readable, plus a hash of the job (repository paths
+    relative to it) and of its input files."""
+    d = asdict(job) | {"scenario": _portable(job.scenario), "lower": _portable(job.lower), "upper": _portable(job.upper)}
+    h = hashlib.sha256(json.dumps(d, sort_keys=True).encode())
     for f in [Path(job.scenario), *_policy_files(job.lower), *_policy_files(job.upper)]:
         h.update(f.read_bytes())
     short = {s: Path(s).name for s in (job.lower, job.upper)}
