@@ -54,6 +54,10 @@ OBSTACLE_TOLERANCE = 0.01
 FOOTPRINT_SLACK = 0.02
 
 
+#: Tolerance of the over-the-footprint test (m): rounding, not geometry.
+SOLE_EDGE = 1e-9
+
+
 _SOLE_POINTS: dict[tuple[float, float, float], np.ndarray] = {}
 
 
@@ -102,7 +106,9 @@ def _over(px: np.ndarray, py: np.ndarray, foot: np.ndarray, sole: object) -> np.
     c, s = np.cos(foot[:, 3])[:, None, None], np.sin(foot[:, 3])[:, None, None]
     dx, dy = px - foot[:, 0, None, None], py - foot[:, 1, None, None]
     u, v = c * dx + s * dy, -s * dx + c * dy
-    return (u >= -sole.l_r) & (u <= sole.l_f) & (np.abs(v) <= sole.w)  # type: ignore[attr-defined]
+    # The sole's own corner points lie on the rectangle's edge: `SOLE_EDGE` keeps rounding from
+    # moving them off it.
+    return (u >= -sole.l_r - SOLE_EDGE) & (u <= sole.l_f + SOLE_EDGE) & (np.abs(v) <= sole.w + SOLE_EDGE)  # type: ignore[attr-defined]
 
 
 def _obstacles(
@@ -129,6 +135,7 @@ def _obstacles(
     terrain[np.isnan(terrain)] = -np.inf
     blend = (1 - s)[None, :, None] * terrain[:, :1, :] + s[None, :, None] * terrain[:, -1:, :]
     blend = np.where(np.isfinite(blend), blend, np.inf)
+    exact = terrain
     if tall is not None:
         t3 = tall[cell]
         hi = np.maximum(start[:, 2], target[:, 2])[:, None, None] + TALL_OBSTACLE
@@ -144,9 +151,15 @@ def _obstacles(
     if rows.size:
         pr, qr = px[rows], py[rows]
         own = _over(pr, qr, start[rows], sole) | _over(pr, qr, target[rows], sole)
+        # Over its own footprint a point reads the exact map, not the tall one: the sole stands
+        # there, so a wall one cell beside it is not under it (a foot 2.5 cm in front of a wall
+        # otherwise could not lift off at all: a held-out dead end reported no_plan).
+        exact_versions = ([exact, _dilate_samples(exact)] if dilate else [exact]) if tall is not None else versions
         for k, terr in enumerate(versions):
             own_k = _dilate_samples(own) if k else own
-            need[rows] = np.maximum(need[rows], np.where(above[k][rows], terr[rows] + np.where(own_k, -FOOTPRINT_SLACK, margin), -np.inf).max(axis=2))
+            t = np.where(own_k, exact_versions[k][rows], terr[rows]) if tall is not None else terr[rows]
+            up = t > blend[rows] + OBSTACLE_TOLERANCE
+            need[rows] = np.maximum(need[rows], np.where(up, t + np.where(own_k, -FOOTPRINT_SLACK, margin), -np.inf).max(axis=2))
     line = (1 - s)[None, :] * start[:, 2:3] + s[None, :] * target[:, 2:3]
     return s[1:-1], line[:, 1:-1], need[:, 1:-1]
 
