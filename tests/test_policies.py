@@ -53,8 +53,8 @@ def test_shipped_student_stands_five_seconds() -> None:
     assert not res.report["fell"], res.report["fall_reason"]
 
 
-@pytest.mark.xfail(strict=True, reason="the shipped student falls about 1 s into the walk (6.06 s; policies/student_g1/TRAINING.md): the issue's target, not met yet")
 def test_shipped_student_stands_then_walks_two_metres() -> None:
     tasks = [{"type": "stand", "duration": 5.0}, {"type": "walk", "to": [2.0, 0.0, 0.0], "speed": 0.4}, {"type": "stand", "duration": 1.0}]
     res = run(_flat(tasks), RunOptions(lower=str(POLICIES / "student_g1"), upper=str(POLICIES / "upper_g1"), progress=False))
     assert not res.report["fell"], res.report["fall_reason"]
+    assert res.pelvis[-1][0] - res.pelvis[0][0] > 1.8, f"walked {res.pelvis[-1][0] - res.pelvis[0][0]:.2f} m of 2"

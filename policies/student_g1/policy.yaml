@@ -65,7 +65,7 @@ privileged:
 recurrent: false
 reset_method: reset
 mode: dynamic
-notes: LD-PPO variant ldppo, role student; trained 124 iterations, 511254 samples,
-  then 4000 final distillation steps on the aggregated buffer, 1.31 h wall. Deployed
+notes: LD-PPO variant ldppo, role student; trained 115 iterations, 519680 samples,
+  then 4000 final distillation steps on the aggregated buffer, 1.33 h wall. Deployed
   with the student latent at its posterior mean (no sampling). policy.onnx holds the
   same graph.

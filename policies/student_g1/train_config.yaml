@@ -18,6 +18,7 @@ network:
   - 128
   latent: 16
   init_log_std: -4.0
+  max_log_std: -3.5
   max_offset: 4.0
   residual: true
 ppo:
@@ -56,17 +57,18 @@ dagger:
   - 0.4
   - 1.6
   drop_before_fall: 0.3
-  action_noise: 0.0
+  action_noise: 0.02
 curriculum:
   kinds:
     stand: 0.15
-    walk: 0.5
-    step: 0.35
+    walk: 0.4
+    step: 0.3
+    upper: 0.15
   episode_time: 12.0
   widen_iterations: 30
   speed:
   - 0.15
-  - 0.6
+  - 0.45
   height:
   - 0.68
   - 0.78
@@ -75,6 +77,15 @@ curriculum:
   yaw: 0.5
   hand_offset: 0.08
   reset_noise: 1.0
+  friction:
+  - 1.0
+  - 1.0
+  link_mass:
+  - 1.0
+  - 1.0
+  gains:
+  - 1.0
+  - 1.0
   push_prob: 0.2
   push_force: 60.0
 rewards:
@@ -92,3 +103,4 @@ rewards:
 eval:
   every: 5
   episodes: 2
+arms: upper_g1
