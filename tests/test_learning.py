@@ -160,3 +160,19 @@ def test_the_student_trains_beside_the_shipped_arms_policy() -> None:
     lives = run_episode(spec, setup)
     ticks = sum(e.stats.ticks for e in lives)
     assert ticks > 0 and len(arm_calls) == ticks and not any(e.stats.failed for e in lives)
+
+
+@pytest.mark.parametrize("variant", ["no_latent", "no_encdec"])
+def test_variants_without_a_teacher_train_through_the_warmup(tmp_path: Path, variant: str) -> None:
+    """The warm-up trains the teacher alone; a variant without one trains its actor from the start."""
+    import yaml
+
+    cfg = tmp_path / "v.yaml"
+    data = yaml.safe_load(_tiny(tmp_path, 1).read_text())
+    cfg.write_text(yaml.safe_dump({**data, "variant": variant}))
+    t = Trainer.create(cfg, tmp_path / variant, "local", resume=False)
+    w0 = {k: v.clone() for k, v in t.actor.state_dict().items()}
+    t.train(progress=False)
+    ck = torch.load(tmp_path / variant / CHECKPOINT, weights_only=False)
+    assert ck["iteration"] == 1 and ck["teacher"] is None
+    assert any(not torch.equal(w0[k], v) for k, v in ck["actor"].items() if not k.startswith(("norm", "log_std")))

@@ -394,7 +394,7 @@ class Trainer:
                 if eps:
                     self.aggregate(eps)  # 3
                     data = self.advantages(eps, done[0].weights["log_std"])  # 4
-                    row.update(self.update(data, warmup=self.iteration < tc.ld.warmup_iterations))  # 5
+                    row.update(self.update(data, warmup=self.iteration < tc.ld.warmup_iterations and self.teacher is not None))  # 5: the warm-up trains the teacher; variants without one have none
                     self.samples += int(sum(len(e.reward) for e in eps))
                 row["time/wait_collect_s"], row["time/update_s"] = t_wait, time.perf_counter() - t_up
                 if tc.eval.episodes and (self.iteration + 1) % tc.eval.every == 0:  # 6
