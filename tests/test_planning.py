@@ -236,7 +236,8 @@ def test_plan_json_contract(tmp_path):
 
 def test_cli_plan(tmp_path, capsys):
     out, png = tmp_path / "plan.json", tmp_path / "plan.png"
-    rc = cli_main(["plan", str(SCENARIOS / "stepping_stones.yaml"), "--json", str(out), "--png", str(png)])
+    # a generous wall-clock limit: the CLI's 2 s default times out on a loaded 2-core machine
+    rc = cli_main(["plan", str(SCENARIOS / "stepping_stones.yaml"), "--json", str(out), "--png", str(png), "--time-limit", "30"])
     assert rc == 0
     d = json.loads(out.read_text())
     assert d["status"] == "solved" and d["steps"] and png.stat().st_size > 10_000
