@@ -33,6 +33,16 @@ def _names(text: str, what: str) -> list[str]:
     return names
 
 
+def _write_page(text: str, out: Path, table: str, fails: list[str]) -> int:
+    """Write a table's page to ``out``, print the table and what failed; the command's exit code."""
+    out.parent.mkdir(parents=True, exist_ok=True)
+    out.write_text(text)
+    print(table)
+    print("\n".join(fails))
+    print(f"written: {out}")
+    return 0
+
+
 def _table3(args: argparse.Namespace) -> int:
     from .table3 import write
 
@@ -64,13 +74,7 @@ def _table2(args: argparse.Namespace) -> int:
         + discussion(rows, seeds, args.reset_noise)
         + "\n"
     )
-    out = Path(args.out) if args.out else OUT_DIR / "table2.md"
-    out.parent.mkdir(parents=True, exist_ok=True)
-    out.write_text(text)
-    print(table)
-    print("\n".join(fails))
-    print(f"written: {out}")
-    return 0
+    return _write_page(text, Path(args.out) if args.out else OUT_DIR / "table2.md", table, fails)
 
 
 def _fig5(args: argparse.Namespace) -> int:
@@ -159,13 +163,7 @@ def _table1(args: argparse.Namespace) -> int:
         + "\n"
         + ("\nMissing or failed:\n\n" + "\n".join(fails) + "\n" if fails else "")
     )
-    out = Path(args.out) if args.out else OUT_DIR / "table1.md"
-    out.parent.mkdir(parents=True, exist_ok=True)
-    out.write_text(text)
-    print(table)
-    print("\n".join(fails))
-    print(f"written: {out}")
-    return 0
+    return _write_page(text, Path(args.out) if args.out else OUT_DIR / "table1.md", table, fails)
 
 
 def _fig3(args: argparse.Namespace) -> int:
