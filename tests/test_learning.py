@@ -176,3 +176,14 @@ def test_variants_without_a_teacher_train_through_the_warmup(tmp_path: Path, var
     ck = torch.load(tmp_path / variant / CHECKPOINT, weights_only=False)
     assert ck["iteration"] == 1 and ck["teacher"] is None
     assert any(not torch.equal(w0[k], v) for k, v in ck["actor"].items() if not k.startswith(("norm", "log_std")))
+
+
+def test_iteration_stats_log_e2d_and_e3d_at_touchdown() -> None:
+    from types import SimpleNamespace
+
+    from strider_plan.learning.rollout import EpisodeStats
+
+    stats = EpisodeStats("step", 0, 50, 25, False, None, 10.0, {"alive": 1.0}, [(0.03, 0.04), (0.01, 0.02)], 1.0, 2.0)
+    row = Trainer.episode_stats([SimpleNamespace(episodes=[SimpleNamespace(stats=stats)], error=None)], "rollout")
+    assert row["rollout/e2d_mm"] == pytest.approx(20.0) and row["rollout/e3d_mm"] == pytest.approx(30.0)
+    assert row["rollout/falls"] == 0.0 and row["rollout/reward_per_tick"] == pytest.approx(0.2)

@@ -134,7 +134,8 @@ def _fake_run(plan: ablation.AblationPlan, variant: str, seed: int, iterations: 
     (d / "checkpoint.pt").write_bytes(b"")
     (d / "config.yaml").write_text((ROOT / "configs" / "train" / "tiny.yaml").read_text())
     n = [per_it * (i + 1) for i in range(iterations)]
-    rows = [{"iteration": i, "expert_prob": 1.0, "samples": n[i], "wall_s": n[i] / per_s, "rollout/reward_per_tick": 1.0 + i, "rollout/e3d_mm": 50.0 - i} for i in range(iterations)]
+    curves = [{"rollout/reward_per_tick": 1.0 + i, "rollout/e2d_mm": 45.0 - i, "rollout/e3d_mm": 50.0 - i} for i in range(iterations)]
+    rows = [{"iteration": i, "expert_prob": 1.0, "samples": n[i], "wall_s": n[i] / per_s, **curves[i]} for i in range(iterations)]
     if iterations >= plan.budget:
         rows.append({"iteration": iterations, "loss/final": 0.1, "samples": per_it * iterations, "wall_s": per_it * iterations / per_s})  # final fit
     (d / "metrics.jsonl").write_text("".join(json.dumps(r) + "\n" for r in rows))

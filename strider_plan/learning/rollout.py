@@ -55,7 +55,7 @@ class EpisodeStats:
     fall_time: float | None
     reward: float
     terms: dict[str, float]
-    touchdown_errors: list[float]
+    touchdown_errors: list[tuple[float, float]]  #: (e_2D, e_3D) in m of every commanded swing foot's touchdown
     wall_s: float
     expert_ms: float
     failed: str | None = None
@@ -195,9 +195,10 @@ def _life(env: MujocoEnv, scen: Scenario, spec: EpisodeSpec, life: int, n_ticks:
             env.push("torso", curriculum.push_force * rng.uniform(0.3, 1.0) * np.array([np.cos(ang), np.sin(ang), 0.0]), 0.1)
         state = env.step(target)
         # 5. reward and sample
-        err = _touchdown_error(state, cmd, prev_contact, target_w)
-        if err is not None:
-            touch.append(err)
+        miss = _touchdown_miss(state, cmd, prev_contact, target_w)
+        err = None if miss is None else float(np.linalg.norm(miss))
+        if miss is not None:
+            touch.append((float(np.linalg.norm(miss[:2])), err))
         foot_vel = (state.foot_pos - prev_feet) / env.policy_dt
         q_role = q_l if role == "student" else q_u
         ctx = RewardContext(state, cmd, a, prev_a, label, q_role, sb.idx, env.kp, env.kd, foot_vel, err)
@@ -269,9 +270,9 @@ def _student_tick(ctl: Controller, sb, state, cmd, q_expert: np.ndarray, student
 _FOOT_CHANNELS = tuple(channel_index([f"{s}_x", f"{s}_y", f"{s}_z"]) for s in SIDES)
 
 
-def _touchdown_error(state, cmd, prev_contact: np.ndarray, target_w: dict[int, np.ndarray]) -> float | None:
-    """3-D error of a foot that touches down this tick against the last commanded target for it
-    (the stance-foot-relative channels turned into the world by the measured stance foot)."""
+def _touchdown_miss(state, cmd, prev_contact: np.ndarray, target_w: dict[int, np.ndarray]) -> np.ndarray | None:
+    """World (x, y, z) miss of a foot that touches down this tick against the last commanded target
+    for it (the stance-foot-relative channels turned into the world by the measured stance foot)."""
     if cmd.mode == "step":
         c = cmd.command
         for k, ch in enumerate(_FOOT_CHANNELS):
@@ -284,5 +285,5 @@ def _touchdown_error(state, cmd, prev_contact: np.ndarray, target_w: dict[int, n
     err = None
     for k in np.flatnonzero(state.contact & ~prev_contact):
         if k in target_w:
-            err = float(np.linalg.norm(state.foot_pos[k] - target_w.pop(k)))
+            err = np.asarray(state.foot_pos[k] - target_w.pop(k), float)
     return err

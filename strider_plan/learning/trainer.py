@@ -361,9 +361,9 @@ class Trainer:
             row[f"{prefix}/falls"] = float(np.mean([e.stats.fell for e in eps]))
             row[f"{prefix}/reward_per_tick"] = float(np.mean([e.stats.reward / max(e.stats.ticks, 1) for e in eps]))
             row[f"{prefix}/episode_s"] = float(np.mean([e.stats.ticks for e in eps]) * POLICY_DT)
-            td = [x for e in eps for x in e.stats.touchdown_errors]
-            if td:
-                row[f"{prefix}/e3d_mm"] = 1e3 * float(np.mean(td))
+            td = np.array([x for e in eps for x in e.stats.touchdown_errors], float).reshape(-1, 2)
+            if len(td):
+                row[f"{prefix}/e2d_mm"], row[f"{prefix}/e3d_mm"] = (1e3 * td.mean(0)).tolist()
             for k in eps[0].stats.terms:
                 row[f"{prefix}/term_{k}"] = float(np.mean([e.stats.terms.get(k, 0.0) for e in eps]))
         return row

@@ -15,9 +15,10 @@
   evaluation seeds with the runner's reset noise (:mod:`strider_plan.reproduce.evaluate`); falls
   count over both. A figure per run is the mean over its evaluation runs; the table gives the mean
   and the spread (± one standard deviation, over training seeds) per variant.
-* **Curves (Fig. 3).** Rollout reward per tick and the foothold error at touchdown against samples,
-  from each run's ``metrics.jsonl``. The trainer logs the 3-D error at touchdown (``rollout/e3d_mm``),
-  not e_2D: the figure plots e_3D.
+* **Curves (Fig. 3).** Rollout reward per tick and the foothold errors at touchdown (e_2D as in the
+  paper's figure, and e_3D) against samples, from each run's ``metrics.jsonl``
+  (``rollout/reward_per_tick``, ``rollout/e2d_mm``, ``rollout/e3d_mm``). Runs trained before the
+  trainer logged e_2D have no points in its panel.
 """
 
 from __future__ import annotations
@@ -353,15 +354,19 @@ def markdown(rows: list[VariantRow]) -> str:
 _STYLE = {"ldppo": ("tab:red", "-"), "no_latent": ("tab:blue", "-"), "no_encdec": ("tab:green", "-"), "no_dagger": ("tab:purple", "--"), "no_ppo": ("tab:orange", "--")}
 
 
+#: The metrics Fig. 3 plots against samples, a panel each.
+_FIG3_KEYS = ("rollout/reward_per_tick", "rollout/e2d_mm", "rollout/e3d_mm")
+
+
 def plot_fig3(plan: AblationPlan, png: Path) -> tuple[Path, list[str]]:
-    """Reward per tick and e_3D at touchdown against samples, a line per run (colour per variant);
-    the runs it found no metrics for are returned."""
+    """Reward per tick, e_2D and e_3D at touchdown against samples, a line per run (colour per
+    variant); the runs it found no metrics for are returned."""
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    fig, axes = plt.subplots(1, 2, figsize=(10, 3.6))
+    fig, axes = plt.subplots(1, 3, figsize=(14, 3.6))
     missing = []
     for s in plan_runs(plan):
         if not (s.path / "metrics.jsonl").is_file():
@@ -369,11 +374,11 @@ def plot_fig3(plan: AblationPlan, png: Path) -> tuple[Path, list[str]]:
             continue
         loop = _loop_rows(read_metrics(s.path))
         color, ls = _STYLE[s.variant]
-        for ax, key in zip(axes, ("rollout/reward_per_tick", "rollout/e3d_mm"), strict=True):
+        for ax, key in zip(axes, _FIG3_KEYS, strict=True):
             pts = [(r["samples"], r[key]) for r in loop if r.get(key) is not None]
             if pts:
                 ax.plot(*zip(*pts, strict=True), ls, color=color, lw=1.2, marker="." if len(pts) < 10 else None, label=f"{s.variant} s{s.seed}")
-    for ax, title in zip(axes, ("reward per tick (rollouts)", "foothold e_3D at touchdown (mm, rollouts)"), strict=True):
+    for ax, title in zip(axes, ("reward per tick (rollouts)", "foothold e_2D at touchdown (mm, rollouts)", "foothold e_3D at touchdown (mm, rollouts)"), strict=True):
         if not ax.lines:
             ax.text(0.5, 0.5, "no data in these runs' metrics\n(no commanded step touched down)", ha="center", va="center", transform=ax.transAxes, fontsize=9, color="0.4")
         ax.set_title(title, fontsize=9)
