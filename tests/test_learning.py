@@ -187,3 +187,20 @@ def test_iteration_stats_log_e2d_and_e3d_at_touchdown() -> None:
     row = Trainer.episode_stats([SimpleNamespace(episodes=[SimpleNamespace(stats=stats)], error=None)], "rollout")
     assert row["rollout/e2d_mm"] == pytest.approx(20.0) and row["rollout/e3d_mm"] == pytest.approx(30.0)
     assert row["rollout/falls"] == 0.0 and row["rollout/reward_per_tick"] == pytest.approx(0.2)
+
+
+def test_upper_episodes_move_the_arms_standing_walking_and_stepping() -> None:
+    from strider_plan.learning.config import CurriculumConfig
+    from strider_plan.learning.curriculum import draw_episode
+    from strider_plan.robots import load_robot_config
+    from strider_plan.scenario import Scenario
+
+    cur, cfg, rng = CurriculumConfig(kinds={"upper": 1.0}), load_robot_config("g1"), np.random.default_rng(5)
+    seen = set()
+    for k in range(30):
+        doc = draw_episode(rng, cur, cfg, 1.0, k).scenario
+        scen = Scenario.model_validate(doc)
+        with_clip = [t.type for t in scen.tasks if getattr(t, "clip", None) is not None]
+        assert with_clip, doc["tasks"]
+        seen.update(with_clip)
+    assert seen == {"clip", "walk", "footsteps"}

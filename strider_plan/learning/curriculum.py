@@ -8,8 +8,9 @@ command generator, so the student trains on the command stream it is deployed on
 * ``step``: discrete footholds — on flat ground drawn by the paper's 12-candidate sampler
   (``footholds.sampler``) one step after the other, or planned by the footstep planner over a
   generated course (``bench.plan_suite``: stairs up and down, stones, gaps, slopes, rough ground).
-* ``upper``: procedural hand-pose clips (bullet_dodge, wave, reach_return) while standing or
-  walking; the rollout adds random smooth hand offsets to their targets.
+* ``upper``: procedural hand-pose clips (bullet_dodge, wave, reach_return) while standing,
+  walking or stepping (a third each; the stepping ones are the step kind's episodes with the clip
+  on their footsteps task); the rollout adds random smooth hand offsets to their targets.
 
 ``level`` in [0, 1] scales every range from a narrow start (40 % of the range around its centre)
 to its full size (:class:`~strider_plan.learning.config.CurriculumConfig`).
@@ -131,6 +132,11 @@ def _course(rng: np.random.Generator, level: float) -> dict:
     return doc
 
 
+def _steps(rng: np.random.Generator, c: CurriculumConfig, cfg: RobotConfig, level: float) -> dict:
+    """A step episode: sampled flat footholds (60 % at first, 30 % at the full level) or a planned course."""
+    return _flat_steps(rng, c, cfg, level) if rng.random() < 0.6 - 0.3 * level else _course(rng, level)
+
+
 def draw_episode(rng: np.random.Generator, c: CurriculumConfig, cfg: RobotConfig, level: float, seed: int) -> EpisodeSpec:
     """One episode of a kind drawn by the curriculum's weights."""
     kinds = [k for k, w in c.kinds.items() if w > 0]
@@ -141,14 +147,20 @@ def draw_episode(rng: np.random.Generator, c: CurriculumConfig, cfg: RobotConfig
     elif kind == "walk":
         doc = _walk(rng, c, level)
     elif kind == "step":
-        doc = _flat_steps(rng, c, cfg, level) if rng.random() < 0.6 - 0.3 * level else _course(rng, level)
+        doc = _steps(rng, c, cfg, level)
     else:
         clip = _CLIPS[int(rng.integers(0, len(_CLIPS)))]
-        if rng.random() < 0.5:
+        u = rng.random()
+        if u < 1.0 / 3.0:
             doc = {"name": "train_upper", "terrain": _flat(np.zeros(2), np.zeros(2))}
             doc["tasks"] = [{"type": "clip", "clip": {"procedural": clip, "duration": round(float(rng.uniform(3.0, 6.0)), 2)}, **_posture(rng, c, level, 0.5)}]
-        else:
+        elif u < 2.0 / 3.0:
             doc = _walk(rng, c, level, clip=clip)
+        else:
+            doc = _steps(rng, c, cfg, level)
+            for task in doc["tasks"]:
+                if task["type"] == "footsteps":
+                    task["clip"] = {"procedural": clip}
     doc.setdefault("robot", cfg.name)
     doc.setdefault("start", [0.0, 0.0, 0.0])
     return EpisodeSpec(kind, doc, seed, level)
