@@ -204,3 +204,19 @@ def test_upper_episodes_move_the_arms_standing_walking_and_stepping() -> None:
         assert with_clip, doc["tasks"]
         seen.update(with_clip)
     assert seen == {"clip", "walk", "footsteps"}
+
+
+def test_carry_episodes_reach_a_box_on_a_table_and_carry_it() -> None:
+    from strider_plan.learning.config import CurriculumConfig
+    from strider_plan.learning.curriculum import draw_episode
+    from strider_plan.robots import load_robot_config
+    from strider_plan.scenario import Scenario
+
+    cur, cfg, rng = CurriculumConfig(kinds={"carry": 1.0}), load_robot_config("g1"), np.random.default_rng(2)
+    for k in range(10):
+        scen = Scenario.model_validate(draw_episode(rng, cur, cfg, 1.0, k).scenario)
+        assert [t.type for t in scen.tasks][:4] == ["walk", "reach", "carry", "walk"]
+        (table,), (box,) = scen.terrain.features, scen.objects
+        top = table.height
+        assert box.pose[2] == pytest.approx(top + 0.5 * box.size[2], abs=1e-3) and 0.5 <= box.mass <= 2.0
+        assert np.linalg.norm(np.subtract(box.pose[:2], table.center)) < 0.2  # on the table

@@ -8,6 +8,8 @@ command generator, so the student trains on the command stream it is deployed on
 * ``step``: discrete footholds — on flat ground drawn by the paper's 12-candidate sampler
   (``footholds.sampler``) one step after the other, or planned by the footstep planner over a
   generated course (``bench.plan_suite``: stairs up and down, stones, gaps, slopes, rough ground).
+* ``carry``: walk to a table at a random bearing, height and distance, reach a box on it with a
+  leaning posture, carry it (its mass random) while walking away, and sometimes put it down.
 * ``upper``: procedural hand-pose clips (bullet_dodge, wave, reach_return) while standing,
   walking or stepping (a third each; the stepping ones are the step kind's episodes with the clip
   on their footsteps task); the rollout adds random smooth hand offsets to their targets.
@@ -32,7 +34,7 @@ from .config import CurriculumConfig
 
 __all__ = ["EpisodeSpec", "draw_episode", "KINDS"]
 
-KINDS = ("stand", "walk", "step", "upper")
+KINDS = ("stand", "walk", "step", "carry", "upper")
 #: Generated courses of the step kind, from the easiest.
 COURSES = ("stairs_up", "stairs_down", "stones", "gap", "slope", "rough")
 _CLIPS = ("bullet_dodge", "wave", "reach_return")
@@ -132,6 +134,33 @@ def _course(rng: np.random.Generator, level: float) -> dict:
     return doc
 
 
+def _carry(rng: np.random.Generator, c: CurriculumConfig, level: float) -> dict:
+    """A table (0.4 m square) whose front faces the start, a box on it 1 cm from that edge."""
+    bearing = float(rng.uniform(-1.0, 1.0) * (0.4 + 0.6 * level))
+    u = np.array([np.cos(bearing), np.sin(bearing)])
+    table = float(rng.uniform(1.0, 1.4)) * u
+    top = round(float(rng.uniform(0.5, 0.62)), 3)
+    bx, by, bz = (round(float(v), 3) for v in rng.uniform([0.22, 0.22, 0.15], [0.3, 0.3, 0.25]))
+    box = table - (0.2 - 0.5 * bx - 0.01) * u
+    stop = table - float(rng.uniform(0.72, 0.82)) * u  # the reach task adjusts the stance from here
+    away = stop + float(rng.uniform(0.5, 1.0)) * np.array([np.cos(bearing + np.pi * 0.75), np.sin(bearing + np.pi * 0.75)])
+    r3 = lambda v: [round(float(x), 3) for x in v]  # noqa: E731
+    tasks: list[dict] = [
+        {"type": "walk", "to": r3([*stop, bearing]), "speed": round(_span(rng, c.speed, level), 3)},
+        {"type": "reach", "object": "box", "grasp": "both", "posture": {"height": round(float(rng.uniform(0.7, 0.74)), 3), "pitch": round(float(rng.uniform(0.25, 0.4)), 3)}},
+        {"type": "carry", "object": "box"},
+        {"type": "walk", "to": r3([*away, bearing + np.pi * 0.5]), "speed": 0.2},
+    ]
+    if rng.random() < 0.5:
+        tasks.append({"type": "place", "object": "box"})
+    tasks.append({"type": "stand", "duration": 1.0})
+    pts = np.array([np.zeros(2), table, away])
+    terrain = _flat(pts.min(0), pts.max(0))
+    terrain["features"] = [{"type": "box", "center": r3(table), "size": [0.4, 0.4], "height": top, "yaw": round(bearing, 3)}]
+    obj = {"name": "box", "size": [bx, by, bz], "mass": round(float(rng.uniform(0.5, 2.0)), 2), "pose": r3([*box, top + 0.5 * bz, bearing])}
+    return {"name": "train_carry", "terrain": terrain, "objects": [obj], "tasks": tasks}
+
+
 def _steps(rng: np.random.Generator, c: CurriculumConfig, cfg: RobotConfig, level: float) -> dict:
     """A step episode: sampled flat footholds (60 % at first, 30 % at the full level) or a planned course."""
     return _flat_steps(rng, c, cfg, level) if rng.random() < 0.6 - 0.3 * level else _course(rng, level)
@@ -148,6 +177,8 @@ def draw_episode(rng: np.random.Generator, c: CurriculumConfig, cfg: RobotConfig
         doc = _walk(rng, c, level)
     elif kind == "step":
         doc = _steps(rng, c, cfg, level)
+    elif kind == "carry":
+        doc = _carry(rng, c, level)
     else:
         clip = _CLIPS[int(rng.integers(0, len(_CLIPS)))]
         u = rng.random()
