@@ -61,6 +61,13 @@ def test_tiny_run_trains_checkpoints_resumes_and_exports(tmp_path: Path) -> None
     straight.actor.load_state_dict(a["final_actor"])
     ref = straight.actor(torch.as_tensor(obs, dtype=torch.float32)[None])[0][0].detach().numpy()
     np.testing.assert_allclose(ts.act(obs, None), ref, atol=1e-5)
+    # a run resumed past its final fit ships its rolling student, not the stale fit
+    torch.save({**a, "final_iteration": 1}, tmp_path / "a" / CHECKPOINT)
+    info = export_run(tmp_path / "a", tmp_path / "rolling")
+    straight.actor.load_state_dict(a["actor"])
+    ref = straight.actor(torch.as_tensor(obs, dtype=torch.float32)[None])[0][0].detach().numpy()
+    assert not info["final_fit"] and "rolling student" in load_policy(tmp_path / "rolling", cfg).card.notes
+    np.testing.assert_allclose(load_policy(tmp_path / "rolling", cfg).act(obs, None), ref, atol=1e-5)
 
 
 def test_resume_needs_a_checkpoint_and_a_new_run_an_empty_folder(tmp_path: Path) -> None:

@@ -65,7 +65,9 @@ def export_run(run: str | Path, out: str | Path, name: str | None = None) -> dic
     cfg = load_robot_config("g1")
     card = ModelCard.model_validate(sd["card"])
     actor = build_actor(tc, card, cfg)
-    final = sd.get("final_actor")  # the final fit on the aggregated buffer, where the run made one
+    # the final fit on the aggregated buffer where the run made one at its last iteration; a run
+    # resumed past its final fit ships its rolling student (the notes say which)
+    final = sd.get("final_actor") if sd.get("final_iteration", -1) == sd["iteration"] else None
     actor.load_state_dict(final if final is not None else sd["actor"])
     module = DeployedActor(actor).eval()
     n_obs = actor.norm.mean.numel()
@@ -77,7 +79,7 @@ def export_run(run: str | Path, out: str | Path, name: str | None = None) -> dic
     torch.onnx.export(module, (example,), str(out / "policy.onnx"), input_names=["obs"], output_names=["action"], dynamic_axes={"obs": {0: "batch"}, "action": {0: "batch"}}, dynamo=False)
     notes = (
         f"LD-PPO variant {tc.variant}, role {tc.role}; trained {sd['iteration']} iterations, {sd['samples']} samples"
-        f"{f', then {tc.ld.final_steps} final distillation steps on the aggregated buffer' if final is not None else ''}, "
+        f"{f', then {tc.ld.final_steps} final distillation steps on the aggregated buffer' if final is not None else ' (the rolling student: no final fit at this iteration)'}, "
         f"{sd['wall'] / 3600:.2f} h wall. Deployed with the student latent at its posterior mean (no sampling). policy.onnx holds the same graph."
     )
     # the card runs the ONNX graph: one policy step costs about 0.09 ms there against 0.23 ms through
