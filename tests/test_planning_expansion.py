@@ -104,3 +104,43 @@ def test_expansion_keeps_only_checked_candidates(features):
         assert np.allclose(chk.swing_height, ch.swing_h) and np.array_equal(chk.z, ch.z)
         kept += i.size
     assert kept > 0
+
+
+def test_best_first_order_is_the_stable_sort_screened():
+    from strider_plan.planning.expansion import _BestFirst
+
+    rng = np.random.default_rng(5)
+    for trial in range(40):
+        n = int(rng.integers(1, 900))
+        f = np.round(rng.normal(size=n), 1)  # many ties
+        f[rng.random(n) < 0.1] = np.inf
+        reach = rng.random(n) < 0.7
+        goal_row = int(rng.integers(-1, n))
+        ref = np.argsort(f, kind="stable")
+        ref = ref[np.isfinite(f[ref])]
+        if goal_row >= 0 and goal_row in ref[32:]:
+            ref = np.concatenate([[goal_row], ref[ref != goal_row]])
+        ok = reach[ref]
+        order = _BestFirst(f, reach.__getitem__, goal_row, 32)
+        for m in (6, 32, 96, n + 1):
+            assert np.array_equal(order.upto(m), ref[ok][:m])
+        for ev in (0, 3, 32, int(ok.sum())):
+            passed = np.flatnonzero(ok)
+            want = int(ok.size - passed.size) if ev >= passed.size else (int(passed[ev - 1] + 1 - ev) if ev > 0 else 0)
+            fresh = _BestFirst(f, reach.__getitem__, goal_row, 32)
+            assert fresh.rejected_before(ev) == want, (trial, ev)
+
+
+def test_vectorised_body_check_matches_the_closure():
+    from strider_plan.planning.terrain_model import TerrainModel
+
+    hm = make_terrain(COURSES[2], size=(6.0, 4.0), origin=(-2.0, -2.0), resolution=0.02).heightmap()
+    ck = StepChecker(hm, FPARAMS, MODEL)
+    tm = TerrainModel(ck.filter, MODEL)
+    rng = np.random.default_rng(3)
+    x, y, yaw = rng.uniform(-2.3, 4.3, 3000), rng.uniform(-2.3, 2.3, 3000), rng.uniform(-7.0, 7.0, 3000)
+    region = tm.region([(0.0, 0.12, float(hm.lookup(np.array(0.0), np.array(0.12))))])
+    clear = rng.random(tm.body_valid.shape[1:]) < 0.8
+    for reg, cl in ((None, None), (region, None), (region, clear), (None, clear)):
+        ok = tm.body_checker(reg, cl)
+        assert np.array_equal(tm.body_ok_many(x, y, yaw, reg, cl), [ok(a, b, c) for a, b, c in zip(x, y, yaw, strict=True)])

@@ -1,7 +1,7 @@
 """One node's expansion: every lattice candidate of the swing foot through ranking, the step
 model, the filter's batch path, the swing check and the cost, in a few vectorised calls.
 
-Per search (`Expansion`, once): the lattice of candidate offsets in the stance-foot frame
+Per search (`Expansion`, once; the lattice tables cached per checker and search parameters): the lattice of candidate offsets in the stance-foot frame
 (`search.lattice`), their cost known before the filter (`search._pre_cost`) and their filter
 patch geometry (`FootholdFilter.patch_offsets`: eq. 1's envelope and eq. 2's offsets depend only
 on the yaw change, which the lattice fixes), the map's `step_model.FlatArea` and, with a goal
@@ -14,8 +14,9 @@ Per node (`Expansion.expand`):
    gather), which the heuristic, the toe cost and the step model's reach test all read;
 2. the rank f = g + pre-filter cost + heuristic (+ the toe cost on the best `toe_candidates`,
    + `cross_penalty` where the swing would cross a wall of the goal field, only when a wall is
-   within a step of the stance foot); the step model on all (its verdict needs only the map
-   height, `StepChecker.reach_screen`);
+   within a step of the stance foot); the sort and the step model's reach test (its verdict
+   needs only the map height, `StepChecker.reach_screen`) run lazily, in growing blocks of the
+   best candidates, as far as step 3 asks (`_BestFirst`);
 3. the filter's batch path (`FootholdFilter.evaluate_rows`) on the in-reach candidates in rank
    order, in chunks that double, and the swing check (`StepChecker.swing_heights`) on the
    accepted ones best first, in batches that grow while some fail, until `keep_per_expansion`
@@ -70,13 +71,11 @@ class Expansion:
     """The per-search tables and the per-node expansion (see the module docstring)."""
 
     def __init__(self, checker: StepChecker, params: object, field: GoalField | None = None) -> None:
-        from .search import _pre_cost, lattice
-
         self.checker, self.params, self.field = checker, params, field
         model = self.model = checker.model
-        self.ldx, self.ldy, self.ldyaw = lattice(model, params)
-        self.pre = _pre_cost(self.ldx, self.ldy, self.ldyaw, model, params)  # the same for every node
-        self.patch = checker.filter.patch_offsets(self.ldyaw)
+        t = _lattice_tables(checker, params)
+        self.ldx, self.ldy, self.ldyaw, self.pre, self.patch = t.dx, t.dy, t.dyaw, t.pre, t.patch
+        self._dy = {1.0: t.dy, -1.0: -t.dy}
         self.toe = checker.toe_rise(params.toe_ahead) if params.w_toe else None  # type: ignore[attr-defined]
         self.flat = checker.flat_area(params.toe_ahead, params.toe_tolerance) if params.w_toe else checker.flat_area((), np.inf)  # type: ignore[attr-defined]
         self.sole = checker.filter.params.sole
@@ -93,7 +92,7 @@ class Expansion:
         sign = side_sign(side)
         sx, sy, _, syaw = (float(v) for v in stance)
         c, s = np.cos(syaw), np.sin(syaw)
-        dy = sign * self.ldy
+        dy = self._dy[sign]
         x = sx + c * self.ldx - s * dy
         y = sy + s * self.ldx + c * dy
         yaw = syaw + self.ldyaw
@@ -137,21 +136,18 @@ class Expansion:
             toe_all = np.zeros(x.size)
             toe_all[near] = p.w_toe * self.toe.rise(self.sole, x[near], y[near], yaw[near], z_map[near], travel, p.toe_tolerance)  # type: ignore[attr-defined]
             f_est = f_est + toe_all
-        order = np.argsort(f_est, kind="stable")
-        order = order[np.isfinite(f_est[order])]
-        if goal_row >= 0 and goal_row in order[p.eval_chunk :]:  # type: ignore[attr-defined]
-            order = np.concatenate([[goal_row], order[order != goal_row]])
         # The step model's reach test needs only the target's map height (`StepChecker.reach_screen`:
         # exactly `check`'s verdict), so candidates out of reach never reach the filter; they are
-        # counted with reason "reach" up to where the chunks below stop.
-        in_reach = checker.reach_screen(stance, swing_from, sign, x[order], y[order], yaw[order], z_map[order], offsets=tuple(o[order] for o in offsets))
-        order = order[in_reach]
+        # counted with reason "reach" up to where the chunks below stop. Both the sort and the
+        # screen run on the best candidates only, in blocks, as far as the chunks need them.
+        order = _BestFirst(f_est, lambda o: checker.reach_screen(stance, swing_from, sign, x[o], y[o], yaw[o], z_map[o], offsets=tuple(v[o] for v in offsets)), goal_row, p.eval_chunk)  # type: ignore[attr-defined]
         if flat:
-            got, evaluated = order[: p.keep_per_expansion], min(order.size, p.keep_per_expansion)  # type: ignore[attr-defined]
+            got = order.upto(p.keep_per_expansion)  # type: ignore[attr-defined]
+            evaluated = got.size
             zs, sw = z_map[got], np.full(got.size, model.swing_clearance)
         else:
             got, zs, sw, evaluated = self._checked(order, cand, stance, swing_from, rej)
-        rej["reach"] += _reach_rejections(in_reach, evaluated)
+        rej["reach"] += order.rejected_before(evaluated)
         if got.size == 0:
             return None
         cost = pre[got] + p.w_height * np.abs(nan_to_zero(zs - float(stance[2]))) + extra_all[got]  # type: ignore[attr-defined]
@@ -164,7 +160,7 @@ class Expansion:
             keep = np.append(keep, int(np.flatnonzero(got == goal_row)[0]))
         return Children(cand, got[keep], cost[keep], zs[keep], sw[keep], h[keep], goal_row)
 
-    def _checked(self, order: np.ndarray, cand: Candidates, stance: np.ndarray, swing_from: np.ndarray, rej: dict[str, int]) -> tuple[np.ndarray, np.ndarray, np.ndarray, int]:
+    def _checked(self, order: _BestFirst, cand: Candidates, stance: np.ndarray, swing_from: np.ndarray, rej: dict[str, int]) -> tuple[np.ndarray, np.ndarray, np.ndarray, int]:
         """The first `keep_per_expansion` of the in-reach candidates `order` that the filter and
         the swing check accept: (rows, heights, swing apexes, how many were evaluated)."""
         p, model, checker = self.params, self.model, self.checker
@@ -177,9 +173,11 @@ class Expansion:
         got_h: list[np.ndarray] = []
         n_got = 0
         c0, chunk = 0, p.eval_chunk  # type: ignore[attr-defined]
-        while c0 < order.size:  # chunks double, so a node whose candidates mostly fail costs few filter calls
-            sub = order[c0 : c0 + chunk]
-            c0, chunk = c0 + chunk, 2 * chunk
+        while True:  # chunks double, so a node whose candidates mostly fail costs few filter calls
+            sub = order.upto(c0 + chunk)[c0:]
+            if sub.size == 0:
+                break
+            c0, chunk = c0 + sub.size, 2 * chunk
             lat = sub[sub < n_lat]
             if lat.size == sub.size:
                 ok_f, reasons, zf = checker.filter.evaluate_rows(x[sub], y[sub], self.patch, sub, syaw, sz)
@@ -215,13 +213,78 @@ class Expansion:
         return np.concatenate(got_i), np.concatenate(got_z), np.concatenate(got_h), c0
 
 
-def _reach_rejections(in_reach: np.ndarray, evaluated: int) -> int:
-    """Candidates screened out by reach ahead of the `evaluated`-th in-reach one (all when the
-    chunks ran through every in-reach candidate)."""
-    passed = np.flatnonzero(in_reach)
-    if evaluated >= passed.size:
-        return int(in_reach.size - passed.size)
-    return int(passed[evaluated - 1] + 1 - evaluated) if evaluated > 0 else 0
+class _BestFirst:
+    """The in-reach candidates of an expansion best first by their estimated f (stable: ties by
+    row), built lazily: the candidates are sorted and reach-screened in blocks as far as
+    `upto` is asked for, so the many a greedy expansion never looks at cost neither a sort nor
+    a screen. The same order as a stable argsort of every finite f, screened by reach, with the
+    goal's foothold (row `goal_row` ≥ 0) moved to the front when it is not in the first `first`."""
+
+    def __init__(self, f: np.ndarray, screen: object, goal_row: int, first: int) -> None:
+        self.f, self.screen = f, screen
+        self.ranked = np.zeros(0, np.int64)  # rows sorted so far (finite f), best first
+        self.passed = np.zeros(0, np.int64)  # positions in `ranked` of the in-reach ones
+        self.in_reach = np.zeros(0, np.int64)
+        self._left = np.flatnonzero(np.isfinite(f))  # rows not yet sorted
+        self._screened = 0
+        self._block = max(2 * first, 64)
+        if goal_row >= 0 and np.isfinite(f[goal_row]):
+            rank = int(np.count_nonzero(f[self._left] < f[goal_row]) + np.count_nonzero((f[self._left] == f[goal_row]) & (self._left < goal_row)))
+            if rank >= first:  # the goal foothold is always among the first chunk
+                self._append(np.array([goal_row]))
+                self._left = self._left[self._left != goal_row]
+
+    def _append(self, rows: np.ndarray) -> None:
+        ok = np.asarray(self.screen(rows), bool)  # type: ignore[operator]
+        self.passed = np.concatenate([self.passed, self.ranked.size + np.flatnonzero(ok)])
+        self.in_reach = np.concatenate([self.in_reach, rows[ok]])
+        self.ranked = np.concatenate([self.ranked, rows])
+
+    def upto(self, n: int) -> np.ndarray:
+        """The first `n` in-reach candidates (fewer when there are no more)."""
+        while self.in_reach.size < n and self._left.size:
+            left, f = self._left, self.f[self._left]
+            k = max(self._block, n - self.in_reach.size)
+            if k >= left.size:
+                take, self._left = left[np.argsort(f, kind="stable")], left[:0]
+            else:
+                t = np.partition(f, k - 1)[k - 1]
+                sel = f <= t  # every tie of the k-th value: their stable order is then exact
+                take, self._left = left[sel][np.argsort(f[sel], kind="stable")], left[~sel]
+            self._append(take)
+            self._block *= 2
+        return self.in_reach[:n]
+
+    def rejected_before(self, evaluated: int) -> int:
+        """Candidates screened out by reach ahead of the `evaluated`-th in-reach one (all of them
+        when the chunks ran through every in-reach candidate)."""
+        if evaluated >= self.upto(evaluated + 1).size:  # every in-reach candidate was evaluated
+            self.upto(self.f.size + 1)
+            return int(self.ranked.size - self.in_reach.size)
+        return int(self.passed[evaluated - 1] + 1 - evaluated) if evaluated > 0 else 0
+
+
+@dataclass(frozen=True)
+class _LatticeTables:
+    """The per-search tables of `Expansion` that depend only on the step model and the search
+    parameters (cached per checker)."""
+
+    dx: np.ndarray
+    dy: np.ndarray
+    dyaw: np.ndarray
+    pre: np.ndarray
+    patch: object
+
+
+def _lattice_tables(checker: StepChecker, params: object) -> _LatticeTables:
+    from .search import _pre_cost, lattice
+
+    cache = checker.__dict__.setdefault("_lattice_tables", {})
+    t = cache.get(params)
+    if t is None:
+        dx, dy, dyaw = lattice(checker.model, params)
+        t = cache[params] = _LatticeTables(dx, dy, dyaw, _pre_cost(dx, dy, dyaw, checker.model, params), checker.filter.patch_offsets(dyaw))
+    return t
 
 
 def _count(rej: dict[str, int], reasons: np.ndarray) -> None:

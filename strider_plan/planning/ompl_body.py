@@ -106,14 +106,19 @@ def plan_body_path(
     if planner not in PLANNERS:
         raise ValueError(f"unknown OMPL planner {planner!r}; choose from {sorted(PLANNERS)}")
     cls_name, anytime = PLANNERS[planner]
-    body_ok = tm.body_checker(region, clear)
-    for name, pose in (("start", start), ("goal", goal)):
-        if not body_ok(*pose):
+    if clear is not None and clear.all():
+        clear = None  # no obstacle: the same verdicts without the mask
+    # The ends and the straight line in one vectorised call (`TerrainModel.body_ok_many`: the
+    # closure's verdicts); the per-state closure only for OMPL.
+    ends = tm.body_ok_many(np.array([start[0], goal[0]]), np.array([start[1], goal[1]]), np.array([start[2], goal[2]]), region, clear)
+    for name, pose, ok in (("start", start, ends[0]), ("goal", goal, ends[1])):
+        if not ok:
             return None, f"body {name} pose {tuple(round(v, 3) for v in pose)} has no steppable footholds near both feet or lies too close to an obstacle"
     if params.straight_first:
         line, n = _straight(start, goal, params.check_fraction * tm.params.resolution)
-        if all(body_ok(float(a), float(b), float(c)) for a, b, c in line):
+        if tm.body_ok_many(line[:, 0], line[:, 1], line[:, 2], region, clear).all():
             return _densify(line[[0]], goal, params.spacing), f"body path: the straight line ({n} state checks, OMPL not needed)"
+    body_ok = tm.body_checker(region, clear)
     space = ob.SE2StateSpace()
     bounds = ob.RealVectorBounds(2)
     x0, y0 = tm.origin

@@ -155,6 +155,29 @@ class TerrainModel:
 
         return ok_in
 
+    def body_ok_many(self, x: np.ndarray, y: np.ndarray, yaw: np.ndarray, region: np.ndarray | None = None, clear: np.ndarray | None = None) -> np.ndarray:
+        """`body_checker(region, clear)`'s verdict on many poses at once, with its arithmetic
+        (indices truncated toward zero as Python's int() does, yaw bins rounded half to even as
+        round() does), for a fraction of the per-state cost: the straight body path's check."""
+        x0, y0 = self.origin
+        r = self.params.resolution
+        k_step, k_n = 2 * np.pi / self.params.yaw_bins, self.params.yaw_bins
+        x, y, yaw = (np.asarray(v, dtype=float) for v in (x, y, yaw))
+        i, j = np.trunc((x - x0) / r).astype(np.int64), np.trunc((y - y0) / r).astype(np.int64)
+        ok = (i >= 0) & (i < self.nx) & (j >= 0) & (j < self.ny)
+        if region is not None:
+            inv_b = 1.0 / self.block_size
+            ib, jb = np.trunc((x - x0) * inv_b).astype(np.int64), np.trunc((y - y0) * inv_b).astype(np.int64)
+            ok &= (ib >= 0) & (jb >= 0) & (ib < region.shape[1]) & (jb < region.shape[0])
+        k = np.round(yaw / k_step).astype(np.int64) % k_n
+        i, j = np.where(ok, i, 0), np.where(ok, j, 0)
+        ok &= self.body_valid[k, j, i]
+        if clear is not None:
+            ok &= clear[j, i]
+        if region is not None:
+            ok &= region[np.where(ok, jb, 0), np.where(ok, ib, 0)]
+        return ok
+
     def body_ok(self, x: float, y: float, yaw: float) -> bool:
         """Body-pose validity for OMPL (scalar, called per state)."""
         r = self.params.resolution
