@@ -76,6 +76,7 @@ class Expansion:
         t = _lattice_tables(checker, params)
         self.ldx, self.ldy, self.ldyaw, self.pre, self.patch = t.dx, t.dy, t.dyaw, t.pre, t.patch
         self._dy = {1.0: t.dy, -1.0: -t.dy}
+        self._reach = t.reach
         self.toe = checker.toe_rise(params.toe_ahead) if params.w_toe else None  # type: ignore[attr-defined]
         self.flat = checker.flat_area(params.toe_ahead, params.toe_tolerance) if params.w_toe else checker.flat_area((), np.inf)  # type: ignore[attr-defined]
         self.sole = checker.filter.params.sole
@@ -136,11 +137,17 @@ class Expansion:
             toe_all = np.zeros(x.size)
             toe_all[near] = p.w_toe * self.toe.rise(self.sole, x[near], y[near], yaw[near], z_map[near], travel, p.toe_tolerance)  # type: ignore[attr-defined]
             f_est = f_est + toe_all
+
         # The step model's reach test needs only the target's map height (`StepChecker.reach_screen`:
         # exactly `check`'s verdict), so candidates out of reach never reach the filter; they are
         # counted with reason "reach" up to where the chunks below stop. Both the sort and the
         # screen run on the best candidates only, in blocks, as far as the chunks need them.
-        order = _BestFirst(f_est, lambda o: checker.reach_screen(stance, swing_from, sign, x[o], y[o], yaw[o], z_map[o], offsets=tuple(v[o] for v in offsets)), goal_row, p.eval_chunk)  # type: ignore[attr-defined]
+        def screen(o: np.ndarray) -> np.ndarray:
+            if goal_row < 0 or goal_row not in o:  # lattice rows: the tables' static parts
+                return self._reach.screen(o, z_map[o], float(stance[2]), swing_from, x[o], y[o])
+            return checker.reach_screen(stance, swing_from, sign, x[o], y[o], yaw[o], z_map[o], offsets=tuple(v[o] for v in offsets))
+
+        order = _BestFirst(f_est, screen, goal_row, p.eval_chunk)  # type: ignore[attr-defined]
         if flat:
             got = order.upto(p.keep_per_expansion)  # type: ignore[attr-defined]
             evaluated = got.size
@@ -274,6 +281,39 @@ class _LatticeTables:
     dyaw: np.ndarray
     pre: np.ndarray
     patch: object
+    reach: _LatticeReach
+
+
+class _LatticeReach:
+    """`StepChecker.reach_screen` on lattice rows, with what depends on the row alone computed
+    once: the lattice lies inside the step model's box at dz = 0 (`search.lattice`), so only
+    the terms in the target's rise remain (the forward limit at that rise, the rise limits, the
+    ellipse's forward term, the swing foot's own rise and, for a high swing, its travel), each
+    computed with `StepModel.reach_ok`'s and `swing_rise_ok`'s arithmetic: the same verdicts."""
+
+    def __init__(self, model: object, dx: np.ndarray, dy_side: np.ndarray) -> None:
+        self.model, self.dx = model, dx
+        self.ahead = dx >= 0.0
+        out = np.maximum(dy_side - model.nominal_width, 0.0) / (model.lateral_max - model.nominal_width)  # type: ignore[attr-defined]
+        self.out2 = out**2
+        self.behind = (dx / max(model.max_backward, 1e-9)) ** 2 + self.out2  # type: ignore[attr-defined]
+        self.ellipse = model.reach_shape == "ellipse"  # type: ignore[attr-defined]
+
+    def screen(self, rows: np.ndarray, z: np.ndarray, stance_z: float, swing_from: np.ndarray, x: np.ndarray, y: np.ndarray) -> np.ndarray:
+        m, dx = self.model, self.dx[rows]
+        dz = nan_to_zero(z - stance_z)
+        forward = m.forward_limit(dz)  # type: ignore[attr-defined]
+        ok = (dx <= forward + 1e-9) & (dz <= m.step_up) & (dz >= -m.step_down)  # type: ignore[attr-defined]
+        if self.ellipse:
+            ok &= np.where(self.ahead[rows], (dx / forward) ** 2 + self.out2[rows], self.behind[rows]) <= 1.0 + 1e-9
+        rise = np.abs(nan_to_zero(z - float(swing_from[2])))
+        if m.max_swing_rise is not None:  # type: ignore[attr-defined]
+            ok &= rise <= m.max_swing_rise + 1e-9  # type: ignore[attr-defined]
+        if m.max_high_stride is not None:  # type: ignore[attr-defined]
+            high = np.flatnonzero(ok & ~(rise < m.high_step_rise - 1e-9))  # type: ignore[attr-defined]
+            if high.size:
+                ok[high] = np.hypot(x[high] - float(swing_from[0]), y[high] - float(swing_from[1])) <= m.max_high_stride + 1e-9  # type: ignore[attr-defined]
+        return ok
 
 
 def _lattice_tables(checker: StepChecker, params: object) -> _LatticeTables:
@@ -283,7 +323,8 @@ def _lattice_tables(checker: StepChecker, params: object) -> _LatticeTables:
     t = cache.get(params)
     if t is None:
         dx, dy, dyaw = lattice(checker.model, params)
-        t = cache[params] = _LatticeTables(dx, dy, dyaw, _pre_cost(dx, dy, dyaw, checker.model, params), checker.filter.patch_offsets(dyaw))
+        pre = _pre_cost(dx, dy, dyaw, checker.model, params)
+        t = cache[params] = _LatticeTables(dx, dy, dyaw, pre, checker.filter.patch_offsets(dyaw), _LatticeReach(checker.model, dx, dy))
     return t
 
 

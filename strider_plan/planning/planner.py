@@ -32,6 +32,7 @@ import numpy as np
 from ..footholds.filter import FilterParams
 from ..frames import relative_yaw, world_to_frame_xy
 from ..terrain.heightmap import HeightMap
+from .expansion import _lattice_tables
 from .ompl_body import PLANNERS as OMPL_PLANNERS
 from .ompl_body import BodyPlanParams, plan_body_path
 from .plan import FootPose, FootstepPlan, Side, Stance, StanceRelative, Step
@@ -116,6 +117,9 @@ class FootstepPlanner:
         else:
             self.checker.flat_area((), np.inf)
         self.checker.precompute_flat_swings()
+        # Per-map and per-lattice tables the searches read, built here rather than in the first plan.
+        _lattice_tables(self.checker, params.search)
+        self.terrain.walk.map_cells(hm)
         #: The OMPL body paths the last `plan` call laid its steps along (for pictures).
         self.body_paths: list[BodyPath] = []
 
