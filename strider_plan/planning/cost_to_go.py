@@ -118,6 +118,7 @@ class Walkability:
         self._s, self._d, self._w, self._m1, self._m2 = s[perm], d[perm], w[perm], m1[perm], m2[perm]
         self._indices, self._indptr = order.indices, order.indptr
         self._jump = np.abs(self.top.ravel()[self._s] - self.top.ravel()[self._d])
+        self._steep = self._jump > rise  # edges no foot walks over between walkable cells
         self._map_cells: np.ndarray | None = None  # `map_cells`
 
     def cell_centres(self) -> tuple[np.ndarray, np.ndarray]:
@@ -178,11 +179,15 @@ class GoalField:
         #: The same flattened, with a trailing +inf cell for points off the grid (`cells`).
         self.obstacle_distance_flat = np.append(self.obstacle_distance.ravel(), np.inf)
         od = self.obstacle_distance.ravel()
-        cut = od < p.foot_clearance - 1e-9
         wk = walkable.ravel()
-        blocked = cut[walk._s] | cut[walk._d] | cut[walk._m1] | cut[walk._m2] | (wk[walk._s] & wk[walk._d] & (walk._jump > walk.rise))
-        near = np.minimum(od[walk._s], od[walk._d])
-        w = walk._w * (1.0 + p.wall_factor * np.clip((p.wall_soft - near) / p.wall_soft, 0.0, 1.0))
+        blocked = wk[walk._s] & wk[walk._d] & walk._steep
+        if self.has_obstacles:  # without any, no edge is cut or priced for one (od is +inf)
+            cut = od < p.foot_clearance - 1e-9
+            blocked |= cut[walk._s] | cut[walk._d] | cut[walk._m1] | cut[walk._m2]
+            near = np.minimum(od[walk._s], od[walk._d])
+            w = walk._w * (1.0 + p.wall_factor * np.clip((p.wall_soft - near) / p.wall_soft, 0.0, 1.0))
+        else:
+            w = walk._w
         n = walk.shape[0] * walk.shape[1]
         graph = csr_matrix((np.where(blocked, _CUT, w), walk._indices, walk._indptr), shape=(n, n))
         idx, inside = walk.cell_index(np.array([g[0] for g in goals]), np.array([g[1] for g in goals]))

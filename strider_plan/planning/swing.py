@@ -126,10 +126,15 @@ def _obstacles(
     s = _progress(samples)
     if pts is None:
         pts = _sole_points(sole)
-    poses = swing_poses(start, target, s)  # (M, S+2, 3)
-    c, sn = np.cos(poses[..., 2:3]), np.sin(poses[..., 2:3])
-    px = poses[..., 0:1] + c * pts[:, 0] - sn * pts[:, 1]
-    py = poses[..., 1:2] + sn * pts[:, 0] + c * pts[:, 1]
+    # `swing_poses` at the cached weights, its three channels kept apart: (M, S+2) each.
+    w = _progress_weights(samples)[None, :]
+    dyaw = (target[:, 3] - start[:, 3] + np.pi) % (2 * np.pi) - np.pi
+    fx = start[:, 0:1] + w * (target[:, 0:1] - start[:, 0:1])
+    fy = start[:, 1:2] + w * (target[:, 1:2] - start[:, 1:2])
+    fyaw = start[:, 3:4] + w * dyaw[:, None]
+    c, sn = np.cos(fyaw)[..., None], np.sin(fyaw)[..., None]
+    px = fx[..., None] + c * pts[:, 0] - sn * pts[:, 1]
+    py = fy[..., None] + sn * pts[:, 0] + c * pts[:, 1]
     cell = hm.flat_index(px, py)  # type: ignore[attr-defined]  (M, S+2, P): one index for both reads below
     terrain = hm._flat_exact[cell]  # type: ignore[attr-defined]  (`HeightMap.lookup_exact`)
     terrain[np.isnan(terrain)] = -np.inf
