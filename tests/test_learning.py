@@ -158,12 +158,13 @@ def test_the_student_trains_beside_the_shipped_arms_policy() -> None:
 
     data = yaml.safe_load(TINY.read_text())
     w = _Worker({**data, "arms": "upper_g1"})
-    assert w.arms is not None and w.arms.card.name == "upper_g1"
+    assert len(w.arms) == 1 and w.arms[0].card.name == "upper_g1"
+    assert [a is None for a in _Worker({**data, "arms": ["expert", "upper_g1"]}).arms] == [True, False]
     spec = draw_episode(np.random.default_rng(0), w.tc.curriculum, w.cfg, 1.0, 3)
     arm_calls = []
-    act = w.arms.act
-    w.arms.act = lambda obs, priv: arm_calls.append(1) or act(obs, priv)
-    setup = RolloutSetup(w.cfg, "student", w.experts, w.policy, np.full(15, -3.0), 0.5, w.tc.dagger, w.tc.curriculum, w.rewards, True, w.arms)
+    act = w.arms[0].act
+    w.arms[0].act = lambda obs, priv: arm_calls.append(1) or act(obs, priv)
+    setup = RolloutSetup(w.cfg, "student", w.experts, w.policy, np.full(15, -3.0), 0.5, w.tc.dagger, w.tc.curriculum, w.rewards, True, w.arms[0])
     lives = run_episode(spec, setup)
     ticks = sum(e.stats.ticks for e in lives)
     assert ticks > 0 and len(arm_calls) == ticks and not any(e.stats.failed for e in lives)

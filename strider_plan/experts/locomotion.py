@@ -70,7 +70,7 @@ class LocomotionExpert:
         self.idx_legs, self.idx_waist, self.idx_arms = self.geo.idx_legs, self.geo.idx_waist, self.geo.idx_arms
         self.arm_target: np.ndarray | None = None  #: set by the upper expert (cfg.upper_joints order)
         self.phase = ContactPhase(params.phase, weight, params.policy_dt)
-        self.swing_planner = SwingPlanner(params.swing, cfg.step_model, params.policy_dt)
+        self.swing_planner = SwingPlanner(params.swing, cfg.step_model, params.policy_dt, cfg.feet.sole.l_r + cfg.feet.sole.l_f)
         self.dcm = DcmPlanner(params.dcm, self.phase, self.swing_planner, cfg.feet.sole, cfg.step_model)
         self.load = LoadObserver(params.load, self.qp.mass, self.qp.gravity)
         self.tasks = TaskBuilder(params.tasks, self.qp, self.geo, self.phase, self.dcm, params.policy_dt, weight)

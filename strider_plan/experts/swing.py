@@ -15,7 +15,7 @@ from strider_plan.robots.config import StepModelConfig
 from .command import FOOT, VEL, ExpertInput, Mode
 from .geometry import LAT_SIGN, FootState, clip, to_world_xy
 
-__all__ = ["SwingParams", "SwingPlan", "SwingRef", "ActiveSwing", "SwingPlanner", "riser_window_start"]
+__all__ = ["SwingParams", "SwingPlan", "SwingRef", "ActiveSwing", "SwingPlanner", "riser_window_start", "drop_clearance"]
 
 
 @dataclass(frozen=True)
@@ -32,6 +32,8 @@ class SwingParams:
     riser_margin: float = 0.03  #: ... the sole is this far above the target height before the foot moves more than riser_gap forward
     riser_horizontal_max: float = 0.5  #: ... latest swing progress at which the forward move starts
     down_horizontal_end: float = 0.8  #: step down: the foot is over its target by this progress (clears the edge)
+    drop_gap: float = 0.06  #: step down: assumed distance from the start toe to the edge; the apex is raised so the sole stays above its start height until its heel has passed that edge
+    drop_clearance_max: float = 0.15  #: ... the highest apex that rule may ask for
     rise_clearance_gain: float = 0.5  #: apex = swing clearance + this × (target height above the stance sole)⁺
     touchdown_depth: float = 0.003  #: the reference ends this far below the target (the sole is loaded on time)
     descend_speed: float = 0.3  #: a late swing's reference keeps descending at this speed (m/s) until contact
@@ -91,6 +93,20 @@ class SwingPlan:
         return SwingRef(pos, vel, acc, self.start_yaw + wh * dyaw, dwh * rh * dyaw)
 
 
+def drop_clearance(dz: float, distance: float, heel_travel: float, window: tuple[float, float], samples: int = 201) -> float:
+    """Smallest eq. 11 apex ``h`` of a swing ending ``-dz`` > 0 below its start whose sole stays above the
+    start height until the foot has moved ``heel_travel`` (of ``distance``) along its horizontal
+    ``window``: z(w) − z_start = w (dz + 4h (1 − w)) ≥ 0 up to that w. 0 when the swing never travels that far."""
+    if distance <= heel_travel:
+        return 0.0
+    s = np.linspace(0.0, 1.0, samples)
+    a, b = window
+    moved = swing_horizontal(np.clip((s - a) / (b - a), 0.0, 1.0)) * distance
+    s_pass = float(s[int(np.argmax(moved >= heel_travel))])
+    w = float(swing_horizontal(s_pass))
+    return -dz / (4.0 * (1.0 - w)) if w < 1.0 else np.inf
+
+
 def riser_window_start(z_start: float, z_target: float, clearance: float, distance: float, gap: float, z_clear: float, horizontal_end: float, s_max: float, samples: int = 101) -> float:
     """Earliest start s0 of the horizontal window [s0, horizontal_end] such that the foot has moved
     forward at most ``gap`` (of ``distance``) until its eq. 11 height reaches ``z_clear``: the toe stays
@@ -127,8 +143,9 @@ class SwingPlanner:
     """Footholds and swing plans from the command; ``step_model`` gives the step limits and the
     nominal clearance (``RobotConfig.step_model``)."""
 
-    def __init__(self, params: SwingParams, step_model: StepModelConfig, policy_dt: float) -> None:
+    def __init__(self, params: SwingParams, step_model: StepModelConfig, policy_dt: float, sole_length: float) -> None:
         self.p, self.sm, self.dt = params, step_model, policy_dt
+        self.sole_length = sole_length  #: heel to toe (m): a step down's heel passes the start toe after this much travel
         self.reset()
 
     def reset(self) -> None:
@@ -173,6 +190,8 @@ class SwingPlanner:
             window = (g.up_horizontal_start, g.horizontal_end)
         elif dz < -g.level_tolerance:  # step down: move over the edge, then descend
             window = (0.0, g.down_horizontal_end)
+            dist = float(np.hypot(*(tgt.pos[:2] - start.pos[:2])))
+            clearance = max(clearance, min(drop_clearance(dz, dist, self.sole_length + g.drop_gap, window), g.drop_clearance_max))
         return SwingPlan(side, start.pos.copy(), start.yaw, tgt.pos, tgt.yaw, clearance, window)
 
     def reference(self, sw: ActiveSwing, s: float) -> SwingRef:

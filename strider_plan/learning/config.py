@@ -140,7 +140,10 @@ class TrainConfig(_Strict):
     episodes_per_worker: int = Field(2, ge=1, description="episodes each worker runs per iteration")
     threads: int = Field(1, ge=1, description="torch threads of the learner")
     checkpoint_every: int = Field(1, ge=1, description="write a checkpoint every this many iterations")
-    arms: str = Field("expert", description="role student: the policy driving the arms (a policy name or folder, e.g. upper_g1, the arms it is deployed beside; expert: the upper expert)")
+    arms: str | list[str] = Field(
+        "expert",
+        description="role student: the arms policy, or a list (one drawn per episode): a policy name or folder (upper_g1, the arms it is deployed beside) or expert",
+    )
     network: NetworkConfig = NetworkConfig()
     ppo: PPOConfig = PPOConfig()
     ld: LDConfig = LDConfig()

@@ -6,7 +6,7 @@ arms' new targets):
 1. command: the scenario's command generator ticks on the measured state;
 2. upper: the upper expert labels; the upper student acts in its segments (``role: upper``); for
    ``role: student`` the arms are driven by ``TrainConfig.arms`` (the upper expert, or the shipped
-   upper policy the student is deployed beside);
+   upper policy the student is deployed beside; with a list, the worker draws one per episode);
 3. lower: the lower expert labels; the student acts in its segments (``role: student``);
 4. step the simulator with both targets (objects attached as the command says, pushes applied);
 5. reward, and the sample (actor and critic observations, label, executed action, who acted).

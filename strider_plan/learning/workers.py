@@ -60,7 +60,9 @@ class _Worker:
         self.tc = TrainConfig.model_validate(cfg_dict)
         self.cfg = load_robot_config("g1")
         self.experts = {"lower": make_policy("lower", self.cfg), "upper": make_policy("upper", self.cfg)}
-        self.arms = resolve_policy(self.tc.arms, "upper", self.cfg) if self.tc.role == "student" and self.tc.arms != "expert" else None
+        names = [self.tc.arms] if isinstance(self.tc.arms, str) else list(self.tc.arms)
+        #: the arms policies an episode draws from (None: the upper expert); role upper: the student's own
+        self.arms = [None if n == "expert" else resolve_policy(n, "upper", self.cfg) for n in names] if self.tc.role == "student" else [None]
         card = role_card(self.tc)
         self.actor = build_actor(self.tc, card, self.cfg)
         from .networks import DeployedActor
@@ -75,7 +77,8 @@ class _Worker:
         try:
             self.actor.load_state_dict({k: self._torch.as_tensor(v) for k, v in task.weights.items()})
             log_std = task.weights["log_std"]
-            setup = RolloutSetup(self.cfg, self.tc.role, self.experts, self.policy, log_std, task.expert_prob, self.tc.dagger, self.tc.curriculum, self.rewards, task.explore, self.arms)
+            arms = self.arms[task.spec.seed % len(self.arms)]
+            setup = RolloutSetup(self.cfg, self.tc.role, self.experts, self.policy, log_std, task.expert_prob, self.tc.dagger, self.tc.curriculum, self.rewards, task.explore, arms)
             lives = run_episode(task.spec, setup)
             return Result(task.spec, lives, next((e.stats.failed for e in lives if e.stats.failed), None))
         except Exception as e:
