@@ -242,11 +242,14 @@ class FootstepPlanner:
         """Why no plan can exist (empty when the relaxation cannot tell)."""
         starts = [(f.x, f.y, f.z) for f in (stance.left, stance.right)]
         feet = list(spec.feet.items())
-        if len(feet) == 2:
-            for (sa, fa), (_, fb) in ((feet[0], feet[1]), (feet[1], feet[0])):
-                r = self.checker.filter.evaluate(fa.x, fa.y, relative_yaw(fa.yaw, fb.yaw), fb.yaw, fb.z)
-                if not bool(r.accepted):
-                    return f"the goal's {sa} foothold fails {'/'.join(r.reason_names())} against the other goal foot"
+        if len(feet) == 2:  # each goal foot against the other, in one filter call
+            (sa, fa), (sb, fb) = feet
+            r = self.checker.filter.evaluate(
+                np.array([fa.x, fb.x]), np.array([fa.y, fb.y]), np.array([relative_yaw(fa.yaw, fb.yaw), relative_yaw(fb.yaw, fa.yaw)]), np.array([fb.yaw, fa.yaw]), np.array([fb.z, fa.z])
+            )
+            for k, side in enumerate((sa, sb)):
+                if not bool(r.accepted[k]):
+                    return f"the goal's {side} foothold fails {'/'.join(r.reason_names(k))} against the other goal foot"
         for side, f in feet:
             if not self.terrain.connected(starts, (f.x, f.y, f.z), with_c3=False):
                 return f"no steppable route reaches the {side} goal foothold ({f.x:.2f}, {f.y:.2f}): a gap or unsteppable region wider than a step separates it from the start"

@@ -144,9 +144,9 @@ class SearchParams:
     keep_per_expansion: int = 6
     #: Candidates run through the filter in the first chunk (later chunks double), best-first by
     #: their pre-filter cost. The plans do not depend on it (the survivors are the first that
-    #: pass, in order). 96 before: in three expansions of four the first 6 in order pass the
-    #: filter and the swing check, and one filter call costs ~170 us on 32, ~250 us on 96.
-    eval_chunk: int = 32
+    #: pass, in order); in three expansions of four the first 6 in order pass both checks, but
+    #: 16, 32, 64 and 96 planned the bench subset's uneven courses in the same CPU (within 3 %).
+    eval_chunk: int = 96
     #: Swing checks in an expansion's first batch (at least the candidates still wanted): one
     #: call on 12 swings costs little more than on 6, and on uneven ground a first batch of just
     #: the 6 wanted left a second call in most expansions (1.9 calls an expansion on the bench

@@ -150,21 +150,24 @@ def _obstacles(
     # test alone let a point just off its own footprint go without its margin).
     versions = [terrain, _dilate_samples(terrain)] if dilate else [terrain]
     need = np.full(terrain.shape[:2], -np.inf)
+    lim = blend + OBSTACLE_TOLERANCE
     # Only swings with a point above its blend have obstacles; the footprint test runs on those.
-    above = [terr > blend + OBSTACLE_TOLERANCE for terr in versions]
-    rows = np.flatnonzero(above[-1].any(axis=(1, 2)) | above[0].any(axis=(1, 2)))
+    # (The dilated version is nowhere below the plain one, so it has every such point.)
+    rows = np.flatnonzero((versions[-1] > lim).any(axis=(1, 2)))
     if rows.size:
-        pr, qr = px[rows], py[rows]
+        sel = (lambda a: a) if rows.size == need.shape[0] else (lambda a: a[rows])
+        pr, qr, lim_r, ex = sel(px), sel(py), sel(lim), sel(exact)
         own = _over(pr, qr, start[rows], sole) | _over(pr, qr, target[rows], sole)
         # Over its own footprint a point reads the exact map, not the tall one: the sole stands
         # there, so a wall one cell beside it is not under it (a foot 2.5 cm in front of a wall
         # otherwise could not lift off at all: a held-out dead end reported no_plan).
-        exact_versions = ([exact, _dilate_samples(exact)] if dilate else [exact]) if tall is not None else versions
+        best = None
         for k, terr in enumerate(versions):
             own_k = _dilate_samples(own) if k else own
-            t = np.where(own_k, exact_versions[k][rows], terr[rows]) if tall is not None else terr[rows]
-            up = t > blend[rows] + OBSTACLE_TOLERANCE
-            need[rows] = np.maximum(need[rows], np.where(up, t + np.where(own_k, -FOOTPRINT_SLACK, margin), -np.inf).max(axis=2))
+            t = np.where(own_k, _dilate_samples(ex) if k else ex, sel(terr)) if tall is not None else sel(terr)
+            nk = np.where(t > lim_r, t + np.where(own_k, -FOOTPRINT_SLACK, margin), -np.inf).max(axis=2)
+            best = nk if best is None else np.maximum(best, nk)
+        need[rows] = best
     line = (1 - s)[None, :] * start[:, 2:3] + s[None, :] * target[:, 2:3]
     return s[1:-1], line[:, 1:-1], need[:, 1:-1]
 

@@ -246,7 +246,18 @@ class TerrainModel:
 
     def near_components(self, x: float, y: float, z: float | None, with_c3: bool = True) -> set[int]:
         """Components holding a steppable block one step from a foot at (x, y) and height z
-        (height ignored when `with_c3` is False or z is None)."""
+        (height ignored when `with_c3` is False or z is None); the last few answers are kept
+        (a plan asks for the same feet's components in its certificate, region and goal field)."""
+        key = (x, y, z if with_c3 else None, with_c3)
+        cache = self.__dict__.setdefault("_near_cache", {})
+        hit = cache.get(key)
+        if hit is None:
+            hit = cache[key] = frozenset(self._near_components(x, y, z, with_c3))
+            while len(cache) > 64:
+                cache.pop(next(iter(cache)))
+        return set(hit)
+
+    def _near_components(self, x: float, y: float, z: float | None, with_c3: bool) -> set[int]:
         if self._block_tree is None:
             return set()
         near = np.asarray(self._block_tree.query_ball_point([x, y], self.model.reach + np.sqrt(0.5) * self.block_size), dtype=np.int64)
