@@ -92,6 +92,9 @@ class CurriculumConfig(_Strict):
     kinds: dict[Literal["stand", "walk", "step", "carry", "upper"], float] = Field(
         default_factory=lambda: {"stand": 0.15, "walk": 0.45, "step": 0.4}, description="episode kinds and their sampling weights"
     )
+    upper_while: dict[Literal["stand", "walk", "step"], float] = Field(
+        default_factory=lambda: {"stand": 1.0, "walk": 1.0, "step": 1.0}, description="upper kind: what the legs do while a clip plays, and the weights"
+    )
     episode_time: float = Field(12.0, gt=0, description="longest episode (s of sim); episodes also end on a fall or when the tasks are done")
     widen_iterations: int = Field(20, ge=1, description="iterations over which the command ranges widen from their start to their full size")
     speed: tuple[float, float] = Field((0.15, 0.6), description="walking speed range (m/s) at full width")

@@ -11,8 +11,9 @@ command generator, so the student trains on the command stream it is deployed on
 * ``carry``: walk to a table at a random bearing, height and distance, reach a box on it with a
   leaning posture, carry it (its mass random) while walking away, and sometimes put it down.
 * ``upper``: procedural hand-pose clips (bullet_dodge, wave, reach_return) while standing,
-  walking or stepping (a third each; the stepping ones are the step kind's episodes with the clip
-  on their footsteps task); the rollout adds random smooth hand offsets to their targets.
+  walking or stepping (``CurriculumConfig.upper_while``; the stepping ones are the step kind's
+  episodes with the clip on their footsteps task); the rollout adds random smooth hand offsets to
+  their targets.
 
 ``level`` in [0, 1] scales every range from a narrow start (40 % of the range around its centre)
 to its full size (:class:`~strider_plan.learning.config.CurriculumConfig`).
@@ -181,11 +182,13 @@ def draw_episode(rng: np.random.Generator, c: CurriculumConfig, cfg: RobotConfig
         doc = _carry(rng, c, level)
     else:
         clip = _CLIPS[int(rng.integers(0, len(_CLIPS)))]
-        u = rng.random()
-        if u < 1.0 / 3.0:
+        legs = [k for k, w in c.upper_while.items() if w > 0]
+        w = np.array([c.upper_while[k] for k in legs], float)
+        doing = legs[int(rng.choice(len(legs), p=w / w.sum()))]
+        if doing == "stand":
             doc = {"name": "train_upper", "terrain": _flat(np.zeros(2), np.zeros(2))}
             doc["tasks"] = [{"type": "clip", "clip": {"procedural": clip, "duration": round(float(rng.uniform(3.0, 6.0)), 2)}, **_posture(rng, c, level, 0.5)}]
-        elif u < 2.0 / 3.0:
+        elif doing == "walk":
             doc = _walk(rng, c, level, clip=clip)
         else:
             doc = _steps(rng, c, cfg, level)
