@@ -22,6 +22,7 @@ so far with status `timeout`; `PlannerParams.improve` adds an anytime improvemen
 
 from __future__ import annotations
 
+import math
 import time
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, replace
@@ -30,7 +31,7 @@ from typing import Literal
 import numpy as np
 
 from ..footholds.filter import FilterParams
-from ..frames import relative_yaw, world_to_frame_xy
+from ..frames import relative_yaw
 from ..terrain.heightmap import HeightMap
 from .expansion import _lattice_tables
 from .ompl_body import PLANNERS as OMPL_PLANNERS
@@ -155,10 +156,11 @@ class FootstepPlanner:
         if not (x0 <= goal[0] < x1 and y0 <= goal[1] < y1):
             raise GoalError(f"goal ({goal[0]:.3f}, {goal[1]:.3f}) lies off the height map x∈[{x0:.2f}, {x1:.2f}), y∈[{y0:.2f}, {y1:.2f})")
         st = self.stance_at(goal)
-        for side in ("left", "right"):
-            f = st.foot(side)
-            res = self.checker.filter.evaluate(f.x, f.y, 0.0, f.yaw, f.z)
-            if not (res.c1 | res.c2):
+        feet = (st.left, st.right)
+        res = self.checker.filter.evaluate(np.array([f.x for f in feet]), np.array([f.y for f in feet]), 0.0, np.array([f.yaw for f in feet]), np.array([f.z for f in feet]))
+        for k, side in enumerate(("left", "right")):
+            f = feet[k]
+            if not (res.c1[k] | res.c2[k]):
                 raise GoalError(f"goal {side} foothold ({f.x:.3f}, {f.y:.3f}) is not steppable (fails C1 and C2: inside an obstacle, on an edge or too rough)")
         return st
 
@@ -354,8 +356,10 @@ class FootstepPlanner:
 
     def _step(self, side: str, placed: np.ndarray, stance: np.ndarray, h: float, swing_rise: float) -> Step:
         x, y, z, yaw = (float(v) for v in placed)
-        rel = world_to_frame_xy(np.array([x, y]), stance[:2], stance[3])
-        return Step(side, x, y, z, yaw, StanceRelative(float(rel[0]), float(rel[1]), z - float(stance[2]), float(relative_yaw(yaw, stance[3]))), float(h), self.model.duration(swing_rise))  # type: ignore[arg-type]
+        sx, sy, sz, syaw = (float(v) for v in stance)
+        c, s = math.cos(syaw), math.sin(syaw)  # `world_to_frame_xy` and `relative_yaw` in Python floats
+        rel = StanceRelative(c * (x - sx) + s * (y - sy), -s * (x - sx) + c * (y - sy), z - sz, (yaw - syaw + math.pi) % (2.0 * math.pi) - math.pi)
+        return Step(side, x, y, z, yaw, rel, float(h), self.model.duration(swing_rise))  # type: ignore[arg-type]
 
 
 def _body_of(stance: Stance) -> Pose2:
