@@ -112,9 +112,10 @@ def test_evaluation_cache_is_reused_and_keyed_on_the_policy_files(tmp_path: Path
     assert evaluate._portable(scen) == "scenarios/bullet_dodge.yaml"  # the key holds no checkout's absolute path
     job = SeedJob(scen, 9000, 1.0)
     (tmp_path / "cache").mkdir()
-    (tmp_path / "cache" / f"{evaluate.job_key(job)}.json").write_text(json.dumps({"scenario": "bullet_dodge", "cached": True}))
+    (tmp_path / "cache" / f"{evaluate.job_key(job)}.json").write_text(json.dumps({"scenario": "bullet_dodge", "cached": True, "lower": "/elsewhere/expert"}))
     (rec,) = evaluate.evaluate([job], cache=tmp_path / "cache", progress=None)  # nothing runs
     assert rec["cached"] and "finished_utc" in rec  # when: the cache file's time
+    assert rec["lower"] == job.lower  # made in another checkout, it answers for this job's policy
     with pytest.raises(UserError, match="no scenario"):
         evaluate.scenario_file("no_such_scenario")
     with pytest.raises(UserError, match="policy"):

@@ -101,6 +101,9 @@ def evaluate(jobs: list[SeedJob], workers: int = 1, cache: Path | None = CACHE, 
             if f.is_file():
                 out[i] = json.loads(f.read_text())
                 out[i].setdefault("finished_utc", time.strftime("%Y-%m-%d %H:%M", time.gmtime(f.stat().st_mtime)))
+                # the key holds no checkout's absolute path: a run cached from another checkout
+                # answers for this job's policies as this job names them
+                out[i].update(lower=jobs[i].lower, upper=jobs[i].upper)
     todo = [i for i, r in enumerate(out) if r is None]
     if progress:
         progress(f"evaluation: {len(jobs) - len(todo)} of {len(jobs)} runs reused from {cache}, {len(todo)} to run with {workers} worker(s)")
