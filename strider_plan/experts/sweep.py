@@ -30,7 +30,13 @@ METRICS: dict[str, str] = {
     "e3d_mm_mean": "e3d_mm",
     "wrist_pos_mae_cm": "wrist_cm",
     "vel_err_mean": "vel_err",
+    "height_mae_cm": "height_cm",
+    "roll_mae_deg": "roll_deg",
+    "pitch_mae_deg": "pitch_deg",
+    "yaw_mae_deg": "yaw_deg",
 }
+#: The posture columns, printed together as height / roll / pitch / yaw MAE (cm, deg).
+_POSTURE = ("height_cm", "roll_deg", "pitch_deg", "yaw_deg")
 
 
 @dataclass(frozen=True)
@@ -158,7 +164,7 @@ def format_table(summary: dict[str, dict], reset_noise: float, results: list[See
 
     lines = [
         f"reset noise x{reset_noise:g}; figures: mean over all runs | over the runs that did not fall",
-        f"{'scenario':<18} {'falls':>7} {'steps':>11} {'e2d_mm':>11} {'e3d_mm':>11} {'wrist_cm':>11} {'vel_err':>11} {'cpu_lo_ms':>9} {'cpu_up_ms':>9}  fall seeds",
+        f"{'scenario':<18} {'falls':>7} {'steps':>11} {'e2d_mm':>11} {'e3d_mm':>11} {'wrist_cm':>11} {'vel_err':>11} {'posture h/r/p/y':>19} {'cpu_lo_ms':>9} {'cpu_up_ms':>9}  fall seeds",
     ]
     for name, r in summary.items():
 
@@ -166,9 +172,10 @@ def format_table(summary: dict[str, dict], reset_noise: float, results: list[See
             return f"{f(r[col], fmt)}|{f(r[col + '_no_fall'], fmt)}"
 
         steps = "-" if not r["steps_commanded"] else f"{r['steps_touched']:.1f}/{r['steps_commanded']:.1f}"
+        posture = "/".join(f(r.get(c), ".1f") for c in _POSTURE)  # over all runs (before their falls)
         lines.append(
             f"{name:<18} {r['falls']:>3}/{r['runs']:<3} {steps:>11} {both('e2d_mm', '.1f'):>11} {both('e3d_mm', '.1f'):>11} "
-            f"{both('wrist_cm', '.2f'):>11} {both('vel_err', '.3f'):>11} {f(r['cpu_ms_lower'], '.2f'):>9} {f(r['cpu_ms_upper'], '.2f'):>9}  {r['fall_seeds'] or ''}"
+            f"{both('wrist_cm', '.2f'):>11} {both('vel_err', '.3f'):>11} {posture:>19} {f(r['cpu_ms_lower'], '.2f'):>9} {f(r['cpu_ms_upper'], '.2f'):>9}  {r['fall_seeds'] or ''}"
             + (f"  failed runs (not counted): seeds {r['failed_seeds']}" if r.get("failed") else "")
         )
     failures = [r for r in results if r.error is not None] if results is not None else []
