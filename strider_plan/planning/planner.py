@@ -345,9 +345,7 @@ class FootstepPlanner:
             self.body_paths.append(path)
             now = clock()
             guided_deadline = now + p.guided_share * max(0.0, deadline - now)
-            res = footstep_search(
-                self.checker, stance, spec, guided_heuristic(path, spec, self.model, sp, field, hm=self.hm), sp, guided_deadline, sides, corridor=True, rejections=rej, clock=clock, field=field
-            )
+            res = footstep_search(self.checker, stance, spec, guided_heuristic(path, spec, self.model, sp, field), sp, guided_deadline, sides, corridor=True, rejections=rej, clock=clock, field=field)
             if res.status == "solved":
                 return res, f"{msg}; steps laid along it ({res.expansions} expansions)"
             msg = f"{msg}; steps could not be laid in its corridor ({res.message})"

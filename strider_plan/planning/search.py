@@ -26,7 +26,6 @@ extra, since the foot's next swing could not lift off there (the stairs' dead en
 from __future__ import annotations
 
 import heapq
-import math
 import time
 from collections.abc import Callable
 from dataclasses import dataclass, field
@@ -478,36 +477,16 @@ class BodyPath:
 
 class LaneField:
     """Progress along a lane (a polyline) and distance from it, tabulated on a grid around the
-    lane by one Euclidean distance transform, so a candidate's lookup is a gather. With a height
-    map `hm` of the same resolution the grid is aligned to the map's cells and `on_map` gives
-    the tables indexed by the map's flat cell (`HeightMap.flat_index`), which the expansion has
-    already computed for every candidate."""
+    lane by one Euclidean distance transform, so a candidate's lookup is a gather."""
 
-    def __init__(self, xy: np.ndarray, s: np.ndarray, margin: float, resolution: float = 0.02, hm: object | None = None) -> None:
+    def __init__(self, xy: np.ndarray, s: np.ndarray, margin: float, resolution: float = 0.02) -> None:
         length = float(s[-1])
         n = max(2, int(np.ceil(length / (0.5 * resolution))) + 1)
         q = np.linspace(0.0, length, n)
         pts = np.stack([np.interp(q, s, xy[:, 0]), np.interp(q, s, xy[:, 1])], axis=1)
         self.res = resolution
         self.lo = pts.min(axis=0) - margin
-        self.hm = hm if hm is not None and abs(hm.resolution - resolution) < 1e-12 else None  # type: ignore[attr-defined]
-        if self.hm is not None:  # snap the grid to the map's cells
-            origin = np.asarray(self.hm.origin, dtype=float)  # type: ignore[attr-defined]
-            self.lo = origin + np.floor((self.lo - origin) / resolution) * resolution
         shape = (np.ceil((pts.max(axis=0) + margin - self.lo) / resolution).astype(int) + 1)[::-1]  # (ny, nx)
-        self._q = q
-        self.shape = shape
-        chord = pts[-1] - pts[0]
-        if length > 1e-9 and np.all(np.abs(chord[0] * (pts[:, 1] - pts[0, 1]) - chord[1] * (pts[:, 0] - pts[0, 0])) <= 1e-9 * length):
-            # A straight lane (the straight body path's): its projection in closed form, from
-            # each cell's centre, instead of a distance transform (a fifth of its cost).
-            u = chord / np.hypot(*chord)
-            cx = self.lo[0] + (np.arange(shape[1]) + 0.5) * resolution - pts[0, 0]
-            cy = self.lo[1] + (np.arange(shape[0]) + 0.5) * resolution - pts[0, 1]
-            along = u[0] * cx[None, :] + u[1] * cy[:, None]
-            self.progress = np.clip(along, 0.0, length)
-            self.dist = np.hypot(along - self.progress, u[0] * cy[:, None] - u[1] * cx[None, :])
-            return
         ij = np.floor((pts - self.lo) / resolution).astype(int)
         seed = np.zeros(shape, bool)
         index = np.zeros(shape, np.int64)
@@ -518,124 +497,50 @@ class LaneField:
         dist, (nj, ni) = ndimage.distance_transform_edt(~seed, return_indices=True)
         self.progress = q[index[nj, ni]]
         self.dist = dist * resolution
+        self._q = q
+        self.shape = shape
 
-    def lookup(self, x: np.ndarray, y: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """(progress, deviation) per point; deviation +inf outside the tabulated area."""
+    def lookup(self, x: np.ndarray, y: np.ndarray, with_cell: bool = False) -> tuple[np.ndarray, ...]:
+        """(progress, deviation) per point; deviation +inf outside the tabulated area. With
+        `with_cell`, also each point's flat cell of this grid (0 outside it: the cell whose
+        progress it reads)."""
         i = np.floor((x - self.lo[0]) / self.res).astype(np.int64)
         j = np.floor((y - self.lo[1]) / self.res).astype(np.int64)
         inside = (i >= 0) & (j >= 0) & (i < self.shape[1]) & (j < self.shape[0])
-        i, j = np.where(inside, i, 0), np.where(inside, j, 0)
-        return self.progress[j, i], np.where(inside, self.dist[j, i], np.inf)
-
-    def on_map(self, values: list[np.ndarray], fill: list[float]) -> list[np.ndarray]:
-        """Grids of this field's shape (e.g. functions of `progress` and `dist`) as tables over
-        the map's flat cells plus a trailing off-map entry, `fill` outside this grid."""
-        hm = self.hm
-        ny, nx = hm.shape  # type: ignore[union-attr]
-        oi, oj = (int(v) for v in np.rint((self.lo - np.asarray(hm.origin, dtype=float)) / self.res))  # type: ignore[union-attr]
-        i0, j0 = max(oi, 0), max(oj, 0)
-        i1, j1 = min(oi + self.shape[1], nx), min(oj + self.shape[0], ny)
-        out = []
-        for v, f in zip(values, fill, strict=True):
-            t = np.full(ny * nx + 1, f)
-            if i1 > i0 and j1 > j0:
-                t[:-1].reshape(ny, nx)[j0:j1, i0:i1] = v[j0 - oj : j1 - oj, i0 - oi : i1 - oi]
-            out.append(t)
-        return out
+        cell = np.where(inside, j * self.shape[1] + i, 0)
+        prog, dist = self.progress.ravel()[cell], np.where(inside, self.dist.ravel()[cell], np.inf)
+        return (prog, dist, cell) if with_cell else (prog, dist)
 
 
-def guided_heuristic(path: BodyPath, goal: GoalSpec, model: object, params: SearchParams, field: GoalField | None = None, hm: object | None = None) -> Heuristic:
+def guided_heuristic(path: BodyPath, goal: GoalSpec, model: object, params: SearchParams, field: GoalField | None = None) -> Heuristic:
     """Greedy progress along the body path plus penalties on a foot's deviation from its lane and
-    from the path's heading there; corridor via +inf.
-
-    With the height map `hm` whose cells the candidates carry (`expansion.Candidates.cell`),
-    everything that depends on a candidate's cell alone (its remaining path, the lane's heading
-    at its progress, the lane and wall penalties, the corridor) is tabulated once per search on
-    the map's cells, so a candidate's share is three gathers and its yaw terms."""
+    from the path's heading there; corridor via +inf."""
     stride = 2.0 * model.max_forward  # type: ignore[attr-defined]
     w2 = 0.5 * model.nominal_width  # type: ignore[attr-defined]
     scale = params.guided_weight * params.w_step / stride
     heading_at = path.heading(params.heading_blend) if params.lane_heading == "tangent" else path.yaw
     nl = np.stack([-np.sin(heading_at), np.cos(heading_at)], axis=1)  # left normal at each path point
-    lanes = {side: LaneField(path.xy + sgn * w2 * nl, path.s, params.corridor_halfwidth + 0.05, hm=hm) for side, sgn in (("left", 1.0), ("right", -1.0))}
+    lanes = {side: LaneField(path.xy + sgn * w2 * nl, path.s, params.corridor_halfwidth + 0.05) for side, sgn in (("left", 1.0), ("right", -1.0))}
     length = path.length
     astar = _steps_bound(goal, model, SearchParams(astar_weight=1.0, w_step=params.w_step), None, field)
-    if hm is not None and all(lane.hm is not None for lane in lanes.values()):
-        return _tabulated_guided(lanes, path, heading_at, goal, model, params, field, hm)
+
+    # The lane's heading at each of its cells' progress, once per search (the same values as
+    # interpolating at a candidate's progress, without a search of the path per candidate).
+    heads = {side: np.interp(lane.progress, path.s, heading_at) for side, lane in lanes.items()}
 
     def h(side: str, cand: Candidates, other: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         x, y, yaw = cand.x, cand.y, cand.yaw
-        prog, dev = lanes[side].lookup(x, y)
+        prog, dev, cell = lanes[side].lookup(x, y, with_cell=True)
         rem_c = (length - prog) + np.minimum(dev, 1e3)
         ox, oy = np.array([other[0]]), np.array([other[1]])
-        prog_o, dev_o = lanes[_other(side)].lookup(ox, oy)  # the other foot: its remaining path and heading
+        prog_o, dev_o, cell_o = lanes[_other(side)].lookup(ox, oy, with_cell=True)  # the other foot: its remaining path and heading
         rem_o = float(length - prog_o[0]) + min(float(dev_o[0]), 1e3)
         h_goal = astar(side, x, y, other, cand.field_cell, field.cells(ox, oy) if field is not None else None)
         hv = scale * (rem_c + rem_o) + h_goal
-        heading = np.interp(prog, path.s, heading_at)
-        hv = hv + turn_bound(yaw - heading, float(other[3] - np.interp(prog_o[0], path.s, heading_at)), model, params, params.guided_weight)
+        heading = heads[side].ravel()[cell]
+        hv = hv + turn_bound(yaw - heading, float(other[3] - heads[_other(side)].ravel()[cell_o[0]]), model, params, params.guided_weight)
         extra = params.w_lane * dev + heading_cost(yaw - heading, params) + (wall_cost(field, cand.field_cell, params) if field is not None else 0.0)
         return hv, np.where(dev <= params.corridor_halfwidth, extra, np.inf)
-
-    return h
-
-
-def _tabulated_guided(lanes: dict[str, LaneField], path: BodyPath, heading_at: np.ndarray, goal: GoalSpec, model: object, params: SearchParams, field: GoalField | None, hm: object) -> Heuristic:
-    """`guided_heuristic` on tables over the map's cells (see there): the same terms."""
-    stride = 2.0 * model.max_forward  # type: ignore[attr-defined]
-    scale = params.guided_weight * params.w_step / stride
-    scale_a = params.w_step / stride  # the goal's steps bound, unweighted
-    length = path.length
-    map_field = field.map_cells(hm) if field is not None else None  # type: ignore[arg-type]
-    wall = params.w_wall * np.maximum(0.0, params.wall_margin - field.obstacle_distance_flat[map_field]) if field is not None and params.w_wall and field.has_obstacles else 0.0
-    tables = {}
-    for side, lane in lanes.items():
-        heading = np.interp(lane.progress, path.s, heading_at) if np.ptp(heading_at) > 0.0 else np.full(lane.shape, float(heading_at[0]))
-        rem = scale * ((length - lane.progress) + np.minimum(lane.dist, 1e3))
-        extra = np.where(lane.dist <= params.corridor_halfwidth, params.w_lane * lane.dist, np.inf)
-        rem_t, head_t, extra_t = lane.on_map([rem, heading, extra], [scale * (length + 1e3), float(heading_at[0]), np.inf])
-        tables[side] = (rem_t, head_t, extra_t + wall)
-    kt = params.guided_weight * params.w_step / (2.0 * model.max_yaw)  # type: ignore[attr-defined]
-    tol, two_pi = params.turn_tolerance, 2.0 * np.pi
-    w_h, w_sq, ratio, cut = params.w_heading, params.w_heading_sq, params.detour_ratio, params.cut_off_distance
-    slack = 2.0 * field.walk.res if field is not None else 0.0
-    nx, ny = hm.shape[1], hm.shape[0]  # type: ignore[attr-defined]
-    ox0, oy0, inv = float(hm.origin[0]), float(hm.origin[1]), 1.0 / hm.resolution  # type: ignore[attr-defined]
-
-    def goal_dist(x: np.ndarray, y: np.ndarray, g: FootPose, fc: np.ndarray | None) -> np.ndarray:
-        d = np.hypot(x - g.x, y - g.y)
-        if fc is None:
-            return d
-        walk = field.dist[fc]  # type: ignore[union-attr]
-        walk = np.where(np.isfinite(walk), walk, d + cut)
-        return np.where(walk > ratio * d + slack, walk, d)
-
-    def goal_dist1(x: float, y: float, g: FootPose, fc: int | None) -> float:
-        d = math.hypot(x - g.x, y - g.y)
-        if fc is None:
-            return d
-        walk = float(field.dist[fc])  # type: ignore[union-attr]
-        walk = walk if math.isfinite(walk) else d + cut
-        return walk if walk > ratio * d + slack else d
-
-    def h(side: str, cand: Candidates, other: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        rem_t, head_t, extra_t = tables[side]
-        o_rem, o_head, _ = tables[_other(side)]
-        cell = cand.cell
-        ox, oy, oyaw = float(other[0]), float(other[1]), float(other[3])
-        i, j = math.floor((ox - ox0) * inv), math.floor((oy - oy0) * inv)
-        co = j * nx + i if 0 <= i < nx and 0 <= j < ny else nx * ny
-        fo = int(map_field[co]) if map_field is not None else None
-        e_o = abs((oyaw - float(o_head[co]) + math.pi) % two_pi - math.pi)
-        hv_o = float(o_rem[co]) + kt * max(e_o - tol, 0.0)
-        g, go = goal.feet.get(side), goal.feet.get(_other(side))
-        if go is not None:
-            hv_o += scale_a * goal_dist1(ox, oy, go, fo)
-        err = np.abs((cand.yaw - head_t[cell] + np.pi) % two_pi - np.pi)
-        hv = rem_t[cell] + kt * np.maximum(err - tol, 0.0) + hv_o
-        if g is not None:
-            hv = hv + scale_a * goal_dist(cand.x, cand.y, g, cand.field_cell)
-        return hv, extra_t[cell] + (w_h * err + w_sq * err * err)
 
     return h
 
