@@ -39,8 +39,7 @@ __all__ = ["DcmParams", "DcmPlanner", "PlannedSwing", "ZmpSegment", "dcm_referen
 class DcmParams:
     """ZMP plan, DCM feedback and step adaptation (lengths in m, times in s)."""
 
-    dcm_gain: float = 3.0  #: k of p_cmd = p_ref + (1 + k/ω)(ξ − ξ_ref) standing and walking
-    dcm_gain_step: float = 6.0  #: the same k in step mode (discrete footholds)
+    dcm_gain: float = 3.0  #: k of p_cmd = p_ref + (1 + k/ω)(ξ − ξ_ref)
     zmp_forward: float = 0.035  #: ZMP reference ahead of the foot frame (the sole centre)
     lookahead_steps: int = 4  #: walking footsteps planned ahead for the DCM reference
     settle_time: float = 0.4  #: double support to the feet's middle when no step follows

@@ -172,7 +172,7 @@ class LocomotionExpert:
             shift = self.load.dcm_shift(f_xy, omega)
             xi_ref, p_ref = xi_ref + shift, p_ref + shift
         z_sup = self.tasks.support_height(p_ref)
-        p_cmd = zmp_command(xi, xi_ref, p_ref, omega, self.p.dcm.dcm_gain_step if mode == "step" else self.p.dcm.dcm_gain)
+        p_cmd = zmp_command(xi, xi_ref, p_ref, omega, self.p.dcm.dcm_gain)
         swing_ref = None
         if ph.swing is not None:
             sw = ph.swing
