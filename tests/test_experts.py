@@ -269,7 +269,8 @@ def test_stairs_box_scenario_expert():
     s = res.report["summary"]
     print("stairs_box summary", s, "fell", res.report["fell"])
     assert not res.report["fell"], res.report["fall_reason"]
-    assert s["steps_touched"] == s["steps_commanded"] >= 20
+    assert s["steps_touched"] == s["steps_commanded"] >= 15  # the reach's stance steps and the plan over the course
+    assert res.pelvis[-1, 0] > 4.0  # ends on the far platform (goal x 4.3)
     assert s["e3d_mm_mean"] <= 15.0
 
 
