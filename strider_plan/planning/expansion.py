@@ -2,7 +2,7 @@
 model, the filter's batch path, the swing check and the cost, in a few vectorised calls.
 
 Per search (`Expansion`, once; the lattice tables cached per checker and search parameters): the lattice of candidate offsets in the stance-foot frame
-(`search.lattice`), their cost known before the filter (`search._pre_cost`) and their filter
+(`search_params.lattice`), their cost known before the filter (`search_params.pre_cost`) and their filter
 patch geometry (`FootholdFilter.patch_offsets`: eq. 1's envelope and eq. 2's offsets depend only
 on the yaw change, which the lattice fixes), the map's `step_model.FlatArea` and, with a goal
 field, the cost-to-go cell of every map cell.
@@ -36,6 +36,7 @@ import numpy as np
 from ..frames import wrap_angle
 from .cost_to_go import GoalField
 from .plan import FootPose
+from .search_params import lattice, pre_cost
 from .step_model import StepChecker, nan_to_zero, side_sign
 
 
@@ -106,9 +107,8 @@ class Expansion:
             gdx, gdy = goal_foot.x - sx, goal_foot.y - sy
             gx, gy, gyaw = c * gdx + s * gdy, -s * gdx + c * gdy, float(wrap_angle(goal_foot.yaw - syaw))
             offsets = (np.append(self.ldx, gx), np.append(dy, gy), np.append(self.ldyaw, gyaw))
-            from .search import _pre_cost
 
-            pre = np.append(pre, _pre_cost(gx, sign * gy, gyaw, self.model, self.params))
+            pre = np.append(pre, pre_cost(gx, sign * gy, gyaw, self.model, self.params))
         cell = self.hm.flat_index(x, y)
         field_cell = self.map_field[cell] if self.map_field is not None else None
         return Candidates(x, y, yaw, self.hm._flat[cell], cell, field_cell), offsets, pre, goal_row
@@ -129,7 +129,7 @@ class Expansion:
             # Swings across a wall last: they nearly all fail the swing check.
             f_est = f_est + np.where(field.crossing(swing_from, x, y), p.cross_penalty, 0.0)  # type: ignore[attr-defined]
         toe_all = None
-        if self.toe is not None and not flat:  # the toe cost ranks candidates before the filter, too (`search.SearchParams.w_toe`)
+        if self.toe is not None and not flat:  # the toe cost ranks candidates before the filter, too (`search_params.SearchParams.w_toe`)
             # Priced for the best `toe_candidates` by the rest of f (the others stay behind them).
             near = np.arange(x.size) if x.size <= p.toe_candidates else np.argpartition(f_est, p.toe_candidates)[: p.toe_candidates]  # type: ignore[attr-defined]
             tx, ty = x[near] - swing_from[0], y[near] - swing_from[1]
@@ -286,7 +286,7 @@ class _LatticeTables:
 
 class _LatticeReach:
     """`StepChecker.reach_screen` on lattice rows, with what depends on the row alone computed
-    once: the lattice lies inside the step model's box at dz = 0 (`search.lattice`), so only
+    once: the lattice lies inside the step model's box at dz = 0 (`search_params.lattice`), so only
     the terms in the target's rise remain (the forward limit at that rise, the rise limits, the
     ellipse's forward term, the swing foot's own rise and, for a high swing, its travel), each
     computed with `StepModel.reach_ok`'s and `swing_rise_ok`'s arithmetic: the same verdicts."""
@@ -317,13 +317,12 @@ class _LatticeReach:
 
 
 def _lattice_tables(checker: StepChecker, params: object) -> _LatticeTables:
-    from .search import _pre_cost, lattice
 
     cache = checker.__dict__.setdefault("_lattice_tables", {})
     t = cache.get(params)
     if t is None:
         dx, dy, dyaw = lattice(checker.model, params)
-        pre = _pre_cost(dx, dy, dyaw, checker.model, params)
+        pre = pre_cost(dx, dy, dyaw, checker.model, params)
         t = cache[params] = _LatticeTables(dx, dy, dyaw, pre, checker.filter.patch_offsets(dyaw), _LatticeReach(checker.model, dx, dy))
     return t
 
