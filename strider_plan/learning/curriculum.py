@@ -51,6 +51,11 @@ class EpisodeSpec:
     level: float
 
 
+def _mm(v) -> list[float]:
+    """Numbers rounded to the millimetre (a scenario document's coordinates)."""
+    return [round(float(x), 3) for x in v]
+
+
 def _flat(lo: np.ndarray, hi: np.ndarray) -> dict:
     lo, hi = np.floor(lo - 1.5), np.ceil(hi + 1.5)
     return {"resolution": 0.02, "size": [float(hi[0] - lo[0]), float(hi[1] - lo[1])], "origin": [float(lo[0]), float(lo[1])], "features": []}
@@ -90,7 +95,7 @@ def _walk(rng: np.random.Generator, c: CurriculumConfig, level: float, clip: str
         side = float(rng.uniform(-0.3, 0.3))  # a little sideways walking as well
         pose = np.array([pose[0] + d * np.cos(heading + side), pose[1] + d * np.sin(heading + side), heading])
         pts.append(pose[:2].copy())
-        task = {"type": "walk", "to": [round(float(v), 3) for v in pose], "speed": round(_span(rng, c.speed, level), 3), **_posture(rng, c, level)}
+        task = {"type": "walk", "to": _mm(pose), "speed": round(_span(rng, c.speed, level), 3), **_posture(rng, c, level)}
         if clip is not None:
             task["clip"] = {"procedural": clip}
         tasks.append(task)
@@ -115,7 +120,7 @@ def _flat_steps(rng: np.random.Generator, c: CurriculumConfig, cfg: RobotConfig,
             break
         new = np.array([float(s.x[0]), float(s.y[0]), stance[2] + float(s.yaw_rel[0])])
         feet[side] = new
-        steps.append({"side": side, "xy": [round(float(new[0]), 3), round(float(new[1]), 3)], "yaw": round(float(new[2]), 3)})
+        steps.append({"side": side, "xy": _mm(new[:2]), "yaw": round(float(new[2]), 3)})
         side = "right" if side == "left" else "left"
     pts = np.array([s["xy"] for s in steps])
     tasks = [{"type": "stand", "duration": 0.5}, {"type": "footsteps", "steps": steps, **_posture(rng, c, level, 0.5)}, {"type": "stand", "duration": 1.0}]
@@ -145,20 +150,19 @@ def _carry(rng: np.random.Generator, c: CurriculumConfig, level: float) -> dict:
     box = table - (0.2 - 0.5 * bx - 0.01) * u
     stop = table - float(rng.uniform(0.72, 0.82)) * u  # the reach task adjusts the stance from here
     away = stop + float(rng.uniform(0.5, 1.0)) * np.array([np.cos(bearing + np.pi * 0.75), np.sin(bearing + np.pi * 0.75)])
-    r3 = lambda v: [round(float(x), 3) for x in v]  # noqa: E731
     tasks: list[dict] = [
-        {"type": "walk", "to": r3([*stop, bearing]), "speed": round(_span(rng, c.speed, level), 3)},
+        {"type": "walk", "to": _mm([*stop, bearing]), "speed": round(_span(rng, c.speed, level), 3)},
         {"type": "reach", "object": "box", "grasp": "both", "posture": {"height": round(float(rng.uniform(0.7, 0.74)), 3), "pitch": round(float(rng.uniform(0.25, 0.4)), 3)}},
         {"type": "carry", "object": "box"},
-        {"type": "walk", "to": r3([*away, bearing + np.pi * 0.5]), "speed": 0.2},
+        {"type": "walk", "to": _mm([*away, bearing + np.pi * 0.5]), "speed": 0.2},
     ]
     if rng.random() < 0.5:
         tasks.append({"type": "place", "object": "box"})
     tasks.append({"type": "stand", "duration": 1.0})
     pts = np.array([np.zeros(2), table, away])
     terrain = _flat(pts.min(0), pts.max(0))
-    terrain["features"] = [{"type": "box", "center": r3(table), "size": [0.4, 0.4], "height": top, "yaw": round(bearing, 3)}]
-    obj = {"name": "box", "size": [bx, by, bz], "mass": round(float(rng.uniform(0.5, 2.0)), 2), "pose": r3([*box, top + 0.5 * bz, bearing])}
+    terrain["features"] = [{"type": "box", "center": _mm(table), "size": [0.4, 0.4], "height": top, "yaw": round(bearing, 3)}]
+    obj = {"name": "box", "size": [bx, by, bz], "mass": round(float(rng.uniform(0.5, 2.0)), 2), "pose": _mm([*box, top + 0.5 * bz, bearing])}
     return {"name": "train_carry", "terrain": terrain, "objects": [obj], "tasks": tasks}
 
 
@@ -167,11 +171,16 @@ def _steps(rng: np.random.Generator, c: CurriculumConfig, cfg: RobotConfig, leve
     return _flat_steps(rng, c, cfg, level) if rng.random() < 0.6 - 0.3 * level else _course(rng, level)
 
 
+def _pick(rng: np.random.Generator, weights: dict[str, float]) -> str:
+    """One key of ``weights`` drawn in proportion to its weight (the zero-weight keys never)."""
+    keys = [k for k, w in weights.items() if w > 0]
+    p = np.array([weights[k] for k in keys], float)
+    return keys[int(rng.choice(len(keys), p=p / p.sum()))]
+
+
 def draw_episode(rng: np.random.Generator, c: CurriculumConfig, cfg: RobotConfig, level: float, seed: int) -> EpisodeSpec:
     """One episode of a kind drawn by the curriculum's weights."""
-    kinds = [k for k, w in c.kinds.items() if w > 0]
-    p = np.array([c.kinds[k] for k in kinds], float)
-    kind = kinds[int(rng.choice(len(kinds), p=p / p.sum()))]
+    kind = _pick(rng, c.kinds)
     if kind == "stand":
         doc = _stand(rng, c, level)
     elif kind == "walk":
@@ -182,9 +191,7 @@ def draw_episode(rng: np.random.Generator, c: CurriculumConfig, cfg: RobotConfig
         doc = _carry(rng, c, level)
     else:
         clip = _CLIPS[int(rng.integers(0, len(_CLIPS)))]
-        legs = [k for k, w in c.upper_while.items() if w > 0]
-        w = np.array([c.upper_while[k] for k in legs], float)
-        doing = legs[int(rng.choice(len(legs), p=w / w.sum()))]
+        doing = _pick(rng, c.upper_while)
         if doing == "stand":
             doc = {"name": "train_upper", "terrain": _flat(np.zeros(2), np.zeros(2))}
             doc["tasks"] = [{"type": "clip", "clip": {"procedural": clip, "duration": round(float(rng.uniform(3.0, 6.0)), 2)}, **_posture(rng, c, level, 0.5)}]

@@ -282,8 +282,8 @@ def _touchdown_miss(state, cmd, prev_contact: np.ndarray, target_w: dict[int, np
                 yaw = float(state.foot_yaw[st])
                 cs, sn = np.cos(yaw), np.sin(yaw)
                 target_w[k] = state.foot_pos[st] + np.array([cs * rel[0] - sn * rel[1], sn * rel[0] + cs * rel[1], rel[2]])
-    err = None
+    miss = None
     for k in np.flatnonzero(state.contact & ~prev_contact):
         if k in target_w:
-            err = np.asarray(state.foot_pos[k] - target_w.pop(k), float)
-    return err
+            miss = np.asarray(state.foot_pos[k] - target_w.pop(k), float)
+    return miss
