@@ -170,6 +170,36 @@ def test_the_student_trains_beside_the_shipped_arms_policy() -> None:
     assert ticks > 0 and len(arm_calls) == ticks and not any(e.stats.failed for e in lives)
 
 
+def test_subset_labelling_gives_the_same_episode_and_labels_on_its_ticks() -> None:
+    """``dagger.label_every: 3``: the same states, observations and actions as labelling every tick;
+    the labels it takes are the same to the bit; the expert's ticks all labelled, the student's every third."""
+    import yaml
+
+    from strider_plan.learning.curriculum import draw_episode
+    from strider_plan.learning.rollout import RolloutSetup, run_episode
+    from strider_plan.learning.workers import _Worker
+
+    data = yaml.safe_load(TINY.read_text())
+    data["curriculum"] = {"kinds": {"walk": 1.0}, "episode_time": 2.0}
+    data["dagger"] = {"segment": [0.2, 0.3]}
+    w = _Worker(data)  # one student network for both
+    spec = draw_episode(np.random.default_rng(0), w.tc.curriculum, w.cfg, 1.0, 11)
+    eps = []
+    for k in (1, 3):
+        dagger = w.tc.dagger.model_copy(update={"label_every": k})
+        setup = RolloutSetup(w.cfg, "student", w.experts, w.policy, np.full(15, -4.0), 0.6, dagger, w.tc.curriculum, w.rewards, True, None)
+        eps.append(run_episode(spec, setup)[0])
+    full, sub = eps
+    assert full.labelled.all() and len(full.reward) == len(sub.reward) > 20
+    np.testing.assert_array_equal(full.obs, sub.obs)
+    np.testing.assert_array_equal(full.action, sub.action)
+    expect = ~sub.student | (np.arange(len(sub.reward)) % 3 == 0)
+    np.testing.assert_array_equal(sub.labelled, expect)
+    assert 0 < sub.student.sum() < len(sub.reward) and sub.stats.labels == expect.sum() < full.stats.labels
+    np.testing.assert_array_equal(sub.label[sub.labelled], full.label[sub.labelled])
+    assert np.isnan(sub.label[~sub.labelled]).all()
+
+
 @pytest.mark.parametrize("variant", ["no_latent", "no_encdec"])
 def test_variants_without_a_teacher_train_through_the_warmup(tmp_path: Path, variant: str) -> None:
     """The warm-up trains the teacher alone; a variant without one trains its actor from the start."""
@@ -191,10 +221,11 @@ def test_iteration_stats_log_e2d_and_e3d_at_touchdown() -> None:
 
     from strider_plan.learning.rollout import EpisodeStats
 
-    stats = EpisodeStats("step", 0, 50, 25, False, None, 10.0, {"alive": 1.0}, [(0.03, 0.04), (0.01, 0.02)], 1.0, 2.0)
+    stats = EpisodeStats("step", 0, 50, 25, 30, False, None, 10.0, {"alive": 1.0}, [(0.03, 0.04), (0.01, 0.02)], 1.0, 2.0)
     row = Trainer.episode_stats([SimpleNamespace(episodes=[SimpleNamespace(stats=stats)], error=None)], "rollout")
     assert row["rollout/e2d_mm"] == pytest.approx(20.0) and row["rollout/e3d_mm"] == pytest.approx(30.0)
     assert row["rollout/falls"] == 0.0 and row["rollout/reward_per_tick"] == pytest.approx(0.2)
+    assert row["rollout/labelled"] == pytest.approx(0.6)
 
 
 def test_upper_episodes_move_the_arms_standing_walking_and_stepping() -> None:
@@ -232,3 +263,19 @@ def test_carry_episodes_reach_a_box_on_a_table_and_carry_it() -> None:
         top = table.height
         assert box.pose[2] == pytest.approx(top + 0.5 * box.size[2], abs=1e-3) and 0.5 <= box.mass <= 2.0
         assert np.linalg.norm(np.subtract(box.pose[:2], table.center)) < 0.2  # on the table
+
+
+def test_imitation_reward_of_a_subset_labelled_tick() -> None:
+    """No label: 0; a labelled tick standing for k ticks: k × the kernel (the same expectation)."""
+    from types import SimpleNamespace
+
+    from strider_plan.learning.rewards import TERMS, RewardContext
+
+    a = np.full(4, 0.1)
+    ctx = RewardContext(SimpleNamespace(), SimpleNamespace(), a, a, np.zeros(4), a, np.arange(4), a, a, np.zeros((2, 3)), None)
+    one = TERMS["imitation"].fn(ctx)
+    assert one == pytest.approx(np.exp(-0.04 / 0.25))
+    ctx.label_weight = 3.0
+    assert TERMS["imitation"].fn(ctx) == pytest.approx(3 * one)
+    ctx.label = None
+    assert TERMS["imitation"].fn(ctx) == 0.0

@@ -4,7 +4,8 @@ The scenario runs with the experts in control; every tick the learned policies b
 observations from the same state and command and act (their actions are not applied), so both
 are timed on identical inputs in one process. Printed: CPU ms per tick of the student's and the
 upper policy's network call (``act``, one torch thread), of their observation building, and of the
-experts' ``act``, and the ratio.
+experts' ``act``, and the ratio; and of a second lower expert's ``advance`` on the same inputs (the
+unlabelled tick of subset labelling, ``dagger.label_every``: its state moves, no QP).
 """
 
 from __future__ import annotations
@@ -28,6 +29,7 @@ def run_bench(scenario: str, lower: str, upper: str, ticks: int) -> dict[str, fl
     scen = load_scenario(scenario)
     cfg = load_robot_config(scen.robot)
     experts = {r: resolve_policy("expert", r, cfg) for r in ("lower", "upper")}
+    shadow = resolve_policy("expert", "lower", cfg)  # advanced only, never solved
     learned = {"lower": resolve_policy(lower, "lower", cfg), "upper": resolve_policy(upper, "upper", cfg)}
     env = MujocoEnv(scen, cfg)
     state = env.reset(seed=0)
@@ -35,7 +37,7 @@ def run_bench(scenario: str, lower: str, upper: str, ticks: int) -> dict[str, fl
     ctl = {r: Controller(p, env.hm) for r, p in learned.items()}
     for c in ctl.values():
         c.reset(state.t)
-    cpu = {"expert_lower": 0.0, "expert_upper": 0.0, "student_act": 0.0, "upper_act": 0.0, "observations": 0.0}
+    cpu = {"expert_lower": 0.0, "expert_upper": 0.0, "student_act": 0.0, "upper_act": 0.0, "observations": 0.0, "expert_lower_advance": 0.0}
     n = 0
     for _ in range(ticks):
         if source.done or state.fallen:
@@ -55,7 +57,9 @@ def run_bench(scenario: str, lower: str, upper: str, ticks: int) -> dict[str, fl
         c4 = time.process_time()
         learned["upper"].act(obs["upper"], None)
         c5 = time.process_time()
-        for k, dt in (("expert_upper", c1 - c0), ("expert_lower", c2 - c1), ("observations", c3 - c2), ("student_act", c4 - c3), ("upper_act", c5 - c4)):
+        shadow.advance(None, Privileged(s_l, cmd))
+        c6 = time.process_time()
+        for k, dt in (("expert_upper", c1 - c0), ("expert_lower", c2 - c1), ("observations", c3 - c2), ("student_act", c4 - c3), ("upper_act", c5 - c4), ("expert_lower_advance", c6 - c5)):
             cpu[k] += dt
         target = env.q_nominal.copy()
         target[experts["upper"].bound.idx], target[experts["lower"].bound.idx] = q_u, q_l
@@ -87,4 +91,5 @@ def run_from_args(args: argparse.Namespace) -> int:
     print(f"learned, together     : {ms['learned_ms']:.3f} ms/tick   (+ {ms['observations']:.3f} ms building both observations)")
     print(f"experts, together     : {ms['experts_ms']:.3f} ms/tick   (lower {ms['expert_lower']:.3f}, upper {ms['expert_upper']:.3f})")
     print(f"ratio experts/learned : {ms['ratio_experts_over_learned']:.1f} x")
+    print(f"lower expert, no QP   : {ms['expert_lower_advance']:.3f} ms/tick   (advance: an unlabelled tick; {ms['expert_lower_advance'] / max(ms['expert_lower'], 1e-9):.2f} x its act)")
     return 0

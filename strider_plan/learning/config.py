@@ -86,6 +86,7 @@ class DAggerConfig(_Strict):
     segment: tuple[float, float] = Field((0.4, 1.6), description="length range (s) of the segments in which one controller (expert or student) acts")
     drop_before_fall: float = Field(0.3, ge=0, description="labels of the last this-many seconds before a fall are not kept (states the expert cannot recover from)")
     action_noise: float = Field(0.0, ge=0, description="std (action units) of noise added to the expert's executed action (DART)")
+    label_every: int = Field(1, ge=1, description="student's ticks: the expert labels (solves) every this-many-th, between it only advances its state; its own ticks all labelled")
 
 
 class CurriculumConfig(_Strict):

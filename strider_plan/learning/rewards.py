@@ -12,7 +12,9 @@ velocity       exp(−|v_xy,cmd − v_xy|²/0.25²) in walk mode (pelvis heading
 posture        exp(−(e_h/0.05)² − (e_rp/0.15)²): commanded pelvis height and torso roll/pitch
 foothold       at a commanded swing foot's touchdown: exp(−(e_3D/0.05)²) (3-D error to the target)
 hand_pose      exp(−(e_wrist/0.05)²), mean over the hands, where the command has hand targets
-imitation      exp(−|a − a_expert|²/(0.25² n)): the executed action against the expert's label
+imitation      exp(−|a − a_expert|²/(0.25² n)): the executed action against the expert's label;
+               with subset labelling (``dagger.label_every`` k) k × that on a labelled tick and 0
+               on the others (the same expectation)
 action_rate    −|a_t − a_{t−1}|²
 torque         −|kp (q_target − q) − kd q̇|² over the policy's joints (N·m)²
 foot_slip      −|v_xy| of each foot in contact (m/s), summed
@@ -42,13 +44,14 @@ class RewardContext:
     command: CommandFrame
     action: np.ndarray  # executed action of the trained role (action units)
     prev_action: np.ndarray
-    label: np.ndarray  # the expert's action
+    label: np.ndarray | None  # the expert's action (None: this tick is not labelled)
     q_target: np.ndarray  # the role's joint targets
     joint_idx: np.ndarray  # the role's joints in cfg.joints
     kp: np.ndarray  # (nj,)
     kd: np.ndarray
     foot_vel: np.ndarray  # (2, 3) world velocity of each sole
     touchdown_error: float | None  # 3-D error of a commanded swing foot that touched down this tick
+    label_weight: float = 1.0  # a labelled tick stands for this many ticks (subset labelling)
 
 
 @dataclass(frozen=True)
@@ -87,7 +90,9 @@ def _hand_pose(c: RewardContext) -> float:
 
 
 def _imitation(c: RewardContext) -> float:
-    return float(np.exp(-np.sum((c.action - c.label) ** 2) / (0.25**2 * c.action.size)))
+    if c.label is None:
+        return 0.0
+    return c.label_weight * float(np.exp(-np.sum((c.action - c.label) ** 2) / (0.25**2 * c.action.size)))
 
 
 def _torque(c: RewardContext) -> float:

@@ -15,8 +15,11 @@ Segments of random length (``DAggerConfig.segment``) each go to the expert with 
 ``expert_prob`` (the mixing schedule) or to the student, which then samples from its Gaussian
 (exploration) unless ``explore`` is off (evaluation). The expert runs every tick either way, so
 its internal state (phases, swing, DCM plan) follows the state the student leads it to, and
-every visited state gets its label. An episode ends on a fall, when the command stream is done, or
-at ``CurriculumConfig.episode_time``.
+every visited state gets its label. With subset labelling (``DAggerConfig.label_every`` k > 1)
+the trained role's expert solves its QP on every k-th tick where the student acts and only
+advances its state on the others (the labels it gives are those of an expert solving every tick,
+to the bit); those ticks carry no label (``Episode.labelled``). An episode ends on a fall, when
+the command stream is done, or at ``CurriculumConfig.episode_time``.
 """
 
 from __future__ import annotations
@@ -51,6 +54,7 @@ class EpisodeStats:
     seed: int
     ticks: int
     student_ticks: int
+    labels: int  #: ticks with an expert label
     fell: bool
     fall_time: float | None
     reward: float
@@ -67,7 +71,8 @@ class Episode:
 
     obs: np.ndarray
     critic: np.ndarray
-    label: np.ndarray
+    label: np.ndarray  # NaN rows where ``labelled`` is False
+    labelled: np.ndarray  # bool: the expert labelled this tick
     action: np.ndarray
     mu: np.ndarray  # the behaviour policy's action mean (where the student acted)
     student: np.ndarray  # bool: the student acted
@@ -152,7 +157,8 @@ def _life(env: MujocoEnv, scen: Scenario, spec: EpisodeSpec, life: int, n_ticks:
     offsets = _smooth_offsets(rng, n_ticks, env.policy_dt, curriculum.hand_offset) if spec.kind == "upper" else None
     push_tick = int(rng.integers(n_ticks // 4, n_ticks)) if rng.random() < curriculum.push_prob else -1
     std = np.exp(log_std)
-    rows: dict[str, list] = {k: [] for k in ("obs", "critic", "label", "action", "mu", "student", "reward")}
+    rows: dict[str, list] = {k: [] for k in ("obs", "critic", "label", "labelled", "action", "mu", "student", "reward")}
+    no_label = np.full(sb.n_action, np.nan)
     terms_sum: dict[str, float] = {}
     touch: list[float] = []
     target_w: dict[int, np.ndarray] = {}
@@ -174,15 +180,20 @@ def _life(env: MujocoEnv, scen: Scenario, spec: EpisodeSpec, life: int, n_ticks:
         if tick > seg_end:
             seg_end = tick + int(rng.uniform(*dagger.segment) / env.policy_dt)
             student_on = rng.random() >= expert_prob
-        # 2.-3. upper, then lower; the expert of the trained role labels, the student may act
+        # 2.-3. upper, then lower; the expert of the trained role labels (or only advances on an
+        # unlabelled tick), the student may act
+        labelled = not student_on or tick % dagger.label_every == 0
         c0 = time.process_time()
-        idx_u, q_u = arms.act(state, cmd) if arms is not None else _expert_targets(experts["upper"], state, cmd)
+        if arms is not None:
+            idx_u, q_u = arms.act(state, cmd)
+        else:
+            idx_u, q_u = _expert_targets(experts["upper"], state, cmd, solve=labelled or role != "upper")
         ctrl = state.ctrl.copy()
         if role == "upper":
             q_u, a, mu, label, obs, crit = _student_tick(ctl, sb, state, cmd, q_u, student_on, explore, std, rng, dagger)
         ctrl[idx_u] = q_u
         state_l = replace(state, ctrl=ctrl)
-        idx_l, q_l = _expert_targets(experts["lower"], state_l, cmd)
+        idx_l, q_l = _expert_targets(experts["lower"], state_l, cmd, solve=labelled or role != "student")
         if role == "student":
             q_l, a, mu, label, obs, crit = _student_tick(ctl, sb, state_l, cmd, q_l, student_on, explore, std, rng, dagger)
         expert_cpu += time.process_time() - c0
@@ -201,11 +212,12 @@ def _life(env: MujocoEnv, scen: Scenario, spec: EpisodeSpec, life: int, n_ticks:
             touch.append((float(np.linalg.norm(miss[:2])), err))
         foot_vel = (state.foot_pos - prev_feet) / env.policy_dt
         q_role = q_l if role == "student" else q_u
-        ctx = RewardContext(state, cmd, a, prev_a, label, q_role, sb.idx, env.kp, env.kd, foot_vel, err)
+        ctx = RewardContext(state, cmd, a, prev_a, label, q_role, sb.idx, env.kp, env.kd, foot_vel, err, label_weight=1.0 if not student_on else float(dagger.label_every))
         r, parts = rewards(ctx)
         for key, v in parts.items():
             terms_sum[key] = terms_sum.get(key, 0.0) + v
-        for key, v in (("obs", obs), ("critic", crit), ("label", label), ("action", a), ("mu", mu), ("student", student_on), ("reward", r)):
+        sample = {"obs": obs, "critic": crit, "label": no_label if label is None else label, "labelled": label is not None, "action": a, "mu": mu, "student": student_on, "reward": r}
+        for key, v in sample.items():
             rows[key].append(v)
         prev_a, prev_contact, prev_feet = a, state.contact.copy(), state.foot_pos.copy()
         if state.fallen:
@@ -217,6 +229,7 @@ def _life(env: MujocoEnv, scen: Scenario, spec: EpisodeSpec, life: int, n_ticks:
         seed=spec.seed,
         ticks=ticks,
         student_ticks=int(np.sum(rows["student"])) if ticks else 0,
+        labels=int(np.sum(rows["labelled"])) if ticks else 0,
         fell=bool(env.fallen),
         fall_time=env.fall_time,
         reward=float(np.sum(rows["reward"])) if ticks else 0.0,
@@ -234,6 +247,7 @@ def _life(env: MujocoEnv, scen: Scenario, spec: EpisodeSpec, life: int, n_ticks:
         obs=arr("obs", sb.obs.size),
         critic=arr("critic", sb.privileged.size),
         label=arr("label", sb.n_action),
+        labelled=np.asarray(rows["labelled"], bool),
         action=arr("action", sb.n_action),
         mu=arr("mu", sb.n_action),
         student=np.asarray(rows["student"], bool),
@@ -243,19 +257,23 @@ def _life(env: MujocoEnv, scen: Scenario, spec: EpisodeSpec, life: int, n_ticks:
     )
 
 
-def _expert_targets(pol, state, cmd) -> tuple[np.ndarray, np.ndarray]:
-    """An expert's joint targets (it reads only the privileged state and the command)."""
+def _expert_targets(pol, state, cmd, solve: bool = True) -> tuple[np.ndarray, np.ndarray | None]:
+    """An expert's joint targets (it reads only the privileged state and the command); with
+    ``solve`` False it only advances its state and gives no targets (None)."""
+    if not solve:
+        pol.advance(None, Privileged(state, cmd))
+        return pol.bound.idx, None
     return pol.bound.idx, pol.bound.targets(pol.act(None, Privileged(state, cmd)))
 
 
-def _student_tick(ctl: Controller, sb, state, cmd, q_expert: np.ndarray, student_on: bool, explore: bool, std: np.ndarray, rng: np.random.Generator, dagger: DAggerConfig):
+def _student_tick(ctl: Controller, sb, state, cmd, q_expert: np.ndarray | None, student_on: bool, explore: bool, std: np.ndarray, rng: np.random.Generator, dagger: DAggerConfig):
     """The student's observation and action this tick; returns (executed targets, executed action,
-    behaviour mean (the student's action mean where it acts), expert label, actor obs, critic obs).
-    The student's a_{t−1} is the executed action."""
+    behaviour mean (the student's action mean where it acts), expert label (None on an unlabelled
+    tick, where the student acts), actor obs, critic obs). The student's a_{t−1} is the executed action."""
     ctx = ctl.context(state, cmd)
     obs = sb.obs.observe(ctx)
     crit = sb.privileged.observe(ctx)
-    label = sb.action_for(q_expert)
+    label = None if q_expert is None else sb.action_for(q_expert)
     if student_on:
         mu = np.asarray(ctl.policy.act(obs, None), float)
         a = mu + std * rng.standard_normal(mu.shape) if explore else mu

@@ -4,8 +4,9 @@
    whose episodes the workers start at once, with the weights of now: collection runs while this
    iteration updates (so the episodes lag the learner by one update; PPO uses the behaviour
    policy's own action means, recorded in the rollouts);
-2. **collect**: this iteration's episodes come back (the experts label every tick);
-3. **aggregate**: the labelled samples join the bounded DAgger buffer (except those of the last
+2. **collect**: this iteration's episodes come back (the experts label every tick, or a subset of
+   the student's ticks: ``dagger.label_every``);
+3. **aggregate**: the labelled ticks join the bounded DAgger buffer (except those of the last
    ``drop_before_fall`` seconds before a fall, where the expert cannot recover); the normalisers update;
 4. **advantages**: the critic's values and GAE over each episode;
 5. **update**: LD-PPO steps — a distillation minibatch from the buffer and a PPO minibatch of the
@@ -216,8 +217,9 @@ class Trainer:
     def aggregate(self, eps: list) -> None:
         cut = round(self.tc.dagger.drop_before_fall / POLICY_DT)
         keep = [len(e.reward) - cut if e.terminal else len(e.reward) for e in eps]
-        obs = np.concatenate([e.obs[: max(k, 0)] for e, k in zip(eps, keep, strict=True)])
-        label = np.concatenate([e.label[: max(k, 0)] for e, k in zip(eps, keep, strict=True)])
+        rows = [np.flatnonzero(e.labelled[: max(k, 0)]) for e, k in zip(eps, keep, strict=True)]  # the labelled ticks kept
+        obs = np.concatenate([e.obs[i] for e, i in zip(eps, rows, strict=True)])
+        label = np.concatenate([e.label[i] for e, i in zip(eps, rows, strict=True)])
         data = self.out / "data"
         data.mkdir(parents=True, exist_ok=True)
         np.savez(data / f"iter_{self.iteration:05d}.npz", obs=obs, label=label)
@@ -361,6 +363,7 @@ class Trainer:
             row[f"{prefix}/falls"] = float(np.mean([e.stats.fell for e in eps]))
             row[f"{prefix}/reward_per_tick"] = float(np.mean([e.stats.reward / max(e.stats.ticks, 1) for e in eps]))
             row[f"{prefix}/episode_s"] = float(np.mean([e.stats.ticks for e in eps]) * POLICY_DT)
+            row[f"{prefix}/labelled"] = float(sum(e.stats.labels for e in eps) / max(sum(e.stats.ticks for e in eps), 1))
             td = np.array([x for e in eps for x in e.stats.touchdown_errors], float).reshape(-1, 2)
             if len(td):
                 row[f"{prefix}/e2d_mm"], row[f"{prefix}/e3d_mm"] = (1e3 * td.mean(0)).tolist()
