@@ -288,14 +288,13 @@ class CommandGenerator:
         self._posture_cmd = rate_limit(self._posture_cmd, post_target, lim)
         for s in SIDES:
             self._hand_cmd[s] = blend_pose(self._hand_cmd[s], hand_target[s], p.hand_speed * p.dt, p.hand_turn_rate * p.dt)
-        from ..wbik.solver import support_centroid
-
-        centre = support_centroid(self.cfg, {s: fr.foot(s) for s in SIDES}, "both")
         if self._com_target is None or self._mode != "stand":
             self._com_ref = None
             self._ref_joints = None
         else:
-            cur = centre if self._com_ref is None else self._com_ref
+            from ..wbik.solver import support_centroid
+
+            cur = support_centroid(self.cfg, {s: fr.foot(s) for s in SIDES}, "both") if self._com_ref is None else self._com_ref
             d = self._com_target - cur
             n = float(np.linalg.norm(d))
             step = p.hand_speed * p.dt

@@ -25,7 +25,7 @@ def figure_for(hm: HeightMap, width_in: float = 10.0) -> tuple[Figure, Axes]:
 def draw_heightmap(ax: Axes, hm: HeightMap, cmap: str = "terrain", with_colorbar: bool = True) -> None:
     """The height grid as an image in world coordinates (x right, y up)."""
     x0, y0, x1, y1 = hm.extent
-    lo, hi = float(np.nanmin(hm.grid)), float(np.nanmax(hm.grid))
+    lo, hi = hm.min_height, float(np.nanmax(hm.grid))
     im = ax.imshow(hm.grid, origin="lower", extent=(x0, x1, y0, y1), cmap=cmap, vmin=lo, vmax=max(hi, lo + 1e-3), interpolation="nearest")
     if with_colorbar:
         ax.figure.colorbar(im, ax=ax, label="height (m)", fraction=0.03, pad=0.01)

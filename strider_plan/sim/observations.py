@@ -216,7 +216,7 @@ def _foot_pose(c: ObsContext) -> np.ndarray:
 def _height_scan(c: ObsContext) -> np.ndarray:
     s = c.state
     g = c.hm.local_grid(float(s.base_pos[0]), float(s.base_pos[1]), s.base_yaw, n=c.scan_n, spacing=c.scan_spacing)
-    g = np.where(np.isnan(g), np.nanmin(c.hm.grid), g)  # off the map: the lowest mapped height
+    g = np.where(np.isnan(g), c.hm.min_height, g)  # off the map: the lowest mapped height
     return (g - s.base_pos[2]).ravel()
 
 

@@ -48,6 +48,7 @@ class HeightMap:
     edge_threshold: float = DEFAULT_EDGE_THRESHOLD
     conservative: np.ndarray = field(init=False)
     edge: np.ndarray = field(init=False)
+    min_height: float = field(init=False)  #: the lowest mapped height (m)
 
     def __post_init__(self) -> None:
         self.grid = np.ascontiguousarray(self.grid, dtype=float)
@@ -58,6 +59,7 @@ class HeightMap:
         # Flat copy with a trailing NaN cell that off-map lookups index, so a gather needs no mask pass.
         self._flat = np.append(self.conservative.ravel(), np.nan)
         self._flat_exact = np.append(self.grid.ravel(), np.nan)
+        self.min_height = float(np.nanmin(self.grid))
 
     @property
     def shape(self) -> tuple[int, int]:

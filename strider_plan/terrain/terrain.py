@@ -53,4 +53,4 @@ class Terrain:
     def lowest(self) -> float:
         """A height below every surface of the scene (the bottom of the MuJoCo solids)."""
         hm = self.heightmap()
-        return float(min(0.0, np.nanmin(hm.grid))) - 0.1
+        return min(0.0, hm.min_height) - 0.1

@@ -262,7 +262,7 @@ class FootstepSession:
         return {
             "scenario": self.scen.name,
             "extent": [x0, y0, x1, y1],
-            "height_range": [float(np.nanmin(self.hm.grid)), float(np.nanmax(self.hm.grid))],
+            "height_range": [self.hm.min_height, float(np.nanmax(self.hm.grid))],
             "start": list(self.scen.start),
             "stance": {"left": asdict(st.left), "right": asdict(st.right)},
             "steps": [asdict(s) for s in self.steps],
