@@ -13,7 +13,7 @@ from .swing import SwingParams
 from .tasks import PD, TaskParams, TaskWeights
 from .wbc import QpParams
 
-__all__ = ["ExpertParams", "PhaseParams", "SwingParams", "DcmParams", "LoadParams", "TaskParams", "TaskWeights", "PD", "QpParams"]
+__all__ = ["ExpertParams", "WALK_TRACKING", "PhaseParams", "SwingParams", "DcmParams", "LoadParams", "TaskParams", "TaskWeights", "PD", "QpParams"]
 
 
 @dataclass(frozen=True)
@@ -27,3 +27,13 @@ class ExpertParams:
     tasks: TaskParams = field(default_factory=TaskParams)  #: the QP's tasks and the pelvis height
     wbc: QpParams = field(default_factory=QpParams)  #: the QP's contact model and limits
     policy_dt: float = 0.02  #: 50 Hz action period Δ of the predictive PD target (s)
+
+
+#: Session 10's walking velocity tracking (README): the shaped single-support ZMP, the forward DCM
+#: integral and the lateral carry, all off by default: flat_walk vel_err 0.163 -> 0.149 m/s (seeds
+#: 9700-9709, no added fall), but stairs_box's approach moves and a leading 0.12 m step-up then
+#: catches its toe on the riser (its deterministic test's e3d 31 mm > 15 mm).
+WALK_TRACKING = ExpertParams(
+    swing=SwingParams(walk_lateral_carry=True),
+    dcm=DcmParams(walk_zmp_inward=0.015, walk_zmp_roll=1.5, walk_zmp_roll_max=0.14, walk_dcm_integral=3.0, walk_dcm_integral_max=0.03),
+)

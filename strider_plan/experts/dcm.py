@@ -49,6 +49,11 @@ class DcmParams:
     adapt_predict_steps: int = 8  #: sub-steps of the LIPM prediction of the touch-down DCM error under the clipped ankle law
     cop_margin: float = 0.015  #: ... the ankle's CoP is clipped this far inside the stance sole
     max_adapt: float = 0.15  #: largest DCM step adaptation
+    walk_zmp_inward: float = 0.0  #: walking: the single-support ZMP reference this far inside the sole centre, toward the other foot (less lateral sway)
+    walk_zmp_roll: float = 0.0  #: walking: the single-support ZMP reference travels heel to toe by this × v_x,cmd × the swing time (1: at the commanded speed)
+    walk_zmp_roll_max: float = 0.14  #: ... at most this far in all (centred on the sole centre)
+    walk_dcm_integral: float = 0.0  #: walking: k_i (1/s) of an integral term on the forward DCM error, p_cmd += k_i ∫(ξ − ξ_ref)·u dt · u, u the heading (a persistent DCM error makes a velocity bias)
+    walk_dcm_integral_max: float = 0.03  #: ... that term's largest size (m)
 
 
 def lipm_omega(gravity: float, com_height: float) -> float:
@@ -116,6 +121,24 @@ class DcmPlanner:
         self.next_side: str | None = None
         self.next_target: FootState | None = None
         self.next_lift: float | None = None
+        self.zmp_rate = np.zeros(2)  #: ṗ_ref of the current single support (xy, m/s; walking ZMP roll)
+        self.err_int = 0.0  #: ∫(ξ − ξ_ref)·u dt while walking, u the heading (m s)
+        self.cop_bias = np.zeros(2)  #: this tick's walking integral term (xy, m): the ankle law's CoP offset
+
+    def integral_term(self, mode: Mode, err: np.ndarray, dt: float, heading: float) -> np.ndarray:
+        """The walking integral term k_i ∫(ξ − ξ_ref)·u dt · u added to p_cmd, u the unit vector of
+        ``heading`` (the forward DCM error only: a turning walk's lateral error alternates and would
+        wind up in a frame that turns; ``walk_dcm_integral``, its size clipped to
+        ``walk_dcm_integral_max``); zero and reset outside walking."""
+        g = self.p
+        u = np.array([math.cos(heading), math.sin(heading)])
+        if mode != "walk" or g.walk_dcm_integral <= 0.0:
+            self.err_int = 0.0
+        else:
+            lim = g.walk_dcm_integral_max / g.walk_dcm_integral
+            self.err_int = clip(self.err_int + float(err @ u) * dt, -lim, lim)
+        self.cop_bias = g.walk_dcm_integral * self.err_int * u
+        return self.cop_bias
 
     def on_touchdown(self) -> None:
         """A swing landed: the next double support re-anchors its DCM."""
@@ -125,6 +148,18 @@ class DcmPlanner:
     def foot_centre(self, f: FootState) -> np.ndarray:
         """ZMP reference point of a foot (xy): the sole centre ahead of the foot frame."""
         return to_world_xy(self.p.zmp_forward, 0.0, f.pos, f.yaw)
+
+    def ss_points(self, side: str, f: FootState, v: np.ndarray | None, sw_T: float) -> tuple[np.ndarray, np.ndarray]:
+        """Start and end (xy, world) of the single-support ZMP reference on ``side``'s sole ``f``:
+        the sole centre; walking (``v`` the velocity command) ``walk_zmp_inward`` toward the other
+        foot and travelling heel to toe by ``walk_zmp_roll`` × v_x × ``sw_T``."""
+        g = self.p
+        if v is None or (g.walk_zmp_inward == 0.0 and g.walk_zmp_roll == 0.0):
+            c = self.foot_centre(f)
+            return c, c
+        half = 0.5 * clip(g.walk_zmp_roll * float(v[0]) * sw_T, -g.walk_zmp_roll_max, g.walk_zmp_roll_max)
+        y = -LAT_SIGN[side] * g.walk_zmp_inward
+        return to_world_xy(g.zmp_forward - half, y, f.pos, f.yaw), to_world_xy(g.zmp_forward + half, y, f.pos, f.yaw)
 
     # ---------------------------------------------------------------- ZMP plan
 
@@ -170,21 +205,27 @@ class DcmPlanner:
                 feet[side] = tgt
         return out
 
-    def _ss_segments(self, swings: list[PlannedSwing], mode: Mode, period: float, t_from: float) -> list[ZmpSegment]:
-        """ZMP segments from ``t_from`` (s from now) through the planned swings to rest."""
+    def _ss_segments(self, swings: list[PlannedSwing], mode: Mode, period: float, t_from: float, v: np.ndarray | None = None) -> list[ZmpSegment]:
+        """ZMP segments from ``t_from`` (s from now) through the planned swings to rest; walking
+        (``v`` the velocity command) shapes the single supports (:meth:`ss_points`)."""
         feet = dict(self.phase.feet)
         segs: list[ZmpSegment] = []
+        sw_T = (TOUCH_DOWN - LIFT_OFF) * period
         for k, (side, t0, t1, tgt) in enumerate(swings):
-            c_st = self.foot_centre(feet[OTHER[side]])
-            segs.append(ZmpSegment(max(t1 - max(t0, t_from), 1e-3), c_st, c_st))
+            st = OTHER[side]
+            a, b = self.ss_points(st, feet[st], v, sw_T)
+            t_s = max(t0, t_from)
+            if t_s > t0 and t1 > t0:  # under way: the reference starts where it is now
+                a = a + (b - a) * min((t_s - t0) / (t1 - t0), 1.0)
+            segs.append(ZmpSegment(max(t1 - t_s, 1e-3), a, b))
             feet[side] = tgt
             if k + 1 < len(swings):
                 nxt = swings[k + 1]
-                segs.append(ZmpSegment(max(nxt[1] - t1, 1e-3), c_st, self.foot_centre(feet[OTHER[nxt[0]]])))
+                segs.append(ZmpSegment(max(nxt[1] - t1, 1e-3), b, self.ss_points(OTHER[nxt[0]], feet[OTHER[nxt[0]]], v, sw_T)[0]))
             else:
                 mid = 0.5 * (self.foot_centre(feet["left"]) + self.foot_centre(feet["right"]))
                 land = (1.0 - TOUCH_DOWN) * period if mode == "step" else 0.1 * period
-                segs.append(ZmpSegment(land, c_st, mid))
+                segs.append(ZmpSegment(land, b, mid))
         last = segs[-1].p1 if segs else 0.5 * (self.foot_centre(feet["left"]) + self.foot_centre(feet["right"]))
         segs.append(ZmpSegment(1.0, last, last))
         return segs
@@ -213,8 +254,12 @@ class DcmPlanner:
         self.next_side = swings[0][0] if swings else None
         self.next_target = swings[0][3] if swings else None
         self.next_lift = swings[0][1] if swings else None
+        v = inp.command[VEL] if mode == "walk" else None
         if ph.swing is not None:
-            return dcm_reference(self._ss_segments(swings, mode, period, 0.0), omega)
+            segs = self._ss_segments(swings, mode, period, 0.0, v)
+            self.zmp_rate = (segs[0].p1 - segs[0].p0) / segs[0].duration
+            return dcm_reference(segs, omega)
+        self.zmp_rate = np.zeros(2)
         next_side = swings[0][0] if swings else None
         if self.pending_anchor or next_side != self.ds_next_side:
             self._anchor(t, xi)
@@ -227,11 +272,13 @@ class DcmPlanner:
             # foot that carried the last swing to the next stance foot, so the DCM error is not
             # forgotten at the touch-down (the next foothold's adaptation sees all of it)
             side = swings[0][0]
-            c_from, c_to = self.foot_centre(ph.feet[side]), self.foot_centre(ph.feet[OTHER[side]])
+            sw_T = (TOUCH_DOWN - LIFT_OFF) * period
+            c_from = self.ss_points(side, ph.feet[side], v, sw_T)[1]
+            c_to = self.ss_points(OTHER[side], ph.feet[OTHER[side]], v, sw_T)[0]
             t_lift = swings[0][1]
             frac = float(np.clip((t - t_a) / max(t + t_lift - t_a, 1e-6), 0.0, 1.0))
             p_now = c_from + frac * (c_to - c_from)
-            segs = self._ss_segments(swings, mode, period, t_lift)
+            segs = self._ss_segments(swings, mode, period, t_lift, v)
             return dcm_reference([ZmpSegment(t_lift, p_now, c_to), *segs], omega)
         if swings:
             t_lift = swings[0][1]
@@ -275,12 +322,17 @@ class DcmPlanner:
 
     # ---------------------------------------------------------------- step adaptation
 
-    def predict_dcm_error(self, xi: np.ndarray, xi_ref: np.ndarray, p_ref: np.ndarray, st: FootState, omega: float, t_rem: float) -> np.ndarray:
+    def predict_dcm_error(
+        self, xi: np.ndarray, xi_ref: np.ndarray, p_ref: np.ndarray, st: FootState, omega: float, t_rem: float, zmp_rate: np.ndarray | None = None, cop_bias: np.ndarray | None = None
+    ) -> np.ndarray:
         """DCM error (ξ − ξ_ref) at touch-down, ``t_rem`` from now, predicted by the LIPM under the
         expert's own ankle law: p = p_ref + (1 + k/ω)(ξ − ξ_ref) clipped to the stance sole (less
         ``cop_margin``), ξ_ref over the constant single-support ZMP p_ref (``adapt_predict_steps``
-        exact sub-steps)."""
+        exact sub-steps; moving at ``zmp_rate`` when given: the walking ZMP roll; the ankle law
+        offset by ``cop_bias``: the walking integral term)."""
         g, sole = self.p, self.sole
+        zmp_rate = np.zeros(2) if zmp_rate is None else zmp_rate
+        bx, by = (0.0, 0.0) if cop_bias is None else (float(cop_bias[0]), float(cop_bias[1]))
         n = max(1, g.adapt_predict_steps)
         E = math.exp(omega * t_rem / n)
         c, s_ = math.cos(st.yaw), math.sin(st.yaw)
@@ -291,12 +343,19 @@ class DcmPlanner:
         x, y = float(xi[0]), float(xi[1])
         xr, yr = float(xi_ref[0]), float(xi_ref[1])
         px0, py0 = float(p_ref[0]), float(p_ref[1])
+        h = t_rem / n
+        vx, vy = float(zmp_rate[0]), float(zmp_rate[1])
+        dx, dy = vx * h, vy * h  # p_ref's move per sub-step (walking ZMP roll)
+        ox_, oy_ = vx / omega, vy / omega
         for _ in range(n):
-            px, py = px0 + k * (x - xr) - ox, py0 + k * (y - yr) - oy
+            # the CoP of the sub-step: the ankle law at its middle, clipped to the stance sole
+            px, py = px0 + 0.5 * dx + bx + k * (x - xr) - ox, py0 + 0.5 * dy + by + k * (y - yr) - oy
             fx, fy = clip(c * px + s_ * py, xlo, xhi), clip(-s_ * px + c * py, ylo, yhi)
             px, py = ox + c * fx - s_ * fy, oy + s_ * fx + c * fy
             x, y = px + (x - px) * E, py + (y - py) * E
-            xr, yr = px0 + (xr - px0) * E, py0 + (yr - py0) * E
+            # ξ_ref over the linear ZMP: ξ(h) = p(h) + ṗ/ω + (ξ(0) − p(0) − ṗ/ω) e^{ωh}
+            xr, yr = px0 + dx + ox_ + (xr - px0 - ox_) * E, py0 + dy + oy_ + (yr - py0 - oy_) * E
+            px0, py0 = px0 + dx, py0 + dy
         return np.array([x - xr, y - yr])
 
     def adapt_step(self, sw: ActiveSwing, xi: np.ndarray, xi_ref: np.ndarray, p_ref: np.ndarray, omega: float, t_rem: float) -> None:
@@ -304,7 +363,7 @@ class DcmPlanner:
         touch-down (:meth:`predict_dcm_error`), clipped to ``max_adapt``, the feet kept from crossing."""
         g, sm = self.p, self.sm
         st = self.phase.feet[OTHER[sw.plan.side]]
-        d = self.predict_dcm_error(xi, xi_ref, p_ref, st, omega, t_rem)
+        d = self.predict_dcm_error(xi, xi_ref, p_ref, st, omega, t_rem, self.zmp_rate, self.cop_bias)
         want = float(np.linalg.norm(d))
         if want > g.max_adapt:
             d = d * (g.max_adapt / want)

@@ -37,6 +37,7 @@ class SwingParams:
     rise_clearance_gain: float = 0.5  #: apex = swing clearance + this × (target height above the stance sole)⁺
     touchdown_depth: float = 0.003  #: the reference ends this far below the target (the sole is loaded on time)
     descend_speed: float = 0.3  #: a late swing's reference keeps descending at this speed (m/s) until contact
+    walk_lateral_carry: bool = False  #: walking sideways: the lateral move the inner step loses to ``lateral_min`` is added to the outer step (the feet still move v_y × period per gait cycle)
 
 
 @dataclass
@@ -157,7 +158,10 @@ class SwingPlanner:
         dyaw = clip(float(v[2]) * t_half, -sm.max_yaw, sm.max_yaw)
         sgn = LAT_SIGN[side]
         dx = clip(float(v[0]) * t_half, -sm.max_backward, sm.max_forward)
-        dy = sgn * self.p.stance_width + float(v[1]) * t_half
+        vy_half = float(v[1]) * t_half
+        dy = sgn * self.p.stance_width + vy_half
+        if self.p.walk_lateral_carry and sgn * vy_half > 0.0:  # the outer step also makes up what the inner one cannot
+            dy += sgn * max(sm.lateral_min - (self.p.stance_width - abs(vy_half)), 0.0)
         dy = sgn * clip(sgn * dy, sm.lateral_min, sm.lateral_max)
         xy = to_world_xy(dx, dy, stance.pos, stance.yaw + 0.5 * dyaw)
         return FootState(np.array([xy[0], xy[1], stance.pos[2]]), float(wrap_angle(stance.yaw + dyaw)))
