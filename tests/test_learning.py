@@ -243,7 +243,7 @@ def test_upper_episodes_move_the_arms_standing_walking_and_stepping() -> None:
         assert with_clip, doc["tasks"]
         seen.update(with_clip)
     assert seen == {"clip", "walk", "footsteps"}
-    # the shipped recipes play the clips standing and walking only
+    # upper_while limits what the legs do under a clip (the upper recipe: standing and walking)
     cur = CurriculumConfig(kinds={"upper": 1.0}, upper_while={"stand": 1.0, "walk": 1.0})
     docs = [draw_episode(rng, cur, cfg, 1.0, k).scenario for k in range(12)]
     assert {t["type"] for d in docs for t in d["tasks"] if "clip" in t} == {"clip", "walk"}

@@ -1,11 +1,14 @@
 role: student
 variant: ldppo
-seed: 1
+seed: 3
 iterations: 300
 workers: 2
 episodes_per_worker: 4
 threads: 1
 checkpoint_every: 1
+arms:
+- upper_g1
+- expert
 network:
   encoder:
   - 256
@@ -45,10 +48,10 @@ ld:
   bc_epochs: 4
   bc_steps: 200
   bc_lr: 0.001
-  final_steps: 4000
+  final_steps: 6000
   final_batch: 1024
 dagger:
-  buffer: 600000
+  buffer: 1000000
   expert_prob:
   - 0.9
   - 0.3
@@ -61,9 +64,14 @@ dagger:
 curriculum:
   kinds:
     stand: 0.15
-    walk: 0.4
+    walk: 0.35
     step: 0.3
+    carry: 0.05
     upper: 0.15
+  upper_while:
+    stand: 1.0
+    walk: 1.0
+    step: 1.0
   episode_time: 12.0
   widen_iterations: 30
   speed:
@@ -103,4 +111,3 @@ rewards:
 eval:
   every: 5
   episodes: 2
-arms: upper_g1
