@@ -8,9 +8,10 @@ from dataclasses import dataclass
 import mujoco
 import numpy as np
 
+from strider_plan.frames import wrap_angle
 from strider_plan.robots.config import RobotConfig
 
-__all__ = ["OTHER", "LAT_SIGN", "FootState", "RobotGeometry", "to_world_xy", "clip", "rotation_error"]
+__all__ = ["OTHER", "LAT_SIGN", "FootState", "RobotGeometry", "to_world_xy", "clip", "mid_yaw", "rotation_error"]
 
 OTHER = {"left": "right", "right": "left"}
 #: +1 for the left foot, −1 for the right: the side of the stance foot a foothold lies on.
@@ -34,6 +35,11 @@ def to_world_xy(x: float, y: float, origin: np.ndarray, yaw: float) -> np.ndarra
 def clip(v: float, lo: float, hi: float) -> float:
     """``v`` clipped to ``[lo, hi]`` (a Python float)."""
     return lo if v < lo else hi if v > hi else v
+
+
+def mid_yaw(a: float, b: float) -> float:
+    """The yaw halfway from ``a`` to ``b`` along the shorter way round (not wrapped itself)."""
+    return a + 0.5 * float(wrap_angle(b - a))
 
 
 def rotation_error(R_des: np.ndarray, R: np.ndarray) -> np.ndarray:

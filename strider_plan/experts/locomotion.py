@@ -19,13 +19,13 @@ from dataclasses import dataclass
 import mujoco
 import numpy as np
 
-from strider_plan.frames import wrap_angle, yaw_of_mat
+from strider_plan.frames import yaw_of_mat
 from strider_plan.robots.config import SIDES, RobotConfig
 
 from .command import ExpertInput, H, Mode, infer_mode
 from .config import ExpertParams
 from .dcm import DcmPlanner, lipm_omega, zmp_command
-from .geometry import FootState, RobotGeometry, rotation_error
+from .geometry import FootState, RobotGeometry, mid_yaw, rotation_error
 from .load import LoadObserver
 from .phase import ContactPhase
 from .predictive_pd import predictive_pd_target
@@ -172,8 +172,7 @@ class LocomotionExpert:
             shift = self.load.dcm_shift(f_xy, omega)
             xi_ref, p_ref = xi_ref + shift, p_ref + shift
         z_sup = self.tasks.support_height(p_ref)
-        yl = ph.feet["left"].yaw
-        heading = yl + 0.5 * float(wrap_angle(ph.feet["right"].yaw - yl))  # the feet's mean yaw
+        heading = mid_yaw(ph.feet["left"].yaw, ph.feet["right"].yaw)  # the feet's mean yaw
         p_cmd = zmp_command(xi, xi_ref, p_ref, omega, self.p.dcm.dcm_gain) + self.dcm.integral_term(mode, xi - xi_ref, self.p.policy_dt, heading)
         swing_ref = None
         if ph.swing is not None:

@@ -8,12 +8,12 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from strider_plan.frames import mat_from_rpy, rot_z, wrap_angle
+from strider_plan.frames import mat_from_rpy, rot_z
 from strider_plan.robots.config import SIDES
 
 from .command import PITCH, ROLL, YAW, ExpertInput, H, Mode
 from .dcm import DcmPlanner
-from .geometry import OTHER, FootState, RobotGeometry, clip, rotation_error
+from .geometry import OTHER, FootState, RobotGeometry, clip, mid_yaw, rotation_error
 from .phase import ContactPhase
 from .swing import SwingRef
 from .wbc import Task, WholeBodyQP
@@ -156,11 +156,9 @@ class TaskBuilder:
         tasks.append(qp.qdd_task("pelvis_z", pel.J[2:3], pel.dJqd[2:3], np.array([az]), w.pelvis_z))
         # pelvis level, heading = mean foot yaw (the swing foot's target yaw while it swings)
         if ph.swing is not None:
-            yst = ph.feet[OTHER[ph.swing.plan.side]].yaw
-            heading = yst + 0.5 * float(wrap_angle(ph.swing.plan.target_yaw - yst))
+            heading = mid_yaw(ph.feet[OTHER[ph.swing.plan.side]].yaw, ph.swing.plan.target_yaw)
         else:
-            yl = ph.feet["left"].yaw
-            heading = yl + 0.5 * float(wrap_angle(ph.feet["right"].yaw - yl))
+            heading = mid_yaw(ph.feet["left"].yaw, ph.feet["right"].yaw)
         e = rotation_error(rot_z(heading), pel.rot)
         a = tp.pelvis_rot.kp * e - tp.pelvis_rot.kd * pel.vel[3:]
         tasks.append(qp.qdd_task("pelvis_rot", pel.J[3:], pel.dJqd[3:], a, w.pelvis_rot))
