@@ -81,7 +81,6 @@ class Buffer:
 class IterationData:
     obs: np.ndarray
     critic: np.ndarray
-    label: np.ndarray
     action: np.ndarray
     mu: np.ndarray  # the behaviour policy's mean (the weights the episodes ran with)
     log_std: np.ndarray  # and its log std
@@ -242,7 +241,6 @@ class Trainer:
         return IterationData(
             obs=cat([e.obs for e in eps]),
             critic=cat([e.critic for e in eps]),
-            label=cat([e.label for e in eps]),
             action=cat([e.action for e in eps]),
             mu=cat([e.mu for e in eps]),
             log_std=np.asarray(behaviour_log_std, np.float32),
