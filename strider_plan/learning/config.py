@@ -144,6 +144,10 @@ class TrainConfig(_Strict):
     episodes_per_worker: int = Field(2, ge=1, description="episodes each worker runs per iteration")
     threads: int = Field(1, ge=1, description="torch threads of the learner")
     checkpoint_every: int = Field(1, ge=1, description="write a checkpoint every this many iterations")
+    init: str | None = Field(
+        None,
+        description="a new run: its actor starts from this exported policy (a name under policies/ or a folder: same role, layout, network); teacher and critic start fresh",
+    )
     arms: str | list[str] = Field(
         "expert",
         description="role student: the arms policy, or a list (one drawn per episode): a policy name or folder (upper_g1, the arms it is deployed beside) or expert",

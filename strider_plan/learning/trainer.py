@@ -143,9 +143,36 @@ class Trainer:
         tc = load_train_config(config_path)
         if iterations is not None:
             tc = tc.model_copy(update={"iterations": iterations})
+        t = cls(tc, out, backend)
+        if tc.init is not None:
+            t.init_actor(tc.init, where=str(config_path))
         out.mkdir(parents=True, exist_ok=True)
         (out / "config.yaml").write_text(yaml.safe_dump(tc.model_dump(mode="json"), sort_keys=False))
-        return cls(tc, out, backend)
+        return t
+
+    def init_actor(self, spec: str, where: str) -> None:
+        """Load the actor (normaliser, encoder, decoder, log std) from an exported policy folder: the
+        warm start of a fine-tuning run. The folder's card must have this run's role, joints and
+        observation layout, and its weights this run's network shape."""
+        from strider_plan.sim.card import CARD_FILE, CardError, load_card
+        from strider_plan.sim.registry import POLICIES_DIR
+
+        folder = Path(spec) if Path(spec).is_dir() else POLICIES_DIR / spec
+        if not (folder / "policy.pt").is_file() or not (folder / CARD_FILE).is_file():
+            raise TrainConfigError(f"{where}: init: {spec!r} is no exported policy folder (expected {folder}/policy.pt and {CARD_FILE})")
+        try:
+            card = load_card(folder / CARD_FILE)
+        except CardError as e:
+            raise TrainConfigError(f"{where}: init: {e}") from None
+        mine, theirs = bind_card(self.card, self.cfg), bind_card(card, self.cfg, str(folder / CARD_FILE))
+        if card.role != self.card.role or list(theirs.joints) != list(mine.joints) or card.observation != self.card.observation:
+            raise TrainConfigError(f"{where}: init: {folder} is the {card.role} policy of another joint set or observation layout than this run's {self.card.role} card")
+        sd = torch.jit.load(str(folder / "policy.pt")).state_dict()
+        weights = {k.removeprefix("actor."): v for k, v in sd.items() if k.startswith("actor.")}
+        try:
+            self.actor.load_state_dict(weights)
+        except RuntimeError as e:
+            raise TrainConfigError(f"{where}: init: {folder}/policy.pt does not fit this run's network (network: {self.tc.network.model_dump()}): {' '.join(str(e).split())[:400]}") from None
 
     def state_dict(self) -> dict:
         return {
