@@ -75,6 +75,35 @@ def test_resume_needs_a_checkpoint_and_a_new_run_an_empty_folder(tmp_path: Path)
         Trainer.create(None, tmp_path / "none", "local", resume=True)
 
 
+def _with(tmp: Path, name: str, config: Path, **update) -> Path:
+    import yaml
+
+    doc = yaml.safe_load(config.read_text())
+    doc.update(update)
+    p = tmp / name
+    p.write_text(yaml.safe_dump(doc))
+    return p
+
+
+def test_init_warm_starts_the_actor_from_a_shipped_policy_and_checks_it_fits(tmp_path: Path) -> None:
+    shipped = ROOT / "configs" / "train" / "student_g1.yaml"
+    t = Trainer.create(_with(tmp_path, "ft.yaml", shipped, init="student_g1"), tmp_path / "ft", "local", resume=False)
+    obs = torch.randn(4, t.n_obs)
+    ref = torch.jit.load(str(ROOT / "policies" / "student_g1" / "policy.pt"))(obs)
+    torch.testing.assert_close(t.actor(obs, sample=False)[0], ref, rtol=0, atol=1e-6)
+    cases = {
+        "upper_g1": r"upper policy of another joint set",  # another role
+        str(tmp_path): r"no exported policy folder",  # no policy.pt there
+    }
+    for i, (spec, match) in enumerate(cases.items()):
+        with pytest.raises(TrainConfigError, match=match) as e:
+            Trainer.create(_with(tmp_path, f"bad{i}.yaml", shipped, init=spec), tmp_path / f"bad{i}", "local", resume=False)
+        assert f"bad{i}.yaml: init:" in str(e.value)
+    with pytest.raises(TrainConfigError, match=r"does not fit this run's network"):  # another network shape
+        Trainer.create(_with(tmp_path, "small.yaml", TINY, init="student_g1"), tmp_path / "small", "local", resume=False)
+    assert not (tmp_path / "small" / "config.yaml").exists()  # a refused run leaves no folder behind
+
+
 def test_bad_config_names_file_and_field(tmp_path: Path) -> None:
     p = tmp_path / "bad.yaml"
     p.write_text("role: student\nppo: {clip: -1, colour: red}\n")
