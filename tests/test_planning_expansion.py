@@ -74,7 +74,7 @@ def test_flat_area_certificate_is_exact(features):
         reach = ck.reach_screen(stance, swing, sign, x, y, yaw)
         chk = ck.check(stance, swing, sign, x[reach], y[reach], yaw[reach])
         assert chk.accepted.all() and np.all(chk.swing_height == MODEL.swing_clearance)
-        assert np.all(toe.rise(FPARAMS.sole, x, y, yaw, hm.lookup(x, y), rng.uniform(-np.pi, np.pi, x.size), SP.toe_tolerance) == 0.0)
+        assert np.all(toe.rise(x, y, yaw, hm.lookup(x, y), rng.uniform(-np.pi, np.pi, x.size), SP.toe_tolerance) == 0.0)
     assert 0 < covered < 80  # both kinds of stance present
 
 
@@ -144,3 +144,72 @@ def test_vectorised_body_check_matches_the_closure():
     for reg, cl in ((None, None), (region, None), (region, clear), (None, clear)):
         ok = tm.body_checker(reg, cl)
         assert np.array_equal(tm.body_ok_many(x, y, yaw, reg, cl), [ok(a, b, c) for a, b, c in zip(x, y, yaw, strict=True)])
+
+
+@pytest.mark.parametrize("features", COURSES, ids=["stairs", "rough", "gap_wall"])
+def test_lattice_reach_bounds_give_the_step_checks_verdicts(features):
+    """`_LatticeReach.screen` (per-row rise bounds) against `StepChecker.reach_screen`, at random
+    stances and at rises on either side of every row's bounds (and NaN heights)."""
+    hm = make_terrain(features, size=(6.0, 4.0), origin=(-2.0, -2.0), resolution=0.02).heightmap()
+    ck = StepChecker(hm, FPARAMS, MODEL)
+    ldx, ldy, ldyaw = lattice(MODEL, SP)
+    exp = Expansion(ck, SP)
+    rng = np.random.default_rng(17)
+    rows = np.arange(ldx.size)
+    for stance, swing in zip(*_stances(hm, rng, 20), strict=True):
+        sign = 1.0 if rng.random() < 0.5 else -1.0
+        sx, sy, sz, syaw = stance
+        c, s = np.cos(syaw), np.sin(syaw)
+        x, y, yaw = sx + c * ldx - s * sign * ldy, sy + s * ldx + c * sign * ldy, syaw + ldyaw
+        edges = [exp._reach.high, exp._reach.low]
+        for z in [hm.lookup(x, y), *(sz + e for e in edges), *(sz + np.nextafter(e, np.inf) for e in edges), *(sz + np.nextafter(e, -np.inf) for e in edges)]:
+            z = np.where(rng.random(z.size) < 0.02, np.nan, z)
+            ref = ck.reach_screen(stance, swing, sign, x, y, yaw, z, offsets=(ldx, sign * ldy, ldyaw))
+            assert np.array_equal(exp._reach.screen(rows, z, float(sz), swing, x, y), ref)
+
+
+@pytest.mark.parametrize("features", COURSES, ids=["stairs", "rough", "gap_wall"])
+def test_level_patch_and_toe_certificates_are_exact(features):
+    """Where `LevelPatches.accepts`, the filter's batch path accepts every candidate at its map
+    height; where `ToeRise.none_rises`, every toe rise is 0."""
+    hm = make_terrain(features, size=(6.0, 4.0), origin=(-2.0, -2.0), resolution=0.02).heightmap()
+    ck = StepChecker(hm, FPARAMS, MODEL)
+    exp = Expansion(ck, SP)
+    toe = ck.toe_rise(SP.toe_ahead)
+    ldx, ldy, ldyaw = lattice(MODEL, SP)
+    rng = np.random.default_rng(19)
+    level = rises = 0
+    for stance, _ in zip(*_stances(hm, rng, 300), strict=True):
+        sx, sy, sz, syaw = stance
+        rows = rng.choice(ldx.size, 24, replace=False)
+        c, s = np.cos(syaw), np.sin(syaw)
+        x, y = sx + c * ldx[rows] - s * ldy[rows], sy + s * ldx[rows] + c * ldy[rows]
+        cells = hm.flat_index(x, y)
+        if exp.level.accepts(cells, float(sz)):
+            level += 1
+            acc, _, z = ck.filter.evaluate_rows(x, y, exp.patch, rows, syaw, sz)
+            assert acc.all() and np.array_equal(z, hm.lookup(x, y))
+        z = hm.lookup(x, y)
+        if toe.none_rises(cells, z, SP.toe_tolerance):
+            rises += 1
+            assert np.all(toe.rise(x, y, syaw + ldyaw[rows], z, rng.uniform(-np.pi, np.pi, x.size), SP.toe_tolerance) == 0.0)
+    assert level > 0 and rises > 0
+
+
+def test_scalar_lookups_match_the_vectorised_ones():
+    """`LaneField.lookup_one` and `GoalField.cell_of` (Python floats) against their array forms."""
+    from strider_plan.planning.search import BodyPath, LaneField
+    from strider_plan.planning.terrain_model import TerrainModel
+
+    rng = np.random.default_rng(23)
+    xy = np.cumsum(rng.normal(0.05, 0.02, (60, 2)), axis=0)
+    lane = LaneField(xy, BodyPath(xy, np.zeros(len(xy))).s, 0.55)
+    px, py = rng.uniform(-1.0, 5.0, 2000), rng.uniform(-1.0, 5.0, 2000)
+    prog, dist, cell = lane.lookup(px, py, with_cell=True)
+    one = np.array([lane.lookup_one(a, b) for a, b in zip(px.tolist(), py.tolist(), strict=True)])
+    assert np.array_equal(one[:, 0], prog) and np.array_equal(one[:, 1], dist) and np.array_equal(one[:, 2], cell)
+    hm = make_terrain(COURSES[2], size=(6.0, 4.0), origin=(-2.0, -2.0), resolution=0.02).heightmap()
+    ck = StepChecker(hm, FPARAMS, MODEL)
+    field = TerrainModel(ck.filter, MODEL).goal_field([(2.8, 0.12, 0.0), (2.8, -0.12, 0.0)])
+    gx, gy = rng.uniform(-2.5, 4.5, 2000), rng.uniform(-2.5, 2.5, 2000)
+    assert np.array_equal([field.cell_of(a, b) for a, b in zip(gx.tolist(), gy.tolist(), strict=True)], field.cells(gx, gy))

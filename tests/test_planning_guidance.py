@@ -23,14 +23,14 @@ RISER = [{"type": "box", "center": [2.0, 0.0], "size": [2.0, 3.0], "height": 0.1
 
 def test_toe_rise_sees_a_riser_ahead_only():
     hm = make_terrain(RISER, resolution=0.02).heightmap()
-    toe = ToeRise(hm, (0.01, 0.03, 0.05))
+    toe = ToeRise(hm, G1_SOLE, (0.01, 0.03, 0.05))
     # Foot frames at x0: toe 1 cm before the riser, 10 cm before it, and the toe against it but walking back.
     x = np.array([1.0 - G1_SOLE.l_f - 0.01, 1.0 - G1_SOLE.l_f - 0.10, 1.0 - G1_SOLE.l_f - 0.01])
     direction = np.array([0.0, 0.0, np.pi])
-    r = toe.rise(G1_SOLE, x, np.zeros(3), np.zeros(3), np.zeros(3), direction, 0.02)
+    r = toe.rise(x, np.zeros(3), np.zeros(3), np.zeros(3), direction, 0.02)
     assert r[0] == pytest.approx(0.08) and r[1] == 0.0 and r[2] == 0.0
     # Off the map nothing rises.
-    assert toe.rise(G1_SOLE, np.array([50.0]), np.array([0.0]), np.zeros(1), np.zeros(1), np.zeros(1), 0.02)[0] == 0.0
+    assert toe.rise(np.array([50.0]), np.array([0.0]), np.zeros(1), np.zeros(1), np.zeros(1), 0.02)[0] == 0.0
 
 
 def test_pelvis_region_excludes_a_gap_floor_beside_a_corridor():

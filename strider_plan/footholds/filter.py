@@ -162,6 +162,8 @@ class FootholdFilter:
         self.hm = heightmap
         self.params = params
         self._neg, self._pos = _unit_offsets(params.patch)
+        #: C2's row fractions: interior y offsets, evenly spaced from −c to c, (1, N−2, 1).
+        self._fy = (np.arange(1, params.patch - 1) / (params.patch - 1))[None, :, None]
 
     def evaluate(
         self,
@@ -206,10 +208,38 @@ class FootholdFilter:
         """The batch path: (accepted, reasons, z) of candidates at world (x, y) (1-D) whose patch
         geometry is row `rows` of `offsets` (`patch_offsets`), all beside one stance foot (world
         yaw `stance_yaw`, height `stance_height`). The same samples and criteria as `evaluate`,
-        without its broadcasting and its per-criterion record."""
-        dxs, dys, fx = offsets.dxs[:, rows], offsets.dys[:, rows], offsets.fx[:, rows]
-        res = self._verdicts(self._heights(x, y, dxs, dys, np.cos(stance_yaw), np.sin(stance_yaw)), fx, stance_height)
-        return res["accepted"], res["reasons"], res["z"]
+        without its broadcasting and its per-criterion record: C2 is evaluated only on the
+        candidates C1 rejects (C1 ∨ C2 is all acceptance needs), and an off-map sample fails C1,
+        C2 and C3 through its NaN alone."""
+        p, n = self.params, self.params.patch
+        h = self._heights(x, y, offsets.dxs[:, rows], offsets.dys[:, rows], np.cos(stance_yaw), np.sin(stance_yaw))
+        flat = h.reshape(n * n, -1)
+        hmax = flat.max(axis=0)
+        shape_ok = (hmax - flat.min(axis=0)) <= p.eps
+        if not shape_ok.all():
+            bad = np.flatnonzero(~shape_ok)
+            shape_ok[bad] = self._c2(h[:, :, bad], offsets.fx[:, rows[bad]])
+        c3 = np.abs(np.add.reduce(flat, axis=0) / (n * n) - stance_height) <= p.z_max
+        accepted = shape_ok & c3
+        if accepted.all():
+            reasons = np.zeros(accepted.shape, np.uint8)
+        else:
+            reasons = np.where(shape_ok, 0, REASON_C1 | REASON_C2) | np.where(c3, 0, REASON_C3) | np.where(np.isnan(hmax), REASON_OFF_MAP, 0)
+        return accepted, reasons, h[n // 2, n // 2]
+
+    def _c2(self, h: np.ndarray, fx: np.ndarray) -> np.ndarray:
+        """C2 (eq. 4, see the module docstring) on patch heights `h` (N, N, M) with column fractions `fx` (False where a sample is NaN)."""
+        p, n = self.params, self.params.patch
+        twist = np.abs(h[1:, 1:] - h[1:, :-1] - h[:-1, 1:] + h[:-1, :-1]).reshape((n - 1) ** 2, -1).max(axis=0)
+        c2 = twist <= p.eps
+        if p.c2 == "planar" and n > 2:
+            tol = p.eps
+            # Columns: interior x offsets, a fraction fx of the way from −a to b.
+            col = np.abs(h[1:-1] - h[:1] - (h[-1:] - h[:1]) * fx[:, None, :]) <= tol
+            # Rows: interior y offsets, evenly spaced from −c to c.
+            row = np.abs(h[:, 1:-1] - h[:, :1] - (h[:, -1:] - h[:, :1]) * self._fy) <= tol
+            c2 &= col.reshape(-1, col.shape[-1]).all(axis=0) & row.reshape(-1, row.shape[-1]).all(axis=0)
+        return c2
 
     def _offsets(self, a: np.ndarray, b: np.ndarray, c: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Sample offsets (eq. 2) along the stance frame's x (N, M) and y (N, M) axes of
@@ -248,22 +278,11 @@ class FootholdFilter:
         hmax = flat.max(axis=0)
         hmin = flat.min(axis=0)
         off_map = np.isnan(hmax)
+        # A NaN sample (off the map) fails every comparison below: C1, C2 and C3 are False there.
         c1 = (hmax - hmin) <= p.eps
-        twist = np.abs(h[1:, 1:] - h[1:, :-1] - h[:-1, 1:] + h[:-1, :-1]).reshape((n - 1) ** 2, -1).max(axis=0)
-        c2 = twist <= p.eps
-        if p.c2 == "planar" and n > 2:
-            tol = p.eps
-            # Columns: interior x offsets, a fraction fx of the way from −a to b.
-            col = np.abs(h[1:-1] - h[:1] - (h[-1:] - h[:1]) * fx[:, None, :]) <= tol
-            # Rows: interior y offsets, evenly spaced from −c to c.
-            fy = (np.arange(1, n - 1) / (n - 1))[None, :, None]
-            row = np.abs(h[:, 1:-1] - h[:, :1] - (h[:, -1:] - h[:, :1]) * fy) <= tol
-            c2 &= col.reshape(-1, col.shape[-1]).all(axis=0) & row.reshape(-1, row.shape[-1]).all(axis=0)
+        c2 = self._c2(h, fx)
         dz = np.add.reduce(flat, axis=0) / (n * n) - stance_height
         c3 = np.abs(dz) <= p.z_max
-        c1 &= ~off_map
-        c2 &= ~off_map
-        c3 &= ~off_map
         shape_ok = c1 | c2
         accepted = shape_ok & c3
         reasons = np.where(shape_ok, 0, REASON_C1 | REASON_C2) | np.where(c3, 0, REASON_C3)

@@ -29,6 +29,8 @@ half the stance width plus a sole margin from them, so its lanes never hug a wal
 
 from __future__ import annotations
 
+import functools
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -140,11 +142,17 @@ class Walkability:
 
     def cell_index(self, x: np.ndarray, y: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """(flat index, inside) of the cell holding each point."""
+        idx, inside = self._cells(x, y)
+        return np.where(inside, idx, 0), inside
+
+    def _cells(self, x: np.ndarray, y: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """(flat index where inside, inside) of the cell holding each point (the index is
+        meaningless outside)."""
         ny, nx = self.shape
         i = np.floor((np.asarray(x, dtype=float) - self.origin[0]) / self.res).astype(np.int64)
         j = np.floor((np.asarray(y, dtype=float) - self.origin[1]) / self.res).astype(np.int64)
-        inside = (i >= 0) & (i < nx) & (j >= 0) & (j < ny)
-        return np.where(inside, j * nx + i, 0), inside
+        # A negative index reads as a huge unsigned one: two comparisons test both bounds.
+        return j * nx + i, (i.view(np.uint64) < nx) & (j.view(np.uint64) < ny)
 
     def obstacles(self, walkable: np.ndarray) -> np.ndarray:
         """(ny, nx): cells whose top rises more than `rise` above the lowest height of every
@@ -159,6 +167,14 @@ class Walkability:
     def field(self, goals: list[tuple[float, float]], walkable: np.ndarray) -> GoalField:
         """The goal field of footholds `goals` (x, y) over the `walkable` cells (ny, nx)."""
         return GoalField(self, goals, walkable)
+
+
+@functools.cache
+def _crossing_fractions(samples: int) -> np.ndarray:
+    """`GoalField.crossing`'s interior fractions of the swing line, (samples, 1) (read-only)."""
+    t = (np.arange(1, samples + 1) / (samples + 1))[:, None]
+    t.flags.writeable = False
+    return t
 
 
 class GoalField:
@@ -209,9 +225,10 @@ class GoalField:
         a swing there most likely meets the wall."""
         if not self.has_obstacles:
             return np.zeros(np.shape(x), bool)
-        t = (np.arange(1, samples + 1) / (samples + 1))[:, None]
-        px = float(start[0]) + t * (x - float(start[0]))[None, :]
-        py = float(start[1]) + t * (y - float(start[1]))[None, :]
+        t = _crossing_fractions(samples)
+        sx, sy = float(start[0]), float(start[1])
+        px = sx + t * (x - sx)[None, :]
+        py = sy + t * (y - sy)[None, :]
         return (self.obstacle_distance_flat[self.cells(px, py)] < near).any(axis=0)
 
     def map_cells(self, hm: HeightMap) -> np.ndarray:
@@ -221,8 +238,16 @@ class GoalField:
     def cells(self, x: np.ndarray, y: np.ndarray) -> np.ndarray:
         """Index of each point's cell into `dist`, `direction` and `obstacle_distance_flat`
         (their trailing entry off the grid)."""
-        idx, inside = self.walk.cell_index(x, y)
+        idx, inside = self.walk._cells(x, y)
         return np.where(inside, idx, self.dist.size - 1)
+
+    def cell_of(self, x: float, y: float) -> int:
+        """`cells` of one point, in Python floats (the same arithmetic, without numpy's per-call cost)."""
+        walk = self.walk
+        ny, nx = walk.shape
+        i = math.floor((x - walk.origin[0]) / walk.res)
+        j = math.floor((y - walk.origin[1]) / walk.res)
+        return j * nx + i if 0 <= i < nx and 0 <= j < ny else self.dist.size - 1
 
     def lookup(self, x: np.ndarray, y: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """(walking distance in m, walking direction in rad: NaN at the goal cells or where the

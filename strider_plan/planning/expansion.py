@@ -37,7 +37,7 @@ from ..frames import wrap_angle
 from .cost_to_go import GoalField
 from .plan import FootPose
 from .search_params import lattice, pre_cost
-from .step_model import StepChecker, nan_to_zero, side_sign
+from .step_model import LevelPatches, StepChecker, nan_to_zero, side_sign
 
 
 @dataclass
@@ -75,12 +75,11 @@ class Expansion:
         self.checker, self.params, self.field = checker, params, field
         model = self.model = checker.model
         t = _lattice_tables(checker, params)
-        self.ldx, self.ldy, self.ldyaw, self.pre, self.patch = t.dx, t.dy, t.dyaw, t.pre, t.patch
+        self.ldx, self.ldy, self.ldyaw, self.pre, self.patch, self.level = t.dx, t.dy, t.dyaw, t.pre, t.patch, t.level
         self._dy = {1.0: t.dy, -1.0: -t.dy}
         self._reach = t.reach
         self.toe = checker.toe_rise(params.toe_ahead) if params.w_toe else None  # type: ignore[attr-defined]
         self.flat = checker.flat_area(params.toe_ahead, params.toe_tolerance) if params.w_toe else checker.flat_area((), np.inf)  # type: ignore[attr-defined]
-        self.sole = checker.filter.params.sole
         hm = checker.hm
         self.hm = hm
         self.map_field = field.map_cells(hm) if field is not None else None
@@ -92,7 +91,7 @@ class Expansion:
         """The node's candidates, their (dx, dy, dyaw) in the stance-foot frame, their pre-filter
         cost and the goal foothold's row (−1 when it is out of reach)."""
         sign = side_sign(side)
-        sx, sy, _, syaw = (float(v) for v in stance)
+        sx, sy, syaw = float(stance[0]), float(stance[1]), float(stance[3])
         c, s = np.cos(syaw), np.sin(syaw)
         dy = self._dy[sign]
         x = sx + c * self.ldx - s * dy
@@ -132,11 +131,14 @@ class Expansion:
         if self.toe is not None and not flat:  # the toe cost ranks candidates before the filter, too (`search_params.SearchParams.w_toe`)
             # Priced for the best `toe_candidates` by the rest of f (the others stay behind them).
             near = np.arange(x.size) if x.size <= p.toe_candidates else np.argpartition(f_est, p.toe_candidates)[: p.toe_candidates]  # type: ignore[attr-defined]
-            tx, ty = x[near] - swing_from[0], y[near] - swing_from[1]
-            travel = np.where(np.hypot(tx, ty) < 1e-6, yaw[near], np.arctan2(ty, tx))  # turned in place: along its heading
-            toe_all = np.zeros(x.size)
-            toe_all[near] = p.w_toe * self.toe.rise(self.sole, x[near], y[near], yaw[near], z_map[near], travel, p.toe_tolerance)  # type: ignore[attr-defined]
-            f_est = f_est + toe_all
+            zn = z_map[near]
+            if not self.toe.none_rises(cand.cell[near], zn, p.toe_tolerance):  # type: ignore[attr-defined]  (else every toe cost is 0)
+                xn, yn, yawn = x[near], y[near], yaw[near]
+                tx, ty = xn - swing_from[0], yn - swing_from[1]
+                travel = np.where(np.hypot(tx, ty) < 1e-6, yawn, np.arctan2(ty, tx))  # turned in place: along its heading
+                toe_all = np.zeros(x.size)
+                toe_all[near] = toe_near = p.w_toe * self.toe.rise(xn, yn, yawn, zn, travel, p.toe_tolerance)  # type: ignore[attr-defined]
+                f_est[near] += toe_near  # f_est is this expansion's own array (elsewhere the toe cost is 0)
 
         # The step model's reach test needs only the target's map height (`StepChecker.reach_screen`:
         # exactly `check`'s verdict), so candidates out of reach never reach the filter; they are
@@ -144,7 +146,7 @@ class Expansion:
         # screen run on the best candidates only, in blocks, as far as the chunks need them.
         def screen(o: np.ndarray) -> np.ndarray:
             if goal_row < 0 or goal_row not in o:  # lattice rows: the tables' static parts
-                return self._reach.screen(o, z_map[o], float(stance[2]), swing_from, x[o], y[o])
+                return self._reach.screen(o, z_map[o], float(stance[2]), swing_from, x, y)
             return checker.reach_screen(stance, swing_from, sign, x[o], y[o], yaw[o], z_map[o], offsets=tuple(v[o] for v in offsets))
 
         order = _BestFirst(f_est, screen, goal_row, p.eval_chunk)  # type: ignore[attr-defined]
@@ -185,15 +187,18 @@ class Expansion:
             if sub.size == 0:
                 break
             c0, chunk = c0 + sub.size, 2 * chunk
-            lat = sub[sub < n_lat]
-            if lat.size == sub.size:
-                ok_f, reasons, zf = checker.filter.evaluate_rows(x[sub], y[sub], self.patch, sub, syaw, sz)
-            else:  # the goal's foothold: its own yaw change (the full filter, one candidate)
-                res = checker.filter.evaluate(x[sub], y[sub], wrap_angle(yaw[sub] - syaw), syaw, sz)
-                ok_f, reasons, zf = res.accepted, res.reasons, res.z
-            ok = np.flatnonzero(ok_f)
-            if ok.size < sub.size:
-                _count(rej, reasons)
+            lattice_only = sub.max() < n_lat
+            if lattice_only and self.level.accepts(cand.cell[sub], sz):  # every patch on level ground: all accepted, at their map heights
+                ok, zf = np.arange(sub.size), cand.z[sub]
+            else:
+                if lattice_only:
+                    ok_f, reasons, zf = checker.filter.evaluate_rows(x[sub], y[sub], self.patch, sub, syaw, sz)
+                else:  # the goal's foothold: its own yaw change (the full filter, one candidate)
+                    res = checker.filter.evaluate(x[sub], y[sub], wrap_angle(yaw[sub] - syaw), syaw, sz)
+                    ok_f, reasons, zf = res.accepted, res.reasons, res.z
+                ok = np.flatnonzero(ok_f)
+                if ok.size < sub.size:
+                    _count(rej, reasons)
             batch = first_batch = max(want - n_got, p.swing_first_batch)  # type: ignore[attr-defined]
             while ok.size and n_got < want:
                 # The swing check (the dearest part) runs on as many accepted candidates as are
@@ -220,6 +225,11 @@ class Expansion:
         return np.concatenate(got_i), np.concatenate(got_z), np.concatenate(got_h), c0
 
 
+#: An empty row list (never written to).
+_NONE = np.zeros(0, np.int64)
+_NONE.flags.writeable = False
+
+
 class _BestFirst:
     """The in-reach candidates of an expansion best first by their estimated f (stable: ties by
     row), built lazily: the candidates are sorted and reach-screened in blocks as far as
@@ -229,9 +239,9 @@ class _BestFirst:
 
     def __init__(self, f: np.ndarray, screen: object, goal_row: int, first: int) -> None:
         self.f, self.screen = f, screen
-        self.ranked = np.zeros(0, np.int64)  # rows sorted so far (finite f), best first
-        self.passed = np.zeros(0, np.int64)  # positions in `ranked` of the in-reach ones
-        self.in_reach = np.zeros(0, np.int64)
+        self.ranked = _NONE  # rows sorted so far (finite f), best first
+        self.passed = _NONE  # positions in `ranked` of the in-reach ones
+        self.in_reach = _NONE
         self._left = np.flatnonzero(np.isfinite(f))  # rows not yet sorted
         self._screened = 0
         self._block = max(2 * first, 64)
@@ -243,9 +253,12 @@ class _BestFirst:
 
     def _append(self, rows: np.ndarray) -> None:
         ok = np.asarray(self.screen(rows), bool)  # type: ignore[operator]
-        self.passed = np.concatenate([self.passed, self.ranked.size + np.flatnonzero(ok)])
-        self.in_reach = np.concatenate([self.in_reach, rows[ok]])
-        self.ranked = np.concatenate([self.ranked, rows])
+        if self.ranked.size:
+            self.passed = np.concatenate([self.passed, self.ranked.size + np.flatnonzero(ok)])
+            self.in_reach = np.concatenate([self.in_reach, rows[ok]])
+            self.ranked = np.concatenate([self.ranked, rows])
+        else:
+            self.passed, self.in_reach, self.ranked = np.flatnonzero(ok), rows[ok], rows
 
     def upto(self, n: int) -> np.ndarray:
         """The first `n` in-reach candidates (fewer when there are no more)."""
@@ -282,38 +295,75 @@ class _LatticeTables:
     pre: np.ndarray
     patch: object
     reach: _LatticeReach
+    level: LevelPatches
 
 
 class _LatticeReach:
     """`StepChecker.reach_screen` on lattice rows, with what depends on the row alone computed
-    once: the lattice lies inside the step model's box at dz = 0 (`search_params.lattice`), so only
-    the terms in the target's rise remain (the forward limit at that rise, the rise limits, the
-    ellipse's forward term, the swing foot's own rise and, for a high swing, its travel), each
-    computed with `StepModel.reach_ok`'s and `swing_rise_ok`'s arithmetic: the same verdicts."""
+    once. The box and ellipse tests of a row (`StepModel.reach_ok` at the target's rise dz, with
+    its arithmetic: the forward limit at dz, the rise limits, the ellipse's forward term) pass on
+    an interval of rises: every operation in them is monotone in |dz| on each side of 0 (the
+    forward limit falls as |dz| grows), and the lattice lies inside the step model at dz = 0
+    (`search_params.lattice`). So each row keeps the exact float bounds of that interval, found
+    once by bisection over the float64 values with the same arithmetic, and the screen compares
+    dz with them; the swing foot's own rise and, for a high swing, its travel are tested per call
+    (`swing_rise_ok`'s arithmetic): the same verdicts."""
 
     def __init__(self, model: object, dx: np.ndarray, dy_side: np.ndarray) -> None:
-        self.model, self.dx = model, dx
-        self.ahead = dx >= 0.0
+        self.model = model
         out = np.maximum(dy_side - model.nominal_width, 0.0) / (model.lateral_max - model.nominal_width)  # type: ignore[attr-defined]
-        self.out2 = out**2
-        self.behind = (dx / max(model.max_backward, 1e-9)) ** 2 + self.out2  # type: ignore[attr-defined]
-        self.ellipse = model.reach_shape == "ellipse"  # type: ignore[attr-defined]
+        out2 = out**2
+        behind = (dx / max(model.max_backward, 1e-9)) ** 2 + out2  # type: ignore[attr-defined]
+        ahead = dx >= 0.0
+        ellipse = model.reach_shape == "ellipse"  # type: ignore[attr-defined]
+
+        def passes(dz: np.ndarray) -> np.ndarray:
+            forward = model.forward_limit(dz)  # type: ignore[attr-defined]
+            ok = (dx <= forward + 1e-9) & (dz <= model.step_up) & (dz >= -model.step_down)  # type: ignore[attr-defined]
+            if ellipse:
+                ok &= np.where(ahead, (dx / forward) ** 2 + out2, behind) <= 1.0 + 1e-9
+            return ok
+
+        #: Rise bounds of each row: it passes the box and ellipse tests iff low ≤ dz ≤ high.
+        self.high = _largest_passing(lambda t: passes(t), float(model.step_up), dx.size)  # type: ignore[attr-defined]
+        self.low = -_largest_passing(lambda t: passes(-t), float(model.step_down), dx.size)  # type: ignore[attr-defined]
 
     def screen(self, rows: np.ndarray, z: np.ndarray, stance_z: float, swing_from: np.ndarray, x: np.ndarray, y: np.ndarray) -> np.ndarray:
-        m, dx = self.model, self.dx[rows]
-        dz = nan_to_zero(z - stance_z)
-        forward = m.forward_limit(dz)  # type: ignore[attr-defined]
-        ok = (dx <= forward + 1e-9) & (dz <= m.step_up) & (dz >= -m.step_down)  # type: ignore[attr-defined]
-        if self.ellipse:
-            ok &= np.where(self.ahead[rows], (dx / forward) ** 2 + self.out2[rows], self.behind[rows]) <= 1.0 + 1e-9
-        rise = np.abs(nan_to_zero(z - float(swing_from[2])))
+        """The verdicts of lattice rows `rows` at map heights `z` (theirs), beside a stance foot at
+        `stance_z`, for the swing foot at `swing_from`; `x`, `y`: every candidate's position (rows
+        index them). A NaN height (off the map, which the filter rejects) counts as level, as in
+        `StepChecker._reach`."""
+        m = self.model
+        dz = z - stance_z
+        ok = (dz <= self.high[rows]) & (dz >= self.low[rows])
+        rise = np.abs(z - float(swing_from[2]))
         if m.max_swing_rise is not None:  # type: ignore[attr-defined]
             ok &= rise <= m.max_swing_rise + 1e-9  # type: ignore[attr-defined]
         if m.max_high_stride is not None:  # type: ignore[attr-defined]
-            high = np.flatnonzero(ok & ~(rise < m.high_step_rise - 1e-9))  # type: ignore[attr-defined]
+            high = np.flatnonzero(ok & (rise >= m.high_step_rise - 1e-9))  # type: ignore[attr-defined]
             if high.size:
-                ok[high] = np.hypot(x[high] - float(swing_from[0]), y[high] - float(swing_from[1])) <= m.max_high_stride + 1e-9  # type: ignore[attr-defined]
+                r = rows[high]
+                ok[high] = np.hypot(x[r] - float(swing_from[0]), y[r] - float(swing_from[1])) <= m.max_high_stride + 1e-9  # type: ignore[attr-defined]
+        nan = np.isnan(z)
+        if nan.any():  # level (dz = 0, inside by construction) and no rise: in reach
+            ok |= nan
         return ok
+
+
+def _largest_passing(passes: object, limit: float, n: int) -> np.ndarray:
+    """Per row, the largest float t in [0, limit] with `passes(t)` (a vector of n verdicts,
+    monotone: true up to some t, false beyond), −inf where even 0 fails; exact (a bisection over
+    the non-negative float64 values, whose bit patterns are ordered like the values)."""
+    lo = np.zeros(n, np.int64)
+    hi = np.full(n, np.array(limit, np.float64).view(np.int64) + 1)
+    if not np.all(~passes(hi.view(np.float64))):  # type: ignore[operator]
+        raise ValueError("reach bounds: a row passes beyond its rise limit")
+    zero_ok = passes(np.zeros(n))  # type: ignore[operator]
+    while np.any(hi - lo > 1):
+        mid = lo + (hi - lo) // 2
+        ok = passes(mid.view(np.float64))  # type: ignore[operator]
+        lo, hi = np.where(ok, mid, lo), np.where(ok, hi, mid)
+    return np.where(zero_ok, lo.view(np.float64), -np.inf)
 
 
 def _lattice_tables(checker: StepChecker, params: object) -> _LatticeTables:
@@ -323,7 +373,7 @@ def _lattice_tables(checker: StepChecker, params: object) -> _LatticeTables:
     if t is None:
         dx, dy, dyaw = lattice(checker.model, params)
         pre = pre_cost(dx, dy, dyaw, checker.model, params)
-        t = cache[params] = _LatticeTables(dx, dy, dyaw, pre, checker.filter.patch_offsets(dyaw), _LatticeReach(checker.model, dx, dy))
+        t = cache[params] = _LatticeTables(dx, dy, dyaw, pre, checker.filter.patch_offsets(dyaw), _LatticeReach(checker.model, dx, dy), LevelPatches(checker.hm, checker.filter.params, dyaw))
     return t
 
 

@@ -168,7 +168,8 @@ def plan_body_path(
             raise ValueError(f"unknown simplify {params.simplify!r}; choose max, reduce, rope or none")
         if params.smooth:
             simp.smoothBSpline(path, params.smooth)
-    pts = np.array([[path.getState(i).getX(), path.getState(i).getY(), path.getState(i).getYaw()] for i in range(path.getStateCount())])
+    states = [path.getState(i) for i in range(path.getStateCount())]
+    pts = np.array([[st.getX(), st.getY(), st.getYaw()] for st in states])
     return _densify(pts, goal, params.spacing), f"body path: OMPL {cls_name}, {checks[0]} state checks"
 
 

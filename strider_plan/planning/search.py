@@ -26,6 +26,7 @@ extra, since the foot's next swing could not lift off there (the stairs' dead en
 from __future__ import annotations
 
 import heapq
+import math
 import time
 from collections.abc import Callable
 from dataclasses import dataclass, field
@@ -147,30 +148,33 @@ def footstep_search(
         if ch is None:
             continue
         idx = ch.idx
-        poses = np.stack([ch.cand.x[idx], ch.cand.y[idx], ch.z, ch.cand.yaw[idx]], axis=1)
+        poses = np.empty((idx.size, 4))
+        poses[:, 0], poses[:, 1], poses[:, 2], poses[:, 3] = ch.cand.x[idx], ch.cand.y[idx], ch.z, ch.cand.yaw[idx]
         cells = np.rint(poses[:, [0, 1, 3]] / cell_size).astype(np.int64).tolist()
         gs = (node.g + ch.cost).tolist()
         hs = ch.h.tolist()
-        for k in range(idx.size):
-            i = int(idx[k])
+        rows, swing_h = idx.tolist(), ch.swing_h.tolist()
+        nxt = _other(side)
+        for k, i in enumerate(rows):
             placed = poses[k]
             g = gs[k]
             left, right = (placed, node.right) if side == "left" else (node.left, placed)
-            child = _Node(left, right, _other(side), ni, g, side, float(ch.swing_h[k]))
             # A child that completes the goal ends the search before any duplicate pruning: the
             # keys name the placed foot only, so an earlier placement on this goal foothold with
             # the other foot elsewhere (lower g) would otherwise prune the one finishing move.
             # With the comfort cost that end-game stalled A* on 15 % of the bench suite.
-            if i == ch.goal_row and at_goal(child):
-                nodes.append(child)
-                return _reconstruct(nodes, len(nodes) - 1, rej, expansions)
+            if i == ch.goal_row:
+                child = _Node(left, right, nxt, ni, g, side, swing_h[k])
+                if at_goal(child):
+                    nodes.append(child)
+                    return _reconstruct(nodes, len(nodes) - 1, rej, expansions)
             # The exact goal foothold has a key of its own: in a shared grid cell a lattice foot
             # a millimetre off the goal would otherwise prune it, and the goal could never hold.
             key = (side, "goal") if i == ch.goal_row else (side, *cells[k])
-            if best_g.get(key, np.inf) <= g:
+            if best_g.get(key, math.inf) <= g:
                 continue
             best_g[key] = g
-            nodes.append(child)
+            nodes.append(_Node(left, right, nxt, ni, g, side, swing_h[k]))
             heapq.heappush(open_, (g + hs[k], counter, len(nodes) - 1))
             if hs[k] < best_h:
                 best_h, best_i = hs[k], len(nodes) - 1
@@ -195,8 +199,17 @@ def _reconstruct(nodes: list[_Node], i: int, rej: dict[str, int], expansions: in
 
 def heading_cost(dyaw: np.ndarray, params: SearchParams) -> np.ndarray:
     """Penalty on a foot's yaw away from the heading it should face (path heading or goal yaw)."""
-    d = np.abs(wrap_angle(dyaw))
+    return _heading_cost_abs(np.abs(wrap_angle(dyaw)), params)
+
+
+def _heading_cost_abs(d: np.ndarray, params: SearchParams) -> np.ndarray:
+    """`heading_cost` of the wrapped angles' magnitudes `d`."""
     return params.w_heading * d + params.w_heading_sq * d * d
+
+
+def _wrap(a: float) -> float:
+    """`frames.wrap_angle` of one Python float (the same arithmetic, without numpy's per-call cost)."""
+    return (a + math.pi) % (2.0 * math.pi) - math.pi
 
 
 def astar_heuristic(goal: GoalSpec, model: object, params: SearchParams, height: Callable[[np.ndarray, np.ndarray], np.ndarray] | None = None, field: GoalField | None = None) -> Heuristic:
@@ -217,7 +230,8 @@ def astar_heuristic(goal: GoalSpec, model: object, params: SearchParams, height:
     def h(side: str, cand: Candidates, other: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         x, y, yaw = cand.x, cand.y, cand.yaw
         ci = cand.field_cell if field is not None else None
-        co = field.cells(np.array([other[0]]), np.array([other[1]])) if field is not None else None
+        ox, oy = float(other[0]), float(other[1])
+        co = field.cell_of(ox, oy) if field is not None else None
         hv = bound(side, x, y, other, ci, co, cand.z)
         g = goal.feet.get(side)
         go = goal.feet.get(_other(side))
@@ -227,8 +241,8 @@ def astar_heuristic(goal: GoalSpec, model: object, params: SearchParams, height:
         if field is None:
             return hv, heading_cost(yaw - ref.yaw, params)
         err = yaw - facing(x, y, ref, ci)
-        hv = hv + turn_bound(err, float(other[3] - facing(np.array([other[0]]), np.array([other[1]]), ref, co)[0]), model, params, params.astar_weight)
-        return hv, heading_cost(err, params) + wall_cost(field, ci, params)
+        hv = hv + turn_bound(err, float(other[3]) - facing_one(ox, oy, ref, co), model, params, params.astar_weight)  # type: ignore[arg-type]
+        return hv, heading_cost(err, params) + wall_cost(field, ci, params)  # type: ignore[arg-type]
 
     def facing(x: np.ndarray, y: np.ndarray, ref: FootPose, ci: np.ndarray) -> np.ndarray:
         """The yaw feet at (x, y) (field cells `ci`) should face: the goal's, or the walk's where it is a detour."""
@@ -236,6 +250,13 @@ def astar_heuristic(goal: GoalSpec, model: object, params: SearchParams, height:
         eucl = np.hypot(x - ref.x, y - ref.y)
         detour = np.isfinite(walk) & np.isfinite(way) & (walk > params.detour_ratio * eucl + 2.0 * field.walk.res) & (eucl > blend)  # type: ignore[union-attr]
         return np.where(detour, way, ref.yaw)
+
+    def facing_one(x: float, y: float, ref: FootPose, c: int) -> float:
+        """`facing` of one foot at (x, y) in field cell `c`, in Python floats."""
+        walk, way = float(field.dist[c]), float(field.direction[c])  # type: ignore[union-attr]
+        eucl = float(np.hypot(x - ref.x, y - ref.y))
+        detour = math.isfinite(walk) and math.isfinite(way) and walk > params.detour_ratio * eucl + 2.0 * field.walk.res and eucl > blend  # type: ignore[union-attr]
+        return way if detour else ref.yaw
 
     return h
 
@@ -253,18 +274,24 @@ def turn_bound(err: np.ndarray, err_other: float, model: object, params: SearchP
     each, times w_step and `weight`: a step turns its foot at most max_yaw past the stance foot,
     so the two errors together fall by at most 2 · max_yaw a step. Without it a search that
     must turn round (out of a dead end) sees no progress for the eight steps of a half turn."""
+    return _turn_bound_abs(np.abs(wrap_angle(err)), err_other, model, params, weight)
+
+
+def _turn_bound_abs(abs_err: np.ndarray, err_other: float, model: object, params: SearchParams, weight: float) -> np.ndarray:
+    """`turn_bound` of the wrapped errors' magnitudes `abs_err` (the other foot's `err_other` as given)."""
     tol = params.turn_tolerance
-    e = np.maximum(np.abs(wrap_angle(err)) - tol, 0.0) + max(abs(float(wrap_angle(err_other))) - tol, 0.0)
+    e = np.maximum(abs_err - tol, 0.0) + max(abs(_wrap(err_other)) - tol, 0.0)
     return weight * params.w_step * e / (2.0 * model.max_yaw)  # type: ignore[attr-defined]
 
 
 def _steps_bound(goal: GoalSpec, model: object, params: SearchParams, height: Callable[[np.ndarray, np.ndarray], np.ndarray] | None, field: GoalField | None = None) -> Callable[..., np.ndarray]:
     """`astar_heuristic`'s h without its heading term (see there): bound(side, x, y, other,
     cells of (x, y), cell of other, map heights of (x, y)) with the cells from `field.cells`
-    (None without a field) and the heights from `height` (None: read them)."""
+    and `field.cell_of` (None without a field) and the heights from `height` (None: read them)."""
     stride = 2.0 * model.max_forward  # type: ignore[attr-defined]
     scale = params.astar_weight * params.w_step / stride
     scale_z = params.astar_weight * params.w_height
+    res2 = 2.0 * field.walk.res if field is not None else 0.0
 
     def dist(x: np.ndarray, y: np.ndarray, g: FootPose, ci: np.ndarray | None) -> np.ndarray:
         d = np.hypot(x - g.x, y - g.y)
@@ -272,19 +299,28 @@ def _steps_bound(goal: GoalSpec, model: object, params: SearchParams, height: Ca
             return d
         # The walk where it is a detour; the straight line where the grid's walk is within its
         # own error of it (so open ground plans exactly as without the field).
-        walk = np.where(np.isfinite(field.dist[ci]), field.dist[ci], d + params.cut_off_distance)
-        return np.where(walk > params.detour_ratio * d + 2.0 * field.walk.res, walk, d)
+        fd = field.dist[ci]
+        walk = np.where(np.isfinite(fd), fd, d + params.cut_off_distance)
+        return np.where(walk > params.detour_ratio * d + res2, walk, d)
 
-    def bound(side: str, x: np.ndarray, y: np.ndarray, other: np.ndarray, ci: np.ndarray | None = None, co: np.ndarray | None = None, z: np.ndarray | None = None) -> np.ndarray:
+    def dist_one(x: float, y: float, g: FootPose, c: int | None) -> float:
+        """`dist` of one foot (field cell `c`), in Python floats."""
+        d = float(np.hypot(x - g.x, y - g.y))
+        if field is None or c is None:
+            return d
+        walk = float(field.dist[c])
+        if not math.isfinite(walk):
+            walk = d + params.cut_off_distance
+        return walk if walk > params.detour_ratio * d + res2 else d
+
+    def bound(side: str, x: np.ndarray, y: np.ndarray, other: np.ndarray, ci: np.ndarray | None = None, co: int | None = None, z: np.ndarray | None = None) -> np.ndarray:
         if field is not None and ci is None:
-            ci, co = field.cells(x, y), field.cells(np.array([other[0]]), np.array([other[1]]))
-        d = np.zeros(x.shape)
+            ci, co = field.cells(x, y), field.cell_of(float(other[0]), float(other[1]))
         g = goal.feet.get(side)
-        if g is not None:
-            d = d + dist(x, y, g, ci)
+        d = dist(x, y, g, ci) if g is not None else np.zeros(x.shape)
         go = goal.feet.get(_other(side))
         if go is not None:
-            d = d + dist(np.array([other[0]]), np.array([other[1]]), go, co)
+            d = d + dist_one(float(other[0]), float(other[1]), go, co)
         hv = scale * d
         if height is not None:
             if g is not None:
@@ -346,21 +382,40 @@ class LaneField:
         from scipy import ndimage
 
         dist, (nj, ni) = ndimage.distance_transform_edt(~seed, return_indices=True)
-        self.progress = q[index[nj, ni]]
+        nearest = index[nj, ni].ravel()
+        #: Each cell's nearest lane sample (flattened, `lookup`'s cells: the trailing entry outside the grid is cell 0's).
+        self._nearest = np.append(nearest, nearest[0])
         self.dist = dist * resolution
-        self._q = q
         self.shape = shape
+        self._lo = (float(self.lo[0]), float(self.lo[1]))
+        self.q = q
+        self._progress_flat = self.along(q)
+        self._dist_flat = np.append(self.dist.ravel(), np.inf)  # outside the grid: +inf
 
     def lookup(self, x: np.ndarray, y: np.ndarray, with_cell: bool = False) -> tuple[np.ndarray, ...]:
         """(progress, deviation) per point; deviation +inf outside the tabulated area. With
-        `with_cell`, also each point's flat cell of this grid (0 outside it: the cell whose
-        progress it reads)."""
+        `with_cell`, also each point's index into `along`'s tables (the trailing entry outside the
+        grid, whose progress is that of cell 0)."""
+        ny, nx = self.shape
         i = np.floor((x - self.lo[0]) / self.res).astype(np.int64)
         j = np.floor((y - self.lo[1]) / self.res).astype(np.int64)
-        inside = (i >= 0) & (j >= 0) & (i < self.shape[1]) & (j < self.shape[0])
-        cell = np.where(inside, j * self.shape[1] + i, 0)
-        prog, dist = self.progress.ravel()[cell], np.where(inside, self.dist.ravel()[cell], np.inf)
+        # A negative index reads as a huge unsigned one: two comparisons test both bounds.
+        cell = np.where((i.view(np.uint64) < nx) & (j.view(np.uint64) < ny), j * nx + i, ny * nx)
+        prog, dist = self._progress_flat[cell], self._dist_flat[cell]
         return (prog, dist, cell) if with_cell else (prog, dist)
+
+    def lookup_one(self, x: float, y: float) -> tuple[float, float, int]:
+        """`lookup(..., with_cell=True)` of one point, in Python floats (the same arithmetic)."""
+        ny, nx = self.shape
+        i = math.floor((x - self._lo[0]) / self.res)
+        j = math.floor((y - self._lo[1]) / self.res)
+        cell = j * nx + i if 0 <= i < nx and 0 <= j < ny else ny * nx
+        return float(self._progress_flat[cell]), float(self._dist_flat[cell]), cell
+
+    def along(self, values: np.ndarray) -> np.ndarray:
+        """`values` at the lane's samples (progress `q`) read at each of `lookup`'s cells: the value
+        of the cell's nearest sample."""
+        return values[self._nearest]
 
 
 def guided_heuristic(path: BodyPath, goal: GoalSpec, model: object, params: SearchParams, field: GoalField | None = None) -> Heuristic:
@@ -377,20 +432,21 @@ def guided_heuristic(path: BodyPath, goal: GoalSpec, model: object, params: Sear
 
     # The lane's heading at each of its cells' progress, once per search (the same values as
     # interpolating at a candidate's progress, without a search of the path per candidate).
-    heads = {side: np.interp(lane.progress, path.s, heading_at) for side, lane in lanes.items()}
+    heads = {side: lane.along(np.interp(lane.q, path.s, heading_at)) for side, lane in lanes.items()}
 
     def h(side: str, cand: Candidates, other: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         x, y, yaw = cand.x, cand.y, cand.yaw
         prog, dev, cell = lanes[side].lookup(x, y, with_cell=True)
-        rem_c = (length - prog) + np.minimum(dev, 1e3)
-        ox, oy = np.array([other[0]]), np.array([other[1]])
-        prog_o, dev_o, cell_o = lanes[_other(side)].lookup(ox, oy, with_cell=True)  # the other foot: its remaining path and heading
-        rem_o = float(length - prog_o[0]) + min(float(dev_o[0]), 1e3)
-        h_goal = astar(side, x, y, other, cand.field_cell, field.cells(ox, oy) if field is not None else None)
-        hv = scale * (rem_c + rem_o) + h_goal
-        heading = heads[side].ravel()[cell]
-        hv = hv + turn_bound(yaw - heading, float(other[3] - heads[_other(side)].ravel()[cell_o[0]]), model, params, params.guided_weight)
-        extra = params.w_lane * dev + heading_cost(yaw - heading, params) + (wall_cost(field, cand.field_cell, params) if field is not None else 0.0)
+        ox, oy = float(other[0]), float(other[1])
+        prog_o, dev_o, cell_o = lanes[_other(side)].lookup_one(ox, oy)  # the other foot: its remaining path and heading
+        rem_o = (length - prog_o) + min(dev_o, 1e3)
+        h_goal = astar(side, x, y, other, cand.field_cell, field.cell_of(ox, oy) if field is not None else None)
+        hv = scale * (((length - prog) + np.minimum(dev, 1e3)) + rem_o) + h_goal
+        err = np.abs(wrap_angle(yaw - heads[side][cell]))
+        hv = hv + _turn_bound_abs(err, float(other[3]) - float(heads[_other(side)][cell_o]), model, params, params.guided_weight)
+        extra = params.w_lane * dev + _heading_cost_abs(err, params)
+        if field is not None:
+            extra = extra + wall_cost(field, cand.field_cell, params)  # type: ignore[arg-type]
         return hv, np.where(dev <= params.corridor_halfwidth, extra, np.inf)
 
     return h

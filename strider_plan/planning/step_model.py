@@ -301,7 +301,7 @@ class StepChecker:
 
         key = tuple(float(a) for a in ahead)
         if key not in self._toe:
-            self._toe[key] = ToeRise(self.hm, key)
+            self._toe[key] = ToeRise(self.hm, self.filter.params.sole, key)
         return self._toe[key]  # type: ignore[return-value]
 
     def flat_area(self, ahead: tuple[float, ...], toe_tolerance: float) -> FlatArea:
@@ -377,7 +377,9 @@ class StepChecker:
         m = self.model
         start = np.empty((np.size(x), 4))
         start[:] = np.asarray(swing_from, dtype=float)
-        target = np.stack([np.ravel(x), np.ravel(y), np.ravel(z), np.ravel(yaw)], axis=1)
+        target = np.empty(start.shape)
+        for k, v in enumerate((x, y, z, yaw)):
+            target[:, k] = np.ravel(v)
         return required_clearance(self.hm, start, target, self.filter.params.sole, m.swing_clearance, m.swing_margin, screen_above=m.max_swing_height if screen else None, flat=self._flat)
 
     def precompute_flat_swings(self) -> None:
@@ -395,6 +397,39 @@ class StepChecker:
         bad = idx[h > self.model.max_swing_height]
         chk.accepted[bad] = False
         chk.reasons[bad] |= REASON_SWING
+
+
+class LevelPatches:
+    """Lattice candidates whose filter verdict is known without sampling their patches: those
+    whose map cell lies in level ground.
+
+    Every patch sample of a candidate turned by one of the lattice's yaw changes lies within
+    r = max hypot(max(a, b), c) of it (eq. 1's envelope), so the conservative map cell it reads
+    lies within r / res + 1 cells of the candidate's. Tables of the highest and lowest
+    conservative height within that square of every cell (NaN and off the map: unbounded) bound
+    every sample: where highest − lowest ≤ ε, C1 holds, and where both lie within z_max of the
+    stance height (less 1e-9 for the mean's rounding), C3 holds — the filter accepts, at the
+    candidate's own map height (its centre sample)."""
+
+    def __init__(self, hm: HeightMap, fp: FilterParams, yaw_rel: np.ndarray) -> None:
+        from scipy import ndimage
+
+        from ..footholds.filter import envelope
+
+        a, b, c = envelope(np.asarray(yaw_rel, dtype=float), fp)
+        n = int(np.ceil(float(np.max(np.hypot(np.maximum(a, b), c))) / hm.resolution)) + 1
+        cons = hm.conservative
+        hi = ndimage.maximum_filter(np.where(np.isnan(cons), np.inf, cons), size=2 * n + 1, mode="constant", cval=np.inf)
+        lo = ndimage.minimum_filter(np.where(np.isnan(cons), -np.inf, cons), size=2 * n + 1, mode="constant", cval=-np.inf)
+        self._hi, self._lo = np.append(hi.ravel(), np.inf), np.append(lo.ravel(), -np.inf)  # trailing cell: off the map
+        self.eps, self.z_max = fp.eps, fp.z_max
+
+    def accepts(self, cells: np.ndarray, stance_height: float) -> bool:
+        """Whether the filter accepts every candidate in map cells `cells` (`HeightMap.flat_index`)
+        beside a stance foot at `stance_height` (see the class docstring)."""
+        hi, lo = self._hi[cells], self._lo[cells]
+        zmax = self.z_max - 1e-9
+        return bool(np.all((hi - lo <= self.eps) & (hi <= stance_height + zmax) & (lo >= stance_height - zmax)))
 
 
 class FlatArea:

@@ -7,6 +7,7 @@ A step's phase φ runs over [0, 1): prepare (double support) [0, 0.3), swing (si
 from __future__ import annotations
 
 import functools
+from dataclasses import dataclass
 
 import numpy as np
 
@@ -91,6 +92,22 @@ def _progress_weights(samples: int) -> np.ndarray:
     return w
 
 
+@functools.cache
+def _blend_weights(samples: int) -> tuple[np.ndarray, np.ndarray]:
+    """1 − s and s at `_progress(samples)`, shaped (1, S+2, 1) (read-only)."""
+    s = _progress(samples)
+    out = ((1 - s)[None, :, None], s[None, :, None])
+    for a in out:
+        a.flags.writeable = False
+    return out
+
+
+def _foot_path(start: np.ndarray, target: np.ndarray, samples: int) -> tuple[np.ndarray, np.ndarray]:
+    """The foot frame's x and y along each swing at `_progress(samples)` ((M, S+2) each, `swing_poses`' arithmetic)."""
+    w = _progress_weights(samples)[None, :]
+    return start[:, 0:1] + w * (target[:, 0:1] - start[:, 0:1]), start[:, 1:2] + w * (target[:, 1:2] - start[:, 1:2])
+
+
 def swing_poses(start: np.ndarray, target: np.ndarray, s: np.ndarray) -> np.ndarray:
     """Horizontal foot pose (x, y, yaw) along the swing at progress `s`: (M, S, 3) for (M, 4) ends."""
     w = swing_horizontal(s)[None, :]
@@ -112,7 +129,15 @@ def _over(px: np.ndarray, py: np.ndarray, foot: np.ndarray, sole: object) -> np.
 
 
 def _obstacles(
-    hm: object, start: np.ndarray, target: np.ndarray, sole: object, samples: int, margin: float, dilate: bool = False, pts: np.ndarray | None = None, tall: np.ndarray | None = None
+    hm: object,
+    start: np.ndarray,
+    target: np.ndarray,
+    sole: object,
+    samples: int,
+    margin: float,
+    dilate: bool = False,
+    pts: np.ndarray | None = None,
+    reads: _Reads | None = None,
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Swing progress s (S,), straight line of the foot heights (M, S) and the height z_ref must
     reach at each sample (M, S): the highest obstacle plus its margin, −inf without obstacles.
@@ -120,25 +145,30 @@ def _obstacles(
     A sole point over the lift-off or touch-down footprint needs no margin there, only to stay
     above the ground it leaves or lands on, less `FOOTPRINT_SLACK` (otherwise no finite h could
     bring the foot down). `pts` (P, 2) replaces the 3×3 sole points (a subset gives a lower
-    bound of the need, point by point the same numbers). `tall` (`FlatSwings.tall`): terrain
-    more than `TALL_OBSTACLE` above both ends of the swing is read as its 3×3-cell maximum.
+    bound of the need, point by point the same numbers). `reads` (`_Reads`): with a tall table,
+    terrain more than `TALL_OBSTACLE` above both ends of the swing is read as its 3×3-cell
+    maximum; the tables and the foot path the caller already has.
     """
+    tall, exact, path = (None, None, None) if reads is None else (reads.tall, reads.exact, reads.path)
     s = _progress(samples)
     if pts is None:
         pts = _sole_points(sole)
     # `swing_poses` at the cached weights, its three channels kept apart: (M, S+2) each.
     w = _progress_weights(samples)[None, :]
     dyaw = (target[:, 3] - start[:, 3] + np.pi) % (2 * np.pi) - np.pi
-    fx = start[:, 0:1] + w * (target[:, 0:1] - start[:, 0:1])
-    fy = start[:, 1:2] + w * (target[:, 1:2] - start[:, 1:2])
+    fx, fy = _foot_path(start, target, samples) if path is None else path
     fyaw = start[:, 3:4] + w * dyaw[:, None]
     c, sn = np.cos(fyaw)[..., None], np.sin(fyaw)[..., None]
     px = fx[..., None] + c * pts[:, 0] - sn * pts[:, 1]
     py = fy[..., None] + sn * pts[:, 0] + c * pts[:, 1]
     cell = hm.flat_index(px, py)  # type: ignore[attr-defined]  (M, S+2, P): one index for both reads below
-    terrain = hm._flat_exact[cell]  # type: ignore[attr-defined]  (`HeightMap.lookup_exact`)
-    terrain[np.isnan(terrain)] = -np.inf
-    blend = (1 - s)[None, :, None] * terrain[:, :1, :] + s[None, :, None] * terrain[:, -1:, :]
+    if exact is None:
+        terrain = hm._flat_exact[cell]  # type: ignore[attr-defined]  (`HeightMap.lookup_exact`)
+        terrain[np.isnan(terrain)] = -np.inf
+    else:
+        terrain = exact[cell]
+    w_start, w_end = _blend_weights(samples)
+    blend = w_start * terrain[:, :1, :] + w_end * terrain[:, -1:, :]
     blend = np.where(np.isfinite(blend), blend, np.inf)
     exact = terrain
     if tall is not None:
@@ -165,7 +195,7 @@ def _obstacles(
         for k, terr in enumerate(versions):
             own_k = _dilate_samples(own) if k else own
             t = np.where(own_k, _dilate_samples(ex) if k else ex, sel(terr)) if tall is not None else sel(terr)
-            nk = np.where(t > lim_r, t + np.where(own_k, -FOOTPRINT_SLACK, margin), -np.inf).max(axis=2)
+            nk = np.maximum.reduce(t + np.where(own_k, -FOOTPRINT_SLACK, margin), axis=2, where=t > lim_r, initial=-np.inf)
             best = nk if best is None else np.maximum(best, nk)
         need[rows] = best
     line = (1 - s)[None, :] * start[:, 2:3] + s[None, :] * target[:, 2:3]
@@ -212,12 +242,15 @@ class FlatSwings:
         self.tall = np.append(ndimage.maximum_filter(np.where(np.isnan(grid), -np.inf, grid), size=3, mode="nearest").ravel(), -np.inf)
         lo = ndimage.minimum_filter(np.where(np.isnan(grid), -np.inf, grid), size=2 * n + 1, mode="constant", cval=-np.inf)
         self._hi, self._lo = np.append(hi.ravel(), np.inf), np.append(lo.ravel(), -np.inf)  # trailing cell: off the map
+        #: The map's exact heights (`HeightMap.lookup_exact`'s table) with −inf where they are NaN.
+        self.exact = np.where(np.isnan(hm._flat_exact), -np.inf, hm._flat_exact)  # type: ignore[attr-defined]
 
     def clear(self, start: np.ndarray, target: np.ndarray, samples: int) -> np.ndarray:
         """(M,) True where the swing from `start` to `target` ((M, 4)) certainly meets no obstacle."""
-        w = _progress_weights(samples)[None, :]
-        x = start[:, 0:1] + w * (target[:, 0:1] - start[:, 0:1])
-        y = start[:, 1:2] + w * (target[:, 1:2] - start[:, 1:2])
+        return self.clear_path(*_foot_path(start, target, samples))
+
+    def clear_path(self, x: np.ndarray, y: np.ndarray) -> np.ndarray:
+        """`clear` of swings whose foot frame passes (x, y) ((M, S+2): their `_foot_path`)."""
         idx = self.hm.flat_index(x, y)  # type: ignore[attr-defined]
         return (self._hi[idx].max(axis=1) - self._lo[idx].min(axis=1)) <= OBSTACLE_TOLERANCE
 
@@ -251,23 +284,48 @@ def required_clearance(
     runs only on the rest. Swings at or below the limit get the exact h either way.
     """
     start, target = np.atleast_2d(start), np.atleast_2d(target)
-    if flat is not None:  # swings over flat ground need no check (exactly: see FlatSwings)
-        h = np.full(start.shape[0], float(base))
-        rest = np.flatnonzero(~flat.clear(start, target, samples))
-        if rest.size:
-            h[rest] = required_clearance(hm, start[rest], target[rest], sole, base, margin, samples, screen_above, tall=flat.tall if tall is None else tall)
-        return h
+    if flat is None:
+        return _screened(hm, start, target, sole, base, margin, samples, screen_above, _Reads(tall))
+    # Swings over flat ground need no check (exactly: see FlatSwings).
+    path = _foot_path(start, target, samples)
+    rest = np.flatnonzero(~flat.clear_path(*path))
+    h = np.full(start.shape[0], float(base))
+    if rest.size:
+        reads = _Reads(flat.tall if tall is None else tall, flat.exact, path)
+        if rest.size < start.shape[0]:
+            start, target, reads = start[rest], target[rest], reads.rows(rest)
+        h[rest] = _screened(hm, start, target, sole, base, margin, samples, screen_above, reads)
+    return h
+
+
+@dataclass(frozen=True)
+class _Reads:
+    """What `_obstacles` reads the map with: the tall table (`FlatSwings.tall`; None: the exact
+    map only), the exact heights with −inf for NaN (`FlatSwings.exact`; None: read them) and the
+    swings' `_foot_path` (None: compute it)."""
+
+    tall: np.ndarray | None = None
+    exact: np.ndarray | None = None
+    path: tuple[np.ndarray, np.ndarray] | None = None
+
+    def rows(self, rows: np.ndarray) -> _Reads:
+        """The same for the swings `rows` of these."""
+        return self if self.path is None else _Reads(self.tall, self.exact, (self.path[0][rows], self.path[1][rows]))
+
+
+def _screened(hm: object, start: np.ndarray, target: np.ndarray, sole: object, base: float, margin: float, samples: int, screen_above: float | None, reads: _Reads) -> np.ndarray:
+    """`required_clearance` without the flat-ground certificate."""
     if screen_above is not None and start.shape[0] > 1:
-        h = _clearance(hm, start, target, sole, base, margin, samples, _front_points(sole), tall)
+        h = _clearance(hm, start, target, sole, base, margin, samples, _front_points(sole), reads)
         rest = np.flatnonzero(h <= screen_above)
         if rest.size:
-            h[rest] = _clearance(hm, start[rest], target[rest], sole, base, margin, samples, None, tall)
+            h[rest] = _clearance(hm, start[rest], target[rest], sole, base, margin, samples, None, reads.rows(rest))
         return h
-    return _clearance(hm, start, target, sole, base, margin, samples, None, tall)
+    return _clearance(hm, start, target, sole, base, margin, samples, None, reads)
 
 
-def _clearance(hm: object, start: np.ndarray, target: np.ndarray, sole: object, base: float, margin: float, samples: int, pts: np.ndarray | None, tall: np.ndarray | None = None) -> np.ndarray:
-    s, line, need = _obstacles(hm, start, target, sole, samples, margin, dilate=True, pts=pts, tall=tall)
+def _clearance(hm: object, start: np.ndarray, target: np.ndarray, sole: object, base: float, margin: float, samples: int, pts: np.ndarray | None, reads: _Reads) -> np.ndarray:
+    s, line, need = _obstacles(hm, start, target, sole, samples, margin, dilate=True, pts=pts, reads=reads)
     h = (need - line) / (4.0 * s * (1.0 - s))[None, :]
     return np.maximum(base, h.max(axis=1, initial=-np.inf))
 

@@ -16,6 +16,7 @@ tolerance, floored at 0.
 from __future__ import annotations
 
 import numpy as np
+from scipy import ndimage
 
 from ..terrain.heightmap import HeightMap
 from .swing import _sole_points
@@ -24,8 +25,8 @@ from .swing import _sole_points
 class ToeRise:
     """Directional max-ahead maps of one height map (see the module docstring)."""
 
-    def __init__(self, hm: HeightMap, ahead: tuple[float, ...], bins: int = 8) -> None:
-        self.hm, self.bins = hm, bins
+    def __init__(self, hm: HeightMap, sole: object, ahead: tuple[float, ...], bins: int = 8) -> None:
+        self.hm, self.sole, self.bins = hm, sole, bins
         ny, nx = hm.shape
         grid = np.where(np.isnan(hm.grid), -np.inf, hm.grid)
         maps = np.full((bins, ny, nx), -np.inf)
@@ -37,18 +38,31 @@ class ToeRise:
                 src = grid[max(dj, 0) : ny + min(dj, 0), max(di, 0) : nx + min(di, 0)]
                 dst = maps[k, max(-dj, 0) : ny + min(-dj, 0), max(-di, 0) : nx + min(-di, 0)]
                 np.maximum(dst, src, out=dst)
-        self._flat = np.append(maps.ravel(), -np.inf)  # trailing cell: off the map
-        self._cells = ny * nx
+        # The highest of every bin's map within reach of a sole point of a foot in each cell (a
+        # square of ± n cells: a sole point lies within r of the foot frame, so its cell within
+        # r / res + 1 cells of the foot's), a trailing +inf (a foot off the map).
+        n = int(np.ceil(float(np.max(np.hypot(*_sole_points(sole).T))) / hm.resolution)) + 1
+        near = ndimage.maximum_filter(maps.max(axis=0), size=2 * n + 1, mode="constant", cval=-np.inf)
+        self._near_max = np.append(near.ravel(), np.inf)
+        # Each bin's map flattened with a trailing −inf cell (off the map: `HeightMap.flat_index`'s ny·nx).
+        self._flat = np.concatenate([maps.reshape(bins, ny * nx), np.full((bins, 1), -np.inf)], axis=1).ravel()
+        self._stride = ny * nx + 1
 
-    def rise(self, sole: object, x: np.ndarray, y: np.ndarray, yaw: np.ndarray, z: np.ndarray, direction: np.ndarray, tolerance: float) -> np.ndarray:
+    def none_rises(self, cells: np.ndarray, z: np.ndarray, tolerance: float) -> bool:
+        """Whether `rise` is 0 for every foot in map cells `cells` (`HeightMap.flat_index`) at
+        heights z, whatever its yaw and direction: no bin's map within reach of its sole rises
+        more than `tolerance` above z (the same arithmetic on an upper bound of every value
+        `rise` reads, so a True is exact; NaN z, whose rise is 0, passes)."""
+        return not bool(np.any(self._near_max[cells] - z - tolerance > 0.0))
+
+    def rise(self, x: np.ndarray, y: np.ndarray, yaw: np.ndarray, z: np.ndarray, direction: np.ndarray, tolerance: float) -> np.ndarray:
         """Rise ahead (m, ≥ 0, `tolerance` taken off) of feet at (x, y, yaw) and height z that
         travel toward `direction` (rad); 0 where z is unknown."""
-        pts = _sole_points(sole)
+        pts = _sole_points(self.sole)
         c, s = np.cos(yaw)[:, None], np.sin(yaw)[:, None]
         px = x[:, None] + c * pts[:, 0] - s * pts[:, 1]
         py = y[:, None] + s * pts[:, 0] + c * pts[:, 1]
         cell = self.hm.flat_index(px, py)  # (M, 9), ny·nx off the map
         k = (np.round(np.asarray(direction) * (self.bins / (2 * np.pi))).astype(np.int64) % self.bins)[:, None]
-        idx = np.where(cell < self._cells, k * self._cells + cell, self.bins * self._cells)
-        r = self._flat[idx].max(axis=1) - z - tolerance
+        r = self._flat[k * self._stride + cell].max(axis=1) - z - tolerance
         return np.where(np.isfinite(r), np.maximum(r, 0.0), 0.0)
