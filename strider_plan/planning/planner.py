@@ -353,8 +353,8 @@ class FootstepPlanner:
         return res, f"{msg}; lattice search fallback ({res.expansions} expansions)"
 
     def _step(self, side: str, placed: np.ndarray, stance: np.ndarray, h: float, swing_rise: float) -> Step:
-        x, y, z, yaw = (float(v) for v in placed)
-        sx, sy, sz, syaw = (float(v) for v in stance)
+        x, y, z, yaw = placed.tolist()
+        sx, sy, sz, syaw = stance.tolist()
         c, s = math.cos(syaw), math.sin(syaw)  # `world_to_frame_xy` and `relative_yaw` in Python floats
         rel = StanceRelative(c * (x - sx) + s * (y - sy), -s * (x - sx) + c * (y - sy), z - sz, (yaw - syaw + math.pi) % (2.0 * math.pi) - math.pi)
         return Step(side, x, y, z, yaw, rel, float(h), self.model.duration(swing_rise))  # type: ignore[arg-type]

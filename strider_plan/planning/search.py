@@ -242,7 +242,8 @@ def astar_heuristic(goal: GoalSpec, model: object, params: SearchParams, height:
             return hv, heading_cost(yaw - ref.yaw, params)
         err = yaw - facing(x, y, ref, ci)
         hv = hv + turn_bound(err, float(other[3]) - facing_one(ox, oy, ref, co), model, params, params.astar_weight)  # type: ignore[arg-type]
-        return hv, heading_cost(err, params) + wall_cost(field, ci, params)  # type: ignore[arg-type]
+        extra = heading_cost(err, params)
+        return hv, (extra + wall_cost(field, ci, params) if field.has_obstacles else extra)  # type: ignore[arg-type]  (without obstacles it is 0)
 
     def facing(x: np.ndarray, y: np.ndarray, ref: FootPose, ci: np.ndarray) -> np.ndarray:
         """The yaw feet at (x, y) (field cells `ci`) should face: the goal's, or the walk's where it is a detour."""
@@ -445,7 +446,7 @@ def guided_heuristic(path: BodyPath, goal: GoalSpec, model: object, params: Sear
         err = np.abs(wrap_angle(yaw - heads[side][cell]))
         hv = hv + _turn_bound_abs(err, float(other[3]) - float(heads[_other(side)][cell_o]), model, params, params.guided_weight)
         extra = params.w_lane * dev + _heading_cost_abs(err, params)
-        if field is not None:
+        if field is not None and field.has_obstacles:  # (without obstacles the wall cost is 0)
             extra = extra + wall_cost(field, cand.field_cell, params)  # type: ignore[arg-type]
         return hv, np.where(dev <= params.corridor_halfwidth, extra, np.inf)
 
