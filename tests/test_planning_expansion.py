@@ -213,3 +213,18 @@ def test_scalar_lookups_match_the_vectorised_ones():
     field = TerrainModel(ck.filter, MODEL).goal_field([(2.8, 0.12, 0.0), (2.8, -0.12, 0.0)])
     gx, gy = rng.uniform(-2.5, 4.5, 2000), rng.uniform(-2.5, 2.5, 2000)
     assert np.array_equal([field.cell_of(a, b) for a, b in zip(gx.tolist(), gy.tolist(), strict=True)], field.cells(gx, gy))
+
+
+def test_a_lane_field_reused_from_its_twin_is_the_one_computed():
+    """`LaneField(like=...)`: where the second lane of a path rasterizes like the first (a
+    straight path), it reuses the first's transform, and its tables equal a fresh computation."""
+    from strider_plan.planning.search import BodyPath, LaneField
+
+    for yaw in (0.0, 0.3, 1.2):
+        line = np.stack([np.linspace(0.0, 3.0, 300) * np.cos(yaw), np.linspace(0.0, 3.0, 300) * np.sin(yaw)], axis=1)
+        s = BodyPath(line, np.full(300, yaw)).s
+        nl = np.array([-np.sin(yaw), np.cos(yaw)])
+        left = LaneField(line + 0.12 * nl, s, 0.55)
+        fresh, twin = LaneField(line - 0.12 * nl, s, 0.55), LaneField(line - 0.12 * nl, s, 0.55, like=left)
+        assert np.array_equal(twin._nearest, fresh._nearest) and np.array_equal(twin.dist, fresh.dist)
+        assert np.array_equal(twin._progress_flat, fresh._progress_flat) and np.array_equal(twin._dist_flat, fresh._dist_flat)

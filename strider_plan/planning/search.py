@@ -367,7 +367,10 @@ class LaneField:
     """Progress along a lane (a polyline) and distance from it, tabulated on a grid around the
     lane by one Euclidean distance transform, so a candidate's lookup is a gather."""
 
-    def __init__(self, xy: np.ndarray, s: np.ndarray, margin: float, resolution: float = 0.02) -> None:
+    def __init__(self, xy: np.ndarray, s: np.ndarray, margin: float, resolution: float = 0.02, like: LaneField | None = None) -> None:
+        """`like`: another lane of the same path; where both rasterize to the same seed cells and
+        sample numbers (the two lanes of a straight path, each on its own grid), its transform is
+        reused: the same input gives the same output."""
         length = float(s[-1])
         n = max(2, int(np.ceil(length / (0.5 * resolution))) + 1)
         q = np.linspace(0.0, length, n)
@@ -380,13 +383,17 @@ class LaneField:
         index = np.zeros(shape, np.int64)
         seed[ij[:, 1], ij[:, 0]] = True
         index[ij[:, 1], ij[:, 0]] = np.arange(n)
-        from scipy import ndimage
+        self._seed, self._index = seed, index
+        if like is not None and like.res == resolution and np.array_equal(like._seed, seed) and np.array_equal(like._index, index):
+            self._nearest, self.dist = like._nearest, like.dist
+        else:
+            from scipy import ndimage
 
-        dist, (nj, ni) = ndimage.distance_transform_edt(~seed, return_indices=True)
-        nearest = index[nj, ni].ravel()
-        #: Each cell's nearest lane sample (flattened, `lookup`'s cells: the trailing entry outside the grid is cell 0's).
-        self._nearest = np.append(nearest, nearest[0])
-        self.dist = dist * resolution
+            dist, (nj, ni) = ndimage.distance_transform_edt(~seed, return_indices=True)
+            nearest = index[nj, ni].ravel()
+            #: Each cell's nearest lane sample (flattened, `lookup`'s cells: the trailing entry outside the grid is cell 0's).
+            self._nearest = np.append(nearest, nearest[0])
+            self.dist = dist * resolution
         self.shape = shape
         self._lo = (float(self.lo[0]), float(self.lo[1]))
         self.q = q
@@ -427,7 +434,8 @@ def guided_heuristic(path: BodyPath, goal: GoalSpec, model: object, params: Sear
     scale = params.guided_weight * params.w_step / stride
     heading_at = path.heading(params.heading_blend) if params.lane_heading == "tangent" else path.yaw
     nl = np.stack([-np.sin(heading_at), np.cos(heading_at)], axis=1)  # left normal at each path point
-    lanes = {side: LaneField(path.xy + sgn * w2 * nl, path.s, params.corridor_halfwidth + 0.05) for side, sgn in (("left", 1.0), ("right", -1.0))}
+    left = LaneField(path.xy + w2 * nl, path.s, params.corridor_halfwidth + 0.05)
+    lanes = {"left": left, "right": LaneField(path.xy + -1.0 * w2 * nl, path.s, params.corridor_halfwidth + 0.05, like=left)}
     length = path.length
     astar = _steps_bound(goal, model, SearchParams(astar_weight=1.0, w_step=params.w_step), None, field)
 
