@@ -1,11 +1,12 @@
 role: student
 variant: ldppo
-seed: 3
-iterations: 300
+seed: 4
+iterations: 90
 workers: 2
 episodes_per_worker: 4
 threads: 1
 checkpoint_every: 1
+init: student_g1
 arms:
 - upper_g1
 - expert
@@ -33,7 +34,7 @@ ppo:
   value_coef: 1.0
   entropy_coef: 0.0
   desired_kl: 0.01
-  lr: 0.0003
+  lr: 0.0001
   lr_bounds:
   - 1.0e-05
   - 0.001
@@ -42,38 +43,39 @@ ppo:
   max_grad_norm: 1.0
 ld:
   alpha: 0.9
-  beta: 0.05
+  beta: 0.0
   teacher_prior: 0.001
   warmup_iterations: 2
   bc_epochs: 4
   bc_steps: 200
-  bc_lr: 0.001
+  bc_lr: 0.0003
   final_steps: 6000
   final_batch: 1024
 dagger:
   buffer: 1000000
   expert_prob:
-  - 0.9
   - 0.3
-  decay_iterations: 60
+  - 0.05
+  decay_iterations: 20
   segment:
   - 0.4
   - 1.6
   drop_before_fall: 0.3
   action_noise: 0.02
+  label_every: 1
 curriculum:
   kinds:
-    stand: 0.15
-    walk: 0.35
-    step: 0.3
-    carry: 0.05
-    upper: 0.15
+    stand: 0.1
+    walk: 0.25
+    step: 0.4
+    upper: 0.1
+    carry: 0.15
   upper_while:
     stand: 1.0
     walk: 1.0
     step: 1.0
-  episode_time: 12.0
-  widen_iterations: 30
+  episode_time: 16.0
+  widen_iterations: 1
   speed:
   - 0.15
   - 0.45

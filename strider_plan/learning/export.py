@@ -78,7 +78,7 @@ def export_run(run: str | Path, out: str | Path, name: str | None = None) -> dic
     traced.save(str(out / "policy.pt"))
     torch.onnx.export(module, (example,), str(out / "policy.onnx"), input_names=["obs"], output_names=["action"], dynamic_axes={"obs": {0: "batch"}, "action": {0: "batch"}}, dynamo=False)
     notes = (
-        f"LD-PPO variant {tc.variant}, role {tc.role}; trained {sd['iteration']} iterations, {sd['samples']} samples"
+        f"LD-PPO variant {tc.variant}, role {tc.role}; {f'fine-tuned from {tc.init}: ' if tc.init else ''}trained {sd['iteration']} iterations, {sd['samples']} samples"
         f"{f', then {tc.ld.final_steps} final distillation steps on the aggregated buffer' if final is not None else ' (the rolling student: no final fit at this iteration)'}, "
         f"{sd['wall'] / 3600:.2f} h wall. Deployed with the student latent at its posterior mean (no sampling). policy.onnx holds the same graph."
     )
