@@ -155,9 +155,9 @@ class Trainer:
         warm start of a fine-tuning run. The folder's card must have this run's role, joints and
         observation layout, and its weights this run's network shape."""
         from strider_plan.sim.card import CARD_FILE, CardError, load_card
-        from strider_plan.sim.registry import POLICIES_DIR
+        from strider_plan.sim.registry import POLICIES_DIR, policy_folder
 
-        folder = Path(spec) if Path(spec).is_dir() else POLICIES_DIR / spec
+        folder = policy_folder(spec) or POLICIES_DIR / spec
         if not (folder / "policy.pt").is_file() or not (folder / CARD_FILE).is_file():
             raise TrainConfigError(f"{where}: init: {spec!r} is no exported policy folder (expected {folder}/policy.pt and {CARD_FILE})")
         try:

@@ -20,7 +20,7 @@ from strider_plan.sim.card import CardError
 from strider_plan.sim.loaders import load_policy
 from strider_plan.sim.policy import Policy
 
-__all__ = ["register_policy", "resolve_policy", "check_policy", "registered_names", "POLICIES_DIR", "ENTRY_POINT_GROUP"]
+__all__ = ["register_policy", "resolve_policy", "check_policy", "registered_names", "policy_folder", "POLICIES_DIR", "ENTRY_POINT_GROUP"]
 
 #: Folder of trained policies (one sub-folder with a policy.yaml each), at the repository root.
 POLICIES_DIR = Path(__file__).resolve().parents[2] / "policies"
@@ -55,10 +55,17 @@ def _find(spec: str) -> tuple[str, object] | None:
     declared = _declared()
     if spec in declared:
         return "declared", declared[spec]
+    folder = policy_folder(spec)
+    return ("folder", folder) if folder is not None else None
+
+
+def policy_folder(spec: str) -> Path | None:
+    """The policy folder (or card path) ``spec`` names: a path that exists, else a folder under
+    :data:`POLICIES_DIR`; None: neither."""
     if Path(spec).exists():
-        return "folder", Path(spec)
+        return Path(spec)
     if (POLICIES_DIR / spec).is_dir():
-        return "folder", POLICIES_DIR / spec
+        return POLICIES_DIR / spec
     return None
 
 
