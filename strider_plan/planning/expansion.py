@@ -29,6 +29,7 @@ the swing check: there they accept every in-reach candidate at the base clearanc
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
@@ -325,7 +326,7 @@ class _LatticeReach:
             return ok
 
         #: Rise bounds of each row: it passes the box and ellipse tests iff low ≤ dz ≤ high.
-        self.high = _largest_passing(lambda t: passes(t), float(model.step_up), dx.size)  # type: ignore[attr-defined]
+        self.high = _largest_passing(passes, float(model.step_up), dx.size)  # type: ignore[attr-defined]
         self.low = -_largest_passing(lambda t: passes(-t), float(model.step_down), dx.size)  # type: ignore[attr-defined]
 
     def screen(self, rows: np.ndarray, z: np.ndarray, stance_z: float, swing_from: np.ndarray, x: np.ndarray, y: np.ndarray) -> np.ndarray:
@@ -350,18 +351,18 @@ class _LatticeReach:
         return ok
 
 
-def _largest_passing(passes: object, limit: float, n: int) -> np.ndarray:
+def _largest_passing(passes: Callable[[np.ndarray], np.ndarray], limit: float, n: int) -> np.ndarray:
     """Per row, the largest float t in [0, limit] with `passes(t)` (a vector of n verdicts,
     monotone: true up to some t, false beyond), −inf where even 0 fails; exact (a bisection over
     the non-negative float64 values, whose bit patterns are ordered like the values)."""
     lo = np.zeros(n, np.int64)
     hi = np.full(n, np.array(limit, np.float64).view(np.int64) + 1)
-    if not np.all(~passes(hi.view(np.float64))):  # type: ignore[operator]
+    if not np.all(~passes(hi.view(np.float64))):
         raise ValueError("reach bounds: a row passes beyond its rise limit")
-    zero_ok = passes(np.zeros(n))  # type: ignore[operator]
+    zero_ok = passes(np.zeros(n))
     while np.any(hi - lo > 1):
         mid = lo + (hi - lo) // 2
-        ok = passes(mid.view(np.float64))  # type: ignore[operator]
+        ok = passes(mid.view(np.float64))
         lo, hi = np.where(ok, mid, lo), np.where(ok, hi, mid)
     return np.where(zero_ok, lo.view(np.float64), -np.inf)
 
