@@ -78,6 +78,43 @@ def test_flat_area_certificate_is_exact(features):
     assert 0 < covered < 80  # both kinds of stance present
 
 
+STONES = [
+    {"type": "gap", "center": [1.5, 0.0], "length": 2.0, "width": 3.2, "floor": -0.5},
+    {"type": "stones", "centers": [[0.6 + 0.3 * k, 0.13 * (-1) ** k, 0.02 * (k % 3)] for k in range(8)], "radius": 0.17},
+]
+
+
+@pytest.mark.parametrize(("features", "dips"), [*zip(COURSES, (False, False, True), strict=True), (STONES, True)], ids=["stairs", "rough", "gap_wall", "stones"])
+def test_flat_swing_certificate_is_exact(features, dips):
+    """Every swing `FlatSwings.clear` certifies (the flat test, or the end test over a dip)
+    needs exactly the base clearance by the full check; the end test certifies some swings
+    where the ground dips between the feet (a gap, a pit between stones)."""
+    from strider_plan.planning.swing import SWING_SAMPLES, FlatSwings, _foot_path, required_clearance
+
+    hm = make_terrain(features, size=(6.0, 4.0), origin=(-2.0, -2.0), resolution=0.02).heightmap()
+    sole = FPARAMS.sole
+    flat = FlatSwings(hm, sole)
+    rng = np.random.default_rng(17)
+    ldx, ldy, ldyaw = lattice(MODEL, SP)
+    by_end = certified = 0
+    for stance, swing in zip(*_stances(hm, rng, 60), strict=True):
+        sx, sy, _, syaw = stance
+        c, s = np.cos(syaw), np.sin(syaw)
+        x, y = sx + c * ldx - s * ldy, sy + s * ldx + c * ldy
+        target = np.c_[x, y, hm.lookup(x, y), syaw + ldyaw]
+        target = target[np.isfinite(target[:, 2])]
+        start = swing.reshape(1, 4)
+        clear = flat.clear(start, target, SWING_SAMPLES)
+        fx, fy = _foot_path(start, target, SWING_SAMPLES)
+        idx = hm.flat_index(fx, fy)
+        plain = (flat._hi[idx].max(axis=1) - flat._lo[idx].min(axis=1)) <= 0.01
+        full = required_clearance(hm, start, target[clear], sole, MODEL.swing_clearance, MODEL.swing_margin, tall=flat.tall)
+        assert np.all(full == MODEL.swing_clearance)
+        certified += int(clear.sum())
+        by_end += int((clear & ~plain).sum())
+    assert certified > 0 and (by_end > 0 or not dips)
+
+
 @pytest.mark.parametrize("features", COURSES, ids=["stairs", "rough", "gap_wall"])
 def test_expansion_keeps_only_checked_candidates(features):
     from strider_plan.planning.plan import FootPose

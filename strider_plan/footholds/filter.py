@@ -214,10 +214,10 @@ class FootholdFilter:
         p, n = self.params, self.params.patch
         h = self._heights(x, y, offsets.dxs[:, rows], offsets.dys[:, rows], np.cos(stance_yaw), np.sin(stance_yaw))
         flat = h.reshape(n * n, -1)
-        hmax = flat.max(axis=0)
-        shape_ok = (hmax - flat.min(axis=0)) <= p.eps
+        hmax = np.maximum.reduce(flat, axis=0)
+        shape_ok = (hmax - np.minimum.reduce(flat, axis=0)) <= p.eps
         if not shape_ok.all():
-            bad = np.flatnonzero(~shape_ok)
+            bad = (~shape_ok).nonzero()[0]
             shape_ok[bad] = self._c2(h[:, :, bad], offsets.fx[:, rows[bad]])
         c3 = np.abs(np.add.reduce(flat, axis=0) / (n * n) - stance_height) <= p.z_max
         accepted = shape_ok & c3
@@ -230,7 +230,7 @@ class FootholdFilter:
     def _c2(self, h: np.ndarray, fx: np.ndarray) -> np.ndarray:
         """C2 (eq. 4, see the module docstring) on patch heights `h` (N, N, M) with column fractions `fx` (False where a sample is NaN)."""
         p, n = self.params, self.params.patch
-        twist = np.abs(h[1:, 1:] - h[1:, :-1] - h[:-1, 1:] + h[:-1, :-1]).reshape((n - 1) ** 2, -1).max(axis=0)
+        twist = np.maximum.reduce(np.abs(h[1:, 1:] - h[1:, :-1] - h[:-1, 1:] + h[:-1, :-1]).reshape((n - 1) ** 2, -1), axis=0)
         c2 = twist <= p.eps
         if p.c2 == "planar" and n > 2:
             tol = p.eps
@@ -238,7 +238,7 @@ class FootholdFilter:
             col = np.abs(h[1:-1] - h[:1] - (h[-1:] - h[:1]) * fx[:, None, :]) <= tol
             # Rows: interior y offsets, evenly spaced from −c to c.
             row = np.abs(h[:, 1:-1] - h[:, :1] - (h[:, -1:] - h[:, :1]) * self._fy) <= tol
-            c2 &= col.reshape(-1, col.shape[-1]).all(axis=0) & row.reshape(-1, row.shape[-1]).all(axis=0)
+            c2 &= np.logical_and.reduce(col.reshape(-1, col.shape[-1]), axis=0) & np.logical_and.reduce(row.reshape(-1, row.shape[-1]), axis=0)
         return c2
 
     def _offsets(self, a: np.ndarray, b: np.ndarray, c: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:

@@ -188,7 +188,7 @@ class Expansion:
             if sub.size == 0:
                 break
             c0, chunk = c0 + sub.size, 2 * chunk
-            lattice_only = sub.max() < n_lat
+            lattice_only = x.size == n_lat or not (sub == n_lat).any()  # the goal's foothold, when a candidate, is row n_lat
             if lattice_only and self.level.accepts(cand.cell[sub], sz):  # every patch on level ground: all accepted, at their map heights
                 ok, zf = np.arange(sub.size), cand.z[sub]
             else:
@@ -197,7 +197,7 @@ class Expansion:
                 else:  # the goal's foothold: its own yaw change (the full filter, one candidate)
                     res = checker.filter.evaluate(x[sub], y[sub], wrap_angle(yaw[sub] - syaw), syaw, sz)
                     ok_f, reasons, zf = res.accepted, res.reasons, res.z
-                ok = np.flatnonzero(ok_f)
+                ok = ok_f.nonzero()[0]
                 if ok.size < sub.size:
                     _count(rej, reasons)
             batch = first_batch = max(want - n_got, p.swing_first_batch)  # type: ignore[attr-defined]
@@ -211,9 +211,9 @@ class Expansion:
                 rows = sub[take]
                 swh = checker.swing_heights(swing_from, x[rows], y[rows], zf[take], yaw[rows], screen=batch > first_batch)
                 clear = swh <= model.max_swing_height
-                ci = np.flatnonzero(clear)[: want - n_got]
+                ci = clear.nonzero()[0][: want - n_got]
                 used = ci[-1] + 1 if n_got + ci.size >= want else take.size
-                rej["swing_collision"] += int(np.count_nonzero(~clear[:used]))
+                rej["swing_collision"] += int(used - np.count_nonzero(clear[:used]))
                 got_i.append(rows[ci])
                 got_z.append(zf[take[ci]])
                 got_h.append(swh[ci])
@@ -243,7 +243,7 @@ class _BestFirst:
         self.ranked = _NONE  # rows sorted so far (finite f), best first
         self.passed = _NONE  # positions in `ranked` of the in-reach ones
         self.in_reach = _NONE
-        self._left = np.flatnonzero(np.isfinite(f))  # rows not yet sorted
+        self._left = np.isfinite(f).nonzero()[0]  # rows not yet sorted
         self._screened = 0
         self._block = max(2 * first, 64)
         if goal_row >= 0 and np.isfinite(f[goal_row]):
@@ -255,11 +255,11 @@ class _BestFirst:
     def _append(self, rows: np.ndarray) -> None:
         ok = np.asarray(self.screen(rows), bool)  # type: ignore[operator]
         if self.ranked.size:
-            self.passed = np.concatenate([self.passed, self.ranked.size + np.flatnonzero(ok)])
+            self.passed = np.concatenate([self.passed, self.ranked.size + ok.nonzero()[0]])
             self.in_reach = np.concatenate([self.in_reach, rows[ok]])
             self.ranked = np.concatenate([self.ranked, rows])
         else:
-            self.passed, self.in_reach, self.ranked = np.flatnonzero(ok), rows[ok], rows
+            self.passed, self.in_reach, self.ranked = ok.nonzero()[0], rows[ok], rows
 
     def upto(self, n: int) -> np.ndarray:
         """The first `n` in-reach candidates (fewer when there are no more)."""
@@ -341,7 +341,7 @@ class _LatticeReach:
         if m.max_swing_rise is not None:  # type: ignore[attr-defined]
             ok &= rise <= m.max_swing_rise + 1e-9  # type: ignore[attr-defined]
         if m.max_high_stride is not None:  # type: ignore[attr-defined]
-            high = np.flatnonzero(ok & (rise >= m.high_step_rise - 1e-9))  # type: ignore[attr-defined]
+            high = (ok & (rise >= m.high_step_rise - 1e-9)).nonzero()[0]  # type: ignore[attr-defined]
             if high.size:
                 r = rows[high]
                 ok[high] = np.hypot(x[r] - float(swing_from[0]), y[r] - float(swing_from[1])) <= m.max_high_stride + 1e-9  # type: ignore[attr-defined]

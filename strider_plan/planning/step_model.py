@@ -375,11 +375,10 @@ class StepChecker:
         if np.size(x) == 0:
             return np.zeros(0)
         m = self.model
-        start = np.empty((np.size(x), 4))
-        start[:] = np.asarray(swing_from, dtype=float)
-        target = np.empty(start.shape)
+        start = np.asarray(swing_from, dtype=float).reshape(1, 4)  # one row, shared by every swing
+        target = np.empty((np.size(x), 4))
         for k, v in enumerate((x, y, z, yaw)):
-            target[:, k] = np.ravel(v)
+            target[:, k] = v
         return required_clearance(self.hm, start, target, self.filter.params.sole, m.swing_clearance, m.swing_margin, screen_above=m.max_swing_height if screen else None, flat=self._flat)
 
     def precompute_flat_swings(self) -> None:
@@ -429,7 +428,7 @@ class LevelPatches:
         beside a stance foot at `stance_height` (see the class docstring)."""
         hi, lo = self._hi[cells], self._lo[cells]
         zmax = self.z_max - 1e-9
-        return bool(np.all((hi - lo <= self.eps) & (hi <= stance_height + zmax) & (lo >= stance_height - zmax)))
+        return bool(((hi - lo <= self.eps) & (hi <= stance_height + zmax) & (lo >= stance_height - zmax)).all())
 
 
 class FlatArea:

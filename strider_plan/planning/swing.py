@@ -108,6 +108,18 @@ def _foot_path(start: np.ndarray, target: np.ndarray, samples: int) -> tuple[np.
     return start[:, 0:1] + w * (target[:, 0:1] - start[:, 0:1]), start[:, 1:2] + w * (target[:, 1:2] - start[:, 1:2])
 
 
+def _foot_yaw(start: np.ndarray, target: np.ndarray, w: np.ndarray) -> np.ndarray:
+    """The foot frame's yaw along each swing at horizontal weights `w` ((1, K): `swing_poses`' arithmetic): (M, K)."""
+    dyaw = (target[:, 3] - start[:, 3] + np.pi) % (2 * np.pi) - np.pi
+    return start[:, 3:4] + w * dyaw[:, None]
+
+
+def _sole_xy(fx: np.ndarray, fy: np.ndarray, fyaw: np.ndarray, pts: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """World x and y of the sole points `pts` (P, 2) of foot frames at (fx, fy, fyaw) (arrays of one shape A): (*A, P) each."""
+    c, sn = np.cos(fyaw)[..., None], np.sin(fyaw)[..., None]
+    return fx[..., None] + c * pts[:, 0] - sn * pts[:, 1], fy[..., None] + sn * pts[:, 0] + c * pts[:, 1]
+
+
 def swing_poses(start: np.ndarray, target: np.ndarray, s: np.ndarray) -> np.ndarray:
     """Horizontal foot pose (x, y, yaw) along the swing at progress `s`: (M, S, 3) for (M, 4) ends."""
     w = swing_horizontal(s)[None, :]
@@ -154,13 +166,8 @@ def _obstacles(
     if pts is None:
         pts = _sole_points(sole)
     # `swing_poses` at the cached weights, its three channels kept apart: (M, S+2) each.
-    w = _progress_weights(samples)[None, :]
-    dyaw = (target[:, 3] - start[:, 3] + np.pi) % (2 * np.pi) - np.pi
     fx, fy = _foot_path(start, target, samples) if path is None else path
-    fyaw = start[:, 3:4] + w * dyaw[:, None]
-    c, sn = np.cos(fyaw)[..., None], np.sin(fyaw)[..., None]
-    px = fx[..., None] + c * pts[:, 0] - sn * pts[:, 1]
-    py = fy[..., None] + sn * pts[:, 0] + c * pts[:, 1]
+    px, py = _sole_xy(fx, fy, _foot_yaw(start, target, _progress_weights(samples)[None, :]), pts)
     cell = hm.flat_index(px, py)  # type: ignore[attr-defined]  (M, S+2, P): one index for both reads below
     if exact is None:
         terrain = hm._flat_exact[cell]  # type: ignore[attr-defined]  (`HeightMap.lookup_exact`)
@@ -183,11 +190,11 @@ def _obstacles(
     lim = blend + OBSTACLE_TOLERANCE
     # Only swings with a point above its blend have obstacles; the footprint test runs on those.
     # (The dilated version is nowhere below the plain one, so it has every such point.)
-    rows = np.flatnonzero((versions[-1] > lim).any(axis=(1, 2)))
+    rows = np.logical_or.reduce(versions[-1] > lim, axis=(1, 2)).nonzero()[0]
     if rows.size:
         sel = (lambda a: a) if rows.size == need.shape[0] else (lambda a: a[rows])
         pr, qr, lim_r, ex = sel(px), sel(py), sel(lim), sel(exact)
-        own = _over(pr, qr, start[rows], sole) | _over(pr, qr, target[rows], sole)
+        own = _over(pr, qr, _rows_of(start, rows), sole) | _over(pr, qr, target[rows], sole)
         # Over its own footprint a point reads the exact map, not the tall one: the sole stands
         # there, so a wall one cell beside it is not under it (a foot 2.5 cm in front of a wall
         # otherwise could not lift off at all: a held-out dead end reported no_plan).
@@ -200,6 +207,12 @@ def _obstacles(
         need[rows] = best
     line = (1 - s)[None, :] * start[:, 2:3] + s[None, :] * target[:, 2:3]
     return s[1:-1], line[:, 1:-1], need[:, 1:-1]
+
+
+def _rows_of(start: np.ndarray, rows: np.ndarray) -> np.ndarray:
+    """Rows `rows` of swings' start poses (M, 4), or the one shared row (1, 4) itself: every
+    computation broadcasts it against the targets, element for element as the repeated rows."""
+    return start if start.shape[0] == 1 else start[rows]
 
 
 def _dilate_samples(a: np.ndarray) -> np.ndarray:
@@ -225,13 +238,26 @@ class FlatSwings:
     every cell (within a square holding it) bound all heights the check reads; if along the foot frame's samples the
     highest minus the lowest is ≤ `OBSTACLE_TOLERANCE`, no point can rise above its blend by
     more than that, the check finds no obstacle, and h is the base clearance — exactly what the
-    full check returns. Off the map, or where the bound is wider, the full check runs.
+    full check returns.
+
+    Where that fails (the ground dips between the feet: a gap, a pit between stones, a lower
+    floor beside the path), a second test reads the exact heights under the sole's 3×3 points at
+    lift-off and touch-down, the two ends of every point's blend: each blend lies at or above
+    the lower of its ends, so if the highest bound along the path is at most the lowest of those
+    heights plus `OBSTACLE_TOLERANCE` (less `END_SLACK` for the blend's rounding), again no
+    point rises above its blend by more than that. The end points are computed with the check's
+    own arithmetic (`_foot_yaw`, `_sole_xy` at the path's end samples), so they read the same
+    cells. Off the map, or where both bounds are wider, the full check runs.
     """
+
+    #: Taken off the end test's tolerance (m): the blend's rounding, not geometry.
+    END_SLACK = 1e-9
 
     def __init__(self, hm: object, sole: object) -> None:
         from scipy import ndimage
 
         self.hm = hm
+        self.pts = _sole_points(sole)
         res = hm.resolution  # type: ignore[attr-defined]
         reach = float(np.max(np.hypot(*_sole_points(sole).T))) + np.sqrt(2.0) * res
         n = int(np.ceil(reach / res))
@@ -245,14 +271,22 @@ class FlatSwings:
         #: The map's exact heights (`HeightMap.lookup_exact`'s table) with −inf where they are NaN.
         self.exact = np.where(np.isnan(hm._flat_exact), -np.inf, hm._flat_exact)  # type: ignore[attr-defined]
 
-    def clear(self, start: np.ndarray, target: np.ndarray, samples: int) -> np.ndarray:
-        """(M,) True where the swing from `start` to `target` ((M, 4)) certainly meets no obstacle."""
-        return self.clear_path(*_foot_path(start, target, samples))
-
-    def clear_path(self, x: np.ndarray, y: np.ndarray) -> np.ndarray:
-        """`clear` of swings whose foot frame passes (x, y) ((M, S+2): their `_foot_path`)."""
+    def clear(self, start: np.ndarray, target: np.ndarray, samples: int, path: tuple[np.ndarray, np.ndarray] | None = None) -> np.ndarray:
+        """(M,) True where the swing from `start` to `target` ((M, 4); `start` may be one shared
+        row) certainly meets no obstacle (see the class docstring); `path`: their `_foot_path`
+        when the caller has it."""
+        x, y = _foot_path(start, target, samples) if path is None else path
         idx = self.hm.flat_index(x, y)  # type: ignore[attr-defined]
-        return (self._hi[idx].max(axis=1) - self._lo[idx].min(axis=1)) <= OBSTACLE_TOLERANCE
+        hi = np.maximum.reduce(self._hi[idx], axis=1)
+        clear = (hi - np.minimum.reduce(self._lo[idx], axis=1)) <= OBSTACLE_TOLERANCE
+        rest = (~clear).nonzero()[0]
+        if rest.size:  # the end test (the class docstring's second paragraph)
+            ends = [0, -1]
+            fyaw = _foot_yaw(_rows_of(start, rest), target[rest], _progress_weights(samples)[None, ends])
+            px, py = _sole_xy(x[rest][:, ends], y[rest][:, ends], fyaw, self.pts)
+            low = np.minimum.reduce(self.exact[self.hm.flat_index(px, py)].reshape(rest.size, -1), axis=1)  # type: ignore[attr-defined]
+            clear[rest] = hi[rest] <= low + (OBSTACLE_TOLERANCE - self.END_SLACK)
+        return clear
 
 
 def required_clearance(
@@ -267,8 +301,9 @@ def required_clearance(
     flat: FlatSwings | None = None,
     tall: np.ndarray | None = None,
 ) -> np.ndarray:
-    """Eq. 11's h for each swing from `start` to `target` ((M, 4) arrays of x, y, z, yaw): the
-    base clearance, raised until z_ref(s) clears every obstacle under the sole by `margin`.
+    """Eq. 11's h for each swing from `start` to `target` ((M, 4) arrays of x, y, z, yaw; `start`
+    may be one row, shared by every swing): the base clearance, raised until z_ref(s) clears
+    every obstacle under the sole by `margin`.
 
     An obstacle is terrain under a sole point that rises above the straight blend of the heights
     under that point at lift-off and touch-down (a riser nosing, a bump, a stone rim); a slope or
@@ -288,12 +323,12 @@ def required_clearance(
         return _screened(hm, start, target, sole, base, margin, samples, screen_above, _Reads(tall))
     # Swings over flat ground need no check (exactly: see FlatSwings).
     path = _foot_path(start, target, samples)
-    rest = np.flatnonzero(~flat.clear_path(*path))
-    h = np.full(start.shape[0], float(base))
+    rest = (~flat.clear(start, target, samples, path)).nonzero()[0]
+    h = np.full(target.shape[0], float(base))
     if rest.size:
         reads = _Reads(flat.tall if tall is None else tall, flat.exact, path)
-        if rest.size < start.shape[0]:
-            start, target, reads = start[rest], target[rest], reads.rows(rest)
+        if rest.size < target.shape[0]:
+            start, target, reads = _rows_of(start, rest), target[rest], reads.rows(rest)
         h[rest] = _screened(hm, start, target, sole, base, margin, samples, screen_above, reads)
     return h
 
@@ -315,11 +350,11 @@ class _Reads:
 
 def _screened(hm: object, start: np.ndarray, target: np.ndarray, sole: object, base: float, margin: float, samples: int, screen_above: float | None, reads: _Reads) -> np.ndarray:
     """`required_clearance` without the flat-ground certificate."""
-    if screen_above is not None and start.shape[0] > 1:
+    if screen_above is not None and target.shape[0] > 1:
         h = _clearance(hm, start, target, sole, base, margin, samples, _front_points(sole), reads)
-        rest = np.flatnonzero(h <= screen_above)
+        rest = (h <= screen_above).nonzero()[0]
         if rest.size:
-            h[rest] = _clearance(hm, start[rest], target[rest], sole, base, margin, samples, None, reads.rows(rest))
+            h[rest] = _clearance(hm, _rows_of(start, rest), target[rest], sole, base, margin, samples, None, reads.rows(rest))
         return h
     return _clearance(hm, start, target, sole, base, margin, samples, None, reads)
 
@@ -327,7 +362,7 @@ def _screened(hm: object, start: np.ndarray, target: np.ndarray, sole: object, b
 def _clearance(hm: object, start: np.ndarray, target: np.ndarray, sole: object, base: float, margin: float, samples: int, pts: np.ndarray | None, reads: _Reads) -> np.ndarray:
     s, line, need = _obstacles(hm, start, target, sole, samples, margin, dilate=True, pts=pts, reads=reads)
     h = (need - line) / (4.0 * s * (1.0 - s))[None, :]
-    return np.maximum(base, h.max(axis=1, initial=-np.inf))
+    return np.maximum(base, np.maximum.reduce(h, axis=1, initial=-np.inf))
 
 
 def _front_points(sole: object) -> np.ndarray:

@@ -53,7 +53,7 @@ class ToeRise:
         heights z, whatever its yaw and direction: no bin's map within reach of its sole rises
         more than `tolerance` above z (the same arithmetic on an upper bound of every value
         `rise` reads, so a True is exact; NaN z, whose rise is 0, passes)."""
-        return not bool(np.any(self._near_max[cells] - z - tolerance > 0.0))
+        return not bool((self._near_max[cells] - z - tolerance > 0.0).any())
 
     def rise(self, x: np.ndarray, y: np.ndarray, yaw: np.ndarray, z: np.ndarray, direction: np.ndarray, tolerance: float) -> np.ndarray:
         """Rise ahead (m, ≥ 0, `tolerance` taken off) of feet at (x, y, yaw) and height z that
@@ -64,5 +64,5 @@ class ToeRise:
         py = y[:, None] + s * pts[:, 0] + c * pts[:, 1]
         cell = self.hm.flat_index(px, py)  # (M, 9), ny·nx off the map
         k = (np.round(np.asarray(direction) * (self.bins / (2 * np.pi))).astype(np.int64) % self.bins)[:, None]
-        r = self._flat[k * self._stride + cell].max(axis=1) - z - tolerance
+        r = np.maximum.reduce(self._flat[k * self._stride + cell], axis=1) - z - tolerance
         return np.where(np.isfinite(r), np.maximum(r, 0.0), 0.0)
