@@ -36,6 +36,7 @@ import numpy as np
 
 from ..frames import wrap_angle
 from .cost_to_go import GoalField
+from .edt import feature_transform
 from .expansion import Candidates, Expansion
 from .plan import FootPose, Side, Stance
 from .search_params import SearchParams, lattice, long_cost, pre_cost
@@ -365,7 +366,8 @@ class BodyPath:
 
 class LaneField:
     """Progress along a lane (a polyline) and distance from it, tabulated on a grid around the
-    lane by one Euclidean distance transform, so a candidate's lookup is a gather."""
+    lane by one Euclidean distance transform (`edt.feature_transform`), so a candidate's lookup
+    is a gather."""
 
     def __init__(self, xy: np.ndarray, s: np.ndarray, margin: float, resolution: float = 0.02, like: LaneField | None = None) -> None:
         """`like`: another lane of the same path; where both rasterize to the same seed cells and
@@ -387,9 +389,7 @@ class LaneField:
         if like is not None and like.res == resolution and np.array_equal(like._seed, seed) and np.array_equal(like._index, index):
             self._nearest, self.dist = like._nearest, like.dist
         else:
-            from scipy import ndimage
-
-            dist, (nj, ni) = ndimage.distance_transform_edt(~seed, return_indices=True)
+            dist, nj, ni = feature_transform(seed)
             nearest = index[nj, ni].ravel()
             #: Each cell's nearest lane sample (flattened, `lookup`'s cells: the trailing entry outside the grid is cell 0's).
             self._nearest = np.append(nearest, nearest[0])
