@@ -77,7 +77,7 @@ class SearchResult:
     cost: float = 0.0
 
 
-@dataclass
+@dataclass(slots=True)
 class _Node:
     left: np.ndarray
     right: np.ndarray
@@ -89,6 +89,13 @@ class _Node:
 
     def foot(self, side: str) -> np.ndarray:
         return self.left if side == "left" else self.right
+
+
+def _close(foot: np.ndarray, g: FootPose) -> bool:
+    """`np.allclose(foot[[0, 1, 3]], [g.x, g.y, g.yaw], atol=1e-9)` in Python floats (the same
+    test, |a − b| ≤ atol + rtol·|b| with numpy's rtol 1e-5, without numpy's per-call cost)."""
+    x, y, _, yaw = foot.tolist()
+    return abs(x - g.x) <= 1e-9 + 1e-5 * abs(g.x) and abs(y - g.y) <= 1e-9 + 1e-5 * abs(g.y) and abs(yaw - g.yaw) <= 1e-9 + 1e-5 * abs(g.yaw)
 
 
 def _other(side: str) -> str:
@@ -129,7 +136,7 @@ def footstep_search(
         counter += 1
 
     def at_goal(n: _Node) -> bool:
-        return all(np.allclose(n.foot(s)[[0, 1, 3]], [g.x, g.y, g.yaw], atol=1e-9) for s, g in goal.feet.items())
+        return all(_close(n.foot(s), g) for s, g in goal.feet.items())
 
     if at_goal(nodes[0]):
         return SearchResult("solved", [], rej, 0, final=start)
