@@ -115,11 +115,13 @@ class SearchParams:
     #: pass, in order); in three expansions of four the first 6 in order pass both checks, but
     #: 16, 32, 64 and 96 planned the bench subset's uneven courses in the same CPU (within 3 %).
     eval_chunk: int = 96
-    #: Swing checks in an expansion's first batch (at least the candidates still wanted): one
-    #: call on 12 swings costs little more than on 6, and on uneven ground a first batch of just
-    #: the 6 wanted left a second call in most expansions (1.9 calls an expansion on the bench
-    #: subset). The plans do not depend on it (the survivors are the first clear ones in order).
-    swing_first_batch: int = 12
+    #: Swing checks in an expansion's first batch (at least the candidates still wanted). The
+    #: plans do not depend on it (the survivors are the first clear ones in order). 12 was chosen
+    #: by timing when most swings ran the full check; since the flat and end certificates
+    #: (`swing.FlatSwings`) the full check is the exception and its cost grows with the batch:
+    #: on ten median bench problems 6 (just the wanted) ran 3.2 % fewer instructions in all than
+    #: 12 (callgrind, identical plans), where timing under load could not tell them apart.
+    swing_first_batch: int = 6
     #: Growth factor of the swing-check batch after a batch in which some candidates failed it.
     swing_batch_growth: int = 4
     #: Duplicate detection grid for placed feet (m, rad).
