@@ -67,6 +67,11 @@ class TerrainModelParams:
     field_cache: int = 16
 
 
+def _byte_rows(mask: np.ndarray) -> list[list[bytes]]:
+    """A boolean (K, ny, nx) mask as K lists of ny byte rows: `rows[k][j][i]` is 1 where it is set, else 0."""
+    return [[row.tobytes() for row in plane] for plane in np.ascontiguousarray(mask, dtype=bool).view(np.uint8)]
+
+
 class TerrainModel:
     """Precomputed maps of one height map for one robot (see the module docstring)."""
 
@@ -89,7 +94,7 @@ class TerrainModel:
         self.walk = Walkability(hm, filt.params.z_max, params.cost_to_go)
         self._fields: dict[tuple, GoalField] = {}  # `goal_field`'s cache, most recent last
         self.body_valid = np.stack([self._body_valid(i) for i in range(k)])
-        self._valid_lists = self.body_valid.tolist()  # for `body_checker`
+        self._valid_rows = _byte_rows(self.body_valid)  # for `body_checker`
         self._reach_graph()
         self._walk_cells()
         self.build_time_s = time.perf_counter() - t0
@@ -130,18 +135,20 @@ class TerrainModel:
         return np.clip(i, 0, self.nx - 1), np.clip(j, 0, self.ny - 1), inside
 
     def body_checker(self, region: np.ndarray | None = None, clear: np.ndarray | None = None) -> Callable[[float, float, float], bool]:
-        """`body_ok` as a closure over nested lists (OMPL calls it per state, so Python-level
-        indexing beats numpy scalar access), optionally also requiring the pelvis inside
-        `region` (a block mask from `region`) and on a `clear` cell (`body_clearance`)."""
+        """`body_ok` as a closure over lists of byte rows (OMPL calls it per state, so Python-level
+        indexing beats numpy scalar access; bytes, unlike nested lists of bools, are built in a
+        fifth of the time and hold nothing the garbage collector traverses), optionally also
+        requiring the pelvis inside `region` (a block mask from `region`) and on a `clear` cell
+        (`body_clearance`)."""
         x0, y0 = self.origin
         r, nx, ny = self.params.resolution, self.nx, self.ny
         k_step, k_n = 2 * np.pi / self.params.yaw_bins, self.params.yaw_bins
-        valid = self._valid_lists if clear is None else (self.body_valid & clear[None]).tolist()
+        valid = self._valid_rows if clear is None else _byte_rows(self.body_valid & clear[None])
         if region is None:
 
             def ok(x: float, y: float, yaw: float) -> bool:
                 i, j = int((x - x0) / r), int((y - y0) / r)
-                return 0 <= i < nx and 0 <= j < ny and valid[int(round(yaw / k_step)) % k_n][j][i]
+                return 0 <= i < nx and 0 <= j < ny and valid[int(round(yaw / k_step)) % k_n][j][i] == 1
 
             return ok
         inv_b = 1.0 / self.block_size
@@ -151,7 +158,7 @@ class TerrainModel:
         def ok_in(x: float, y: float, yaw: float) -> bool:
             i, j = int((x - x0) / r), int((y - y0) / r)
             ib, jb = int((x - x0) * inv_b), int((y - y0) * inv_b)
-            return 0 <= i < nx and 0 <= j < ny and 0 <= ib < nxb and 0 <= jb < nyb and allowed[jb][ib] and valid[int(round(yaw / k_step)) % k_n][j][i]
+            return 0 <= i < nx and 0 <= j < ny and 0 <= ib < nxb and 0 <= jb < nyb and allowed[jb][ib] and valid[int(round(yaw / k_step)) % k_n][j][i] == 1
 
         return ok_in
 
