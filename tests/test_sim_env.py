@@ -135,11 +135,19 @@ def test_attach_carries_and_detach_releases():
     np.testing.assert_allclose(rel(), r0, atol=0.01)
     assert env.attached("box") == ["left"]
     env.detach("box")
-    for _ in range(50):
+    for _ in range(100):
         env.step(target)
-    assert env.data.xpos[bid][2] < 0.06  # fell back down
+    assert env.data.xpos[bid][2] < 0.06  # fell back down and settled
     with pytest.raises(SimError, match="unknown or fixed object"):
         env.attach("table")
+
+
+def test_carry_welds_take_the_grasp_compliance_of_the_sim_config():
+    box = {"name": "box", "size": [0.2, 0.2, 0.1], "mass": 1.0, "pose": [0.35, 0.0, 0.05, 0.0]}
+    for solref in (SimConfig().grasp_solref, (0.03, 0.9)):
+        env = MujocoEnv(scenario(objects=[box]), config=SimConfig(grasp_solref=solref))
+        for side in ("left", "right"):
+            np.testing.assert_allclose(env.model.eq_solref[env.model.equality(f"carry/box/{side}").id], solref)
 
 
 def test_randomize_and_restore(flat_env):

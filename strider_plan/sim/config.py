@@ -75,6 +75,10 @@ class SimConfig:
     fall: FallConfig = field(default_factory=FallConfig)
     reset_noise: ResetNoise = field(default_factory=ResetNoise)
     contact: ContactConfig = field(default_factory=ContactConfig)
+    #: MuJoCo solref (time constant s, damping ratio) of the carry welds that hold an object in a
+    #: hand: a compliant grasp (3.1 mm of sag under a 2 kg box; MuJoCo's default 0.02 s: 0.4 mm),
+    #: so two hands moving relative to each other do not squeeze the object like a rigid chain.
+    grasp_solref: tuple[float, float] = (0.08, 1.0)
     #: Height-map patch of the privileged observation: n x n samples, spacing (m).
     height_scan_n: int = 11
     height_scan_spacing: float = 0.1

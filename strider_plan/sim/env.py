@@ -61,7 +61,7 @@ class MujocoEnv:
         self.config = config
         self.terrain = Terrain.from_scenario(scenario)
         self.hm = self.terrain.heightmap()
-        self.spec, self.scene = build_scene(self.cfg, scenario, self.terrain, self.hm, config.timestep)
+        self.spec, self.scene = build_scene(self.cfg, scenario, self.terrain, self.hm, config.timestep, config.grasp_solref)
         self.model = self.spec.compile()
         self.data = mujoco.MjData(self.model)
         self.dt = float(self.model.opt.timestep)

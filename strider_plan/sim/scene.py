@@ -50,8 +50,8 @@ def _hand_bodies(spec: mujoco.MjSpec) -> dict[str, str]:
     return out
 
 
-def build_scene(cfg: RobotConfig, scen: Scenario, terrain: Terrain, hm: HeightMap, timestep: float | None) -> tuple[mujoco.MjSpec, SceneInfo]:
-    """Editable spec of the whole scene."""
+def build_scene(cfg: RobotConfig, scen: Scenario, terrain: Terrain, hm: HeightMap, timestep: float | None, grasp_solref: tuple[float, float]) -> tuple[mujoco.MjSpec, SceneInfo]:
+    """Editable spec of the whole scene; ``grasp_solref`` is the carry welds' MuJoCo solref."""
     spec = build_mjspec(cfg)
     spec.delete(spec.key(STAND_KEY))  # its qpos no longer fits once objects have free joints
     if timestep is not None:
@@ -90,5 +90,6 @@ def build_scene(cfg: RobotConfig, scen: Scenario, terrain: Terrain, hm: HeightMa
                     name1=hands[side],
                     name2=f"object/{o.name}",
                     active=False,
+                    solref=list(grasp_solref),
                 )
     return spec, SceneInfo([o.name for o in scen.objects], free, hands)
