@@ -277,9 +277,12 @@ class FlatSwings:
         when the caller has it."""
         x, y = _foot_path(start, target, samples) if path is None else path
         idx = self.hm.flat_index(x, y)  # type: ignore[attr-defined]
-        hi = np.maximum.reduce(self._hi[idx], axis=1)
+        bound = self._hi[idx]
+        hi = np.maximum.reduce(bound, axis=1)
         clear = (hi - np.minimum.reduce(self._lo[idx], axis=1)) <= OBSTACLE_TOLERANCE
-        rest = (~clear).nonzero()[0]
+        # The end test can pass only where the path's highest bound is within the tolerance of
+        # both ends' own bounds (which lie above the heights it reads there): only those rows.
+        rest = (~clear & (hi <= np.minimum(bound[:, 0], bound[:, -1]) + OBSTACLE_TOLERANCE)).nonzero()[0]
         if rest.size:  # the end test (the class docstring's second paragraph)
             ends = [0, -1]
             fyaw = _foot_yaw(_rows_of(start, rest), target[rest], _progress_weights(samples)[None, ends])
