@@ -65,7 +65,7 @@ privileged:
 recurrent: false
 reset_method: reset
 mode: dynamic
-notes: 'LD-PPO variant ldppo, role student; fine-tuned from student_g1: trained 90
-  iterations, 508439 samples, then 6000 final distillation steps on the aggregated
-  buffer, 1.23 h wall. Deployed with the student latent at its posterior mean (no
+notes: 'LD-PPO variant ldppo, role student; fine-tuned from student_g1: trained 155
+  iterations, 931569 samples, then 6000 final distillation steps on the aggregated
+  buffer, 2.56 h wall. Deployed with the student latent at its posterior mean (no
   sampling). policy.onnx holds the same graph.'

@@ -47,7 +47,7 @@ ld:
   teacher_prior: 0.001
   warmup_iterations: 2
   bc_epochs: 4
-  bc_steps: 200
+  bc_steps: 120
   bc_lr: 0.0003
   final_steps: 6000
   final_batch: 1024
@@ -65,16 +65,16 @@ dagger:
   label_every: 1
 curriculum:
   kinds:
-    stand: 0.1
-    walk: 0.25
-    step: 0.4
-    upper: 0.1
+    stand: 0.05
+    walk: 0.2
+    step: 0.45
+    upper: 0.15
     carry: 0.15
   upper_while:
     stand: 1.0
     walk: 1.0
     step: 1.0
-  episode_time: 16.0
+  episode_time: 20.0
   widen_iterations: 1
   speed:
   - 0.15
