@@ -123,11 +123,9 @@ def _sole_xy(fx: np.ndarray, fy: np.ndarray, fyaw: np.ndarray, pts: np.ndarray) 
 def swing_poses(start: np.ndarray, target: np.ndarray, s: np.ndarray) -> np.ndarray:
     """Horizontal foot pose (x, y, yaw) along the swing at progress `s`: (M, S, 3) for (M, 4) ends."""
     w = swing_horizontal(s)[None, :]
-    dyaw = (target[:, 3] - start[:, 3] + np.pi) % (2 * np.pi) - np.pi
     x = start[:, 0:1] + w * (target[:, 0:1] - start[:, 0:1])
     y = start[:, 1:2] + w * (target[:, 1:2] - start[:, 1:2])
-    yaw = start[:, 3:4] + w * dyaw[:, None]
-    return np.stack([x, y, yaw], axis=-1)
+    return np.stack([x, y, _foot_yaw(start, target, w)], axis=-1)
 
 
 def _over(px: np.ndarray, py: np.ndarray, foot: np.ndarray, sole: object) -> np.ndarray:
@@ -259,7 +257,7 @@ class FlatSwings:
         self.hm = hm
         self.pts = _sole_points(sole)
         res = hm.resolution  # type: ignore[attr-defined]
-        reach = float(np.max(np.hypot(*_sole_points(sole).T))) + np.sqrt(2.0) * res
+        reach = float(np.max(np.hypot(*self.pts.T))) + np.sqrt(2.0) * res
         n = int(np.ceil(reach / res))
         # A square of ± n cells holds the disc: looser bounds, but separable filters (ms, not tens).
         grid = hm.grid  # type: ignore[attr-defined]
