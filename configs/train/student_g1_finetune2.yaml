@@ -1,119 +1,18 @@
 # Stage 2 of the student fine-tune: the stage-1 run (student_g1_finetune.yaml, taken to iteration 114)
-# resumed with this config in its run folder: more stepping and arm-clip episodes, 20 s episodes, and
-# 120 distillation steps an iteration (more rollout time per wall-clock hour). policies/student_g1/TRAINING.md
-# gives the commands.
+# resumed with this config in its run folder: stage 1's config with more stepping and arm-clip
+# episodes, 20 s episodes, and 120 distillation steps an iteration (more rollout time per wall-clock
+# hour). policies/student_g1/TRAINING.md gives the commands.
 role: student
 variant: ldppo
 seed: 4
+init: student_g1
 iterations: 155
 workers: 2
+arms: [upper_g1, expert]
 episodes_per_worker: 4
-threads: 1
-checkpoint_every: 1
-init: student_g1
-arms:
-- upper_g1
-- expert
-network:
-  encoder:
-  - 256
-  - 128
-  decoder:
-  - 256
-  - 128
-  critic:
-  - 256
-  - 128
-  latent: 16
-  init_log_std: -4.0
-  max_log_std: -3.5
-  max_offset: 4.0
-  residual: true
-ppo:
-  reward_scale: 0.05
-  gamma: 0.99
-  lam: 0.95
-  clip: 0.2
-  value_clip: 0.2
-  value_coef: 1.0
-  entropy_coef: 0.0
-  desired_kl: 0.01
-  lr: 0.0001
-  lr_bounds:
-  - 1.0e-05
-  - 0.001
-  epochs: 2
-  minibatch: 512
-  max_grad_norm: 1.0
-ld:
-  alpha: 0.9
-  beta: 0.0
-  teacher_prior: 0.001
-  warmup_iterations: 2
-  bc_epochs: 4
-  bc_steps: 120
-  bc_lr: 0.0003
-  final_steps: 6000
-  final_batch: 1024
-dagger:
-  buffer: 1000000
-  expert_prob:
-  - 0.3
-  - 0.05
-  decay_iterations: 20
-  segment:
-  - 0.4
-  - 1.6
-  drop_before_fall: 0.3
-  action_noise: 0.02
-  label_every: 1
-curriculum:
-  kinds:
-    stand: 0.05
-    walk: 0.2
-    step: 0.45
-    upper: 0.15
-    carry: 0.15
-  upper_while:
-    stand: 1.0
-    walk: 1.0
-    step: 1.0
-  episode_time: 20.0
-  widen_iterations: 1
-  speed:
-  - 0.15
-  - 0.45
-  height:
-  - 0.68
-  - 0.78
-  pitch: 0.3
-  roll: 0.1
-  yaw: 0.5
-  hand_offset: 0.08
-  reset_noise: 1.0
-  friction:
-  - 1.0
-  - 1.0
-  link_mass:
-  - 1.0
-  - 1.0
-  gains:
-  - 1.0
-  - 1.0
-  push_prob: 0.2
-  push_force: 60.0
-rewards:
-  weights:
-    alive: 1.0
-    velocity: 1.0
-    posture: 0.5
-    foothold: 2.0
-    hand_pose: 1.0
-    imitation: 1.0
-    action_rate: 0.05
-    torque: 1.0e-05
-    foot_slip: 0.1
-    fall: 20.0
-eval:
-  every: 5
-  episodes: 2
+network: {encoder: [256, 128], decoder: [256, 128], critic: [256, 128], latent: 16, init_log_std: -4.0, max_log_std: -3.5}
+ppo: {minibatch: 512, epochs: 2, lr: 1.0e-4}
+ld: {alpha: 0.9, beta: 0.0, warmup_iterations: 2, bc_steps: 120, bc_lr: 3.0e-4, final_steps: 6000}
+dagger: {buffer: 1000000, expert_prob: [0.3, 0.05], decay_iterations: 20, segment: [0.4, 1.6], action_noise: 0.02}
+curriculum: {kinds: {stand: 0.05, walk: 0.2, step: 0.45, upper: 0.15, carry: 0.15}, upper_while: {stand: 1.0, walk: 1.0, step: 1.0}, episode_time: 20.0, widen_iterations: 1, speed: [0.15, 0.45]}
+eval: {every: 5, episodes: 2}
