@@ -10,6 +10,7 @@ from strider_plan.sim.command import CommandFrame
 from strider_plan.sim.config import DomainRandomization, ResetNoise, SimConfig
 from strider_plan.sim.env import MujocoEnv, SimError
 from strider_plan.sim.policy import Controller
+from strider_plan.sim.scene import carry_weld_name
 
 SLOPE_10 = [{"type": "slope", "start": [-1.5, 0.0], "length": 3.0, "width": 2.0, "angle_deg": 10, "yaw": 0.0}]
 #: The same incline rising to the robot's left (feet at different heights).
@@ -147,7 +148,7 @@ def test_carry_welds_take_the_grasp_compliance_of_the_sim_config():
     for solref in (SimConfig().grasp_solref, (0.03, 0.9)):
         env = MujocoEnv(scenario(objects=[box]), config=SimConfig(grasp_solref=solref))
         for side in ("left", "right"):
-            np.testing.assert_allclose(env.model.eq_solref[env.model.equality(f"carry/box/{side}").id], solref)
+            np.testing.assert_allclose(env.model.eq_solref[env.model.equality(carry_weld_name("box", side)).id], solref)
 
 
 def test_randomize_and_restore(flat_env):
