@@ -36,6 +36,7 @@ import numpy as np
 
 from ..frames import wrap_angle
 from .cost_to_go import GoalField
+from .kernels import place_candidates, travel_directions
 from .plan import FootPose
 from .search_params import lattice, pre_cost
 from .step_model import LevelPatches, StepChecker, nan_to_zero, side_sign
@@ -84,6 +85,17 @@ class Expansion:
         hm = checker.hm
         self.hm = hm
         self.map_field = field.map_cells(hm) if field is not None else None
+        #: `kernels.place_candidates`' map arguments: the map's grid, heights and goal-field cells.
+        self._map_args = (
+            float(hm.origin[0]),
+            float(hm.origin[1]),
+            1.0 / hm.resolution,
+            hm.shape[1],
+            hm.shape[0],
+            hm._flat,
+            np.zeros(0, np.int64) if self.map_field is None else self.map_field,
+            self.map_field is not None,
+        )
         #: A wall farther than this from the stance foot (m) meets no candidate's swing line
         #: (`GoalField.crossing`: its points lie within the reach of the stance foot, `near` of them).
         self.cross_far = model.reach + GoalField.CROSSING_NEAR + np.sqrt(2.0) * (field.walk.res if field is not None else 0.0)
@@ -95,23 +107,19 @@ class Expansion:
         sx, sy, syaw = float(stance[0]), float(stance[1]), float(stance[3])
         c, s = np.cos(syaw), np.sin(syaw)
         dy = self._dy[sign]
-        x = sx + c * self.ldx - s * dy
-        y = sy + s * self.ldx + c * dy
-        yaw = syaw + self.ldyaw
         offsets = (self.ldx, dy, self.ldyaw)
         pre = self.pre
         goal_row = -1
+        gx = gy = gyaw = 0.0
         if goal_foot is not None and np.hypot(goal_foot.x - sx, goal_foot.y - sy) <= self.model.reach + 1e-9:
-            goal_row = x.size
-            x, y, yaw = np.append(x, goal_foot.x), np.append(y, goal_foot.y), np.append(yaw, goal_foot.yaw)
-            gdx, gdy = goal_foot.x - sx, goal_foot.y - sy
-            gx, gy, gyaw = c * gdx + s * gdy, -s * gdx + c * gdy, float(wrap_angle(goal_foot.yaw - syaw))
-            offsets = (np.append(self.ldx, gx), np.append(dy, gy), np.append(self.ldyaw, gyaw))
-
-            pre = np.append(pre, pre_cost(gx, sign * gy, gyaw, self.model, self.params))
-        cell = self.hm.flat_index(x, y)
-        field_cell = self.map_field[cell] if self.map_field is not None else None
-        return Candidates(x, y, yaw, self.hm._flat[cell], cell, field_cell), offsets, pre, goal_row
+            goal_row = self.ldx.size
+            gx, gy, gyaw = goal_foot.x, goal_foot.y, goal_foot.yaw
+            gdx, gdy = gx - sx, gy - sy
+            rx, ry, ryaw = c * gdx + s * gdy, -s * gdx + c * gdy, float(wrap_angle(gyaw - syaw))
+            offsets = (np.append(self.ldx, rx), np.append(dy, ry), np.append(self.ldyaw, ryaw))
+            pre = np.append(pre, pre_cost(rx, sign * ry, ryaw, self.model, self.params))
+        x, y, yaw, cell, z, field_cell = place_candidates(sx, sy, syaw, c, s, self.ldx, dy, self.ldyaw, goal_row >= 0, gx, gy, gyaw, *self._map_args)
+        return Candidates(x, y, yaw, z, cell, field_cell if self.map_field is not None else None), offsets, pre, goal_row
 
     def expand(self, side: str, stance: np.ndarray, swing_from: np.ndarray, g: float, goal_foot: FootPose | None, heuristic: object, rej: dict[str, int]) -> Children | None:
         """The children of a node (g: its cost) whose `side` foot swings from `swing_from` beside
@@ -135,8 +143,7 @@ class Expansion:
             zn = z_map[near]
             if not self.toe.none_rises(cand.cell[near], zn, p.toe_tolerance):  # type: ignore[attr-defined]  (else every toe cost is 0)
                 xn, yn, yawn = x[near], y[near], yaw[near]
-                tx, ty = xn - swing_from[0], yn - swing_from[1]
-                travel = np.where(np.hypot(tx, ty) < 1e-6, yawn, np.arctan2(ty, tx))  # turned in place: along its heading
+                travel = travel_directions(xn, yn, yawn, float(swing_from[0]), float(swing_from[1]))
                 toe_all = np.zeros(x.size)
                 toe_all[near] = toe_near = p.w_toe * self.toe.rise(xn, yn, yawn, zn, travel, p.toe_tolerance)  # type: ignore[attr-defined]
                 f_est[near] += toe_near  # f_est is this expansion's own array (elsewhere the toe cost is 0)

@@ -38,6 +38,7 @@ from ..frames import wrap_angle
 from .cost_to_go import GoalField
 from .edt import feature_transform
 from .expansion import Candidates, Expansion
+from .kernels import goal_distance, goal_distances, guided_terms
 from .plan import FootPose, Side, Stance
 from .search_params import SearchParams, lattice, long_cost, pre_cost
 from .step_model import REASON_NAMES, StepChecker, nan_to_zero
@@ -232,7 +233,7 @@ def astar_heuristic(goal: GoalSpec, model: object, params: SearchParams, height:
     detour (the goal out of sight) the feet should face the way it goes, not the goal yaw, and
     the steps still needed to turn them that way (`turn_bound`) count; feet near a wall pay
     `wall_cost`."""
-    bound = _steps_bound(goal, model, params, height, field)
+    bound = _StepsBound(goal, model, params, height, field)
     blend = params.heading_blend
 
     def h(side: str, cand: Candidates, other: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -293,52 +294,60 @@ def _turn_bound_abs(abs_err: np.ndarray, err_other: float, model: object, params
     return weight * params.w_step * e / (2.0 * model.max_yaw)  # type: ignore[attr-defined]
 
 
-def _steps_bound(goal: GoalSpec, model: object, params: SearchParams, height: Callable[[np.ndarray, np.ndarray], np.ndarray] | None, field: GoalField | None = None) -> Callable[..., np.ndarray]:
-    """`astar_heuristic`'s h without its heading term (see there): bound(side, x, y, other,
-    cells of (x, y), cell of other, map heights of (x, y)) with the cells from `field.cells`
-    and `field.cell_of` (None without a field) and the heights from `height` (None: read them)."""
-    stride = 2.0 * model.max_forward  # type: ignore[attr-defined]
-    scale = params.astar_weight * params.w_step / stride
-    scale_z = params.astar_weight * params.w_height
-    res2 = 2.0 * field.walk.res if field is not None else 0.0
+class _StepsBound:
+    """`astar_heuristic`'s h without its heading term (see there): `bound(side, x, y, other, cells
+    of (x, y), cell of other, map heights of (x, y))` with the cells from `field.cells` and
+    `field.cell_of` (None without a field) and the heights from `height` (None: read them). A
+    foot's distance is `kernels.goal_distance`: the walk where the goal field's walk is a detour,
+    the straight line where the grid's walk is within its own error of it (so open ground plans
+    exactly as without the field)."""
 
-    def dist(x: np.ndarray, y: np.ndarray, g: FootPose, ci: np.ndarray | None) -> np.ndarray:
-        d = np.hypot(x - g.x, y - g.y)
-        if field is None or ci is None:
-            return d
-        # The walk where it is a detour; the straight line where the grid's walk is within its
-        # own error of it (so open ground plans exactly as without the field).
-        fd = field.dist[ci]
-        walk = np.where(np.isfinite(fd), fd, d + params.cut_off_distance)
-        return np.where(walk > params.detour_ratio * d + res2, walk, d)
+    def __init__(self, goal: GoalSpec, model: object, params: SearchParams, height: Callable[[np.ndarray, np.ndarray], np.ndarray] | None, field: GoalField | None = None) -> None:
+        stride = 2.0 * model.max_forward  # type: ignore[attr-defined]
+        self.goal, self.height, self.field = goal, height, field
+        self.scale = params.astar_weight * params.w_step / stride
+        self.scale_z = params.astar_weight * params.w_height
+        #: `kernels.goal_distance`'s field arguments after the goal's x and y.
+        self.walk_args = (field is not None, field.dist if field is not None else _NO_WALK, params.cut_off_distance, params.detour_ratio, 2.0 * field.walk.res if field is not None else 0.0)
 
-    def dist_one(x: float, y: float, g: FootPose, c: int | None) -> float:
-        """`dist` of one foot (field cell `c`), in Python floats."""
-        d = float(np.hypot(x - g.x, y - g.y))
-        if field is None or c is None:
-            return d
-        walk = float(field.dist[c])
-        if not math.isfinite(walk):
-            walk = d + params.cut_off_distance
-        return walk if walk > params.detour_ratio * d + res2 else d
+    def distances(self, x: np.ndarray, y: np.ndarray, g: FootPose, ci: np.ndarray | None) -> np.ndarray:
+        """`kernels.goal_distance` of feet (x, y) in field cells `ci` to goal foothold `g`."""
+        use, walk, cut, ratio, res2 = self.walk_args
+        return goal_distances(x, y, g.x, g.y, _NO_CELLS if ci is None else ci, walk, use and ci is not None, cut, ratio, res2)
 
-    def bound(side: str, x: np.ndarray, y: np.ndarray, other: np.ndarray, ci: np.ndarray | None = None, co: int | None = None, z: np.ndarray | None = None) -> np.ndarray:
+    def distance(self, x: float, y: float, g: FootPose, c: int | None) -> float:
+        """`kernels.goal_distance` of one foot (field cell `c`)."""
+        use, walk, cut, ratio, res2 = self.walk_args
+        return goal_distance(x, y, g.x, g.y, use and c is not None, float(walk[c]) if use and c is not None else 0.0, cut, ratio, res2)
+
+    def __call__(self, side: str, x: np.ndarray, y: np.ndarray, other: np.ndarray, ci: np.ndarray | None = None, co: int | None = None, z: np.ndarray | None = None) -> np.ndarray:
+        field, height = self.field, self.height
         if field is not None and ci is None:
             ci, co = field.cells(x, y), field.cell_of(float(other[0]), float(other[1]))
-        g = goal.feet.get(side)
-        d = dist(x, y, g, ci) if g is not None else np.zeros(x.shape)
-        go = goal.feet.get(_other(side))
+        g = self.goal.feet.get(side)
+        d = self.distances(x, y, g, ci) if g is not None else np.zeros(x.shape)
+        go = self.goal.feet.get(_other(side))
         if go is not None:
-            d = d + dist_one(float(other[0]), float(other[1]), go, co)
-        hv = scale * d
+            d = d + self.distance(float(other[0]), float(other[1]), go, co)
+        hv = self.scale * d
         if height is not None:
             if g is not None:
-                hv = hv + scale_z * nan_to_zero(np.abs(g.z - (height(x, y) if z is None else z)))
+                hv = hv + self.scale_z * nan_to_zero(np.abs(g.z - (height(x, y) if z is None else z)))
             if go is not None:
-                hv = hv + scale_z * abs(go.z - float(other[2]))
+                hv = hv + self.scale_z * abs(go.z - float(other[2]))
         return hv
 
-    return bound
+
+def _field_cells(cand: Candidates, field: GoalField | None) -> np.ndarray:
+    """The candidates' cells of `field` (empty without one)."""
+    if field is None:
+        return _NO_CELLS
+    return cand.field_cell if cand.field_cell is not None else field.cells(cand.x, cand.y)
+
+
+#: Empty stand-ins for `kernels.goal_distances`' field arguments without a field.
+_NO_WALK = np.zeros(0)
+_NO_CELLS = np.zeros(0, np.int64)
 
 
 @dataclass
@@ -444,26 +453,33 @@ def guided_heuristic(path: BodyPath, goal: GoalSpec, model: object, params: Sear
     left = LaneField(path.xy + w2 * nl, path.s, params.corridor_halfwidth + 0.05)
     lanes = {"left": left, "right": LaneField(path.xy + -1.0 * w2 * nl, path.s, params.corridor_halfwidth + 0.05, like=left)}
     length = path.length
-    astar = _steps_bound(goal, model, SearchParams(astar_weight=1.0, w_step=params.w_step), None, field)
+    astar = _StepsBound(goal, model, SearchParams(astar_weight=1.0, w_step=params.w_step), None, field)
 
     # The lane's heading at each of its cells' progress, once per search (the same values as
     # interpolating at a candidate's progress, without a search of the path per candidate).
     heads = {side: lane.along(np.interp(lane.q, path.s, heading_at)) for side, lane in lanes.items()}
+    # `kernels.guided_terms`' per-search arguments: each lane's grid and tables, the goal field's
+    # walk, the turn bound's and the extra cost's weights.
+    lane_args = {side: (*lane._lo, lane.res, lane.shape[1], lane.shape[0], lane._progress_flat, lane._dist_flat, heads[side]) for side, lane in lanes.items()}
+    use_walk, walk, cut_off, ratio, res2 = astar.walk_args
+    turn = (params.turn_tolerance, params.guided_weight * params.w_step, 2.0 * model.max_yaw)  # type: ignore[attr-defined]
+    with_wall = field is not None and field.has_obstacles and bool(params.w_wall)  # (without obstacles the wall cost is 0)
+    wall = (with_wall, field.obstacle_distance_flat if with_wall else _NO_WALK, params.w_wall, params.wall_margin)  # type: ignore[union-attr]
 
     def h(side: str, cand: Candidates, other: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        x, y, yaw = cand.x, cand.y, cand.yaw
-        prog, dev, cell = lanes[side].lookup(x, y, with_cell=True)
         ox, oy = float(other[0]), float(other[1])
         prog_o, dev_o, cell_o = lanes[_other(side)].lookup_one(ox, oy)  # the other foot: its remaining path and heading
         rem_o = (length - prog_o) + min(dev_o, 1e3)
-        h_goal = astar(side, x, y, other, cand.field_cell, field.cell_of(ox, oy) if field is not None else None)
-        hv = scale * (((length - prog) + np.minimum(dev, 1e3)) + rem_o) + h_goal
-        err = np.abs(wrap_angle(yaw - heads[side][cell]))
-        hv = hv + _turn_bound_abs(err, float(other[3]) - float(heads[_other(side)][cell_o]), model, params, params.guided_weight)
-        extra = params.w_lane * dev + _heading_cost_abs(err, params)
-        if field is not None and field.has_obstacles:  # (without obstacles the wall cost is 0)
-            extra = extra + wall_cost(field, cand.field_cell, params)  # type: ignore[arg-type]
-        return hv, np.where(dev <= params.corridor_halfwidth, extra, np.inf)
+        g, go = goal.feet.get(side), goal.feet.get(_other(side))
+        d_other = astar.distance(ox, oy, go, field.cell_of(ox, oy) if field is not None else None) if go is not None else 0.0
+        turn_other = max(abs(_wrap(float(other[3]) - float(heads[_other(side)][cell_o]))) - turn[0], 0.0)
+        return guided_terms(
+            cand.x, cand.y, cand.yaw, _field_cells(cand, field),
+            *lane_args[side],
+            g is not None, g.x if g is not None else 0.0, g.y if g is not None else 0.0, use_walk, walk, cut_off, ratio, res2, go is not None, d_other, astar.scale,
+            length, scale, rem_o, turn[0], turn_other, turn[1], turn[2],
+            params.w_lane, params.w_heading, params.w_heading_sq, *wall, params.corridor_halfwidth,
+        )  # fmt: skip
 
     return h
 

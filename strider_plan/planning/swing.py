@@ -11,6 +11,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .kernels import flat_swings_clear, swing_need
+
 #: Phase at which the swing foot lifts off and touches down.
 LIFT_OFF = 0.3
 TOUCH_DOWN = 0.7
@@ -92,16 +94,6 @@ def _progress_weights(samples: int) -> np.ndarray:
     return w
 
 
-@functools.cache
-def _blend_weights(samples: int) -> tuple[np.ndarray, np.ndarray]:
-    """1 − s and s at `_progress(samples)`, shaped (1, S+2, 1) (read-only)."""
-    s = _progress(samples)
-    out = ((1 - s)[None, :, None], s[None, :, None])
-    for a in out:
-        a.flags.writeable = False
-    return out
-
-
 def _foot_path(start: np.ndarray, target: np.ndarray, samples: int) -> tuple[np.ndarray, np.ndarray]:
     """The foot frame's x and y along each swing at `_progress(samples)` ((M, S+2) each, `swing_poses`' arithmetic)."""
     w = _progress_weights(samples)[None, :]
@@ -114,28 +106,12 @@ def _foot_yaw(start: np.ndarray, target: np.ndarray, w: np.ndarray) -> np.ndarra
     return start[:, 3:4] + w * dyaw[:, None]
 
 
-def _sole_xy(fx: np.ndarray, fy: np.ndarray, fyaw: np.ndarray, pts: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """World x and y of the sole points `pts` (P, 2) of foot frames at (fx, fy, fyaw) (arrays of one shape A): (*A, P) each."""
-    c, sn = np.cos(fyaw)[..., None], np.sin(fyaw)[..., None]
-    return fx[..., None] + c * pts[:, 0] - sn * pts[:, 1], fy[..., None] + sn * pts[:, 0] + c * pts[:, 1]
-
-
 def swing_poses(start: np.ndarray, target: np.ndarray, s: np.ndarray) -> np.ndarray:
     """Horizontal foot pose (x, y, yaw) along the swing at progress `s`: (M, S, 3) for (M, 4) ends."""
     w = swing_horizontal(s)[None, :]
     x = start[:, 0:1] + w * (target[:, 0:1] - start[:, 0:1])
     y = start[:, 1:2] + w * (target[:, 1:2] - start[:, 1:2])
     return np.stack([x, y, _foot_yaw(start, target, w)], axis=-1)
-
-
-def _over(px: np.ndarray, py: np.ndarray, foot: np.ndarray, sole: object) -> np.ndarray:
-    """Whether world points lie over the sole rectangle of a foot at `foot` (M, 4): (M, S, P)."""
-    c, s = np.cos(foot[:, 3])[:, None, None], np.sin(foot[:, 3])[:, None, None]
-    dx, dy = px - foot[:, 0, None, None], py - foot[:, 1, None, None]
-    u, v = c * dx + s * dy, -s * dx + c * dy
-    # The sole's own corner points lie on the rectangle's edge: `SOLE_EDGE` keeps rounding from
-    # moving them off it.
-    return (u >= -sole.l_r - SOLE_EDGE) & (u <= sole.l_f + SOLE_EDGE) & (np.abs(v) <= sole.w + SOLE_EDGE)  # type: ignore[attr-defined]
 
 
 def _obstacles(
@@ -157,74 +133,34 @@ def _obstacles(
     bring the foot down). `pts` (P, 2) replaces the 3×3 sole points (a subset gives a lower
     bound of the need, point by point the same numbers). `reads` (`_Reads`): with a tall table,
     terrain more than `TALL_OBSTACLE` above both ends of the swing is read as its 3×3-cell
-    maximum; the tables and the foot path the caller already has.
+    maximum; the tables and the foot path the caller already has. With `dilate`, also what a
+    sole point passes over between its neighbouring samples (edges are steps): the need is the
+    larger of the plain and the dilated one. The point-by-point work is `kernels.swing_need`'s.
     """
     tall, exact, path = (None, None, None) if reads is None else (reads.tall, reads.exact, reads.path)
     s = _progress(samples)
     if pts is None:
         pts = _sole_points(sole)
-    # `swing_poses` at the cached weights, its three channels kept apart: (M, S+2) each.
     fx, fy = _foot_path(start, target, samples) if path is None else path
-    px, py = _sole_xy(fx, fy, _foot_yaw(start, target, _progress_weights(samples)[None, :]), pts)
-    cell = hm.flat_index(px, py)  # type: ignore[attr-defined]  (M, S+2, P): one index for both reads below
-    if exact is None:
-        terrain = hm._flat_exact[cell]  # type: ignore[attr-defined]  (`HeightMap.lookup_exact`)
-        terrain[np.isnan(terrain)] = -np.inf
-    else:
-        terrain = exact[cell]
-    w_start, w_end = _blend_weights(samples)
-    blend = w_start * terrain[:, :1, :] + w_end * terrain[:, -1:, :]
-    blend = np.where(np.isfinite(blend), blend, np.inf)
-    exact = terrain
-    if tall is not None:
-        t3 = tall[cell]
-        hi = np.maximum(start[:, 2], target[:, 2])[:, None, None] + TALL_OBSTACLE
-        terrain = np.where(t3 > hi, np.maximum(terrain, t3), terrain)
-    # With `dilate`, also what a sole point passes over between its neighbouring samples (edges
-    # are steps): the need is the larger of the plain and the dilated one (the dilated footprint
-    # test alone let a point just off its own footprint go without its margin).
-    versions = [terrain, _dilate_samples(terrain)] if dilate else [terrain]
-    need = np.full(terrain.shape[:2], -np.inf)
-    lim = blend + OBSTACLE_TOLERANCE
-    # Only swings with a point above its blend have obstacles; the footprint test runs on those.
-    # (The dilated version is nowhere below the plain one, so it has every such point.)
-    rows = np.logical_or.reduce(versions[-1] > lim, axis=(1, 2)).nonzero()[0]
-    if rows.size:
-        sel = (lambda a: a) if rows.size == need.shape[0] else (lambda a: a[rows])
-        pr, qr, lim_r, ex = sel(px), sel(py), sel(lim), sel(exact)
-        own = _over(pr, qr, _rows_of(start, rows), sole) | _over(pr, qr, target[rows], sole)
-        # Over its own footprint a point reads the exact map, not the tall one: the sole stands
-        # there, so a wall one cell beside it is not under it (a foot 2.5 cm in front of a wall
-        # otherwise could not lift off at all: a held-out dead end reported no_plan).
-        best = None
-        for k, terr in enumerate(versions):
-            own_k = _dilate_samples(own) if k else own
-            t = np.where(own_k, _dilate_samples(ex) if k else ex, sel(terr)) if tall is not None else sel(terr)
-            nk = np.maximum.reduce(t + np.where(own_k, -FOOTPRINT_SLACK, margin), axis=2, where=t > lim_r, initial=-np.inf)
-            best = nk if best is None else np.maximum(best, nk)
-        need[rows] = best
+    if exact is None:  # `HeightMap.lookup_exact`'s table, −inf for NaN
+        exact = np.where(np.isnan(hm._flat_exact), -np.inf, hm._flat_exact)  # type: ignore[attr-defined]
+    need = swing_need(
+        fx, fy, start, target, np.array(pts), np.array(s), np.array(_progress_weights(samples)), exact, tall is not None, _NO_TABLE if tall is None else tall, dilate,
+        -sole.l_r - SOLE_EDGE, sole.l_f + SOLE_EDGE, sole.w + SOLE_EDGE, margin, FOOTPRINT_SLACK, OBSTACLE_TOLERANCE, TALL_OBSTACLE,
+        float(hm.origin[0]), float(hm.origin[1]), 1.0 / hm.resolution, hm.shape[1], hm.shape[0],
+    )  # type: ignore[attr-defined]  # fmt: skip
     line = (1 - s)[None, :] * start[:, 2:3] + s[None, :] * target[:, 2:3]
     return s[1:-1], line[:, 1:-1], need[:, 1:-1]
+
+
+#: `kernels.swing_need`'s tall table without one.
+_NO_TABLE = np.zeros(0)
 
 
 def _rows_of(start: np.ndarray, rows: np.ndarray) -> np.ndarray:
     """Rows `rows` of swings' start poses (M, 4), or the one shared row (1, 4) itself: every
     computation broadcasts it against the targets, element for element as the repeated rows."""
     return start if start.shape[0] == 1 else start[rows]
-
-
-def _dilate_samples(a: np.ndarray) -> np.ndarray:
-    """Each interior sample (axis 1) combined (max / or) with its two neighbours; the two end
-    samples, which the callers drop, keep their own value."""
-    out = a.copy()
-    mid = out[:, 1:-1]
-    if a.dtype == bool:
-        mid |= a[:, :-2]
-        mid |= a[:, 2:]
-    else:
-        np.maximum(mid, a[:, :-2], out=mid)
-        np.maximum(mid, a[:, 2:], out=mid)
-    return out
 
 
 class FlatSwings:
@@ -244,8 +180,8 @@ class FlatSwings:
     the lower of its ends, so if the highest bound along the path is at most the lowest of those
     heights plus `OBSTACLE_TOLERANCE` (less `END_SLACK` for the blend's rounding), again no
     point rises above its blend by more than that. The end points are computed with the check's
-    own arithmetic (`_foot_yaw`, `_sole_xy` at the path's end samples), so they read the same
-    cells. Off the map, or where both bounds are wider, the full check runs.
+    own arithmetic (`kernels.flat_swings_clear` and `kernels.swing_need` lay the sole points out
+    alike), so they read the same cells. Off the map, or where both bounds are wider, the full check runs.
     """
 
     #: Taken off the end test's tolerance (m): the blend's rounding, not geometry.
@@ -268,26 +204,17 @@ class FlatSwings:
         self._hi, self._lo = np.append(hi.ravel(), np.inf), np.append(lo.ravel(), -np.inf)  # trailing cell: off the map
         #: The map's exact heights (`HeightMap.lookup_exact`'s table) with −inf where they are NaN.
         self.exact = np.where(np.isnan(hm._flat_exact), -np.inf, hm._flat_exact)  # type: ignore[attr-defined]
+        #: `kernels.flat_swings_clear`'s sole points (a writable copy) and map grid.
+        self._pts = np.array(self.pts)
+        self._map_args = (float(hm.origin[0]), float(hm.origin[1]), 1.0 / res, hm.shape[1], hm.shape[0])  # type: ignore[attr-defined]
 
     def clear(self, start: np.ndarray, target: np.ndarray, samples: int, path: tuple[np.ndarray, np.ndarray] | None = None) -> np.ndarray:
         """(M,) True where the swing from `start` to `target` ((M, 4); `start` may be one shared
         row) certainly meets no obstacle (see the class docstring); `path`: their `_foot_path`
         when the caller has it."""
         x, y = _foot_path(start, target, samples) if path is None else path
-        idx = self.hm.flat_index(x, y)  # type: ignore[attr-defined]
-        bound = self._hi[idx]
-        hi = np.maximum.reduce(bound, axis=1)
-        clear = (hi - np.minimum.reduce(self._lo[idx], axis=1)) <= OBSTACLE_TOLERANCE
-        # The end test can pass only where the path's highest bound is within the tolerance of
-        # both ends' own bounds (which lie above the heights it reads there): only those rows.
-        rest = (~clear & (hi <= np.minimum(bound[:, 0], bound[:, -1]) + OBSTACLE_TOLERANCE)).nonzero()[0]
-        if rest.size:  # the end test (the class docstring's second paragraph)
-            ends = [0, -1]
-            fyaw = _foot_yaw(_rows_of(start, rest), target[rest], _progress_weights(samples)[None, ends])
-            px, py = _sole_xy(x[rest][:, ends], y[rest][:, ends], fyaw, self.pts)
-            low = np.minimum.reduce(self.exact[self.hm.flat_index(px, py)].reshape(rest.size, -1), axis=1)  # type: ignore[attr-defined]
-            clear[rest] = hi[rest] <= low + (OBSTACLE_TOLERANCE - self.END_SLACK)
-        return clear
+        w = _progress_weights(samples)
+        return flat_swings_clear(x, y, start, target, w[0], w[-1], self._pts, self._hi, self._lo, self.exact, OBSTACLE_TOLERANCE, OBSTACLE_TOLERANCE - self.END_SLACK, *self._map_args)
 
 
 def required_clearance(

@@ -19,6 +19,7 @@ import numpy as np
 from scipy import ndimage
 
 from ..terrain.heightmap import HeightMap
+from .kernels import toe_rise
 from .swing import _sole_points
 
 
@@ -47,6 +48,8 @@ class ToeRise:
         # Each bin's map flattened with a trailing −inf cell (off the map: `HeightMap.flat_index`'s ny·nx).
         self._flat = np.concatenate([maps.reshape(bins, ny * nx), np.full((bins, 1), -np.inf)], axis=1).ravel()
         self._stride = ny * nx + 1
+        self._pts = np.array(_sole_points(sole))  # (a writable copy: the kernel's signature)
+        self._map_args = (float(hm.origin[0]), float(hm.origin[1]), 1.0 / hm.resolution, nx, ny)
 
     def none_rises(self, cells: np.ndarray, z: np.ndarray, tolerance: float) -> bool:
         """Whether `rise` is 0 for every foot in map cells `cells` (`HeightMap.flat_index`) at
@@ -57,12 +60,8 @@ class ToeRise:
 
     def rise(self, x: np.ndarray, y: np.ndarray, yaw: np.ndarray, z: np.ndarray, direction: np.ndarray, tolerance: float) -> np.ndarray:
         """Rise ahead (m, ≥ 0, `tolerance` taken off) of feet at (x, y, yaw) and height z that
-        travel toward `direction` (rad); 0 where z is unknown."""
-        pts = _sole_points(self.sole)
-        c, s = np.cos(yaw)[:, None], np.sin(yaw)[:, None]
-        px = x[:, None] + c * pts[:, 0] - s * pts[:, 1]
-        py = y[:, None] + s * pts[:, 0] + c * pts[:, 1]
-        cell = self.hm.flat_index(px, py)  # (M, 9), ny·nx off the map
-        k = (np.round(np.asarray(direction) * (self.bins / (2 * np.pi))).astype(np.int64) % self.bins)[:, None]
-        r = np.maximum.reduce(self._flat[k * self._stride + cell], axis=1) - z - tolerance
-        return np.where(np.isfinite(r), np.maximum(r, 0.0), 0.0)
+        travel toward `direction` (rad); 0 where z is unknown (`kernels.toe_rise`)."""
+        x, y, yaw, z, direction = (np.asarray(a, dtype=float).ravel() for a in (x, y, yaw, z, direction))
+        if direction.size != x.size:  # one direction for every foot
+            direction = np.full(x.size, direction[0])
+        return toe_rise(x, y, yaw, z, direction, self._pts, self.bins, self._flat, self._stride, *self._map_args, float(tolerance))
