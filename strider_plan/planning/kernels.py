@@ -293,3 +293,23 @@ def swing_need(  # type: ignore[no-untyped-def]
                     if t > lim[j, p]:
                         need[r, j] = maximum(need[r, j], t + (-slack if o else margin))
     return need
+
+
+def _warm_up() -> None:
+    """Call every kernel once, on empty arrays (flags off, ones for numbers): a dispatcher's first call
+    sets up its runtime state, about 3 ms in all that would otherwise fall on a process's first
+    plan (the bench forks one process a problem from a forkserver that imported the planner)."""
+    from numba import types
+    from numba.core.registry import CPUDispatcher
+
+    def empty(t: types.Type) -> object:
+        if isinstance(t, types.Array):
+            return np.zeros((0,) * t.ndim, dtype=np.bool_ if isinstance(t.dtype, types.Boolean) else str(t.dtype))
+        return False if isinstance(t, types.Boolean) else (1 if isinstance(t, types.Integer) else 1.0)
+
+    for kernel in list(globals().values()):
+        if isinstance(kernel, CPUDispatcher):
+            kernel(*(empty(t) for t in kernel.signatures[0]))
+
+
+_warm_up()
