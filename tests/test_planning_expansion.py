@@ -89,7 +89,7 @@ def test_flat_swing_certificate_is_exact(features, dips):
     """Every swing `FlatSwings.clear` certifies (the flat test, or the end test over a dip)
     needs exactly the base clearance by the full check; the end test certifies some swings
     where the ground dips between the feet (a gap, a pit between stones)."""
-    from strider_plan.planning.swing import SWING_SAMPLES, FlatSwings, _foot_path, required_clearance
+    from strider_plan.planning.swing import SWING_SAMPLES, FlatSwings, _progress_weights, required_clearance
 
     hm = make_terrain(features, size=(6.0, 4.0), origin=(-2.0, -2.0), resolution=0.02).heightmap()
     sole = FPARAMS.sole
@@ -105,7 +105,8 @@ def test_flat_swing_certificate_is_exact(features, dips):
         target = target[np.isfinite(target[:, 2])]
         start = swing.reshape(1, 4)
         clear = flat.clear(start, target, SWING_SAMPLES)
-        fx, fy = _foot_path(start, target, SWING_SAMPLES)
+        w = _progress_weights(SWING_SAMPLES)[None, :]  # the foot frame's path
+        fx, fy = start[:, :1] + w * (target[:, :1] - start[:, :1]), start[:, 1:2] + w * (target[:, 1:2] - start[:, 1:2])
         idx = hm.flat_index(fx, fy)
         plain = (flat._hi[idx].max(axis=1) - flat._lo[idx].min(axis=1)) <= 0.01
         full = required_clearance(hm, start, target[clear], sole, MODEL.swing_clearance, MODEL.swing_margin, tall=flat.tall)

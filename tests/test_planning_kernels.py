@@ -19,7 +19,6 @@ from strider_plan.planning.swing import (
     SOLE_EDGE,
     TALL_OBSTACLE,
     FlatSwings,
-    _foot_path,
     _foot_yaw,
     _front_points,
     _obstacles,
@@ -48,6 +47,12 @@ COURSE = [
 @pytest.fixture(scope="module")
 def hm():
     return make_terrain(COURSE, size=(6.0, 4.0), origin=(-2.0, -2.0), resolution=0.02).heightmap()
+
+
+def _foot_path(start, target, samples):
+    """The foot frame's x and y along each swing at `_progress(samples)` ((M, S+2) each)."""
+    w = _progress_weights(samples)[None, :]
+    return start[:, 0:1] + w * (target[:, 0:1] - start[:, 0:1]), start[:, 1:2] + w * (target[:, 1:2] - start[:, 1:2])
 
 
 def _sole_xy(fx, fy, fyaw, pts):
@@ -262,10 +267,27 @@ def test_swing_need_matches_its_numpy_form(hm):
         if shared:
             start = start[:1]
         start[:, 2], target[:, 2] = hm.lookup(start[:, 0], start[:, 1]), hm.lookup(target[:, 0], target[:, 1])
-        reads = _Reads(tall, flat.exact, _foot_path(start, target, 24))
+        reads = _Reads(tall, flat.exact)
         _, _, need = _obstacles(hm, start, target, sole, 24, MODEL.swing_margin, dilate, pts, reads)
         with np.errstate(invalid="ignore"):  # (off-map blends)
             want = _need_reference(hm, start, target, sole, 24, MODEL.swing_margin, dilate, pts, tall, flat.exact)[:, 1:-1]
         assert same(need, want)
         found += int(np.isfinite(need).any(axis=1).sum())
     assert found > 100  # swings that met obstacles
+
+
+def test_crossing_matches_its_numpy_form(hm):
+    ck = StepChecker(hm, FPARAMS, MODEL)
+    field = TerrainModel(ck.filter, MODEL).goal_field([(2.8, 0.12, 0.0), (2.8, -0.12, 0.0)])
+    assert field.has_obstacles
+    rng = np.random.default_rng(7)
+    hits = 0
+    for _ in range(30):
+        start = np.array([rng.uniform(-2.2, 4.2), rng.uniform(-2.2, 2.2), 0.0, 0.0])
+        x, y = start[0] + rng.uniform(-0.6, 0.6, 500), start[1] + rng.uniform(-0.6, 0.6, 500)
+        t = (np.arange(1, 5) / 5)[:, None]
+        px, py = start[0] + t * (x - start[0])[None, :], start[1] + t * (y - start[1])[None, :]
+        got = field.crossing(start, x, y)
+        assert np.array_equal(got, (field.obstacle_distance_flat[field.cells(px, py)] < field.CROSSING_NEAR).any(axis=0))
+        hits += int(got.sum())
+    assert hits > 0

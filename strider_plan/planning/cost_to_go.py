@@ -39,6 +39,7 @@ from scipy.sparse import csr_matrix
 from scipy.sparse.csgraph import dijkstra
 
 from ..terrain.heightmap import HeightMap
+from .kernels import crosses
 
 #: 16-connectivity: (dj, di) of the half-neighbourhood (the other half by symmetry).
 _MOVES = ((0, 1), (1, 0), (1, 1), (1, -1), (1, 2), (2, 1), (1, -2), (2, -1))
@@ -225,11 +226,9 @@ class GoalField:
         a swing there most likely meets the wall."""
         if not self.has_obstacles:
             return np.zeros(np.shape(x), bool)
-        t = _crossing_fractions(samples)
-        sx, sy = float(start[0]), float(start[1])
-        px = sx + t * (x - sx)[None, :]
-        py = sy + t * (y - sy)[None, :]
-        return (self.obstacle_distance_flat[self.cells(px, py)] < near).any(axis=0)
+        walk, t = self.walk, np.array(_crossing_fractions(samples)[:, 0])
+        grid = (float(walk.origin[0]), float(walk.origin[1]), float(walk.res), walk.shape[1], walk.shape[0])
+        return crosses(float(start[0]), float(start[1]), np.asarray(x, dtype=float), np.asarray(y, dtype=float), t, self.obstacle_distance_flat, near, *grid)
 
     def map_cells(self, hm: HeightMap) -> np.ndarray:
         """`Walkability.map_cells`: the index into `dist` of every map cell (one gather a candidate)."""

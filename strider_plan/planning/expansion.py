@@ -14,9 +14,9 @@ Per node (`Expansion.expand`):
    gather), which the heuristic, the toe cost and the step model's reach test all read;
 2. the rank f = g + pre-filter cost + heuristic (+ the toe cost on the best `toe_candidates`,
    + `cross_penalty` where the swing would cross a wall of the goal field, only when a wall is
-   within a step of the stance foot); the sort and the step model's reach test (its verdict
-   needs only the map height, `StepChecker.reach_screen`) run lazily, in growing blocks of the
-   best candidates, as far as step 3 asks (`_BestFirst`);
+   within a step of the stance foot), one stable sort (`kernels.best_first`) and the step
+   model's reach test (its verdict needs only the map height, `StepChecker.reach_screen`) on
+   every ranked candidate (`_BestFirst`);
 3. the filter's batch path (`FootholdFilter.evaluate_rows`) on the in-reach candidates in rank
    order, in chunks that double, and the swing check (`StepChecker.swing_heights`) on the
    accepted ones best first, in batches that grow while some fail, until `keep_per_expansion`
@@ -36,7 +36,7 @@ import numpy as np
 
 from ..frames import wrap_angle
 from .cost_to_go import GoalField
-from .kernels import place_candidates, travel_directions
+from .kernels import best_first, lattice_reach, place_candidates, travel_directions
 from .plan import FootPose
 from .search_params import lattice, pre_cost
 from .step_model import LevelPatches, StepChecker, nan_to_zero, side_sign
@@ -150,12 +150,15 @@ class Expansion:
 
         # The step model's reach test needs only the target's map height (`StepChecker.reach_screen`:
         # exactly `check`'s verdict), so candidates out of reach never reach the filter; they are
-        # counted with reason "reach" up to where the chunks below stop. Both the sort and the
-        # screen run on the best candidates only, in blocks, as far as the chunks need them.
+        # counted with reason "reach" up to where the chunks below stop.
         def screen(o: np.ndarray) -> np.ndarray:
-            if goal_row < 0 or goal_row not in o:  # lattice rows: the tables' static parts
-                return self._reach.screen(o, z_map[o], float(stance[2]), swing_from, x, y)
-            return checker.reach_screen(stance, swing_from, sign, x[o], y[o], yaw[o], z_map[o], offsets=tuple(v[o] for v in offsets))
+            """Lattice rows by the tables' static parts (`_LatticeReach`), the goal's foothold by the step model."""
+            at = (o == goal_row).nonzero()[0] if goal_row >= 0 else _NONE
+            ok = self._reach.screen(o if at.size == 0 else np.where(o == goal_row, 0, o), z_map[o], float(stance[2]), swing_from, x, y)
+            if at.size:
+                g = o[at]
+                ok[at] = checker.reach_screen(stance, swing_from, sign, x[g], y[g], yaw[g], z_map[g], offsets=tuple(v[g] for v in offsets))
+            return ok
 
         order = _BestFirst(f_est, screen, goal_row, p.eval_chunk)  # type: ignore[attr-defined]
         if flat:
@@ -239,55 +242,25 @@ _NONE.flags.writeable = False
 
 
 class _BestFirst:
-    """The in-reach candidates of an expansion best first by their estimated f (stable: ties by
-    row), built lazily: the candidates are sorted and reach-screened in blocks as far as
-    `upto` is asked for, so the many a greedy expansion never looks at cost neither a sort nor
-    a screen. The same order as a stable argsort of every finite f, screened by reach, with the
-    goal's foothold (row `goal_row` ≥ 0) moved to the front when it is not in the first `first`."""
+    """The in-reach candidates of an expansion best first by their estimated f: a stable sort of
+    every finite f (ties by row), with the goal's foothold (row `goal_row` ≥ 0) moved to the
+    front when it is not in the first `first` (`kernels.best_first`), screened by reach
+    (`screen`: the verdicts of the rows it is given, in one call)."""
 
     def __init__(self, f: np.ndarray, screen: object, goal_row: int, first: int) -> None:
-        self.f, self.screen = f, screen
-        self.ranked = _NONE  # rows sorted so far (finite f), best first
-        self.passed = _NONE  # positions in `ranked` of the in-reach ones
-        self.in_reach = _NONE
-        self._left = np.isfinite(f).nonzero()[0]  # rows not yet sorted
-        self._screened = 0
-        self._block = max(2 * first, 64)
-        if goal_row >= 0 and np.isfinite(f[goal_row]):
-            rank = int(np.count_nonzero(f[self._left] < f[goal_row]) + np.count_nonzero((f[self._left] == f[goal_row]) & (self._left < goal_row)))
-            if rank >= first:  # the goal foothold is always among the first chunk
-                self._append(np.array([goal_row]))
-                self._left = self._left[self._left != goal_row]
-
-    def _append(self, rows: np.ndarray) -> None:
-        ok = np.asarray(self.screen(rows), bool)  # type: ignore[operator]
-        if self.ranked.size:
-            self.passed = np.concatenate([self.passed, self.ranked.size + ok.nonzero()[0]])
-            self.in_reach = np.concatenate([self.in_reach, rows[ok]])
-            self.ranked = np.concatenate([self.ranked, rows])
-        else:
-            self.passed, self.in_reach, self.ranked = ok.nonzero()[0], rows[ok], rows
+        self.ranked = best_first(f, goal_row, first)  # rows sorted (finite f), best first
+        ok = np.asarray(screen(self.ranked), bool)  # type: ignore[operator]
+        self.passed = ok.nonzero()[0]  # positions in `ranked` of the in-reach ones
+        self.in_reach = self.ranked[self.passed]
 
     def upto(self, n: int) -> np.ndarray:
         """The first `n` in-reach candidates (fewer when there are no more)."""
-        while self.in_reach.size < n and self._left.size:
-            left, f = self._left, self.f[self._left]
-            k = max(self._block, n - self.in_reach.size)
-            if k >= left.size:
-                take, self._left = left[np.argsort(f, kind="stable")], left[:0]
-            else:
-                t = np.partition(f, k - 1)[k - 1]
-                sel = f <= t  # every tie of the k-th value: their stable order is then exact
-                take, self._left = left[sel][np.argsort(f[sel], kind="stable")], left[~sel]
-            self._append(take)
-            self._block *= 2
         return self.in_reach[:n]
 
     def rejected_before(self, evaluated: int) -> int:
         """Candidates screened out by reach ahead of the `evaluated`-th in-reach one (all of them
         when the chunks ran through every in-reach candidate)."""
-        if evaluated >= self.upto(evaluated + 1).size:  # every in-reach candidate was evaluated
-            self.upto(self.f.size + 1)
+        if evaluated >= self.in_reach.size:  # every in-reach candidate was evaluated
             return int(self.ranked.size - self.in_reach.size)
         return int(self.passed[evaluated - 1] + 1 - evaluated) if evaluated > 0 else 0
 
@@ -335,27 +308,20 @@ class _LatticeReach:
         #: Rise bounds of each row: it passes the box and ellipse tests iff low ≤ dz ≤ high.
         self.high = _largest_passing(passes, float(model.step_up), dx.size)  # type: ignore[attr-defined]
         self.low = -_largest_passing(lambda t: passes(-t), float(model.step_down), dx.size)  # type: ignore[attr-defined]
+        m = model
+        #: `kernels.lattice_reach`'s swing limits: the swing rise (its limit, with its 1e-9) and the high stride.
+        self._limits = (
+            m.max_swing_rise is not None, m.max_swing_rise + 1e-9 if m.max_swing_rise is not None else 0.0,  # type: ignore[attr-defined]
+            m.max_high_stride is not None, m.high_step_rise - 1e-9, m.max_high_stride + 1e-9 if m.max_high_stride is not None else 0.0,  # type: ignore[attr-defined]
+        )  # fmt: skip
 
     def screen(self, rows: np.ndarray, z: np.ndarray, stance_z: float, swing_from: np.ndarray, x: np.ndarray, y: np.ndarray) -> np.ndarray:
         """The verdicts of lattice rows `rows` at map heights `z` (theirs), beside a stance foot at
         `stance_z`, for the swing foot at `swing_from`; `x`, `y`: every candidate's position (rows
         index them). A NaN height (off the map, which the filter rejects) counts as level, as in
         `StepChecker._reach`."""
-        m = self.model
-        dz = z - stance_z
-        ok = (dz <= self.high[rows]) & (dz >= self.low[rows])
-        rise = np.abs(z - float(swing_from[2]))
-        if m.max_swing_rise is not None:  # type: ignore[attr-defined]
-            ok &= rise <= m.max_swing_rise + 1e-9  # type: ignore[attr-defined]
-        if m.max_high_stride is not None:  # type: ignore[attr-defined]
-            high = (ok & (rise >= m.high_step_rise - 1e-9)).nonzero()[0]  # type: ignore[attr-defined]
-            if high.size:
-                r = rows[high]
-                ok[high] = np.hypot(x[r] - float(swing_from[0]), y[r] - float(swing_from[1])) <= m.max_high_stride + 1e-9  # type: ignore[attr-defined]
-        nan = np.isnan(z)
-        if nan.any():  # level (dz = 0, inside by construction) and no rise: in reach
-            ok |= nan
-        return ok
+        sx, sy, sz = (float(v) for v in swing_from[:3])
+        return lattice_reach(rows, np.asarray(z, dtype=float), self.high, self.low, float(stance_z), sx, sy, sz, *self._limits, x, y)
 
 
 def _largest_passing(passes: Callable[[np.ndarray], np.ndarray], limit: float, n: int) -> np.ndarray:

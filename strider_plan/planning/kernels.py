@@ -188,36 +188,47 @@ def toe_rise(x, y, yaw, z, direction, pts, bins, maps, stride, x0, y0, inv_res, 
     return out
 
 
-@njit("b1[:](f8[:, :], f8[:, :], f8[:, :], f8[:, :], f8, f8, f8[:, :], f8[:], f8[:], f8[:], f8, f8, f8, f8, f8, i8, i8)", cache=True)
-def flat_swings_clear(px, py, start, target, w_first, w_last, pts, hi_table, lo_table, exact, tol, end_tol, x0, y0, inv_res, nx, ny):  # type: ignore[no-untyped-def]
-    """`swing.FlatSwings.clear` of swings whose foot frames follow the path (px, py) ((M, K), the
-    swings' `_foot_path`) from `start` (one shared row, or one per swing) to `target` ((M, 4)):
-    the bound test (highest minus lowest of the `hi_table` / `lo_table` bounds along the path ≤
+@njit("void(f8[:], f8[:], f8[:], f8[:], f8[:])", cache=True)
+def foot_path(start, target, w, fx, fy):  # type: ignore[no-untyped-def]
+    """The foot frame's x and y along one swing at horizontal weights `w` (`swing.swing_poses`'
+    arithmetic): start + w · (target − start), into `fx` and `fy`."""
+    for j in range(w.size):
+        fx[j] = start[0] + w[j] * (target[0] - start[0])
+        fy[j] = start[1] + w[j] * (target[1] - start[1])
+
+
+@njit("b1[:](f8[:, :], f8[:, :], f8[:], f8[:, :], f8[:], f8[:], f8[:], f8, f8, f8, f8, f8, i8, i8)", cache=True)
+def flat_swings_clear(start, target, w, pts, hi_table, lo_table, exact, tol, end_tol, x0, y0, inv_res, nx, ny):  # type: ignore[no-untyped-def]
+    """`swing.FlatSwings.clear` of swings from `start` (one shared row, or one per swing) to
+    `target` ((M, 4)) whose foot frames follow `foot_path` at horizontal weights `w` (K): the
+    bound test (highest minus lowest of the `hi_table` / `lo_table` bounds along the path ≤
     `tol`) and, where it fails but the path's highest bound lies within `tol` of both ends' own,
     the end test (that bound ≤ the lowest `exact` height under the sole points `pts` at lift-off
-    and touch-down, horizontal weights `w_first` / `w_last`, + `end_tol`)."""
-    m, k = px.shape
+    and touch-down, + `end_tol`)."""
+    m, k = target.shape[0], w.size
     out = np.empty(m, np.bool_)
+    fx, fy = np.empty(k), np.empty(k)
     for r in range(m):
+        st = start[0] if start.shape[0] == 1 else start[r]
+        foot_path(st, target[r], w, fx, fy)
         top, low = -np.inf, np.inf
         for j in range(k):
-            cell = map_cell(px[r, j], py[r, j], x0, y0, inv_res, nx, ny)
+            cell = map_cell(fx[j], fy[j], x0, y0, inv_res, nx, ny)
             top = maximum(top, hi_table[cell])
             low = minimum(low, lo_table[cell])
         out[r] = top - low <= tol
-        first = hi_table[map_cell(px[r, 0], py[r, 0], x0, y0, inv_res, nx, ny)]
-        last = hi_table[map_cell(px[r, k - 1], py[r, k - 1], x0, y0, inv_res, nx, ny)]
+        first = hi_table[map_cell(fx[0], fy[0], x0, y0, inv_res, nx, ny)]
+        last = hi_table[map_cell(fx[k - 1], fy[k - 1], x0, y0, inv_res, nx, ny)]
         if out[r] or not top <= minimum(first, last) + tol:
             continue
-        st = start[0] if start.shape[0] == 1 else start[r]
         dyaw = wrap(target[r, 3] - st[3])
         ground = np.inf
-        for j, w in ((0, w_first), (k - 1, w_last)):
-            fyaw = st[3] + w * dyaw
+        for j in (0, k - 1):
+            fyaw = st[3] + w[j] * dyaw
             c, s = math.cos(fyaw), math.sin(fyaw)
             for p in range(pts.shape[0]):
-                qx = px[r, j] + c * pts[p, 0] - s * pts[p, 1]
-                qy = py[r, j] + s * pts[p, 0] + c * pts[p, 1]
+                qx = fx[j] + c * pts[p, 0] - s * pts[p, 1]
+                qy = fy[j] + s * pts[p, 0] + c * pts[p, 1]
                 ground = minimum(ground, exact[map_cell(qx, qy, x0, y0, inv_res, nx, ny)])
         out[r] = top <= ground + end_tol
     return out
@@ -233,17 +244,17 @@ def over_sole(px: float, py: float, fx: float, fy: float, c: float, s: float, ba
 
 
 @njit(
-    "f8[:, :](f8[:, :], f8[:, :], f8[:, :], f8[:, :], f8[:, :], f8[:], f8[:], f8[:], b1, f8[:], b1, f8, f8, f8, f8, f8, f8, f8, f8, f8, f8, i8, i8)",
+    "f8[:, :](f8[:, :], f8[:, :], f8[:, :], f8[:], f8[:], f8[:], b1, f8[:], b1, f8, f8, f8, f8, f8, f8, f8, f8, f8, f8, i8, i8)",
     cache=True,
 )
 def swing_need(  # type: ignore[no-untyped-def]
-    fx, fy, start, target, pts, s, w, exact, use_tall, tall, dilate,
+    start, target, pts, s, w, exact, use_tall, tall, dilate,
     back, front, half_width, margin, slack, tol, tall_above, x0, y0, inv_res, nx, ny,
 ):  # fmt: skip
     """`swing._obstacles`' need (M, K): per swing and sample the height z_ref must reach, the
     highest obstacle under the sole points `pts` (P, 2) plus `margin` (−inf without any), for
-    foot frames along the path (fx, fy) ((M, K) at progress `s` and horizontal weights `w`)
-    from `start` (one shared row or one per swing) to `target` ((M, 4)).
+    foot frames along `foot_path` (at progress `s` and horizontal weights `w`, K each) from
+    `start` (one shared row or one per swing) to `target` ((M, 4)).
 
     A point's terrain is `exact` at its map cell (`use_tall`: where `tall` there rises more than
     `tall_above` over both ends, the larger of the two); it is an obstacle where it rises more
@@ -252,14 +263,16 @@ def swing_need(  # type: ignore[no-untyped-def]
     half_width) it reads `exact` (with `use_tall`) and needs −`slack` instead of the margin.
     `dilate`: each interior sample also takes the larger of its two neighbours' values (and
     their footprint flags), and the need is the larger of the plain and the dilated one."""
-    m, k = fx.shape
+    m, k = target.shape[0], w.size
     n_pts = pts.shape[0]
     need = np.full((m, k), -np.inf)
+    fx, fy = np.empty(k), np.empty(k)
     terrain, ex, lim = np.empty((k, n_pts)), np.empty((k, n_pts)), np.empty((k, n_pts))
     own = np.empty((k, n_pts), np.bool_)
     for r in range(m):
         st = start[0] if start.shape[0] == 1 else start[r]
         tg = target[r]
+        foot_path(st, tg, w, fx, fy)
         dyaw = wrap(tg[3] - st[3])
         hi = maximum(st[2], tg[2]) + tall_above
         cs, ss = math.cos(st[3]), math.sin(st[3])
@@ -268,8 +281,8 @@ def swing_need(  # type: ignore[no-untyped-def]
             fyaw = st[3] + w[j] * dyaw
             c, sn = math.cos(fyaw), math.sin(fyaw)
             for p in range(n_pts):
-                px = fx[r, j] + c * pts[p, 0] - sn * pts[p, 1]
-                py = fy[r, j] + sn * pts[p, 0] + c * pts[p, 1]
+                px = fx[j] + c * pts[p, 0] - sn * pts[p, 1]
+                py = fy[j] + sn * pts[p, 0] + c * pts[p, 1]
                 cell = map_cell(px, py, x0, y0, inv_res, nx, ny)
                 e = exact[cell]
                 ex[j, p] = e
@@ -293,6 +306,67 @@ def swing_need(  # type: ignore[no-untyped-def]
                     if t > lim[j, p]:
                         need[r, j] = maximum(need[r, j], t + (-slack if o else margin))
     return need
+
+
+@njit("i8[:](f8[:], i8, i8)", cache=True)
+def best_first(f, goal_row, first):  # type: ignore[no-untyped-def]
+    """The rows of finite `f` in a stable sort by f (ties by row), with row `goal_row` (≥ 0, f
+    finite) moved to the front when it is not among the first `first`."""
+    rows = np.empty(f.size, np.int64)
+    n = 0
+    for r in range(f.size):
+        if math.isfinite(f[r]):
+            rows[n] = r
+            n += 1
+    rows = rows[:n]
+    order = rows[np.argsort(f[rows], kind="mergesort")]
+    if goal_row >= 0 and math.isfinite(f[goal_row]):
+        k = 0
+        while order[k] != goal_row:
+            k += 1
+        if k >= first:
+            order[1 : k + 1] = order[:k].copy()
+            order[0] = goal_row
+    return order
+
+
+@njit("b1[:](i8[:], f8[:], f8[:], f8[:], f8, f8, f8, f8, b1, f8, b1, f8, f8, f8[:], f8[:])", cache=True)
+def lattice_reach(rows, z, high, low, stance_z, swing_x, swing_y, swing_z, with_rise, rise_limit, with_stride, stride_rise, stride_limit, x, y):  # type: ignore[no-untyped-def]
+    """`expansion._LatticeReach.screen`: lattice rows `rows` at map heights `z` (theirs) pass
+    where low ≤ z − stance_z ≤ high (the row's rise bounds) and (`with_rise`) |z − swing_z| ≤
+    `rise_limit`, and (`with_stride`) where that rise is ≥ `stride_rise`, the travel from the
+    swing foot to (x, y)[row] is ≤ `stride_limit`; a NaN height passes."""
+    ok = np.empty(rows.size, np.bool_)
+    for k in range(rows.size):
+        zk, r = z[k], rows[k]
+        if zk != zk:
+            ok[k] = True
+            continue
+        dz = zk - stance_z
+        v = dz <= high[r] and dz >= low[r]
+        rise = abs(zk - swing_z)
+        if with_rise:
+            v = v and rise <= rise_limit
+        if with_stride and v and rise >= stride_rise:
+            v = np.hypot(x[r] - swing_x, y[r] - swing_y) <= stride_limit
+        ok[k] = v
+    return ok
+
+
+@njit("b1[:](f8, f8, f8[:], f8[:], f8[:], f8[:], f8, f8, f8, f8, i8, i8)", cache=True)
+def crosses(sx, sy, x, y, fractions, distance, near, x0, y0, res, nx, ny):  # type: ignore[no-untyped-def]
+    """`cost_to_go.GoalField.crossing`: per point (x, y), whether the line from (sx, sy) to it
+    passes within `near` of an obstacle at the `fractions` of its way (`distance`: the field's
+    obstacle distance per `grid_cell`, its trailing entry off the grid)."""
+    out = np.zeros(x.size, np.bool_)
+    outside = distance.size - 1
+    for k in range(x.size):
+        dx, dy = x[k] - sx, y[k] - sy
+        for t in fractions:
+            if distance[grid_cell(sx + t * dx, sy + t * dy, x0, y0, res, nx, ny, outside)] < near:
+                out[k] = True
+                break
+    return out
 
 
 def _warm_up() -> None:

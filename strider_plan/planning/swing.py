@@ -94,12 +94,6 @@ def _progress_weights(samples: int) -> np.ndarray:
     return w
 
 
-def _foot_path(start: np.ndarray, target: np.ndarray, samples: int) -> tuple[np.ndarray, np.ndarray]:
-    """The foot frame's x and y along each swing at `_progress(samples)` ((M, S+2) each, `swing_poses`' arithmetic)."""
-    w = _progress_weights(samples)[None, :]
-    return start[:, 0:1] + w * (target[:, 0:1] - start[:, 0:1]), start[:, 1:2] + w * (target[:, 1:2] - start[:, 1:2])
-
-
 def _foot_yaw(start: np.ndarray, target: np.ndarray, w: np.ndarray) -> np.ndarray:
     """The foot frame's yaw along each swing at horizontal weights `w` ((1, K): `swing_poses`' arithmetic): (M, K)."""
     dyaw = (target[:, 3] - start[:, 3] + np.pi) % (2 * np.pi) - np.pi
@@ -133,19 +127,18 @@ def _obstacles(
     bring the foot down). `pts` (P, 2) replaces the 3×3 sole points (a subset gives a lower
     bound of the need, point by point the same numbers). `reads` (`_Reads`): with a tall table,
     terrain more than `TALL_OBSTACLE` above both ends of the swing is read as its 3×3-cell
-    maximum; the tables and the foot path the caller already has. With `dilate`, also what a
+    maximum; the tables the caller already has. With `dilate`, also what a
     sole point passes over between its neighbouring samples (edges are steps): the need is the
     larger of the plain and the dilated one. The point-by-point work is `kernels.swing_need`'s.
     """
-    tall, exact, path = (None, None, None) if reads is None else (reads.tall, reads.exact, reads.path)
+    tall, exact = (None, None) if reads is None else (reads.tall, reads.exact)
     s = _progress(samples)
     if pts is None:
         pts = _sole_points(sole)
-    fx, fy = _foot_path(start, target, samples) if path is None else path
     if exact is None:  # `HeightMap.lookup_exact`'s table, −inf for NaN
         exact = np.where(np.isnan(hm._flat_exact), -np.inf, hm._flat_exact)  # type: ignore[attr-defined]
     need = swing_need(
-        fx, fy, start, target, np.array(pts), np.array(s), np.array(_progress_weights(samples)), exact, tall is not None, _NO_TABLE if tall is None else tall, dilate,
+        start, target, np.array(pts), np.array(s), np.array(_progress_weights(samples)), exact, tall is not None, _NO_TABLE if tall is None else tall, dilate,
         -sole.l_r - SOLE_EDGE, sole.l_f + SOLE_EDGE, sole.w + SOLE_EDGE, margin, FOOTPRINT_SLACK, OBSTACLE_TOLERANCE, TALL_OBSTACLE,
         float(hm.origin[0]), float(hm.origin[1]), 1.0 / hm.resolution, hm.shape[1], hm.shape[0],
     )  # type: ignore[attr-defined]  # fmt: skip
@@ -208,13 +201,11 @@ class FlatSwings:
         self._pts = np.array(self.pts)
         self._map_args = (float(hm.origin[0]), float(hm.origin[1]), 1.0 / res, hm.shape[1], hm.shape[0])  # type: ignore[attr-defined]
 
-    def clear(self, start: np.ndarray, target: np.ndarray, samples: int, path: tuple[np.ndarray, np.ndarray] | None = None) -> np.ndarray:
+    def clear(self, start: np.ndarray, target: np.ndarray, samples: int) -> np.ndarray:
         """(M,) True where the swing from `start` to `target` ((M, 4); `start` may be one shared
-        row) certainly meets no obstacle (see the class docstring); `path`: their `_foot_path`
-        when the caller has it."""
-        x, y = _foot_path(start, target, samples) if path is None else path
-        w = _progress_weights(samples)
-        return flat_swings_clear(x, y, start, target, w[0], w[-1], self._pts, self._hi, self._lo, self.exact, OBSTACLE_TOLERANCE, OBSTACLE_TOLERANCE - self.END_SLACK, *self._map_args)
+        row) certainly meets no obstacle (see the class docstring; `kernels.flat_swings_clear`)."""
+        w = np.array(_progress_weights(samples))
+        return flat_swings_clear(start, target, w, self._pts, self._hi, self._lo, self.exact, OBSTACLE_TOLERANCE, OBSTACLE_TOLERANCE - self.END_SLACK, *self._map_args)
 
 
 def required_clearance(
@@ -250,30 +241,22 @@ def required_clearance(
     if flat is None:
         return _screened(hm, start, target, sole, base, margin, samples, screen_above, _Reads(tall))
     # Swings over flat ground need no check (exactly: see FlatSwings).
-    path = _foot_path(start, target, samples)
-    rest = (~flat.clear(start, target, samples, path)).nonzero()[0]
+    rest = (~flat.clear(start, target, samples)).nonzero()[0]
     h = np.full(target.shape[0], float(base))
     if rest.size:
-        reads = _Reads(flat.tall if tall is None else tall, flat.exact, path)
         if rest.size < target.shape[0]:
-            start, target, reads = _rows_of(start, rest), target[rest], reads.rows(rest)
-        h[rest] = _screened(hm, start, target, sole, base, margin, samples, screen_above, reads)
+            start, target = _rows_of(start, rest), target[rest]
+        h[rest] = _screened(hm, start, target, sole, base, margin, samples, screen_above, _Reads(flat.tall if tall is None else tall, flat.exact))
     return h
 
 
 @dataclass(frozen=True)
 class _Reads:
     """What `_obstacles` reads the map with: the tall table (`FlatSwings.tall`; None: the exact
-    map only), the exact heights with −inf for NaN (`FlatSwings.exact`; None: read them) and the
-    swings' `_foot_path` (None: compute it)."""
+    map only) and the exact heights with −inf for NaN (`FlatSwings.exact`; None: read them)."""
 
     tall: np.ndarray | None = None
     exact: np.ndarray | None = None
-    path: tuple[np.ndarray, np.ndarray] | None = None
-
-    def rows(self, rows: np.ndarray) -> _Reads:
-        """The same for the swings `rows` of these."""
-        return self if self.path is None else _Reads(self.tall, self.exact, (self.path[0][rows], self.path[1][rows]))
 
 
 def _screened(hm: object, start: np.ndarray, target: np.ndarray, sole: object, base: float, margin: float, samples: int, screen_above: float | None, reads: _Reads) -> np.ndarray:
@@ -282,7 +265,7 @@ def _screened(hm: object, start: np.ndarray, target: np.ndarray, sole: object, b
         h = _clearance(hm, start, target, sole, base, margin, samples, _front_points(sole), reads)
         rest = (h <= screen_above).nonzero()[0]
         if rest.size:
-            h[rest] = _clearance(hm, _rows_of(start, rest), target[rest], sole, base, margin, samples, None, reads.rows(rest))
+            h[rest] = _clearance(hm, _rows_of(start, rest), target[rest], sole, base, margin, samples, None, reads)
         return h
     return _clearance(hm, start, target, sole, base, margin, samples, None, reads)
 
