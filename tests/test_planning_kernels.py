@@ -187,16 +187,21 @@ def test_toe_rise_matches_its_numpy_form(hm):
     assert same(kernels.travel_directions(x, y, yaw, 0.1, -0.2), np.where(np.hypot(x - 0.1, y + 0.2) < 1e-6, yaw, np.arctan2(y + 0.2, x - 0.1)))
 
 
+def _random_swings(hm, rng, m, shared):
+    """m random swings (start, target: x, y, map z, yaw) over the map; one shared start row if `shared`."""
+    start = np.c_[rng.uniform(-2, 4, m), rng.uniform(-2, 2, m), np.zeros(m), rng.uniform(-4, 4, m)]
+    target = start + np.c_[rng.uniform(-0.4, 0.4, m), rng.uniform(-0.4, 0.4, m), np.zeros(m), rng.uniform(-1, 1, m)]
+    if shared:
+        start = start[:1]
+    start[:, 2], target[:, 2] = hm.lookup(start[:, 0], start[:, 1]), hm.lookup(target[:, 0], target[:, 1])
+    return start, target
+
+
 def test_flat_swing_certificate_matches_its_numpy_form(hm):
     flat = FlatSwings(hm, FPARAMS.sole)
     rng = np.random.default_rng(5)
     for shared in (True, False):
-        m = 400
-        start = np.c_[rng.uniform(-2, 4, m), rng.uniform(-2, 2, m), np.zeros(m), rng.uniform(-4, 4, m)]
-        target = start + np.c_[rng.uniform(-0.4, 0.4, m), rng.uniform(-0.4, 0.4, m), np.zeros(m), rng.uniform(-1, 1, m)]
-        if shared:
-            start = start[:1]
-        start[:, 2], target[:, 2] = hm.lookup(start[:, 0], start[:, 1]), hm.lookup(target[:, 0], target[:, 1])
+        start, target = _random_swings(hm, rng, 400, shared)
         x, y = _foot_path(start, target, 24)
         idx = hm.flat_index(x, y)
         bound = flat._hi[idx]
@@ -261,12 +266,7 @@ def test_swing_need_matches_its_numpy_form(hm):
     rng = np.random.default_rng(6)
     found = 0
     for shared, dilate, tall, pts in itertools.product((True, False), (True, False), (None, flat.tall), (_sole_points(sole), _front_points(sole))):
-        m = 300
-        start = np.c_[rng.uniform(-2, 4, m), rng.uniform(-2, 2, m), np.zeros(m), rng.uniform(-4, 4, m)]
-        target = start + np.c_[rng.uniform(-0.4, 0.4, m), rng.uniform(-0.4, 0.4, m), np.zeros(m), rng.uniform(-1, 1, m)]
-        if shared:
-            start = start[:1]
-        start[:, 2], target[:, 2] = hm.lookup(start[:, 0], start[:, 1]), hm.lookup(target[:, 0], target[:, 1])
+        start, target = _random_swings(hm, rng, 300, shared)
         reads = _Reads(tall, flat.exact)
         _, _, need = _obstacles(hm, start, target, sole, 24, MODEL.swing_margin, dilate, pts, reads)
         with np.errstate(invalid="ignore"):  # (off-map blends)

@@ -14,9 +14,9 @@ Per node (`Expansion.expand`):
    gather), which the heuristic, the toe cost and the step model's reach test all read;
 2. the rank f = g + pre-filter cost + heuristic (+ the toe cost on the best `toe_candidates`,
    + `cross_penalty` where the swing would cross a wall of the goal field, only when a wall is
-   within a step of the stance foot), one stable sort (`kernels.best_first`) and the step
-   model's reach test (its verdict needs only the map height, `StepChecker.reach_screen`) on
-   every ranked candidate (`_BestFirst`);
+   within a step of the stance foot); the sort and the step model's reach test (its verdict
+   needs only the map height, `StepChecker.reach_screen`) run on the best candidates first and
+   on the rest only when step 3 asks for them (`_BestFirst`);
 3. the filter's batch path (`FootholdFilter.evaluate_rows`) on the in-reach candidates in rank
    order, in chunks that double, and the swing check (`StepChecker.swing_heights`) on the
    accepted ones best first, in batches that grow while some fail, until `keep_per_expansion`
@@ -244,23 +244,35 @@ _NONE.flags.writeable = False
 class _BestFirst:
     """The in-reach candidates of an expansion best first by their estimated f: a stable sort of
     every finite f (ties by row), with the goal's foothold (row `goal_row` ≥ 0) moved to the
-    front when it is not in the first `first` (`kernels.best_first`), screened by reach
-    (`screen`: the verdicts of the rows it is given, in one call)."""
+    front when it is not in the first `first`, screened by reach (`screen`: the verdicts of the
+    rows it is given). The sort is lazy: the best ones first (`kernels.best_first`: the `block`
+    smallest, with their ties), the rest only when `upto` asks beyond them."""
 
     def __init__(self, f: np.ndarray, screen: object, goal_row: int, first: int) -> None:
-        self.ranked = best_first(f, goal_row, first)  # rows sorted (finite f), best first
+        self.f, self.screen = f, screen
+        self.ranked, self._tail = best_first(f, goal_row, first, max(2 * first, 64))  # rows sorted (finite f), best first; the rest
         ok = np.asarray(screen(self.ranked), bool)  # type: ignore[operator]
         self.passed = ok.nonzero()[0]  # positions in `ranked` of the in-reach ones
         self.in_reach = self.ranked[self.passed]
 
+    def _rest(self) -> None:
+        """Sort and screen the rows not yet ranked (every f above the ranked ones')."""
+        rows, self._tail = self._tail[np.argsort(self.f[self._tail], kind="stable")], self._tail[:0]
+        ok = np.asarray(self.screen(rows), bool)  # type: ignore[operator]
+        self.passed = np.concatenate([self.passed, self.ranked.size + ok.nonzero()[0]])
+        self.in_reach = np.concatenate([self.in_reach, rows[ok]])
+        self.ranked = np.concatenate([self.ranked, rows])
+
     def upto(self, n: int) -> np.ndarray:
         """The first `n` in-reach candidates (fewer when there are no more)."""
+        if self.in_reach.size < n and self._tail.size:
+            self._rest()
         return self.in_reach[:n]
 
     def rejected_before(self, evaluated: int) -> int:
         """Candidates screened out by reach ahead of the `evaluated`-th in-reach one (all of them
         when the chunks ran through every in-reach candidate)."""
-        if evaluated >= self.in_reach.size:  # every in-reach candidate was evaluated
+        if evaluated >= self.upto(evaluated + 1).size:  # every in-reach candidate was evaluated
             return int(self.ranked.size - self.in_reach.size)
         return int(self.passed[evaluated - 1] + 1 - evaluated) if evaluated > 0 else 0
 

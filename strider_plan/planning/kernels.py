@@ -6,10 +6,12 @@ loops do the same arithmetic element by element, operation for operation in nump
 (IEEE double arithmetic, no fast-math, the same libm functions), so their results are bit for
 bit those of the array expressions that the docstrings name (tests/test_planning_kernels.py).
 
-Each kernel is compiled for its one signature when this module is imported, so a process that
-imports the planner (the bench's forkserver) has them ready before its first plan; numba keeps
-the machine code in its cache (`__pycache__` beside this file, or NUMBA_CACHE_DIR), so only the
-first import after a change compiles.
+Each kernel is compiled for its one signature (and called once, `_warm_up`) when this module
+is imported, so a process that imports the planner (the bench's forkserver) has them ready
+before its first plan. numba keeps the machine code in its cache (`__pycache__` beside this
+file, or NUMBA_CACHE_DIR; the import fails where neither can be written), so only the first
+import after a change compiles: about 5 s on an idle core (10-30 s on the loaded 2 cores), a
+cached import about 0.5 s (numba's own import 0.4 s more).
 """
 
 from __future__ import annotations
@@ -308,10 +310,12 @@ def swing_need(  # type: ignore[no-untyped-def]
     return need
 
 
-@njit("i8[:](f8[:], i8, i8)", cache=True)
-def best_first(f, goal_row, first):  # type: ignore[no-untyped-def]
-    """The rows of finite `f` in a stable sort by f (ties by row), with row `goal_row` (≥ 0, f
-    finite) moved to the front when it is not among the first `first`."""
+@njit("Tuple((i8[:], i8[:]))(f8[:], i8, i8, i8)", cache=True)
+def best_first(f, goal_row, first, block):  # type: ignore[no-untyped-def]
+    """(head, tail) of the rows of finite `f`: the head, those whose f is among the `block`
+    smallest (every tie of the block-th included), in a stable sort by f (ties by row), with row
+    `goal_row` (≥ 0, f finite) moved to the front when it is not among the first `first`; the
+    tail, the others in row order (each f above every head row's but the goal's)."""
     rows = np.empty(f.size, np.int64)
     n = 0
     for r in range(f.size):
@@ -319,15 +323,27 @@ def best_first(f, goal_row, first):  # type: ignore[no-untyped-def]
             rows[n] = r
             n += 1
     rows = rows[:n]
-    order = rows[np.argsort(f[rows], kind="mergesort")]
+    values = f[rows]
+    if n <= block:
+        head, tail = rows[np.argsort(values, kind="mergesort")], rows[:0]
+    else:
+        near = values <= np.partition(values, block - 1)[block - 1]
+        part = rows[near]
+        head, tail = part[np.argsort(f[part], kind="mergesort")], rows[~near]
     if goal_row >= 0 and math.isfinite(f[goal_row]):
-        k = 0
-        while order[k] != goal_row:
-            k += 1
-        if k >= first:
-            order[1 : k + 1] = order[:k].copy()
-            order[0] = goal_row
-    return order
+        fg = f[goal_row]
+        rank = 0
+        for r in rows:
+            if f[r] < fg or (f[r] == fg and r < goal_row):
+                rank += 1
+        if rank >= first:
+            if rank < head.size:  # in the head, at `rank`: to the front
+                head[1 : rank + 1] = head[:rank].copy()
+                head[0] = goal_row
+            else:
+                head = np.concatenate((np.array([goal_row]), head))
+                tail = tail[tail != goal_row]
+    return head, tail
 
 
 @njit("b1[:](i8[:], f8[:], f8[:], f8[:], f8, f8, f8, f8, b1, f8, b1, f8, f8, f8[:], f8[:])", cache=True)
