@@ -11,8 +11,6 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .kernels import flat_swings_clear, swing_need
-
 #: Phase at which the swing foot lifts off and touches down.
 LIFT_OFF = 0.3
 TOUCH_DOWN = 0.7
@@ -131,6 +129,8 @@ def _obstacles(
     sole point passes over between its neighbouring samples (edges are steps): the need is the
     larger of the plain and the dilated one. The point-by-point work is `kernels.swing_need`'s.
     """
+    from .kernels import swing_need  # (here: importing this module stays cheap without the compiled kernels)
+
     tall, exact = (None, None) if reads is None else (reads.tall, reads.exact)
     s = _progress(samples)
     if pts is None:
@@ -197,7 +197,11 @@ class FlatSwings:
         self._hi, self._lo = np.append(hi.ravel(), np.inf), np.append(lo.ravel(), -np.inf)  # trailing cell: off the map
         #: The map's exact heights (`HeightMap.lookup_exact`'s table) with −inf where they are NaN.
         self.exact = np.where(np.isnan(hm._flat_exact), -np.inf, hm._flat_exact)  # type: ignore[attr-defined]
-        #: `kernels.flat_swings_clear`'s sole points (a writable copy) and map grid.
+        from .kernels import flat_swings_clear
+
+        #: `kernels.flat_swings_clear` (imported here, with the planner's tables, so that importing
+        #: this module stays cheap), its sole points (a writable copy) and map grid.
+        self._kernel = flat_swings_clear
         self._pts = np.array(self.pts)
         self._map_args = (float(hm.origin[0]), float(hm.origin[1]), 1.0 / res, hm.shape[1], hm.shape[0])  # type: ignore[attr-defined]
 
@@ -205,7 +209,7 @@ class FlatSwings:
         """(M,) True where the swing from `start` to `target` ((M, 4); `start` may be one shared
         row) certainly meets no obstacle (see the class docstring; `kernels.flat_swings_clear`)."""
         w = np.array(_progress_weights(samples))
-        return flat_swings_clear(start, target, w, self._pts, self._hi, self._lo, self.exact, OBSTACLE_TOLERANCE, OBSTACLE_TOLERANCE - self.END_SLACK, *self._map_args)
+        return self._kernel(start, target, w, self._pts, self._hi, self._lo, self.exact, OBSTACLE_TOLERANCE, OBSTACLE_TOLERANCE - self.END_SLACK, *self._map_args)
 
 
 def required_clearance(
