@@ -295,6 +295,17 @@ def test_bench_job_and_summary():
         assert m["success_rate"] == 1.0 and m["no_plan_correct_rate"] == 1.0 and m["valid_footholds_rate"] == 1.0
 
 
+def test_bench_suites_are_valid_scenarios():
+    """Every generated problem parses as a scenario on seeds the bench has not run (seed 2 once
+    drew a short pit whose missing stones left an empty stones feature)."""
+    from strider_plan.bench.plan_suite import generate_suite
+    from strider_plan.scenario import parse_scenario
+
+    for seed in range(12):
+        for p in generate_suite("default", seed):
+            parse_scenario(p.scenario)
+
+
 @pytest.mark.slow
 def test_bench_ray_matches_local():
     """The Ray backend runs the same seeded jobs as the local process pool: identical outcomes."""

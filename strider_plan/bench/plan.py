@@ -331,5 +331,5 @@ def main(args: argparse.Namespace) -> int:
         Path(args.json).write_text(json.dumps({"suite": args.suite, "seed": args.seed, "trials": args.trials, "backend": args.backend, "problems": results, "planners": summary}, indent=1))
         print(f"wrote {args.json}")
     if args.png:
-        print(f"wrote {plot(summary, results, Path(args.png))}")
+        print(f"wrote {plot(summary, ran, Path(args.png))}")
     return 0

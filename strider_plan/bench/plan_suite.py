@@ -111,10 +111,12 @@ def stones(rng: np.random.Generator, broken: bool) -> tuple[list[dict], tuple[fl
     xs = _stone_xs(xa, pit, d)
     first = 1.0 if rng.random() < 0.5 else -1.0
     centers = [[float(x), float(first * lane * (1 if k % 2 == 0 else -1)), _u(rng, 0.0, 0.10)] for k, x in enumerate(xs)]
-    if broken:
-        k0 = len(centers) // 2 - 2
+    if broken:  # five stones gone from the middle (≥ 1.4 m); a short pit may keep none
+        k0 = max(len(centers) // 2 - 2, 0)
         centers = centers[:k0] + centers[k0 + 5 :]
-    feats = [{"type": "gap", "center": [xa + 0.5 * pit, 0.0], "length": pit, "width": FULL, "floor": -0.5}, {"type": "stones", "centers": centers, "radius": r}]
+    feats = [{"type": "gap", "center": [xa + 0.5 * pit, 0.0], "length": pit, "width": FULL, "floor": -0.5}]
+    if centers:
+        feats.append({"type": "stones", "centers": centers, "radius": r})
     gx = min(8.0, xa + pit + _u(rng, 0.5, 2.0))
     return feats, (gx, 0.0, 0.0), not broken, gx
 
