@@ -135,8 +135,8 @@ def _obstacles(
     s = _progress(samples)
     if pts is None:
         pts = _sole_points(sole)
-    if exact is None:  # `HeightMap.lookup_exact`'s table, −inf for NaN
-        exact = np.where(np.isnan(hm._flat_exact), -np.inf, hm._flat_exact)  # type: ignore[attr-defined]
+    if exact is None:
+        exact = hm.exact_floor  # type: ignore[attr-defined]
     need = swing_need(
         start, target, np.array(pts), np.array(s), np.array(_progress_weights(samples)), exact, tall is not None, _NO_TABLE if tall is None else tall, dilate,
         -sole.l_r - SOLE_EDGE, sole.l_f + SOLE_EDGE, sole.w + SOLE_EDGE, margin, FOOTPRINT_SLACK, OBSTACLE_TOLERANCE, TALL_OBSTACLE,
@@ -195,8 +195,8 @@ class FlatSwings:
         self.tall = np.append(ndimage.maximum_filter(np.where(np.isnan(grid), -np.inf, grid), size=3, mode="nearest").ravel(), -np.inf)
         lo = ndimage.minimum_filter(np.where(np.isnan(grid), -np.inf, grid), size=2 * n + 1, mode="constant", cval=-np.inf)
         self._hi, self._lo = np.append(hi.ravel(), np.inf), np.append(lo.ravel(), -np.inf)  # trailing cell: off the map
-        #: The map's exact heights (`HeightMap.lookup_exact`'s table) with −inf where they are NaN.
-        self.exact = np.where(np.isnan(hm._flat_exact), -np.inf, hm._flat_exact)  # type: ignore[attr-defined]
+        #: The map's exact heights with −inf where they are NaN (`HeightMap.exact_floor`).
+        self.exact = hm.exact_floor  # type: ignore[attr-defined]
         from .kernels import flat_swings_clear
 
         #: `kernels.flat_swings_clear` (imported here, with the planner's tables, so that importing

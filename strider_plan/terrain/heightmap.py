@@ -16,6 +16,7 @@ interpolation, so the filter can evaluate millions of samples a second. Points o
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from functools import cached_property
 
 import numpy as np
 
@@ -94,6 +95,13 @@ class HeightMap:
     def lookup_exact(self, x: np.ndarray, y: np.ndarray) -> np.ndarray:
         """The sampled height of the cell holding (x, y), without the edge minimum; NaN off the map."""
         return self._flat_exact[self.flat_index(x, y)]
+
+    @cached_property
+    def exact_floor(self) -> np.ndarray:
+        """`lookup_exact`'s flattened table (its trailing off-map cell included) with −inf where a
+        height is unknown (NaN): the swing check's reads, where an unknown cell is no obstacle;
+        built once per map."""
+        return np.where(np.isnan(self._flat_exact), -np.inf, self._flat_exact)
 
     def inside(self, x: np.ndarray, y: np.ndarray) -> np.ndarray:
         x0, y0, x1, y1 = self.extent
