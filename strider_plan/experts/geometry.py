@@ -11,7 +11,7 @@ import numpy as np
 from strider_plan.frames import wrap_angle
 from strider_plan.robots.config import RobotConfig
 
-__all__ = ["OTHER", "LAT_SIGN", "FootState", "RobotGeometry", "to_world_xy", "clip", "mid_yaw", "rotation_error"]
+__all__ = ["OTHER", "LAT_SIGN", "FootState", "RobotGeometry", "to_world_xy", "clip", "mid_yaw", "mat_quat", "quat_rotation_error", "rotation_error"]
 
 OTHER = {"left": "right", "right": "left"}
 #: +1 for the left foot, −1 for the right: the side of the stance foot a foothold lies on.
@@ -42,14 +42,24 @@ def mid_yaw(a: float, b: float) -> float:
     return a + 0.5 * float(wrap_angle(b - a))
 
 
+def mat_quat(R: np.ndarray) -> np.ndarray:
+    """MuJoCo's ``mju_mat2Quat`` of a rotation matrix (wxyz)."""
+    out = np.empty(4)
+    mujoco.mju_mat2Quat(out, np.ascontiguousarray(R, dtype=float).ravel())
+    return out
+
+
+def quat_rotation_error(q_des: np.ndarray, R: np.ndarray) -> np.ndarray:
+    """:func:`rotation_error` toward the orientation of quaternion ``q_des`` (:func:`mat_quat`)."""
+    res = np.empty(3)
+    mujoco.mju_subQuat(res, q_des, mat_quat(R))
+    return R @ res
+
+
 def rotation_error(R_des: np.ndarray, R: np.ndarray) -> np.ndarray:
     """World-frame rotation vector taking ``R`` to ``R_des`` (log map of ``R_des Rᵀ``), through
     MuJoCo's ``mju_mat2Quat`` / ``mju_subQuat`` (wxyz order)."""
-    qa, qb, res = np.empty(4), np.empty(4), np.empty(3)
-    mujoco.mju_mat2Quat(qa, np.ascontiguousarray(R_des, dtype=float).ravel())
-    mujoco.mju_mat2Quat(qb, np.ascontiguousarray(R, dtype=float).ravel())
-    mujoco.mju_subQuat(res, qa, qb)
-    return R @ res
+    return quat_rotation_error(mat_quat(R_des), R)
 
 
 @dataclass

@@ -28,7 +28,7 @@ from strider_plan.robots.mujoco_model import build_mjmodel, mj_base_dof_adr, mj_
 
 from .command import ExpertInput
 from .config import ExpertParams
-from .geometry import rotation_error
+from .geometry import mat_quat, quat_rotation_error
 from .locomotion import LocomotionExpert
 from .trace import record as trace_row
 
@@ -188,39 +188,54 @@ class UpperExpertPolicy(_ExpertBase):
                 chain.add(b)
                 b = int(self.model.body_parentid[b])
             self.arm[side] = np.array([j.index(n) for n in cfg.upper_joints if int(self.model.jnt_bodyid[self.model.joint(n).id]) in chain])
-        self._jp = np.zeros((3, self.model.nv))
-        self._jr = np.zeros((3, self.model.nv))
+        self._sites = np.array([self._hand_site[side] for side in SIDES])
+        if len({len(a) for a in self.arm.values()}) != 1:
+            raise ValueError(f"{cfg.name}: the arm IK expects arms of the same joint count, got {[len(a) for a in self.arm.values()]}")
+        nv = self.model.nv
+        self._jac = np.zeros((len(SIDES), 6, nv))  #: each hand site's Jacobian: translation rows, rotation rows
+        # flat indices of each arm's columns of its hand's Jacobian, (arm, joint, row): the arm's
+        # (6, joints) Jacobian is column-major, the layout (and BLAS calls, so the round-off) of
+        # the ``[jacp[:, cols]; jacr[:, cols]]`` it replaced
+        arm_dof = np.stack([self.dof[self.arm[side]] for side in SIDES])
+        self._jac_take = (np.arange(len(SIDES))[:, None, None] * 6 + np.arange(6)[None, None, :]) * nv + arm_dof[:, :, None]
+        self._arm_idx = np.concatenate([self.arm[side] for side in SIDES])  #: both arms' joints (``cfg.joints`` indices)
+        self._row_weight = np.array([1.0, 1.0, 1.0, self.p.rot_weight, self.p.rot_weight, self.p.rot_weight])[:, None]
         self._bias = np.zeros(self.model.nv)
         self._q_lo, self._q_hi = self.model.jnt_range[[self.model.joint(n).id for n in cfg.joints]].T.copy()
-        self._eye6 = np.eye(6)
+        self._damping_eye = self.p.damping**2 * np.eye(6)
 
     def reset(self) -> None:
         pass
 
     def solve_ik(self, state, hand_pos: np.ndarray | None, hand_R: np.ndarray | None) -> np.ndarray:
         """Arm joints (``cfg.joints`` vector) reaching the hand targets from ``state``."""
-        m, d = self.model, self.data
-        qpos, _ = self.state_map(state)
-        q = np.asarray(state.q, float).copy()
+        return self._ik(self.state_map(state)[0], state.q, hand_pos, hand_R)
+
+    def _ik(self, qpos: np.ndarray, q_state: np.ndarray, hand_pos: np.ndarray | None, hand_R: np.ndarray | None) -> np.ndarray:
+        """:meth:`solve_ik` from the state's ``qpos`` (this model) and joint vector ``q_state``."""
+        m, d, p = self.model, self.data, self.p
+        q = np.asarray(q_state, float).copy()
         if hand_pos is None:
             q[self.bound.idx] = self.cfg.q0_vector[self.bound.idx]
             return q
         d.qpos[:] = qpos
-        for _ in range(self.p.iters):
+        q_des = [mat_quat(R) for R in hand_R] if hand_R is not None else None  # the targets' quaternions, once
+        err = np.zeros((len(SIDES), 6))  # per arm: position error, weighted orientation error
+        for _ in range(p.iters):
             d.qpos[self.qadr] = q
             mujoco.mj_kinematics(m, d)
             mujoco.mj_comPos(m, d)
-            for k, side in enumerate(SIDES):
-                sid = self._hand_site[side]
-                mujoco.mj_jacSite(m, d, self._jp, self._jr, sid)
-                idx = self.arm[side]
-                J = np.vstack([self._jp[:, self.dof[idx]], self.p.rot_weight * self._jr[:, self.dof[idx]]])
-                e = np.concatenate([hand_pos[k] - d.site_xpos[sid]])
-                R = d.site_xmat[sid].reshape(3, 3)
-                er = rotation_error(hand_R[k], R) if hand_R is not None else np.zeros(3)
-                err = np.concatenate([e, self.p.rot_weight * er])
-                dq = J.T @ np.linalg.solve(J @ J.T + self.p.damping**2 * self._eye6, self.p.gain * err)
-                q[idx] += np.clip(dq, -self.p.max_step, self.p.max_step)
+            for k, sid in enumerate(self._sites):
+                mujoco.mj_jacSite(m, d, self._jac[k, :3], self._jac[k, 3:], sid)
+                if q_des is not None:
+                    err[k, 3:] = p.rot_weight * quat_rotation_error(q_des[k], d.site_xmat[sid].reshape(3, 3))
+            err[:, :3] = hand_pos - d.site_xpos[self._sites]
+            # damped least squares, both arms batched: dq = Jᵀ (J Jᵀ + λ² I)⁻¹ gain · err
+            J = self._jac.take(self._jac_take).transpose(0, 2, 1)  # (arm, 6, joints)
+            J *= self._row_weight
+            Jt = J.transpose(0, 2, 1)
+            y = np.linalg.solve(J @ Jt + self._damping_eye, (p.gain * err)[:, :, None])
+            q[self._arm_idx] += np.clip(Jt @ y, -p.max_step, p.max_step).ravel()
         return np.clip(q, self._q_lo, self._q_hi)
 
     def act(self, obs: np.ndarray, privileged) -> np.ndarray:
@@ -234,10 +249,10 @@ class UpperExpertPolicy(_ExpertBase):
     def _tick(self, privileged, solve: bool) -> np.ndarray | None:
         c0 = time.process_time()
         s, c = privileged.state, privileged.command
-        q = self.solve_ik(s, c.hand_pos, c.hand_R)
+        qpos, _ = self.state_map(s)
+        q = self._ik(qpos, s.q, c.hand_pos, c.hand_R)
         # gravity (and velocity) torque at the target posture over kp, so the PD settles there
         m, d = self.model, self.data
-        qpos, _ = self.state_map(s)
         d.qpos[:] = qpos
         d.qpos[self.qadr] = q
         d.qvel[:] = 0.0
