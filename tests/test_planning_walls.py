@@ -2,13 +2,16 @@
 field, the body path's clearance, the walled-off certificate, turning on the spot, the best
 partial plan on a time-out, and the bench suite's new courses."""
 
+import re
+
 import numpy as np
 import pytest
 
 from strider_plan.footholds.filter import FilterParams
 from strider_plan.planning import FootstepPlanner, PlannerParams, verify_plan
+from strider_plan.planning.ompl_body import seed_ompl
 from strider_plan.planning.plan import Stance
-from strider_plan.planning.search import SearchParams
+from strider_plan.planning.search import SearchParams, _Inflation
 from strider_plan.planning.step_model import StepModel
 from strider_plan.robots import load_robot_config
 
@@ -102,6 +105,45 @@ def test_walled_in_start_is_no_plan_at_once(planner):
     plan = pl.plan((0.0, 0.0, 0.0), (2.2, 0.0, 0.0))
     assert plan.status == "no_plan" and "walls" in plan.message, plan.message
     assert not plan.steps
+
+
+def _expansions(plan) -> int:
+    return sum(int(n) for n in re.findall(r"\((\d+) expansions", plan.message))
+
+
+@pytest.mark.parametrize("planner", ["rrtconnect", "astar"])
+def test_plateaus_raise_the_weight_out_of_a_dead_end(planner):
+    """Turning round out of the U floods a search of fixed weight node by node (the hairpin
+    round the wall's end); once a plateau has lasted `SearchParams.plateau` expansions the
+    weight grows, and the same plan needs a fraction of the expansions, no more steps."""
+    plans = {}
+    for plateau in (0, SearchParams().plateau):
+        seed_ompl(3)
+        pl = planner_for(U_BACK, planner=planner, search=SearchParams(plateau=plateau))
+        plans[plateau] = pl.plan((0.0, 0.0, 0.0), (2.2, 0.0, 0.0))
+        assert plans[plateau].status == "solved", plans[plateau].message
+        recheck(pl, plans[plateau])
+    fixed, grown = plans.values()
+    assert "after plateaus" in grown.message and "after plateaus" not in fixed.message
+    assert 3 * _expansions(grown) < _expansions(fixed)
+    assert len(grown.steps) <= len(fixed.steps)
+
+
+def test_inflation_leaves_the_heuristic_alone_until_a_plateau():
+    calls = []
+
+    def h(side, cand, other):
+        calls.append(side)
+        return np.array([1.0, 2.0]), np.zeros(2)
+
+    inf = _Inflation(h, SearchParams(plateau=5, plateau_growth=2.0, plateau_max=4.0))
+    assert inf("left", None, None)[0].tolist() == [1.0, 2.0]
+    assert not inf.stalled(4) and inf.factor == 1.0
+    assert inf.stalled(5) and inf.factor == 2.0
+    assert inf("left", None, None)[0].tolist() == [2.0, 4.0]
+    assert inf.stalled(5) and inf.factor == 4.0
+    assert not inf.stalled(100) and inf.factor == 4.0  # capped at plateau_max
+    assert not _Inflation(h, SearchParams(plateau=0)).stalled(10**6)
 
 
 def _jittered(pl, kind):

@@ -324,7 +324,7 @@ class FootstepPlanner:
         field = self.terrain.goal_field([(f.x, f.y, f.z) for f in spec.feet.values()])
         better = footstep_search(self.checker, stance, spec, astar_heuristic(spec, self.model, sp, height=self.hm.lookup, field=field), sp, until, sides, rejections={}, clock=clock, field=field)
         if better.status == "solved" and len(better.nodes) < len(res.nodes):
-            return better, f"{msg}; improved by a lattice search of weight {p.improve_weight:g} ({len(res.nodes)} -> {len(better.nodes)} steps, {better.expansions} expansions)"
+            return better, f"{msg}; improved by a lattice search of weight {p.improve_weight:g} ({len(res.nodes)} -> {len(better.nodes)} steps, {better.effort()})"
         return res, msg
 
     def _first(
@@ -335,7 +335,7 @@ class FootstepPlanner:
         lattice_h = astar_heuristic(spec, self.model, sp, height=self.hm.lookup, field=field)
         if p.planner == "astar":
             res = footstep_search(self.checker, stance, spec, lattice_h, sp, deadline, sides, rejections=rej, clock=clock, field=field)
-            return res, f"A* footstep lattice ({res.expansions} expansions)"
+            return res, f"A* footstep lattice ({res.effort()})"
         body_start = _body_of(stance)
         region = self.terrain.region([(f.x, f.y, f.z) for f in (stance.left, stance.right)])
         path, msg = plan_body_path(
@@ -347,10 +347,10 @@ class FootstepPlanner:
             guided_deadline = now + p.guided_share * max(0.0, deadline - now)
             res = footstep_search(self.checker, stance, spec, guided_heuristic(path, spec, self.model, sp, field), sp, guided_deadline, sides, corridor=True, rejections=rej, clock=clock, field=field)
             if res.status == "solved":
-                return res, f"{msg}; steps laid along it ({res.expansions} expansions)"
+                return res, f"{msg}; steps laid along it ({res.effort()})"
             msg = f"{msg}; steps could not be laid in its corridor ({res.message})"
         res = footstep_search(self.checker, stance, spec, lattice_h, sp, deadline, sides, rejections=rej, clock=clock, field=field)
-        return res, f"{msg}; lattice search fallback ({res.expansions} expansions)"
+        return res, f"{msg}; lattice search fallback ({res.effort()})"
 
     def _step(self, side: str, placed: np.ndarray, stance: np.ndarray, h: float, swing_rise: float) -> Step:
         x, y, z, yaw = placed.tolist()

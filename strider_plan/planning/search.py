@@ -17,6 +17,10 @@ until `keep_per_expansion` survive, and pushes them.
   confined to a corridor around it. Where the corridor is easy the search is nearly greedy
   (≈ one expansion per step); where it is tight it backtracks locally.
 
+In both, a plateau (`SearchParams.plateau` expansions without a node nearer the goal: the
+hairpin round a wall's end, the U-turn out of a dead end) multiplies the heuristic's weight
+(`_Inflation`), so the search turns greedier where it would otherwise flood node by node.
+
 Both share the step model, filter, swing check and cost, including the comfort cost on steps
 longer than the step model's `comfort_forward` (`search_params.long_cost`) and the toe cost
 (`planning.toe`): a foothold whose toe sits against a rise along its direction of travel costs
@@ -76,6 +80,13 @@ class SearchResult:
     final: Stance | None = None
     #: Path cost g of the last node (the search's own cost, comparable between searches of one goal).
     cost: float = 0.0
+    #: The factor the plateaus raised the heuristic's weight by (`_Inflation`; 1: never).
+    inflation: float = 1.0
+
+    def effort(self) -> str:
+        """The search's work in words: its expansions, and the weight its plateaus reached."""
+        grown = f", heuristic weight x{self.inflation:g} after plateaus" if self.inflation != 1.0 else ""
+        return f"{self.expansions} expansions{grown}"
 
 
 @dataclass(slots=True)
@@ -87,6 +98,8 @@ class _Node:
     g: float
     placed: str | None = None
     swing_h: float = 0.0
+    #: The heuristic's raw value (before the plateau inflation `_Inflation`).
+    h: float = 0.0
 
     def foot(self, side: str) -> np.ndarray:
         return self.left if side == "left" else self.right
@@ -119,9 +132,11 @@ def footstep_search(
     """Best-first search from `start` until `goal` holds; `deadline` is a time on `clock`. Each
     node is expanded by `expansion.Expansion` (all its candidates in a few vectorised calls).
     With the goal's cost-to-go `field`, candidates whose swing would cross an obstacle (a wall)
-    are evaluated after all others (`GoalField.crossing`)."""
+    are evaluated after all others (`GoalField.crossing`). On a plateau (`SearchParams.plateau`)
+    the heuristic's weight grows (`_Inflation`)."""
 
     exp = Expansion(checker, params, field)
+    inflation = _Inflation(heuristic, params)
     rej = rejections if rejections is not None else {}
     for name in REASON_NAMES.values():
         rej.setdefault(name, 0)
@@ -143,17 +158,21 @@ def footstep_search(
         return SearchResult("solved", [], rej, 0, final=start)
     expansions = 0
     best_h, best_i = np.inf, 0  # the node nearest the goal by the heuristic: the timeout's partial plan
+    best_at = 0  # the expansion that found it (the plateau's start)
     cell_size = np.array([params.dedupe_xy, params.dedupe_xy, params.dedupe_yaw])
     while open_:
         if clock() > deadline or expansions >= params.max_expansions:
-            part = _reconstruct(nodes, best_i, rej, expansions)
+            part = _reconstruct(nodes, best_i, rej, expansions, inflation.factor)
             part.status, part.message = "timeout", f"search stopped after {expansions} expansions (best partial plan: {len(part.nodes)} steps)"
             return part
+        if inflation.stalled(expansions - best_at):
+            open_ = inflation.rekey(open_, nodes)
+            best_at = expansions
         _, _, ni = heapq.heappop(open_)
         node = nodes[ni]
         expansions += 1
         side = node.next_side
-        ch = exp.expand(side, node.foot(_other(side)), node.foot(side), node.g, goal.feet.get(side), heuristic, rej)
+        ch = exp.expand(side, node.foot(_other(side)), node.foot(side), node.g, goal.feet.get(side), inflation, rej)
         if ch is None:
             continue
         idx = ch.idx
@@ -162,6 +181,7 @@ def footstep_search(
         cells = np.rint(poses[:, [0, 1, 3]] / cell_size).astype(np.int64).tolist()
         gs = (node.g + ch.cost).tolist()
         hs = ch.h.tolist()
+        raw = (ch.h / inflation.factor).tolist()
         rows, swing_h = idx.tolist(), ch.swing_h.tolist()
         nxt = _other(side)
         for k, i in enumerate(rows):
@@ -176,22 +196,53 @@ def footstep_search(
                 child = _Node(left, right, nxt, ni, g, side, swing_h[k])
                 if at_goal(child):
                     nodes.append(child)
-                    return _reconstruct(nodes, len(nodes) - 1, rej, expansions)
+                    return _reconstruct(nodes, len(nodes) - 1, rej, expansions, inflation.factor)
             # The exact goal foothold has a key of its own: in a shared grid cell a lattice foot
             # a millimetre off the goal would otherwise prune it, and the goal could never hold.
             key = (side, "goal") if i == ch.goal_row else (side, *cells[k])
             if best_g.get(key, math.inf) <= g:
                 continue
             best_g[key] = g
-            nodes.append(_Node(left, right, nxt, ni, g, side, swing_h[k]))
+            nodes.append(_Node(left, right, nxt, ni, g, side, swing_h[k], raw[k]))
             heapq.heappush(open_, (g + hs[k], counter, len(nodes) - 1))
-            if hs[k] < best_h:
-                best_h, best_i = hs[k], len(nodes) - 1
+            if raw[k] < best_h:
+                best_h, best_i, best_at = raw[k], len(nodes) - 1, expansions
             counter += 1
-    return SearchResult("no_plan", [], rej, expansions, f"search exhausted after {expansions} expansions")
+    return SearchResult("no_plan", [], rej, expansions, f"search exhausted after {expansions} expansions", inflation=inflation.factor)
 
 
-def _reconstruct(nodes: list[_Node], i: int, rej: dict[str, int], expansions: int) -> SearchResult:
+class _Inflation:
+    """The heuristic times a weight that grows on plateaus: once `SearchParams.plateau`
+    expansions pass without a node nearer the goal (by the raw heuristic), the weight is
+    multiplied by `plateau_growth` (up to `plateau_max`) and the open list is re-keyed. Where
+    the search advances (about one expansion a step) nothing changes; where it floods (the
+    hairpin round a wall's end, a U-turn out of a dead end, the end game on a yawed goal) it
+    turns greedier there and from there on (dynamic weighting, as in weighted A*)."""
+
+    def __init__(self, heuristic: Heuristic, params: SearchParams) -> None:
+        self.heuristic, self.params = heuristic, params
+        self.factor = 1.0
+
+    def __call__(self, side: str, cand: Candidates, other: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        h, extra = self.heuristic(side, cand, other)
+        return (h if self.factor == 1.0 else h * self.factor), extra
+
+    def stalled(self, since_best: int) -> bool:
+        """Whether `since_best` expansions without progress call for a heavier weight (and grow it)."""
+        p = self.params
+        if not p.plateau or since_best < p.plateau or self.factor * p.plateau_growth > p.plateau_max + 1e-9:
+            return False
+        self.factor *= p.plateau_growth
+        return True
+
+    def rekey(self, open_: list[tuple[float, int, int]], nodes: list[_Node]) -> list[tuple[float, int, int]]:
+        """The open list keyed by g + factor · h."""
+        out = [(nodes[i].g + self.factor * nodes[i].h, c, i) for _, c, i in open_]
+        heapq.heapify(out)
+        return out
+
+
+def _reconstruct(nodes: list[_Node], i: int, rej: dict[str, int], expansions: int, inflation: float) -> SearchResult:
     chain = []
     final = nodes[i]
     while i >= 0 and nodes[i].placed is not None:
@@ -200,7 +251,7 @@ def _reconstruct(nodes: list[_Node], i: int, rej: dict[str, int], expansions: in
         i = n.parent
     chain.reverse()
     fp = lambda a: FootPose(*(float(v) for v in a))  # noqa: E731
-    return SearchResult("solved", chain, rej, expansions, final=Stance(fp(final.left), fp(final.right)), cost=final.g)
+    return SearchResult("solved", chain, rej, expansions, final=Stance(fp(final.left), fp(final.right)), cost=final.g, inflation=inflation)
 
 
 # ---------------------------------------------------------------------------- heuristics

@@ -127,6 +127,12 @@ class SearchParams:
     #: Duplicate detection grid for placed feet (m, rad).
     dedupe_xy: float = 0.02
     dedupe_yaw: float = 0.05
+    #: Expansions without a node nearer the goal (by the heuristic) after which the heuristic's
+    #: weight grows by `plateau_growth`, up to `plateau_max` times its own (0: never;
+    #: `search._Inflation`).
+    plateau: int = 32
+    plateau_growth: float = 2.0
+    plateau_max: float = 4.0
     #: Hard cap on expansions per search (a search that hits it reports `timeout`).
     max_expansions: int = 20000
 
