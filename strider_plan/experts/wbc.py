@@ -17,6 +17,7 @@ optimum). The state comes from a private
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 
 import mujoco
@@ -65,6 +66,14 @@ def solve_problem(problem: qpsolvers.Problem, solver: str) -> np.ndarray | None:
     if not sol.found or sol.x is None or not np.all(np.isfinite(sol.x)):
         return None
     return sol.x
+
+
+def _index(idx: np.ndarray) -> slice | np.ndarray:
+    """``idx`` as a slice when it is a contiguous ascending range (a view instead of a copy)."""
+    idx = np.asarray(idx)
+    if len(idx) and np.array_equal(idx, np.arange(idx[0], idx[0] + len(idx))):
+        return slice(int(idx[0]), int(idx[0]) + len(idx))
+    return idx
 
 
 class QPFailure(RuntimeError):
@@ -144,9 +153,20 @@ class WholeBodyQP:
         self._M = np.zeros((self.nv, self.nv))
         self._jcom = np.zeros((3, self.nv))
         self.frames: dict[str, FrameState] = {}
-        # (row, column) of each entry of the block-diagonal friction rows: 5 × 3 per contact point
+        # (row, column) of each entry of the block-diagonal friction rows: 5 × 3 per contact point,
+        # and the entry of a foot's (5, 3) pyramid each takes
         self._blk_r = np.repeat(np.arange(5 * self.npts), 3)
         self._blk_c = np.tile(np.tile(np.arange(3), 5), self.npts) + np.repeat(3 * np.arange(self.npts), 15)
+        self._blk_src = np.tile(np.arange(15), self.npts)
+        self._h_friction = np.tile([0.0, 0.0, 0.0, 0.0, -params.fz_min], self.npts)  #: bounds of a stance foot's friction rows
+        self._tangent_sign = np.array([1.0, -1.0, 1.0, -1.0])[:, None]  #: ±t1, ±t2: the pyramid's four sides
+        self._reg_diag = np.concatenate([np.full(self.nv, params.reg_qdd), np.full(self.nf, params.reg_force)])
+        # joint and floating-base dofs as slices where they are contiguous (the same entries, views)
+        self._dof_ix, self._base_ix, self._qadr_ix = _index(self.dof), _index(self._base_dof), _index(self.qadr)
+        self._site_ids: dict[str, tuple[int, int]] = {}  #: site name → (site id, body id)
+        self._body_ids: dict[str, int] = {}  #: body name → id
+        self._row_weights: dict[tuple[tuple[float, int], ...], np.ndarray] = {}  #: √w per row of the stacked q̈ tasks, by (weight, rows) of each
+        self._lb0, self._ub0 = np.full(self.nx, -1e6), np.full(self.nx, 1e6)  #: the bounds of a free variable
         self.diagnostics = False  #: record per-task residuals in each solution
         self.recorded: list[qpsolvers.Problem] | None = None  #: a list: every solved problem is appended (the solver comparison)
         jr = model.jnt_range[[model.joint(j).id for j in cfg.joints]]
@@ -156,23 +176,29 @@ class WholeBodyQP:
     # ---------------------------------------------------------------- state
 
     def update(self, qpos: np.ndarray, qvel: np.ndarray) -> None:
-        """Recompute dynamics and frame quantities at (qpos, qvel)."""
-        d = self.data
+        """Recompute dynamics and frame quantities at (qpos, qvel): the stages of ``mj_forward``
+        whose results the QP reads (kinematics, CoM frames and Jacobian rows, joint-space inertia,
+        velocities, bias forces), the same values at about half its cost (no collision,
+        constraints, actuation or acceleration)."""
+        m, d = self.model, self.data
         d.qpos[:] = qpos
         d.qvel[:] = qvel
-        d.qacc[:] = 0.0
-        mujoco.mj_forward(self.model, d)
-        mujoco.mj_fullM(self.model, d, self._M)
+        mujoco.mj_kinematics(m, d)
+        mujoco.mj_comPos(m, d)
+        mujoco.mj_makeM(m, d)
+        mujoco.mj_comVel(m, d)
+        mujoco.mj_rne(m, d, 0, d.qfrc_bias)
+        mujoco.mj_fullM(m, d, self._M)
         self.h = d.qfrc_bias.copy()
         self.frames = {}
 
     @property
     def q(self) -> np.ndarray:
-        return self.data.qpos[self.qadr].copy()
+        return self.data.qpos[self._qadr_ix].copy()
 
     @property
     def qd(self) -> np.ndarray:
-        return self.data.qvel[self.dof].copy()
+        return self.data.qvel[self._dof_ix].copy()
 
     def com(self) -> tuple[np.ndarray, np.ndarray]:
         """Whole-body CoM position and velocity (world)."""
@@ -188,8 +214,11 @@ class WholeBodyQP:
         fs = self.frames.get(name)
         if fs is None:
             m, d = self.model, self.data
-            sid = m.site(name).id
-            body = int(m.site_bodyid[sid])
+            ids = self._site_ids.get(name)
+            if ids is None:
+                sid = m.site(name).id
+                ids = self._site_ids[name] = (sid, int(m.site_bodyid[sid]))
+            sid, body = ids
             pos = d.site_xpos[sid].copy()
             J, dJ = np.empty((6, self.nv)), np.empty((6, self.nv))
             mujoco.mj_jac(m, d, J[:3], J[3:], pos, body)  # row blocks of a C-ordered array: contiguous
@@ -204,7 +233,9 @@ class WholeBodyQP:
         fs = self.frames.get(key)
         if fs is None:
             m, d = self.model, self.data
-            b = m.body(name).id
+            b = self._body_ids.get(name)
+            if b is None:
+                b = self._body_ids[name] = m.body(name).id
             pos = d.xpos[b].copy()
             J, dJ = np.empty((6, self.nv)), np.empty((6, self.nv))
             mujoco.mj_jac(m, d, J[:3], J[3:], pos, b)
@@ -266,62 +297,88 @@ class WholeBodyQP:
         total normal force (N) of a stance foot (load ramps at lift-off and touch-down).
         ``qfrc_ext`` (nv): known generalized external force (``Jᵀ F`` of a carried load or a push).
         """
-        p = self.p
-        nv, nf, npts = self.nv, self.nf, self.npts
-        nx = nv + nf  # τ is eliminated: τ = (M q̈ + h − Jᵀ f − qfrc_ext)[joints]
-        iF = slice(nv, nx)
-        dof, base = self.dof, self._base_dof
-
-        # Contact Jacobians of the 4 points of each foot, normals and tangents (foot frames).
-        Jc = np.zeros((nf, nv))
-        normals = np.zeros((2, 3))
-        tangents = np.zeros((2, 2, 3))
-        for i, side in enumerate(SIDES):
-            fs = self.site(f"{side}_foot")
-            r = self.contact_pts @ fs.rot.T  # (4, 3) point offsets from the foot site, world
-            Jp = fs.J[None, :3, :] - skew(r) @ fs.J[None, 3:, :]  # (4, 3, nv)
-            Jc[3 * npts * i : 3 * npts * (i + 1)] = Jp.reshape(3 * npts, nv)
-            normals[i] = fs.rot[:, 2]
-            tangents[i] = fs.rot[:, :2].T
+        nv, npts = self.nv, self.npts
+        feet = [self.site(f"{side}_foot") for side in SIDES]
+        Jc = self._contact_jacobian(feet)
         rhs = -self.h if qfrc_ext is None else qfrc_ext - self.h  # M q̈ − Jᵀ f − Sᵀ τ = rhs
-        # torques as an affine map of x: τ = T x + t0
-        T = np.hstack([self._M[dof], -Jc[:, dof].T])
-        t0 = -rhs[dof]
+        # torques as an affine map of x: τ = T x + t0 (τ is eliminated: τ = (M q̈ + h − Jᵀ f − qfrc_ext)[joints])
+        T = np.empty((self.nj, self.nx))
+        T[:, :nv] = self._M[self._dof_ix]
+        np.negative(Jc[:, self._dof_ix].T, out=T[:, nv:])
+        t0 = -rhs[self._dof_ix]
+        A_eq, b_eq = self._equalities(stance, feet, Jc, rhs)
+        G, h = self._inequalities(stance, feet, T, t0, fz_max)
+        lb, ub = self._bounds(stance, limit_joints)
+        P, q = self._cost(tasks, T, t0)
+        problem = qpsolvers.Problem(P, q, G, h, A_eq, b_eq, lb, ub)
+        if self.recorded is not None:
+            self.recorded.append(problem)
+        x = solve_problem(problem, self.p.solver)
+        if x is None:
+            raise QPFailure(f"whole-body QP failed ({self.p.solver}; stance={stance}, tasks={[t.name for t in tasks]})")
+        qdd = x[:nv]
+        tau = T @ x + t0
+        sol = WbcSolution(qdd, x[nv:].reshape(2, npts, 3), tau, qdd[self._dof_ix])
+        if self.diagnostics:
+            sol.residuals = {t.name: float(np.linalg.norm(t.residual(x))) for t in tasks}
+        return sol
 
-        # Equalities: the floating base's rows of the dynamics; each stance foot's 6-D contact.
-        A_eq = [np.hstack([self._M[base], -Jc[:, base].T])]
-        b_eq = [rhs[base]]
-        for side in SIDES:
-            if stance[side]:
-                fs = self.site(f"{side}_foot")
-                A = np.zeros((6, nx))
-                A[:, :nv] = fs.J
-                A_eq.append(A)
-                b_eq.append(-fs.dJqd - p.contact_kd * fs.vel)
-        b_eq = np.concatenate(b_eq)
+    def _contact_jacobian(self, feet: list[FrameState]) -> np.ndarray:
+        """Jacobians (nf, nv) of the 4 sole points of each foot (``SIDES`` order), both feet batched."""
+        R = np.stack([fs.rot for fs in feet])  # (2, 3, 3)
+        J = np.stack([fs.J for fs in feet])  # (2, 6, nv)
+        r = self.contact_pts @ R.transpose(0, 2, 1)  # (2, 4, 3) point offsets from the foot sites, world
+        Jp = J[:, None, :3, :] - skew(r) @ J[:, None, 3:, :]  # (2, 4, 3, nv)
+        return Jp.reshape(self.nf, self.nv)
 
-        # Inequalities (upper bounds): friction pyramids and minimum normal force per contact
-        # point of stance feet, foot load caps; torque bounds are two-sided rows on T x.
-        G_rows, h_rows = [], []
-        for i, side in enumerate(SIDES):
-            if not stance[side]:
-                continue
-            n = normals[i]
-            t1, t2 = tangents[i]
-            rows = np.vstack([t1 - p.mu * n, -t1 - p.mu * n, t2 - p.mu * n, -t2 - p.mu * n, -n])  # (5, 3)
-            G = np.zeros((5 * npts, nx))
+    def _equalities(self, stance: dict[str, bool], feet: list[FrameState], Jc: np.ndarray, rhs: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """The floating base's rows of the dynamics; each stance foot's 6-D contact."""
+        nv, base = self.nv, self._base_ix
+        n_base = len(self._base_dof)
+        sides = [i for i, side in enumerate(SIDES) if stance[side]]
+        A = np.zeros((n_base + 6 * len(sides), self.nx))
+        A[:n_base, :nv] = self._M[base]
+        np.negative(Jc[:, base].T, out=A[:n_base, nv:])
+        b = [rhs[base]]
+        for k, i in enumerate(sides):
+            fs = feet[i]
+            A[n_base + 6 * k : n_base + 6 * (k + 1), :nv] = fs.J
+            b.append(-fs.dJqd - self.p.contact_kd * fs.vel)
+        return A, np.concatenate(b)
+
+    def _inequalities(self, stance: dict[str, bool], feet: list[FrameState], T: np.ndarray, t0: np.ndarray, fz_max: dict[str, float] | None) -> tuple[np.ndarray, np.ndarray]:
+        """Upper bounds ``G x ≤ h``: two-sided torque rows on T x, then per stance foot its friction
+        pyramids and minimum normal force per contact point, and its load cap."""
+        p, nv, nj, npts = self.p, self.nv, self.nj, self.npts
+        sides = [i for i, side in enumerate(SIDES) if stance[side]]
+        capped = [fz_max is not None and SIDES[i] in fz_max for i in sides]
+        G = np.zeros((2 * nj + 5 * npts * len(sides) + sum(capped), self.nx))
+        G[:nj] = T
+        np.negative(T, out=G[nj : 2 * nj])
+        h = [self.tau_max - t0, self.tau_max + t0]
+        row = 2 * nj
+        for i, cap in zip(sides, capped):
+            R = feet[i].rot
+            n = R[:, 2]
+            # the pyramid's rows (5, 3): ±t1 − μ n, ±t2 − μ n (foot-frame tangents), −n
+            rows = np.empty((5, 3))
+            rows[:4] = self._tangent_sign * R[:, [0, 0, 1, 1]].T - p.mu * n
+            rows[4] = -n
             k0 = nv + 3 * npts * i
-            G[self._blk_r, k0 + self._blk_c] = np.tile(rows.ravel(), npts)  # block-diagonal, one block per point
-            G_rows.append(G)
-            h_rows.append(np.tile([0.0, 0.0, 0.0, 0.0, -p.fz_min], npts))
-            if fz_max is not None and side in fz_max:
-                G = np.zeros((1, nx))
-                G[0, k0 : k0 + 3 * npts] = np.tile(n, npts)
-                G_rows.append(G)
-                h_rows.append(np.array([max(float(fz_max[side]), npts * p.fz_min)]))
+            G[row + self._blk_r, k0 + self._blk_c] = rows.ravel()[self._blk_src]  # block-diagonal, one block per point
+            h.append(self._h_friction)
+            row += 5 * npts
+            if cap:
+                G[row, k0 : k0 + 3 * npts].reshape(npts, 3)[:] = n
+                h.append(np.array([max(float(fz_max[SIDES[i]]), npts * p.fz_min)]))
+                row += 1
+        return G, np.concatenate(h)
 
-        lb = np.full(nx, -1e6)
-        ub = np.full(nx, 1e6)
+    def _bounds(self, stance: dict[str, bool], limit_joints: np.ndarray | None) -> tuple[np.ndarray, np.ndarray]:
+        """Bounds on x: q̈ of ``limit_joints`` inside their range over the horizon; no force on a
+        foot out of contact."""
+        p, nv, npts, dof = self.p, self.nv, self.npts, self.dof
+        lb, ub = self._lb0.copy(), self._ub0.copy()
         if limit_joints is not None and len(limit_joints):
             Th = p.limit_horizon
             q, qd = self.data.qpos[self.qadr[limit_joints]], self.data.qvel[dof[limit_joints]]
@@ -333,44 +390,39 @@ class WholeBodyQP:
             if not stance[side]:
                 sl = slice(nv + 3 * npts * i, nv + 3 * npts * (i + 1))
                 lb[sl] = ub[sl] = 0.0
+        return lb, ub
 
-        # Cost.
+    def _row_weight(self, key: tuple[tuple[float, int], ...]) -> np.ndarray:
+        """√w on each row (a column) of stacked tasks of (weight, rows) ``key``."""
+        sw = self._row_weights.get(key)
+        if sw is None:
+            sw = self._row_weights[key] = np.repeat([math.sqrt(w) for w, _ in key], [n for _, n in key])[:, None]
+        return sw
+
+    def _cost(self, tasks: list[Task], T: np.ndarray, t0: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """``½ xᵀ P x + qᵀ x``: the weighted tasks, the regularisers on x and on τ = T x + t0."""
+        p, nv, nx = self.p, self.nv, self.nx
         P = np.zeros((nx, nx))
         q = np.zeros(nx)
         # q̈ tasks (cols = all of q̈) are stacked into one product: Σ wᵢ AᵢᵀAᵢ = ÃᵀÃ, Ã = [√wᵢ Aᵢ]
-        qdd = [t for t in tasks if not t.diag and isinstance(t.cols, slice) and t.cols == slice(0, nv)]
+        full = slice(0, nv)
+        qdd = [t for t in tasks if not t.diag and isinstance(t.cols, slice) and t.cols == full]
         if qdd:
-            sw = [np.sqrt(t.weight) for t in qdd]
-            A = np.vstack([w_ * t.A for w_, t in zip(sw, qdd)])
-            b = np.concatenate([w_ * t.b for w_, t in zip(sw, qdd)])
+            sw = self._row_weight(tuple((t.weight, len(t.b)) for t in qdd))
+            A = np.concatenate([t.A for t in qdd])
+            A *= sw
+            b = np.concatenate([t.b for t in qdd]) * sw[:, 0]
             P[:nv, :nv] += A.T @ A
             q[:nv] -= A.T @ b
         for t in tasks:
             c = t.cols
-            if not t.diag and isinstance(c, slice) and c == slice(0, nv):
-                continue
             if t.diag:
                 P[c, c] += t.weight
                 q[c] -= t.weight * t.b
-            else:
+            elif not (isinstance(c, slice) and c == full):
                 P[c, c] += t.weight * (t.A.T @ t.A)
                 q[c] -= t.weight * (t.A.T @ t.b)
-        P.flat[:: nx + 1] += np.concatenate([np.full(nv, p.reg_qdd), np.full(nf, p.reg_force)])
+        P.reshape(-1)[:: nx + 1] += self._reg_diag
         P += p.reg_tau * (T.T @ T)  # ‖τ‖² regulariser through τ = T x + t0
         q += p.reg_tau * (T.T @ t0)
-
-        # Two-sided torque rows as two one-sided blocks (qpsolvers' form G x ≤ h).
-        G = np.vstack([T, -T, *G_rows])
-        h = np.concatenate([self.tau_max - t0, self.tau_max + t0, *h_rows])
-        problem = qpsolvers.Problem(P, q, G, h, np.vstack(A_eq), b_eq, lb, ub)
-        if self.recorded is not None:
-            self.recorded.append(problem)
-        x = solve_problem(problem, self.p.solver)
-        if x is None:
-            raise QPFailure(f"whole-body QP failed ({self.p.solver}; stance={stance}, tasks={[t.name for t in tasks]})")
-        qdd = x[:nv]
-        tau = T @ x + t0
-        sol = WbcSolution(qdd, x[iF].reshape(2, npts, 3), tau, qdd[dof])
-        if self.diagnostics:
-            sol.residuals = {t.name: float(np.linalg.norm(t.residual(x))) for t in tasks}
-        return sol
+        return P, q
