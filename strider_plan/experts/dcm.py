@@ -23,12 +23,12 @@ from typing import NamedTuple
 
 import numpy as np
 
-from strider_plan.frames import frame_to_world_xy, rot_z, world_to_frame_xy
+from strider_plan.frames import frame_to_world_xy, world_to_frame_xy
 from strider_plan.planning.swing import LIFT_OFF, TOUCH_DOWN
 from strider_plan.robots.config import SIDES, SoleConfig, StepModelConfig
 
 from .command import VEL, ExpertInput, Mode
-from .geometry import LAT_SIGN, OTHER, FootState, clip, to_world_xy
+from .geometry import LAT_SIGN, OTHER, FootState, clip, to_world_xy, yaw_rotation
 from .phase import ContactPhase
 from .swing import ActiveSwing, SwingPlanner
 
@@ -276,7 +276,7 @@ class DcmPlanner:
             c_from = self.ss_points(side, ph.feet[side], v, sw_T)[1]
             c_to = self.ss_points(OTHER[side], ph.feet[OTHER[side]], v, sw_T)[0]
             t_lift = swings[0][1]
-            frac = float(np.clip((t - t_a) / max(t + t_lift - t_a, 1e-6), 0.0, 1.0))
+            frac = float(clip((t - t_a) / max(t + t_lift - t_a, 1e-6), 0.0, 1.0))
             p_now = c_from + frac * (c_to - c_from)
             segs = self._ss_segments(swings, mode, period, t_lift, v)
             return dcm_reference([ZmpSegment(t_lift, p_now, c_to), *segs], omega)
@@ -297,7 +297,7 @@ class DcmPlanner:
             xi_e, xid_e = mid, np.zeros(2)
             T = g.settle_time
         T = max(T, 1e-3)
-        tau = float(np.clip((t - t_a) / T, 0.0, 1.0))
+        tau = float(clip((t - t_a) / T, 0.0, 1.0))
         h00, h10, h01, h11 = 2 * tau**3 - 3 * tau**2 + 1, tau**3 - 2 * tau**2 + tau, -2 * tau**3 + 3 * tau**2, tau**3 - tau**2
         d00, d10, d01, d11 = 6 * tau**2 - 6 * tau, 3 * tau**2 - 4 * tau + 1, -6 * tau**2 + 6 * tau, 3 * tau**2 - 2 * tau
         xi_ref = h00 * xi_a + h10 * T * xid_a + h01 * xi_e + h11 * T * xid_e
@@ -310,7 +310,7 @@ class DcmPlanner:
         """Shortest time (s) the LIPM takes ξ from ``xi_a`` to ``xi_e`` along each axis of the frame
         at ``yaw`` with the CoP held at the far edge of the ``points``' extent (both soles' contact
         points, less ``ds_cop_margin``); the larger of the two axes (inf: that edge is not behind ξ)."""
-        R = rot_z(-yaw)[:2, :2]
+        R = yaw_rotation(-yaw)[:2, :2]
         pts = points[:, :2] @ R.T
         lo, hi = pts.min(axis=0) + self.p.ds_cop_margin, pts.max(axis=0) - self.p.ds_cop_margin
         a, e = R @ xi_a, R @ xi_e
@@ -370,6 +370,6 @@ class DcmPlanner:
         xy = sw.nominal.pos[:2] + d
         rel = world_to_frame_xy(xy, st.pos[:2], st.yaw)
         sgn = LAT_SIGN[sw.plan.side]
-        rel[1] = sgn * float(np.clip(sgn * rel[1], sm.lateral_min, sm.lateral_max))
-        rel[0] = float(np.clip(rel[0], -sm.max_backward, sm.max_forward))
+        rel[1] = sgn * float(clip(sgn * rel[1], sm.lateral_min, sm.lateral_max))
+        rel[0] = float(clip(rel[0], -sm.max_backward, sm.max_forward))
         sw.plan.target[:2] = frame_to_world_xy(rel, st.pos[:2], st.yaw)

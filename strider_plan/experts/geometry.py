@@ -11,7 +11,7 @@ import numpy as np
 from strider_plan.frames import wrap_angle
 from strider_plan.robots.config import RobotConfig
 
-__all__ = ["OTHER", "LAT_SIGN", "FootState", "RobotGeometry", "to_world_xy", "clip", "mid_yaw", "mat_quat", "quat_rotation_error", "rotation_error"]
+__all__ = ["OTHER", "LAT_SIGN", "FootState", "RobotGeometry", "to_world_xy", "clip", "yaw_rotation", "mid_yaw", "mat_quat", "quat_rotation_error", "rotation_error"]
 
 OTHER = {"left": "right", "right": "left"}
 #: +1 for the left foot, −1 for the right: the side of the stance foot a foothold lies on.
@@ -35,6 +35,12 @@ def to_world_xy(x: float, y: float, origin: np.ndarray, yaw: float) -> np.ndarra
 def clip(v: float, lo: float, hi: float) -> float:
     """``v`` clipped to ``[lo, hi]`` (a Python float)."""
     return lo if v < lo else hi if v > hi else v
+
+
+def yaw_rotation(yaw: float) -> np.ndarray:
+    """:func:`strider_plan.frames.rot_z` of one yaw (hot path: the same entries, no broadcasting)."""
+    c, s = np.cos(yaw), np.sin(yaw)
+    return np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
 
 
 def mid_yaw(a: float, b: float) -> float:

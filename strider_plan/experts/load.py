@@ -14,6 +14,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .command import Mode
+from .geometry import clip
 from .wbc import WholeBodyQP
 
 __all__ = ["LoadParams", "LoadObserver"]
@@ -58,7 +59,7 @@ class LoadObserver:
             k = min(1.0, (t - t0) / lp.filter_tau)
             self.f_ext += k * (raw - self.f_ext)
         self._prev = (t, comv.copy())
-        f_hand = float(np.clip(self.f_ext[2], -lp.max_vertical, 0.0)) if holding and not known_payload else None
+        f_hand = float(clip(self.f_ext[2], -lp.max_vertical, 0.0)) if holding and not known_payload else None
         f_xy = None
         if mode == "stand":
             f = self.f_ext[:2].copy()

@@ -69,10 +69,10 @@ class SwingPlan:
         follows eq. 11 over the whole swing, so the swing begins with a lift and ends with a
         vertical descent.
         """
-        s = float(np.clip(s, 0.0, 1.0))
+        s = float(clip(s, 0.0, 1.0))
         horizontal_start, horizontal_end = self.horizontal
         span = horizontal_end - horizontal_start
-        sh = float(np.clip((s - horizontal_start) / span, 0.0, 1.0))
+        sh = float(clip((s - horizontal_start) / span, 0.0, 1.0))
         rh = s_rate / span if horizontal_start <= s < horizontal_end else 0.0
         wh = float(swing_horizontal(sh))
         dwh = 6.0 * sh * (1.0 - sh)

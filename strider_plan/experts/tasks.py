@@ -8,12 +8,12 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from strider_plan.frames import mat_from_rpy, rot_z
+from strider_plan.frames import mat_from_rpy
 from strider_plan.robots.config import SIDES
 
 from .command import PITCH, ROLL, YAW, ExpertInput, H, Mode
 from .dcm import DcmPlanner
-from .geometry import OTHER, FootState, RobotGeometry, clip, mid_yaw, rotation_error
+from .geometry import OTHER, FootState, RobotGeometry, clip, mid_yaw, rotation_error, yaw_rotation
 from .phase import ContactPhase
 from .swing import SwingRef
 from .wbc import Task, WholeBodyQP
@@ -82,6 +82,13 @@ class TaskBuilder:
     def reset(self) -> None:
         self.z_ref: float | None = None  #: rate-limited pelvis height reference
         self.leg_scale: float | None = None  #: current leg posture stiffness scale (blended)
+        self._rp: tuple[float, float, np.ndarray] | None = None  #: the last torso roll/pitch command and its rotation
+
+    def _roll_pitch(self, roll: float, pitch: float) -> np.ndarray:
+        """``mat_from_rpy((roll, pitch, 0))``, kept while the command holds (it rarely moves)."""
+        if self._rp is None or self._rp[0] != roll or self._rp[1] != pitch:
+            self._rp = (roll, pitch, mat_from_rpy(np.array([roll, pitch, 0.0])))
+        return self._rp[2]
 
     # ---------------------------------------------------------------- pelvis height
 
@@ -116,7 +123,7 @@ class TaskBuilder:
             return float(f[OTHER[ph.swing.plan.side]].pos[2])
         cl, cr = self.dcm.foot_centre(f["left"]), self.dcm.foot_centre(f["right"])
         d = cr - cl
-        lam = float(np.clip(np.dot(p_ref - cl, d) / max(np.dot(d, d), 1e-9), 0.0, 1.0))
+        lam = float(clip(np.dot(p_ref - cl, d) / max(np.dot(d, d), 1e-9), 0.0, 1.0))
         return float((1.0 - lam) * f["left"].pos[2] + lam * f["right"].pos[2])
 
     def _stepping_down(self, mode: Mode) -> bool:
@@ -148,7 +155,7 @@ class TaskBuilder:
         if self.z_ref is None:
             self.z_ref = float(pel.pos[2])
         rate_down = tp.walk_pelvis_z_rate_down if walking else tp.pelvis_z_rate_down
-        dz = float(np.clip(z_des - self.z_ref, -rate_down * dt, tp.pelvis_z_rate * dt))
+        dz = float(clip(z_des - self.z_ref, -rate_down * dt, tp.pelvis_z_rate * dt))
         self.z_ref += dz
         az = tp.pelvis_z.kp * (self.z_ref - pel.pos[2]) + tp.pelvis_z.kd * (dz / dt - pel.vel[2])
         if ph.swing is not None or walking:
@@ -159,19 +166,19 @@ class TaskBuilder:
             heading = mid_yaw(ph.feet[OTHER[ph.swing.plan.side]].yaw, ph.swing.plan.target_yaw)
         else:
             heading = mid_yaw(ph.feet["left"].yaw, ph.feet["right"].yaw)
-        e = rotation_error(rot_z(heading), pel.rot)
+        e = rotation_error(yaw_rotation(heading), pel.rot)
         a = tp.pelvis_rot.kp * e - tp.pelvis_rot.kd * pel.vel[3:]
         tasks.append(qp.qdd_task("pelvis_rot", pel.J[3:], pel.dJqd[3:], a, w.pelvis_rot))
         # torso: roll, pitch in the heading frame, yaw relative to the pelvis
         tor = qp.site("trunk")
-        R_tor = rot_z(heading + float(inp.command[YAW])) @ mat_from_rpy(np.array([inp.command[ROLL], inp.command[PITCH], 0.0]))
+        R_tor = yaw_rotation(heading + float(inp.command[YAW])) @ self._roll_pitch(float(inp.command[ROLL]), float(inp.command[PITCH]))
         e = rotation_error(R_tor, tor.rot)
         a = tp.torso_rot.kp * e - tp.torso_rot.kd * tor.vel[3:]
         tasks.append(qp.qdd_task("torso_rot", tor.J[3:], tor.dJqd[3:], a, w.torso_rot))
         if swing_ref is not None:
             fs = qp.site(f"{ph.swing.plan.side}_foot")
             a_lin = swing_ref.acc + tp.swing.kp * (swing_ref.pos - fs.pos) + tp.swing.kd * (swing_ref.vel - fs.vel[:3])
-            e = rotation_error(rot_z(swing_ref.yaw), fs.rot)
+            e = rotation_error(yaw_rotation(swing_ref.yaw), fs.rot)
             a_ang = tp.swing.kp * e + tp.swing.kd * (np.array([0.0, 0.0, swing_ref.yaw_rate]) - fs.vel[3:])
             tasks.append(qp.qdd_task("swing", fs.J, fs.dJqd, np.concatenate([a_lin, a_ang]), w.swing))
         tasks.extend(self._posture(mode, arm_target))
@@ -196,7 +203,7 @@ class TaskBuilder:
         scale = self.leg_scale
         # damping follows the same blend between the stand/walk and the stepping values
         span = tp.leg_posture_kp_scale_step - tp.leg_posture_kp_scale
-        frac = float(np.clip((scale - tp.leg_posture_kp_scale) / span, 0.0, 1.0)) if span != 0.0 else float(mode == "step")
+        frac = float(clip((scale - tp.leg_posture_kp_scale) / span, 0.0, 1.0)) if span != 0.0 else float(mode == "step")
         kd = tp.posture.kd + frac * (tp.leg_posture_kd_step - tp.posture.kd)
         legs = geo.idx_legs
         qdd_ref[legs] = scale * tp.posture.kp * (q_ref - q)[legs] - kd * qd[legs]
