@@ -11,7 +11,7 @@ import numpy as np
 from strider_plan.frames import wrap_angle
 from strider_plan.robots.config import RobotConfig
 
-__all__ = ["OTHER", "LAT_SIGN", "FootState", "RobotGeometry", "to_world_xy", "clip", "yaw_rotation", "mid_yaw", "mat_quat", "quat_rotation_error", "rotation_error"]
+__all__ = ["OTHER", "LAT_SIGN", "FootState", "RobotGeometry", "to_world_xy", "clip", "yaw_rotation", "mid_yaw", "mat_quat", "rotation_error", "rotation_errors"]
 
 OTHER = {"left": "right", "right": "left"}
 #: +1 for the left foot, −1 for the right: the side of the stance foot a foothold lies on.
@@ -55,17 +55,23 @@ def mat_quat(R: np.ndarray) -> np.ndarray:
     return out
 
 
-def quat_rotation_error(q_des: np.ndarray, R: np.ndarray) -> np.ndarray:
-    """:func:`rotation_error` toward the orientation of quaternion ``q_des`` (:func:`mat_quat`)."""
-    res = np.empty(3)
-    mujoco.mju_subQuat(res, q_des, mat_quat(R))
-    return R @ res
-
-
 def rotation_error(R_des: np.ndarray, R: np.ndarray) -> np.ndarray:
     """World-frame rotation vector taking ``R`` to ``R_des`` (log map of ``R_des Rᵀ``), through
     MuJoCo's ``mju_mat2Quat`` / ``mju_subQuat`` (wxyz order)."""
-    return quat_rotation_error(mat_quat(R_des), R)
+    res = np.empty(3)
+    mujoco.mju_subQuat(res, mat_quat(R_des), mat_quat(R))
+    return R @ res
+
+
+def rotation_errors(q_des: np.ndarray, R: np.ndarray) -> np.ndarray:
+    """:func:`rotation_error` of ``k`` frames at once (``R`` (k, 3, 3) C-ordered) toward the
+    quaternions ``q_des`` (k, 4) (:func:`mat_quat` of the targets): one batched product, each
+    frame's the same as :func:`rotation_error`'s."""
+    res, q = np.empty((len(R), 3, 1)), np.empty(4)
+    for k in range(len(R)):
+        mujoco.mju_mat2Quat(q, R[k].reshape(9))
+        mujoco.mju_subQuat(res[k, :, 0], q_des[k], q)
+    return (R @ res)[:, :, 0]
 
 
 @dataclass

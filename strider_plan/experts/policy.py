@@ -28,7 +28,7 @@ from strider_plan.robots.mujoco_model import build_mjmodel, mj_base_dof_adr, mj_
 
 from .command import ExpertInput
 from .config import ExpertParams
-from .geometry import mat_quat, quat_rotation_error
+from .geometry import mat_quat, rotation_errors
 from .locomotion import LocomotionExpert
 from .trace import record as trace_row
 
@@ -219,7 +219,7 @@ class UpperExpertPolicy(_ExpertBase):
             q[self.bound.idx] = self.cfg.q0_vector[self.bound.idx]
             return q
         d.qpos[:] = qpos
-        q_des = [mat_quat(R) for R in hand_R] if hand_R is not None else None  # the targets' quaternions, once
+        q_des = np.array([mat_quat(R) for R in hand_R]) if hand_R is not None else None  # the targets' quaternions, once
         err = np.zeros((len(SIDES), 6))  # per arm: position error, weighted orientation error
         for _ in range(p.iters):
             d.qpos[self.qadr] = q
@@ -227,16 +227,16 @@ class UpperExpertPolicy(_ExpertBase):
             mujoco.mj_comPos(m, d)
             for k, sid in enumerate(self._sites):
                 mujoco.mj_jacSite(m, d, self._jac[k, :3], self._jac[k, 3:], sid)
-                if q_des is not None:
-                    err[k, 3:] = p.rot_weight * quat_rotation_error(q_des[k], d.site_xmat[sid].reshape(3, 3))
             err[:, :3] = hand_pos - d.site_xpos[self._sites]
-            # damped least squares, both arms batched: dq = Jᵀ (J Jᵀ + λ² I)⁻¹ gain · err
+            if q_des is not None:
+                err[:, 3:] = p.rot_weight * rotation_errors(q_des, d.site_xmat[self._sites].reshape(-1, 3, 3))
+            # damped least squares, both arms batched: dq = Jᵀ (J Jᵀ + λ² I)⁻¹ gain · err, each step clipped
             J = self._jac.take(self._jac_take).transpose(0, 2, 1)  # (arm, 6, joints)
             J *= self._row_weight
             Jt = J.transpose(0, 2, 1)
-            y = np.linalg.solve(J @ Jt + self._damping_eye, (p.gain * err)[:, :, None])
-            q[self._arm_idx] += np.clip(Jt @ y, -p.max_step, p.max_step).ravel()
-        return np.clip(q, self._q_lo, self._q_hi)
+            dq = Jt @ np.linalg.solve(J @ Jt + self._damping_eye, (p.gain * err)[:, :, None])
+            q[self._arm_idx] += np.minimum(np.maximum(dq, -p.max_step), p.max_step).ravel()
+        return np.minimum(np.maximum(q, self._q_lo), self._q_hi)
 
     def act(self, obs: np.ndarray, privileged) -> np.ndarray:
         return self._tick(privileged, solve=True)
