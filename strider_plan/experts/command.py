@@ -53,7 +53,7 @@ class ExpertInput:
     def swing_side(self) -> str | None:
         """The stepping leg: the one whose foot channels or phase are non-zero (step mode)."""
         for i, side in enumerate(SIDES):
-            if np.any(self.command[FOOT[side]] != 0.0) or self.phase[i] > 0.0:
+            if np.count_nonzero(self.command[FOOT[side]]) or self.phase[i] > 0.0:
                 return side
         return None
 
@@ -64,7 +64,7 @@ def infer_mode(inp: ExpertInput) -> Mode:
         return inp.mode
     pl, pr = inp.phase
     d = abs(((pl - pr) % 1.0) - 0.5)
-    if d < _ANTIPHASE_TOL and not np.any(inp.command[FEET] != 0.0):
+    if d < _ANTIPHASE_TOL and not np.count_nonzero(inp.command[FEET]):
         return "walk"
     if inp.swing_side() is not None:
         return "step"

@@ -75,7 +75,7 @@ class ContactPhase:
             rate = float(inp.phase_rate)
         else:
             if self.prev_phase is not None and self.prev_time is not None and t > self.prev_time:
-                dphi = np.max((inp.phase - self.prev_phase) % 1.0)
+                dphi = np.maximum.reduce((inp.phase - self.prev_phase) % 1.0)
                 if 0.0 < dphi < 0.5:
                     self.phase_rate_est = float(dphi / (t - self.prev_time))
             rate = self.phase_rate_est if self.phase_rate_est else default

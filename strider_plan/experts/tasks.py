@@ -4,6 +4,7 @@ normal-force caps of the feet about to lift or just landed."""
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -108,12 +109,12 @@ class TaskBuilder:
                 shifted = hip.copy()
                 shifted[:2] += self.dcm.foot_centre(ph.feet[OTHER[s]]) - com_xy
                 pairs += [(shifted, ph.feet[s], s), (shifted, next_target, s)]
+        hips = np.array([hip for hip, _, _ in pairs])
+        ankles = np.array([foot.pos for _, foot, _ in pairs]) + np.array([geo.foot_up[s] for _, _, s in pairs])
+        d = hips - ankles
         cap = np.inf
-        for hip, foot, s in pairs:
-            ankle = foot.pos + geo.foot_up[s]
-            dxy = float(np.hypot(*(hip[:2] - ankle[:2])))
-            dz_max = np.sqrt(max(geo.leg_reach**2 - dxy**2, 0.0))
-            cap = min(cap, pelvis_z + dz_max - (hip[2] - ankle[2]))
+        for dxy, dz in zip(np.hypot(d[:, 0], d[:, 1]).tolist(), d[:, 2].tolist()):
+            cap = min(cap, pelvis_z + math.sqrt(max(geo.leg_reach**2 - dxy**2, 0.0)) - dz)
         return float(cap)
 
     def support_height(self, p_ref: np.ndarray) -> float:

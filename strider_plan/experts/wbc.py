@@ -63,7 +63,7 @@ QP_SOLVERS: dict[str, dict] = {
 def solve_problem(problem: qpsolvers.Problem, solver: str) -> np.ndarray | None:
     """The QP's solution by ``solver`` (a :data:`QP_SOLVERS` name); ``None`` when it finds none."""
     sol = qpsolvers.solve_problem(problem, solver=solver, **QP_SOLVERS[solver])
-    if not sol.found or sol.x is None or not np.all(np.isfinite(sol.x)):
+    if not sol.found or sol.x is None or not np.logical_and.reduce(np.isfinite(sol.x)):
         return None
     return sol.x
 
@@ -325,8 +325,8 @@ class WholeBodyQP:
 
     def _contact_jacobian(self, feet: list[FrameState]) -> np.ndarray:
         """Jacobians (nf, nv) of the 4 sole points of each foot (``SIDES`` order), both feet batched."""
-        R = np.stack([fs.rot for fs in feet])  # (2, 3, 3)
-        J = np.stack([fs.J for fs in feet])  # (2, 6, nv)
+        R = np.array([fs.rot for fs in feet])  # (2, 3, 3)
+        J = np.array([fs.J for fs in feet])  # (2, 6, nv)
         r = self.contact_pts @ R.transpose(0, 2, 1)  # (2, 4, 3) point offsets from the foot sites, world
         Jp = J[:, None, :3, :] - skew(r) @ J[:, None, 3:, :]  # (2, 4, 3, nv)
         return Jp.reshape(self.nf, self.nv)
