@@ -293,6 +293,28 @@ def test_bench_job_and_summary():
     s = summarize(results, ("rrtconnect", "astar"))
     for m in s.values():
         assert m["success_rate"] == 1.0 and m["no_plan_correct_rate"] == 1.0 and m["valid_footholds_rate"] == 1.0
+    assert all(r["cold_cpu_ms"] > 0 for r in results) and "cold_cpu_p50_ms" in s["rrtconnect"] and "cold_cpu_p50_ms" not in s["astar"]
+
+
+def test_forgotten_queries_plan_the_same():
+    """The bench times every plan as a new query (`TerrainModel.forget_queries`, OMPL seeded
+    again): the same plan as the process's first."""
+    from strider_plan.planning.ompl_body import seed_ompl
+
+    pl = FootstepPlanner(
+        make_terrain([{"type": "box", "center": [1.2, 0.6], "size": [0.3, 1.2], "height": 0.8}], size=(4.0, 3.0), origin=(-1.0, -1.5)).heightmap(),
+        FPARAMS,
+        MODEL,
+        PlannerParams(time_limit=TL, clock="cpu"),
+    )
+    plans = []
+    for _ in range(2):
+        seed_ompl(5)
+        plans.append(pl.plan((0.0, 0.0, 0.0), (2.5, 0.0, 0.0)))
+        assert pl.terrain._fields
+        pl.terrain.forget_queries()
+        assert not pl.terrain._fields
+    assert plans[0].status == "solved" and [s.pose for s in plans[0].steps] == [s.pose for s in plans[1].steps]
 
 
 def test_bench_suites_are_valid_scenarios():

@@ -1,8 +1,13 @@
 """`strider-plan bench plan`: every planner on every problem of a generated suite.
 
 Each job is one problem, run by :mod:`strider_plan.jobs` in a fresh process (forked from a
-forkserver, or from a Ray actor's, that has imported OMPL and the planner once): it builds the problem's terrain model, seeds OMPL with the job's seed and
-runs every planner `trials` times, in a fixed order. Results therefore do not depend on which worker ran which job, so the local
+forkserver, or from a Ray actor's, that has imported OMPL and the planner once): it builds the
+problem's terrain model and runs every planner `trials` times, in a fixed order, each plan a new
+query (OMPL seeded with the job's seed, the goal's cost-to-go field built again). The
+process's first plan (the first planner's, the same query) is timed apart as the *cold* plan
+(`cold_cpu_ms`): after the fork it pays page faults and cold caches (about 2 ms) that a
+long-lived planner (the page, a robot) does not, and before this split it was the first
+planner's figure while the planners after it ran warm, which favoured them. Results therefore do not depend on which worker ran which job, so the local
 process backend and the Ray backend give identical statuses, steps and footholds (times differ,
 they are measured). Planning time is per plan on one core (each job is single-threaded),
 excluding the per-map terrain model, which is reported separately (`prep_ms`): wall time
@@ -42,7 +47,6 @@ def run_problem(problem: Problem, planners: tuple[str, ...], trials: int, time_l
     from ..planning.planner import FootstepPlanner, PlannerParams, verify_plan
     from ..scenario import parse_scenario
 
-    seed_ompl(seed)
     scen = parse_scenario(problem.scenario)
     t0 = time.perf_counter()
     planner = FootstepPlanner.from_scenario(scen, PlannerParams(time_limit=time_limit, clock="cpu"))
@@ -58,10 +62,16 @@ def run_problem(problem: Problem, planners: tuple[str, ...], trials: int, time_l
         "build_ms": (time.perf_counter() - t0) * 1e3,
         "results": {},
     }
+    seed_ompl(seed)
+    c0 = time.process_time()
+    planner.plan(start, problem.goal, planner=planners[0])  # the process's first plan: cold
+    out["cold_cpu_ms"] = (time.process_time() - c0) * 1e3
     for name in planners:
         runs = []
         plans = []
         for _ in range(trials):
+            planner.terrain.forget_queries()  # each timed plan a new query: its goal's field built again
+            seed_ompl(seed)
             c0 = time.process_time()
             p = planner.plan(start, problem.goal, planner=name)
             cpu = time.process_time() - c0
@@ -176,6 +186,10 @@ def summarize(results: list[dict], planners: tuple[str, ...]) -> dict:
             m["noisy_correct_rate"] = float(np.mean([right(r) for r in twins]))
             m["nominal_twin_correct_rate"] = float(np.mean([right(by_name[r["twin_of"]]) for r in twins]))
             m["noisy_twins"] = len(twins)
+        if name == planners[0]:
+            cold = [r["cold_cpu_ms"] for r in solv if "cold_cpu_ms" in r]
+            if cold:
+                m["cold_cpu_p50_ms"], m["cold_cpu_p95_ms"] = float(np.percentile(cold, 50)), float(np.percentile(cold, 95))
         rep = [first(r)["replan"] for r in solv if "replan" in first(r)]
         if rep:
             m["replan_success_rate"] = float(np.mean([x["status"] == "solved" for x in rep]))
@@ -224,6 +238,8 @@ def table(summary: dict, results: list[dict]) -> str:
     w = [max(len(r[i]) for r in rows) for i in range(len(cols))]
     lines = ["  ".join(c.rjust(w[i]) if i else c.ljust(w[i]) for i, c in enumerate(r)) for r in rows]
     for name, m in summary.items():
+        if "cold_cpu_p50_ms" in m:
+            lines.append(f"first plan of each fresh process ({name}, the same query, cold): cpu p50 {m['cold_cpu_p50_ms']:.1f} ms, p95 {m['cold_cpu_p95_ms']:.1f} ms")
         if "noisy_twins" in m:
             lines.append(f"noisy starts ({name}, {m['noisy_twins']} twins): correct {m['noisy_correct_rate']:.1%}; the same problems from the nominal start: {m['nominal_twin_correct_rate']:.1%}")
         if "replan_cpu_p50_ms" in m:

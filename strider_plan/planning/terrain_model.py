@@ -296,6 +296,12 @@ class TerrainModel:
             mask = ndimage.binary_dilation(mask, structure=np.ones((3, 3), bool), iterations=d)
         return mask
 
+    def forget_queries(self) -> None:
+        """Drop what earlier plans cached per query (goal fields, feet's components), so the next
+        plan pays for its goal as a new one; the per-map tables stay."""
+        self._fields.clear()
+        self.__dict__.pop("_near_cache", None)
+
     def goal_field(self, goals: list[tuple[float, float, float]]) -> GoalField:
         """The cost-to-go field of goal footholds (x, y, z), cached per goal: walkable are the
         steppable cells in the goals' components of the reachability relaxation (C3)."""
