@@ -28,7 +28,7 @@ from strider_plan.planning.swing import LIFT_OFF, TOUCH_DOWN
 from strider_plan.robots.config import SIDES, SoleConfig, StepModelConfig
 
 from .command import VEL, ExpertInput, Mode
-from .geometry import LAT_SIGN, OTHER, FootState, clip, to_world_xy, yaw_rotation
+from .geometry import LAT_SIGN, OTHER, FootState, clip, norm, to_world_xy, yaw_rotation
 from .phase import ContactPhase
 from .swing import ActiveSwing, SwingPlanner
 
@@ -85,11 +85,15 @@ def dcm_reference(segments: list[ZmpSegment], omega: float) -> tuple[np.ndarray,
     """(ξ_ref, ξ̇_ref, p_ref) at the start of the first segment; the last segment ends at rest."""
     if not segments:
         raise ValueError("a ZMP plan needs at least one segment")
-    xi = np.asarray(segments[-1].p1, dtype=float).copy()
+    # per axis in scalar arithmetic (the hot path): the vector recursion's operations, in its order
+    x, y = np.asarray(segments[-1].p1, dtype=float).tolist()
     for seg in reversed(segments):
         T = max(seg.duration, 1e-9)
-        pd = (np.asarray(seg.p1) - np.asarray(seg.p0)) / T
-        xi = np.asarray(seg.p0) + pd / omega + (xi - np.asarray(seg.p1) - pd / omega) * np.exp(-omega * T)
+        E = np.exp(-omega * T)
+        (a0, a1), (b0, b1) = np.asarray(seg.p0, dtype=float).tolist(), np.asarray(seg.p1, dtype=float).tolist()
+        d0, d1 = (b0 - a0) / T, (b1 - a1) / T
+        x, y = a0 + d0 / omega + (x - b0 - d0 / omega) * E, a1 + d1 / omega + (y - b1 - d1 / omega) * E
+    xi = np.array([x, y])
     p_ref = np.asarray(segments[0].p0, dtype=float)
     return xi, omega * (xi - p_ref), p_ref
 
@@ -364,7 +368,7 @@ class DcmPlanner:
         g, sm = self.p, self.sm
         st = self.phase.feet[OTHER[sw.plan.side]]
         d = self.predict_dcm_error(xi, xi_ref, p_ref, st, omega, t_rem, self.zmp_rate, self.cop_bias)
-        want = float(np.linalg.norm(d))
+        want = norm(d)
         if want > g.max_adapt:
             d = d * (g.max_adapt / want)
         xy = sw.nominal.pos[:2] + d
