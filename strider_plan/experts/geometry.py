@@ -11,7 +11,7 @@ import numpy as np
 from strider_plan.frames import wrap_angle
 from strider_plan.robots.config import RobotConfig
 
-__all__ = ["OTHER", "LAT_SIGN", "FootState", "RobotGeometry", "to_world_xy", "clip", "yaw_rotation", "mid_yaw", "mat_quat", "rotation_error", "rotation_errors"]
+__all__ = ["OTHER", "LAT_SIGN", "FootState", "RobotGeometry", "to_world_xy", "norm", "clip", "yaw_rotation", "mid_yaw", "mat_quat", "rotation_error", "rotation_errors"]
 
 OTHER = {"left": "right", "right": "left"}
 #: +1 for the left foot, −1 for the right: the side of the stance foot a foothold lies on.
@@ -30,6 +30,11 @@ def to_world_xy(x: float, y: float, origin: np.ndarray, yaw: float) -> np.ndarra
     """Scalar :func:`strider_plan.frames.frame_to_world_xy` (hot path: no array broadcasting)."""
     c, s = math.cos(yaw), math.sin(yaw)
     return np.array([origin[0] + c * x - s * y, origin[1] + s * x + c * y])
+
+
+def norm(v: np.ndarray) -> float:
+    """``np.linalg.norm`` of a vector (hot path: its ``sqrt(v·v)`` without the wrapper; the same value)."""
+    return math.sqrt(v.dot(v))
 
 
 def clip(v: float, lo: float, hi: float) -> float:

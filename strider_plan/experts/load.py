@@ -14,7 +14,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .command import Mode
-from .geometry import clip
+from .geometry import clip, norm
 from .wbc import WholeBodyQP
 
 __all__ = ["LoadParams", "LoadObserver"]
@@ -63,7 +63,7 @@ class LoadObserver:
         f_xy = None
         if mode == "stand":
             f = self.f_ext[:2].copy()
-            n = float(np.linalg.norm(f))
+            n = norm(f)
             if n > lp.horizontal_deadband:
                 f *= min(1.0, lp.max_horizontal / n)
                 f_xy = f
@@ -73,7 +73,7 @@ class LoadObserver:
         """LIPM with a steady force F: c̈ = ω²(c − p) + F/m, so the DCM (and CoM) rest F/(mω²) ahead of
         the CoP: the shift of the DCM reference that keeps the CoP where it was planned."""
         shift = -f_xy / (self.mass * omega**2)
-        n = float(np.linalg.norm(shift))
+        n = norm(shift)
         if n > self.p.max_shift:
             shift *= self.p.max_shift / n
         return shift
