@@ -27,6 +27,11 @@ from strider_plan.robots.config import SIDES
 from strider_plan.robots.mujoco_model import build_mjmodel, mj_base_dof_adr, mj_base_qpos_adr, mj_dof_adr, mj_joint_qpos_adr
 
 from .command import ExpertInput
+
+try:  # np.linalg.solve's gufunc (LAPACK gesv per matrix), see _solve
+    from numpy.linalg._umath_linalg import solve as _gesv
+except ImportError:  # pragma: no cover - numpy without it: the public wrapper
+    _gesv = None
 from .config import ExpertParams
 from .geometry import mat_quat, rotation_errors
 from .locomotion import LocomotionExpert
@@ -79,6 +84,17 @@ class StateMap:
         qvel[bv + 3 : bv + 6] = state.base_ang_vel
         qvel[self.dof] = state.qd
         return qpos, qvel
+
+
+def _solve(A: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """``np.linalg.solve(A, b)`` for stacked ``A`` (k, n, n), ``b`` (k, n, m): its own LAPACK gufunc
+    without its Python wrapper (about 20 µs a call, the IK's largest cost); the same results,
+    and a singular system still raises (through ``np.linalg.solve``)."""
+    if _gesv is not None:
+        x = _gesv(A, b, signature="dd->d")
+        if np.isfinite(x).all():
+            return x
+    return np.linalg.solve(A, b)
 
 
 def state_to_mj(cfg: RobotConfig, model: mujoco.MjModel, state) -> tuple[np.ndarray, np.ndarray]:
@@ -234,7 +250,7 @@ class UpperExpertPolicy(_ExpertBase):
             J = self._jac.take(self._jac_take).transpose(0, 2, 1)  # (arm, 6, joints)
             J *= self._row_weight
             Jt = J.transpose(0, 2, 1)
-            dq = Jt @ np.linalg.solve(J @ Jt + self._damping_eye, (p.gain * err)[:, :, None])
+            dq = Jt @ _solve(J @ Jt + self._damping_eye, (p.gain * err)[:, :, None])
             q[self._arm_idx] += np.minimum(np.maximum(dq, -p.max_step), p.max_step).ravel()
         return np.minimum(np.maximum(q, self._q_lo), self._q_hi)
 
