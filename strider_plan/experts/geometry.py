@@ -11,7 +11,7 @@ import numpy as np
 from strider_plan.frames import wrap_angle
 from strider_plan.robots.config import RobotConfig
 
-__all__ = ["OTHER", "LAT_SIGN", "FootState", "RobotGeometry", "to_world_xy", "norm", "clip", "yaw_rotation", "mid_yaw", "mat_quat", "rotation_error", "rotation_errors"]
+__all__ = ["OTHER", "LAT_SIGN", "FootState", "RobotGeometry", "to_world_xy", "norm", "as_index", "clip", "yaw_rotation", "mid_yaw", "mat_quat", "rotation_error", "rotation_errors"]
 
 OTHER = {"left": "right", "right": "left"}
 #: +1 for the left foot, −1 for the right: the side of the stance foot a foothold lies on.
@@ -35,6 +35,14 @@ def to_world_xy(x: float, y: float, origin: np.ndarray, yaw: float) -> np.ndarra
 def norm(v: np.ndarray) -> float:
     """``np.linalg.norm`` of a vector (hot path: its ``sqrt(v·v)`` without the wrapper; the same value)."""
     return math.sqrt(v.dot(v))
+
+
+def as_index(idx: np.ndarray) -> slice | np.ndarray:
+    """``idx`` as a slice when it is a contiguous ascending range (a view instead of a copy)."""
+    idx = np.asarray(idx)
+    if len(idx) and np.array_equal(idx, np.arange(idx[0], idx[0] + len(idx))):
+        return slice(int(idx[0]), int(idx[0]) + len(idx))
+    return idx
 
 
 def clip(v: float, lo: float, hi: float) -> float:

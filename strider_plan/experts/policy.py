@@ -33,7 +33,7 @@ try:  # np.linalg.solve's gufunc (LAPACK gesv per matrix), see _solve
 except ImportError:  # pragma: no cover - numpy without it: the public wrapper
     _gesv = None
 from .config import ExpertParams
-from .geometry import mat_quat, rotation_errors
+from .geometry import as_index, mat_quat, rotation_errors
 from .locomotion import LocomotionExpert
 from .trace import record as trace_row
 
@@ -72,6 +72,7 @@ class StateMap:
         self.nv = model.nv
         self.b, self.bv = mj_base_qpos_adr(cfg, model), mj_base_dof_adr(cfg, model)
         self.qadr, self.dof = mj_joint_qpos_adr(cfg, model), mj_dof_adr(cfg, model)
+        self._qadr_ix, self._dof_ix = as_index(self.qadr), as_index(self.dof)
 
     def __call__(self, state) -> tuple[np.ndarray, np.ndarray]:
         qpos = self.qpos0.copy()
@@ -79,10 +80,10 @@ class StateMap:
         b, bv = self.b, self.bv
         qpos[b : b + 3] = state.base_pos
         qpos[b + 3 : b + 7] = mat_to_quat_wxyz(state.base_R)
-        qpos[self.qadr] = state.q
+        qpos[self._qadr_ix] = state.q
         qvel[bv : bv + 3] = state.base_lin_vel
         qvel[bv + 3 : bv + 6] = state.base_ang_vel
-        qvel[self.dof] = state.qd
+        qvel[self._dof_ix] = state.qd
         return qpos, qvel
 
 
@@ -214,7 +215,9 @@ class UpperExpertPolicy(_ExpertBase):
         # the ``[jacp[:, cols]; jacr[:, cols]]`` it replaced
         arm_dof = np.stack([self.dof[self.arm[side]] for side in SIDES])
         self._jac_take = (np.arange(len(SIDES))[:, None, None] * 6 + np.arange(6)[None, None, :]) * nv + arm_dof[:, :, None]
-        self._arm_idx = np.concatenate([self.arm[side] for side in SIDES])  #: both arms' joints (``cfg.joints`` indices)
+        self._arm_idx = as_index(np.concatenate([self.arm[side] for side in SIDES]))  #: both arms' joints (``cfg.joints`` indices)
+        self._jac_rows = [(self._jac[k, :3], self._jac[k, 3:]) for k in range(len(SIDES))]  #: mj_jacSite's outputs
+        self._sites_ix, self._qadr_ix, self._dof_ix = as_index(self._sites), as_index(self.qadr), as_index(self.dof)
         self._row_weight = np.array([1.0, 1.0, 1.0, self.p.rot_weight, self.p.rot_weight, self.p.rot_weight])[:, None]
         self._bias = np.zeros(self.model.nv)
         self._q_lo, self._q_hi = self.model.jnt_range[[self.model.joint(n).id for n in cfg.joints]].T.copy()
@@ -238,14 +241,14 @@ class UpperExpertPolicy(_ExpertBase):
         q_des = np.array([mat_quat(R) for R in hand_R]) if hand_R is not None else None  # the targets' quaternions, once
         err = np.zeros((len(SIDES), 6))  # per arm: position error, weighted orientation error
         for _ in range(p.iters):
-            d.qpos[self.qadr] = q
+            d.qpos[self._qadr_ix] = q
             mujoco.mj_kinematics(m, d)
             mujoco.mj_comPos(m, d)
-            for k, sid in enumerate(self._sites):
-                mujoco.mj_jacSite(m, d, self._jac[k, :3], self._jac[k, 3:], sid)
-            err[:, :3] = hand_pos - d.site_xpos[self._sites]
+            for sid, (jacp, jacr) in zip(self._sites, self._jac_rows):
+                mujoco.mj_jacSite(m, d, jacp, jacr, sid)
+            err[:, :3] = hand_pos - d.site_xpos[self._sites_ix]
             if q_des is not None:
-                err[:, 3:] = p.rot_weight * rotation_errors(q_des, d.site_xmat[self._sites].reshape(-1, 3, 3))
+                err[:, 3:] = p.rot_weight * rotation_errors(q_des, d.site_xmat[self._sites_ix].reshape(-1, 3, 3))
             # damped least squares, both arms batched: dq = Jᵀ (J Jᵀ + λ² I)⁻¹ gain · err, each step clipped
             J = self._jac.take(self._jac_take).transpose(0, 2, 1)  # (arm, 6, joints)
             J *= self._row_weight
@@ -270,14 +273,14 @@ class UpperExpertPolicy(_ExpertBase):
         # gravity (and velocity) torque at the target posture over kp, so the PD settles there
         m, d = self.model, self.data
         d.qpos[:] = qpos
-        d.qpos[self.qadr] = q
+        d.qpos[self._qadr_ix] = q
         d.qvel[:] = 0.0
         # static bias torques at the target: RNE without acceleration (= qfrc_bias at q̇ = 0)
         mujoco.mj_kinematics(m, d)
         mujoco.mj_comPos(m, d)
         mujoco.mj_comVel(m, d)
         mujoco.mj_rne(m, d, 0, self._bias)
-        tau = self._bias[self.dof]
+        tau = self._bias[self._dof_ix]
         q_t = q + tau / self.bound.kp
         out = self.bound.action_for(q_t[self.bound.idx])
         self._count(c0)

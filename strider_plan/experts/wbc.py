@@ -27,6 +27,8 @@ import qpsolvers
 from strider_plan.robots.config import SIDES, RobotConfig
 from strider_plan.robots.mujoco_model import mj_actuator_ids, mj_dof_adr, mj_joint_qpos_adr
 
+from .geometry import as_index
+
 __all__ = ["QpParams", "QP_SOLVERS", "solve_problem", "Task", "FrameState", "WbcSolution", "WholeBodyQP", "QPFailure", "skew"]
 
 
@@ -68,14 +70,6 @@ def solve_problem(problem: qpsolvers.Problem, solver: str) -> np.ndarray | None:
     return sol.x
 
 
-def _index(idx: np.ndarray) -> slice | np.ndarray:
-    """``idx`` as a slice when it is a contiguous ascending range (a view instead of a copy)."""
-    idx = np.asarray(idx)
-    if len(idx) and np.array_equal(idx, np.arange(idx[0], idx[0] + len(idx))):
-        return slice(int(idx[0]), int(idx[0]) + len(idx))
-    return idx
-
-
 class QPFailure(RuntimeError):
     """The QP had no solution (infeasible or numerical failure)."""
 
@@ -95,6 +89,7 @@ class Task:
     """``w ‖A x[cols] − b‖²`` over the QP variables ``x`` (``cols``: a slice or index array).
 
     ``diag``: ``A`` is the identity on ``cols`` (joint-space tasks), ``A`` is then ignored.
+    ``gram``: ``AᵀA`` when it is known already (a constant ``A``), else computed by the solve.
     """
 
     name: str
@@ -103,6 +98,7 @@ class Task:
     weight: float
     cols: slice | np.ndarray = field(default_factory=lambda: slice(None))
     diag: bool = False
+    gram: np.ndarray | None = None
 
     def residual(self, x: np.ndarray) -> np.ndarray:
         xs = x[self.cols]
@@ -162,11 +158,15 @@ class WholeBodyQP:
         self._tangent_sign = np.array([1.0, -1.0, 1.0, -1.0])[:, None]  #: ±t1, ±t2: the pyramid's four sides
         self._reg_diag = np.concatenate([np.full(self.nv, params.reg_qdd), np.full(self.nf, params.reg_force)])
         # joint and floating-base dofs as slices where they are contiguous (the same entries, views)
-        self._dof_ix, self._base_ix, self._qadr_ix = _index(self.dof), _index(self._base_dof), _index(self.qadr)
+        self._dof_ix, self._base_ix, self._qadr_ix = as_index(self.dof), as_index(self._base_dof), as_index(self.qadr)
         self._site_ids: dict[str, tuple[int, int]] = {}  #: site name → (site id, body id)
         self._body_ids: dict[str, int] = {}  #: body name → id
         self._row_weights: dict[tuple[tuple[float, int], ...], np.ndarray] = {}  #: √w per row of the stacked q̈ tasks, by (weight, rows) of each
         self._lb0, self._ub0 = np.full(self.nx, -1e6), np.full(self.nx, 1e6)  #: the bounds of a free variable
+        self._com_xy_A = np.zeros((2, self.nf))  #: the horizontal CoM acceleration of the contact forces (constant)
+        self._com_xy_A[0, 0::3] = 1.0 / self.mass
+        self._com_xy_A[1, 1::3] = 1.0 / self.mass
+        self._com_xy_gram = self._com_xy_A.T @ self._com_xy_A
         self.diagnostics = False  #: record per-task residuals in each solution
         self.recorded: list[qpsolvers.Problem] | None = None  #: a list: every solved problem is appended (the solver comparison)
         jr = model.jnt_range[[model.joint(j).id for j in cfg.joints]]
@@ -267,13 +267,10 @@ class WholeBodyQP:
     def com_xy_task(self, a_des_xy: np.ndarray, weight: float, f_ext_xy: np.ndarray | None = None) -> Task:
         """Horizontal CoM acceleration through Newton's law: (Σ f_xy + f_ext_xy) / m = a_des (exact);
         ``f_ext_xy``: a known horizontal external force (N) on the robot."""
-        A = np.zeros((2, self.nf))
-        A[0, 0::3] = 1.0 / self.mass
-        A[1, 1::3] = 1.0 / self.mass
         b = np.asarray(a_des_xy, float)
         if f_ext_xy is not None:
             b = b - np.asarray(f_ext_xy, float) / self.mass
-        return Task("com_xy", A, b, weight, slice(self.nv, self.nv + self.nf))
+        return Task("com_xy", self._com_xy_A, b, weight, slice(self.nv, self.nv + self.nf), gram=self._com_xy_gram)
 
     def joint_task(self, name: str, idx: np.ndarray, qdd_des: np.ndarray, weight: float) -> Task:
         """Joint accelerations (``cfg.joints`` indices ``idx``) toward ``qdd_des``."""
@@ -299,7 +296,8 @@ class WholeBodyQP:
         """
         nv, npts = self.nv, self.npts
         feet = [self.site(f"{side}_foot") for side in SIDES]
-        Jc = self._contact_jacobian(feet)
+        R = np.array([fs.rot for fs in feet])  # (2, 3, 3) foot frames
+        Jc = self._contact_jacobian(feet, R)
         rhs = -self.h if qfrc_ext is None else qfrc_ext - self.h  # M q̈ − Jᵀ f − Sᵀ τ = rhs
         # torques as an affine map of x: τ = T x + t0 (τ is eliminated: τ = (M q̈ + h − Jᵀ f − qfrc_ext)[joints])
         T = np.empty((self.nj, self.nx))
@@ -307,7 +305,7 @@ class WholeBodyQP:
         np.negative(Jc[:, self._dof_ix].T, out=T[:, nv:])
         t0 = -rhs[self._dof_ix]
         A_eq, b_eq = self._equalities(stance, feet, Jc, rhs)
-        G, h = self._inequalities(stance, feet, T, t0, fz_max)
+        G, h = self._inequalities(stance, R, T, t0, fz_max)
         lb, ub = self._bounds(stance, limit_joints)
         P, q = self._cost(tasks, T, t0)
         problem = qpsolvers.Problem(P, q, G, h, A_eq, b_eq, lb, ub)
@@ -323,9 +321,8 @@ class WholeBodyQP:
             sol.residuals = {t.name: float(np.linalg.norm(t.residual(x))) for t in tasks}
         return sol
 
-    def _contact_jacobian(self, feet: list[FrameState]) -> np.ndarray:
-        """Jacobians (nf, nv) of the 4 sole points of each foot (``SIDES`` order), both feet batched."""
-        R = np.array([fs.rot for fs in feet])  # (2, 3, 3)
+    def _contact_jacobian(self, feet: list[FrameState], R: np.ndarray) -> np.ndarray:
+        """Jacobians (nf, nv) of the 4 sole points of each foot (``SIDES`` order, rotations ``R``), both feet batched."""
         J = np.array([fs.J for fs in feet])  # (2, 6, nv)
         r = self.contact_pts @ R.transpose(0, 2, 1)  # (2, 4, 3) point offsets from the foot sites, world
         Jp = J[:, None, :3, :] - skew(r) @ J[:, None, 3:, :]  # (2, 4, 3, nv)
@@ -346,7 +343,7 @@ class WholeBodyQP:
             b.append(-fs.dJqd - self.p.contact_kd * fs.vel)
         return A, np.concatenate(b)
 
-    def _inequalities(self, stance: dict[str, bool], feet: list[FrameState], T: np.ndarray, t0: np.ndarray, fz_max: dict[str, float] | None) -> tuple[np.ndarray, np.ndarray]:
+    def _inequalities(self, stance: dict[str, bool], R: np.ndarray, T: np.ndarray, t0: np.ndarray, fz_max: dict[str, float] | None) -> tuple[np.ndarray, np.ndarray]:
         """Upper bounds ``G x ≤ h``: two-sided torque rows on T x, then per stance foot its friction
         pyramids and minimum normal force per contact point, and its load cap."""
         p, nv, nj, npts = self.p, self.nv, self.nj, self.npts
@@ -356,20 +353,19 @@ class WholeBodyQP:
         G[:nj] = T
         np.negative(T, out=G[nj : 2 * nj])
         h = [self.tau_max - t0, self.tau_max + t0]
+        # each foot's pyramid rows (5, 3): ±t1 − μ n, ±t2 − μ n (foot-frame tangents t1, t2, normal n), −n
+        n = R[:, :, 2]
+        rows = np.empty((2, 5, 3))
+        rows[:, :4] = self._tangent_sign * R[:, :, [0, 0, 1, 1]].transpose(0, 2, 1) - (p.mu * n)[:, None, :]
+        rows[:, 4] = -n
         row = 2 * nj
         for i, cap in zip(sides, capped):
-            R = feet[i].rot
-            n = R[:, 2]
-            # the pyramid's rows (5, 3): ±t1 − μ n, ±t2 − μ n (foot-frame tangents), −n
-            rows = np.empty((5, 3))
-            rows[:4] = self._tangent_sign * R[:, [0, 0, 1, 1]].T - p.mu * n
-            rows[4] = -n
             k0 = nv + 3 * npts * i
-            G[row + self._blk_r, k0 + self._blk_c] = rows.ravel()[self._blk_src]  # block-diagonal, one block per point
+            G[row + self._blk_r, k0 + self._blk_c] = rows[i].ravel()[self._blk_src]  # block-diagonal, one block per point
             h.append(self._h_friction)
             row += 5 * npts
             if cap:
-                G[row, k0 : k0 + 3 * npts].reshape(npts, 3)[:] = n
+                G[row, k0 : k0 + 3 * npts].reshape(npts, 3)[:] = n[i]
                 h.append(np.array([max(float(fz_max[SIDES[i]]), npts * p.fz_min)]))
                 row += 1
         return G, np.concatenate(h)
@@ -420,7 +416,7 @@ class WholeBodyQP:
                 P[c, c] += t.weight
                 q[c] -= t.weight * t.b
             elif not (isinstance(c, slice) and c == full):
-                P[c, c] += t.weight * (t.A.T @ t.A)
+                P[c, c] += t.weight * (t.A.T @ t.A if t.gram is None else t.gram)
                 q[c] -= t.weight * (t.A.T @ t.b)
         P.reshape(-1)[:: nx + 1] += self._reg_diag
         P += p.reg_tau * (T.T @ T)  # ‖τ‖² regulariser through τ = T x + t0
