@@ -64,7 +64,7 @@ def mid_yaw(a: float, b: float) -> float:
 def mat_quat(R: np.ndarray) -> np.ndarray:
     """MuJoCo's ``mju_mat2Quat`` of a rotation matrix (wxyz)."""
     out = np.empty(4)
-    mujoco.mju_mat2Quat(out, np.ascontiguousarray(R, dtype=float).ravel())
+    mujoco.mju_mat2Quat(out, np.asarray(R, dtype=float).reshape(9))  # row-major, a view when R is C-ordered
     return out
 
 

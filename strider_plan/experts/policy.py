@@ -239,21 +239,21 @@ class UpperExpertPolicy(_ExpertBase):
             return q
         d.qpos[:] = qpos
         q_des = np.array([mat_quat(R) for R in hand_R]) if hand_R is not None else None  # the targets' quaternions, once
-        err = np.zeros((len(SIDES), 6))  # per arm: position error, weighted orientation error
+        err = np.zeros((len(SIDES), 6, 1))  # per arm: position error, weighted orientation error (a column)
         for _ in range(p.iters):
             d.qpos[self._qadr_ix] = q
             mujoco.mj_kinematics(m, d)
             mujoco.mj_comPos(m, d)
             for sid, (jacp, jacr) in zip(self._sites, self._jac_rows):
                 mujoco.mj_jacSite(m, d, jacp, jacr, sid)
-            err[:, :3] = hand_pos - d.site_xpos[self._sites_ix]
+            err[:, :3, 0] = hand_pos - d.site_xpos[self._sites_ix]
             if q_des is not None:
-                err[:, 3:] = p.rot_weight * rotation_errors(q_des, d.site_xmat[self._sites_ix].reshape(-1, 3, 3))
+                err[:, 3:, 0] = p.rot_weight * rotation_errors(q_des, d.site_xmat[self._sites_ix].reshape(-1, 3, 3))
             # damped least squares, both arms batched: dq = Jᵀ (J Jᵀ + λ² I)⁻¹ gain · err, each step clipped
             J = self._jac.take(self._jac_take).transpose(0, 2, 1)  # (arm, 6, joints)
             J *= self._row_weight
             Jt = J.transpose(0, 2, 1)
-            dq = Jt @ _solve(J @ Jt + self._damping_eye, (p.gain * err)[:, :, None])
+            dq = Jt @ _solve(J @ Jt + self._damping_eye, p.gain * err)
             q[self._arm_idx] += np.minimum(np.maximum(dq, -p.max_step), p.max_step).ravel()
         return np.minimum(np.maximum(q, self._q_lo), self._q_hi)
 
