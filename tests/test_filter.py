@@ -132,3 +132,22 @@ def test_sampler_picks_largest_accepted_height_change():
     pit, _ = make_filter([{"type": "gap", "center": [0.5, 0.0], "length": 2.0, "width": 3.0, "floor": -1.0}])
     none = sample_footholds(pit, rng, np.tile([0.2, 0.0], (4, 1)), np.zeros(4), np.zeros(4), np.ones(4, bool), SamplerRanges(forward=(0.1, 0.3)))
     assert not none.found.any() and np.isnan(none.x).all()
+
+
+@pytest.mark.parametrize("features", [STAIRS, SLOPE, ROUGH], ids=["stairs", "slope", "rough"])
+@pytest.mark.parametrize("patch", [3, 5])
+def test_compiled_batch_path_is_the_numpy_form(features, patch, rng):
+    """`evaluate_rows`' compiled loop (`footholds.kernels`) gives the numpy form's heights and
+    verdicts bit for bit, off the map included."""
+    filt, _terrain = make_filter(features, patch=patch)
+    offsets = filt.patch_offsets(np.linspace(-0.6, 0.6, 7))
+    n = 400
+    x, y = rng.uniform(-1.2, 3.2, n), rng.uniform(-1.8, 1.8, n)  # partly off the map
+    rows = rng.integers(0, 7, n)
+    for syaw, sh in ((0.0, 0.0), (0.7, 0.12), (-2.5, 0.3)):
+        cs, sn = np.cos(syaw), np.sin(syaw)
+        got = filt._rows_compiled(x, y, offsets, rows, cs, sn, sh)
+        want = filt._rows_numpy(x, y, offsets, rows, cs, sn, sh)
+        for a, b in zip(got, want, strict=True):
+            assert a.dtype == b.dtype and a.shape == b.shape and np.array_equal(a, b, equal_nan=a.dtype.kind == "f")
+        assert got[3].any() and got[1].any() and not got[1].all() and not got[2].all()

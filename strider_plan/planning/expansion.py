@@ -34,6 +34,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ..footholds import kernels as _filter_kernels  # noqa: F401  (compiled and warmed with the planner: `FootholdFilter.evaluate_rows`)
 from ..frames import wrap_angle
 from .cost_to_go import GoalField
 from .kernels import best_first, lattice_reach, place_candidates, travel_directions
