@@ -135,11 +135,12 @@ def test_sampler_picks_largest_accepted_height_change():
 
 
 @pytest.mark.parametrize("features", [STAIRS, SLOPE, ROUGH], ids=["stairs", "slope", "rough"])
-@pytest.mark.parametrize("patch", [3, 5])
-def test_compiled_batch_path_is_the_numpy_form(features, patch, rng):
+@pytest.mark.parametrize("c2", ["planar", "paper"])
+@pytest.mark.parametrize("patch", [3, 5, 7])
+def test_compiled_batch_path_is_the_numpy_form(features, c2, patch, rng):
     """`evaluate_rows`' compiled loop (`footholds.kernels`) gives the numpy form's heights and
-    verdicts bit for bit, off the map included."""
-    filt, _terrain = make_filter(features, patch=patch)
+    verdicts (C1 ∨ C2, C3, off the map) bit for bit."""
+    filt, _terrain = make_filter(features, c2=c2, patch=patch)
     offsets = filt.patch_offsets(np.linspace(-0.6, 0.6, 7))
     n = 400
     x, y = rng.uniform(-1.2, 3.2, n), rng.uniform(-1.8, 1.8, n)  # partly off the map

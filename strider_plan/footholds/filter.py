@@ -216,9 +216,6 @@ class FootholdFilter:
         # so the numpy form (the reference) runs there.
         rows_of = self._rows_compiled if x.size > 1 else self._rows_numpy
         h, shape_ok, c3, off_map = rows_of(x, y, offsets, rows, np.cos(stance_yaw), np.sin(stance_yaw), stance_height)
-        if not shape_ok.all():
-            bad = (~shape_ok).nonzero()[0]
-            shape_ok[bad] = self._c2(h[:, :, bad], offsets.fx[:, rows[bad]])
         accepted = shape_ok & c3
         if accepted.all():
             reasons = np.zeros(accepted.shape, np.uint8)
@@ -227,14 +224,18 @@ class FootholdFilter:
         return accepted, reasons, h[n // 2, n // 2]
 
     def _rows_numpy(self, x: np.ndarray, y: np.ndarray, offsets: PatchOffsets, rows: np.ndarray, cs: float, sn: float, stance_height: float) -> tuple[np.ndarray, ...]:
-        """`evaluate_rows`' patch heights (N, N, M), C1, C3 and off-map flags, as numpy expressions."""
+        """`evaluate_rows`' patch heights (N, N, M), C1 ∨ C2 (C2 only where C1 fails), C3 and
+        off-map flags, as numpy expressions."""
         p, n = self.params, self.params.patch
         h = self._heights(x, y, offsets.dxs[:, rows], offsets.dys[:, rows], cs, sn)
         flat = h.reshape(n * n, -1)
         hmax = np.maximum.reduce(flat, axis=0)
-        c1 = (hmax - np.minimum.reduce(flat, axis=0)) <= p.eps
+        shape_ok = (hmax - np.minimum.reduce(flat, axis=0)) <= p.eps
+        if not shape_ok.all():
+            bad = (~shape_ok).nonzero()[0]
+            shape_ok[bad] = self._c2(h[:, :, bad], offsets.fx[:, rows[bad]])
         c3 = np.abs(np.add.reduce(flat, axis=0) / (n * n) - stance_height) <= p.z_max
-        return h, c1, c3, np.isnan(hmax)
+        return h, shape_ok, c3, np.isnan(hmax)
 
     def _rows_compiled(self, x: np.ndarray, y: np.ndarray, offsets: PatchOffsets, rows: np.ndarray, cs: float, sn: float, stance_height: float) -> tuple[np.ndarray, ...]:
         """`_rows_numpy` bit for bit for two or more candidates, in one compiled loop
@@ -246,7 +247,10 @@ class FootholdFilter:
         inv = 1.0 / hm.resolution
         ny, nx = hm.shape
         axes = (cs * inv, sn * inv, -sn * inv, cs * inv)  # the stance frame's axes in map cells, as `_heights` has them
-        return patch_rows(x, y, offsets.dxs, offsets.dys, rows, float(hm.origin[0]), float(hm.origin[1]), inv, *axes, nx, ny, hm._flat, p.eps, p.z_max, float(stance_height))
+        planar = p.c2 == "planar" and p.patch > 2
+        return patch_rows(
+            x, y, offsets.dxs, offsets.dys, offsets.fx, rows, float(hm.origin[0]), float(hm.origin[1]), inv, *axes, nx, ny, hm._flat, self._fy.ravel(), planar, p.eps, p.z_max, float(stance_height)
+        )
 
     def _c2(self, h: np.ndarray, fx: np.ndarray) -> np.ndarray:
         """C2 (eq. 4, see the module docstring) on patch heights `h` (N, N, M) with column fractions `fx` (False where a sample is NaN)."""
