@@ -74,14 +74,16 @@ class QPFailure(RuntimeError):
     """The QP had no solution (infeasible or numerical failure)."""
 
 
+#: entries (row-major) of a cross-product matrix, the component of v each takes and its sign
+_SKEW_AT, _SKEW_FROM, _SKEW_SIGN = np.array([1, 2, 3, 5, 6, 7]), np.array([2, 1, 2, 0, 1, 0]), np.array([-1.0, 1.0, 1.0, -1.0, -1.0, 1.0])
+
+
 def skew(v: np.ndarray) -> np.ndarray:
     """Cross-product matrices ``(..., 3, 3)`` of vectors ``(..., 3)``."""
     v = np.asarray(v, dtype=float)
-    out = np.zeros(v.shape[:-1] + (3, 3))
-    out[..., 0, 1], out[..., 0, 2] = -v[..., 2], v[..., 1]
-    out[..., 1, 0], out[..., 1, 2] = v[..., 2], -v[..., 0]
-    out[..., 2, 0], out[..., 2, 1] = -v[..., 1], v[..., 0]
-    return out
+    out = np.zeros(v.shape[:-1] + (9,))
+    out[..., _SKEW_AT] = v[..., _SKEW_FROM] * _SKEW_SIGN
+    return out.reshape(v.shape[:-1] + (3, 3))
 
 
 @dataclass
