@@ -30,7 +30,7 @@ from .load import LoadObserver
 from .phase import ContactPhase
 from .predictive_pd import predictive_pd_target
 from .swing import ActiveSwing, SwingPlanner, SwingRef
-from .tasks import TaskBuilder
+from .tasks import TORSO_SITE, TaskBuilder
 from .wbc import QPFailure, WbcSolution, WholeBodyQP
 
 __all__ = ["FootState", "ActiveSwing", "LocomotionExpert", "ExpertDebug", "rotation_error"]
@@ -74,6 +74,7 @@ class LocomotionExpert:
         self.dcm = DcmPlanner(params.dcm, self.phase, self.swing_planner, cfg.feet.sole, cfg.step_model)
         self.load = LoadObserver(params.load, self.qp.mass, self.qp.gravity)
         self.tasks = TaskBuilder(params.tasks, self.qp, self.geo, self.phase, self.dcm, params.policy_dt, weight)
+        self._tick_sites = (*(f"{s}_foot" for s in SIDES), TORSO_SITE)
         self.reset()
 
     def reset(self) -> None:
@@ -145,6 +146,7 @@ class LocomotionExpert:
         ``None``: a trainer may label a subset of the ticks of a rollout it drives itself."""
         qp, ph = self.qp, self.phase
         qp.update(qpos, qvel)
+        qp.prefetch(self._tick_sites, (self.geo.base_link,))  # the frames every tick reads, in one batch
         known_payload = bool(self.holding) and bool(self.payload_mass)
         if known_payload:
             for side in self.holding:

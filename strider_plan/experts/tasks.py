@@ -19,7 +19,9 @@ from .phase import ContactPhase
 from .swing import SwingRef
 from .wbc import Task, WholeBodyQP
 
-__all__ = ["PD", "TaskWeights", "TaskParams", "TaskBuilder"]
+__all__ = ["PD", "TaskWeights", "TaskParams", "TaskBuilder", "TORSO_SITE"]
+
+TORSO_SITE = "trunk"  #: the site whose orientation the torso task controls
 
 
 @dataclass(frozen=True)
@@ -171,7 +173,7 @@ class TaskBuilder:
         a = tp.pelvis_rot.kp * e - tp.pelvis_rot.kd * pel.vel[3:]
         tasks.append(qp.qdd_task("pelvis_rot", pel.J[3:], pel.dJqd[3:], a, w.pelvis_rot))
         # torso: roll, pitch in the heading frame, yaw relative to the pelvis
-        tor = qp.site("trunk")
+        tor = qp.site(TORSO_SITE)
         R_tor = yaw_rotation(heading + float(inp.command[YAW])) @ self._roll_pitch(float(inp.command[ROLL]), float(inp.command[PITCH]))
         e = rotation_error(R_tor, tor.rot)
         a = tp.torso_rot.kp * e - tp.torso_rot.kd * tor.vel[3:]

@@ -215,36 +215,50 @@ class WholeBodyQP:
         """Cached :class:`FrameState` of a site."""
         fs = self.frames.get(name)
         if fs is None:
-            m, d = self.model, self.data
-            ids = self._site_ids.get(name)
-            if ids is None:
-                sid = m.site(name).id
-                ids = self._site_ids[name] = (sid, int(m.site_bodyid[sid]))
-            sid, body = ids
-            pos = d.site_xpos[sid].copy()
-            J, dJ = np.empty((6, self.nv)), np.empty((6, self.nv))
-            mujoco.mj_jac(m, d, J[:3], J[3:], pos, body)  # row blocks of a C-ordered array: contiguous
-            mujoco.mj_jacDot(m, d, dJ[:3], dJ[3:], pos, body)
-            fs = FrameState(pos, d.site_xmat[sid].reshape(3, 3).copy(), J @ d.qvel, J, dJ @ d.qvel)
-            self.frames[name] = fs
+            self.prefetch(sites=(name,))
+            fs = self.frames[name]
         return fs
 
     def body_frame(self, name: str) -> FrameState:
         """:class:`FrameState` of a body's origin (e.g. the pelvis)."""
-        key = "body:" + name
-        fs = self.frames.get(key)
+        fs = self.frames.get("body:" + name)
         if fs is None:
-            m, d = self.model, self.data
-            b = self._body_ids.get(name)
-            if b is None:
-                b = self._body_ids[name] = m.body(name).id
-            pos = d.xpos[b].copy()
-            J, dJ = np.empty((6, self.nv)), np.empty((6, self.nv))
-            mujoco.mj_jac(m, d, J[:3], J[3:], pos, b)
-            mujoco.mj_jacDot(m, d, dJ[:3], dJ[3:], pos, b)
-            fs = FrameState(pos, d.xmat[b].reshape(3, 3).copy(), J @ d.qvel, J, dJ @ d.qvel)
-            self.frames[key] = fs
+            self.prefetch(bodies=(name,))
+            fs = self.frames["body:" + name]
         return fs
+
+    def prefetch(self, sites: tuple[str, ...] = (), bodies: tuple[str, ...] = ()) -> None:
+        """Compute the :class:`FrameState` of several sites and body origins at once (cached until
+        the next :meth:`update`): their Jacobians in one array, J q̇ and J̇ q̇ in one batched product
+        (each frame's the same gemv as alone)."""
+        m, d = self.model, self.data
+        todo = [(name, *self._site_point(name)) for name in sites if name not in self.frames]
+        todo += [("body:" + name, *self._body_point(name)) for name in bodies if "body:" + name not in self.frames]
+        if not todo:
+            return
+        JJ = np.empty((2, len(todo), 6, self.nv))  # each frame's J and J̇ (row blocks: contiguous)
+        for k, (_, pos, _, body) in enumerate(todo):
+            mujoco.mj_jac(m, d, JJ[0, k, :3], JJ[0, k, 3:], pos, body)
+            mujoco.mj_jacDot(m, d, JJ[1, k, :3], JJ[1, k, 3:], pos, body)
+        V = JJ @ d.qvel
+        for k, (key, pos, rot, _) in enumerate(todo):
+            self.frames[key] = FrameState(pos, rot, V[0, k], JJ[0, k], V[1, k])
+
+    def _site_point(self, name: str) -> tuple[np.ndarray, np.ndarray, int]:
+        """A site's position, rotation (copies) and body id."""
+        ids = self._site_ids.get(name)
+        if ids is None:
+            sid = self.model.site(name).id
+            ids = self._site_ids[name] = (sid, int(self.model.site_bodyid[sid]))
+        sid, body = ids
+        return self.data.site_xpos[sid].copy(), self.data.site_xmat[sid].reshape(3, 3).copy(), body
+
+    def _body_point(self, name: str) -> tuple[np.ndarray, np.ndarray, int]:
+        """A body origin's position, rotation (copies) and id."""
+        b = self._body_ids.get(name)
+        if b is None:
+            b = self._body_ids[name] = self.model.body(name).id
+        return self.data.xpos[b].copy(), self.data.xmat[b].reshape(3, 3).copy(), b
 
     def contact_points_world(self, side: str) -> np.ndarray:
         fs = self.site(f"{side}_foot")
