@@ -13,6 +13,7 @@ from strider_plan.planning.ompl_body import seed_ompl
 from strider_plan.planning.plan import Stance
 from strider_plan.planning.search import SearchParams, _Inflation
 from strider_plan.planning.step_model import StepModel
+from strider_plan.planning.terrain_model import TerrainModelParams
 from strider_plan.robots import load_robot_config
 
 from .conftest import make_terrain
@@ -114,12 +115,13 @@ def _expansions(plan) -> int:
 @pytest.mark.parametrize("planner", ["rrtconnect", "astar"])
 def test_plateaus_raise_the_weight_out_of_a_dead_end(planner):
     """Turning round out of the U floods a search of fixed weight node by node (the hairpin
-    round the wall's end); once a plateau has lasted `SearchParams.plateau` expansions the
-    weight grows, and the same plan needs a fraction of the expansions, no more steps."""
+    round the wall's end, tight with the body path 0.06 m off the wall's clearance); once a
+    plateau has lasted `SearchParams.plateau` expansions the weight grows, and the same plan
+    needs a fraction of the expansions, no more steps."""
     plans = {}
     for plateau in (0, SearchParams().plateau):
         seed_ompl(3)
-        pl = planner_for(U_BACK, planner=planner, search=SearchParams(plateau=plateau))
+        pl = planner_for(U_BACK, planner=planner, search=SearchParams(plateau=plateau), terrain=TerrainModelParams(body_clearance=0.06))
         plans[plateau] = pl.plan((0.0, 0.0, 0.0), (2.2, 0.0, 0.0))
         assert plans[plateau].status == "solved", plans[plateau].message
         recheck(pl, plans[plateau])

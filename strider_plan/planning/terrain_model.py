@@ -58,9 +58,9 @@ class TerrainModelParams:
     #: pelvis off a gap floor 0.2 m beside a corridor.
     region_dilate: int = 2
     #: Clearance of the pelvis from obstacles (`cost_to_go`: a wall, a ledge's face) beyond half
-    #: the nominal stance width (m): a sole's half-width plus a margin, so the
-    #: feet laid beside the body path keep off the wall and the path never hugs a wall's end.
-    body_clearance: float = 0.06
+    #: the nominal stance width (m): so the feet laid beside the body path, and the swinging
+    #: legs, keep off the wall and the path never hugs a wall's end (README, "Footstep planning").
+    body_clearance: float = 0.12
     #: The cost-to-go grid (walls and dead ends priced in the heuristics).
     cost_to_go: CostToGoParams = CostToGoParams()
     #: Goal fields kept per map (`TerrainModel.goal_field`; least recently used dropped).
