@@ -328,6 +328,20 @@ def test_bench_suites_are_valid_scenarios():
             parse_scenario(p.scenario)
 
 
+def test_bench_suite_terrains_build_in_mujoco():
+    """Every generated course can be simulated: its features stack into MuJoCo solids that give
+    its height map (a wall's low stretch once lowered the wall, which no solid can carve)."""
+    from strider_plan.bench.plan_suite import generate_suite
+    from strider_plan.scenario import parse_scenario
+    from strider_plan.terrain.mujoco_scene import check_union
+    from strider_plan.terrain.terrain import Terrain
+
+    for seed in range(3):
+        for p in generate_suite("default", seed):
+            terrain = Terrain.from_scenario(parse_scenario(p.scenario))
+            check_union(terrain, terrain.heightmap())
+
+
 @pytest.mark.slow
 def test_bench_ray_matches_local():
     """The Ray backend runs the same seeded jobs as the local process pool: identical outcomes."""

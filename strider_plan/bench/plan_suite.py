@@ -198,7 +198,10 @@ def wall(rng: np.random.Generator, closed: bool) -> tuple[list[dict], tuple[floa
     low = _u(rng, 0.3, 0.5)
     end = HALF_WIDTH if closed else HALF_WIDTH - gap - 0.5 * thick  # the wall's end on the passage side (|y|)
     feats = [_wall(xw, -side * FULL / 2, xw, side * end, thick)]
-    if not closed:  # the low stretch on the other side (a platform to step over)
+    if not closed:  # the low stretch on the other side (a platform to step over), beside the wall, not carved out of it (MuJoCo's solids cannot carve)
+        edge = FULL / 2 - low - 0.005  # |y| where the low stretch begins
+        start = edge - 0.5 * thick  # the wall's centre-line end there (`_wall` adds half its thickness at each end)
+        feats[0] = _wall(xw, -side * start, xw, side * end, thick)
         feats.append({"type": "box", "center": [xw, -side * (FULL / 2 - 0.5 * low)], "size": [thick, low + 0.01], "height": 0.10})
     else:
         feats[0]["size"][0] = FULL + 0.2
