@@ -140,12 +140,12 @@ def test_inflation_leaves_the_heuristic_alone_until_a_plateau():
 
     inf = _Inflation(h, SearchParams(plateau=5, plateau_growth=2.0, plateau_max=4.0))
     assert inf("left", None, None)[0].tolist() == [1.0, 2.0]
-    assert not inf.stalled(4) and inf.factor == 1.0
-    assert inf.stalled(5) and inf.factor == 2.0
+    assert not inf.grow_if_stalled(4) and inf.factor == 1.0
+    assert inf.grow_if_stalled(5) and inf.factor == 2.0
     assert inf("left", None, None)[0].tolist() == [2.0, 4.0]
-    assert inf.stalled(5) and inf.factor == 4.0
-    assert not inf.stalled(100) and inf.factor == 4.0  # capped at plateau_max
-    assert not _Inflation(h, SearchParams(plateau=0)).stalled(10**6)
+    assert inf.grow_if_stalled(5) and inf.factor == 4.0
+    assert not inf.grow_if_stalled(100) and inf.factor == 4.0  # capped at plateau_max
+    assert not _Inflation(h, SearchParams(plateau=0)).grow_if_stalled(10**6)
 
 
 def _jittered(pl, kind):

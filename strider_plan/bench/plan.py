@@ -3,17 +3,18 @@
 Each job is one problem, run by :mod:`strider_plan.jobs` in a fresh process (forked from a
 forkserver, or from a Ray actor's, that has imported OMPL and the planner once): it builds the
 problem's terrain model and runs every planner `trials` times, in a fixed order, each plan a new
-query (OMPL seeded with the job's seed, the goal's cost-to-go field built again). The
-process's first plan (the first planner's, the same query) is timed apart as the *cold* plan
-(`cold_cpu_ms`): after the fork it pays page faults and cold caches (about 2 ms) that a
-long-lived planner (the page, a robot) does not, and before this split it was the first
-planner's figure while the planners after it ran warm, which favoured them. Results therefore do not depend on which worker ran which job, so the local
-process backend and the Ray backend give identical statuses, steps and footholds (times differ,
-they are measured). Planning time is per plan on one core (each job is single-threaded),
+query (OMPL seeded with the job's seed, the goal's cost-to-go field built again). Results
+therefore do not depend on which worker ran which job, so the local process backend and the Ray
+backend give identical statuses, steps and footholds (times differ, they are measured). Planning time is per plan on one core (each job is single-threaded),
 excluding the per-map terrain model, which is reported separately (`prep_ms`): wall time
 (`time_*`, the plan's own `planning_time_s`) and process CPU time (`cpu_*`), which a busy
 machine inflates less. Times are over the solvable problems. The bench runs the planners with
 `clock="cpu"`, so their time limits (and so their outcomes) do not depend on the machine's load.
+
+The process's first plan (the first planner's, the same query) is timed apart as the *cold* plan
+(`cold_cpu_ms`): after the fork it pays page faults and cold caches (about 2 ms) that a
+long-lived planner (the page, a robot) does not. Before this split it was the first planner's
+figure while the planners after it ran warm, which favoured them.
 
 Every planned foothold is re-checked with `verify_plan` (step model, filter, swing) against its
 stance foot; `valid_footholds_rate` must be 1.

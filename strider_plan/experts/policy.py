@@ -27,15 +27,15 @@ from strider_plan.robots.config import SIDES
 from strider_plan.robots.mujoco_model import build_mjmodel, mj_base_dof_adr, mj_base_qpos_adr, mj_dof_adr, mj_joint_qpos_adr
 
 from .command import ExpertInput
+from .config import ExpertParams
+from .geometry import as_index, mat_quat, rotation_errors
+from .locomotion import LocomotionExpert
+from .trace import record as trace_row
 
 try:  # np.linalg.solve's gufunc (LAPACK gesv per matrix), see _solve
     from numpy.linalg._umath_linalg import solve as _gesv
 except ImportError:  # pragma: no cover - numpy without it: the public wrapper
     _gesv = None
-from .config import ExpertParams
-from .geometry import as_index, mat_quat, rotation_errors
-from .locomotion import LocomotionExpert
-from .trace import record as trace_row
 
 __all__ = ["LowerExpertPolicy", "UpperExpertPolicy", "make_policy", "state_to_mj", "StateMap", "ArmIKParams", "LIVE", "TickCounter"]
 

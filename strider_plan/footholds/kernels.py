@@ -56,7 +56,7 @@ def patch_rows(x, y, dxs, dys, fx, rows, x0, y0, inv, ux, uy, vx, vy, nx, ny, fl
     n = dxs.shape[0]
     m_all = x.size
     h = np.empty((n, n, m_all))
-    c1 = np.empty(m_all, np.bool_)  # C1 ∨ C2
+    shape_ok = np.empty(m_all, np.bool_)  # C1 ∨ C2
     c3 = np.empty(m_all, np.bool_)
     off = np.empty(m_all, np.bool_)
     outside = ny * nx
@@ -80,10 +80,10 @@ def patch_rows(x, y, dxs, dys, fx, rows, x0, y0, inv, ux, uy, vx, vy, nx, ny, fl
                     hmin = min(hmin, v)
                 total = v if first else total + v
                 first = False
-        c1[m] = ((not nan) and (hmax - hmin) <= eps) or c2_one(h, m, fx, r, fy, planar, eps)
+        shape_ok[m] = ((not nan) and (hmax - hmin) <= eps) or c2_one(h, m, fx, r, fy, planar, eps)
         c3[m] = abs(total / count - stance_height) <= z_max
         off[m] = nan
-    return h, c1, c3, off
+    return h, shape_ok, c3, off
 
 
 def _warm_up() -> None:

@@ -165,7 +165,7 @@ def footstep_search(
             part = _reconstruct(nodes, best_i, rej, expansions, inflation.factor)
             part.status, part.message = "timeout", f"search stopped after {expansions} expansions (best partial plan: {len(part.nodes)} steps)"
             return part
-        if inflation.stalled(expansions - best_at):
+        if inflation.grow_if_stalled(expansions - best_at):
             open_ = inflation.rekey(open_, nodes)
             best_at = expansions
         _, _, ni = heapq.heappop(open_)
@@ -227,8 +227,8 @@ class _Inflation:
         h, extra = self.heuristic(side, cand, other)
         return (h if self.factor == 1.0 else h * self.factor), extra
 
-    def stalled(self, since_best: int) -> bool:
-        """Whether `since_best` expansions without progress call for a heavier weight (and grow it)."""
+    def grow_if_stalled(self, since_best: int) -> bool:
+        """Grow the weight when `since_best` expansions without progress call for it; whether it grew."""
         p = self.params
         if not p.plateau or since_best < p.plateau or self.factor * p.plateau_growth > p.plateau_max + 1e-9:
             return False
