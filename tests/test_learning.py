@@ -278,6 +278,40 @@ def test_upper_episodes_move_the_arms_standing_walking_and_stepping() -> None:
     assert {t["type"] for d in docs for t in d["tasks"] if "clip" in t} == {"clip", "walk"}
 
 
+def test_flat_step_episodes_reach_step_forward_inside_the_step_model() -> None:
+    """``step_forward`` lengthens the sampled flat steps; every one stays inside the step model's reach."""
+    from strider_plan.learning.config import CurriculumConfig
+    from strider_plan.learning.curriculum import draw_episode
+    from strider_plan.planning.step_model import StepModel
+    from strider_plan.robots import load_robot_config
+
+    cfg = load_robot_config("g1")
+    model = StepModel.from_robot(cfg)
+
+    def forward_steps(step_forward: float) -> tuple[np.ndarray, bool]:
+        cur, rng = CurriculumConfig(kinds={"step": 1.0}, step_forward=step_forward), np.random.default_rng(1)
+        dx, inside = [], True
+        for k in range(40):
+            doc = draw_episode(rng, cur, cfg, 1.0, k).scenario
+            if doc["name"] != "train_steps":
+                continue
+            feet = {"left": np.array([0.0, 0.5 * model.lateral_min + 0.04, 0.0]), "right": np.array([0.0, -0.5 * model.lateral_min - 0.04, 0.0])}
+            for st in next(t for t in doc["tasks"] if t["type"] == "footsteps")["steps"]:
+                stance = feet["right" if st["side"] == "left" else "left"]
+                c, s = np.cos(stance[2]), np.sin(stance[2])
+                d = np.subtract(st["xy"], stance[:2])
+                fx, fy = c * d[0] + s * d[1], -s * d[0] + c * d[1]
+                inside &= bool(model.reach_ok(np.array([fx]), np.array([abs(fy)]), np.array([st["yaw"] - stance[2]]), np.zeros(1))[0])
+                dx.append(fx)
+                feet[st["side"]] = np.array([*st["xy"], st["yaw"]])
+        return np.array(dx), inside
+
+    short, inside_short = forward_steps(0.3)
+    long, inside_long = forward_steps(0.4)
+    assert inside_short and inside_long
+    assert short.max() <= 0.3 + 2e-3 and long.max() > 0.36
+
+
 def test_carry_episodes_reach_a_box_on_a_table_and_carry_it() -> None:
     from strider_plan.learning.config import CurriculumConfig
     from strider_plan.learning.curriculum import draw_episode

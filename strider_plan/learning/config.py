@@ -99,6 +99,7 @@ class CurriculumConfig(_Strict):
     episode_time: float = Field(12.0, gt=0, description="longest episode (s of sim); episodes also end on a fall or when the tasks are done")
     widen_iterations: int = Field(20, ge=1, description="iterations over which the command ranges widen from their start to their full size")
     speed: tuple[float, float] = Field((0.15, 0.6), description="walking speed range (m/s) at full width")
+    step_forward: float = Field(0.3, gt=0.1, le=0.45, description="longest forward step (m, stance-foot frame) of the flat step episodes' sampler at full width")
     height: tuple[float, float] = Field((0.68, 0.78), description="commanded pelvis height range (m) at full width")
     pitch: float = Field(0.3, ge=0, description="commanded torso pitch range +- (rad) at full width")
     roll: float = Field(0.1, ge=0, description="commanded torso roll range +- (rad) at full width")

@@ -27,6 +27,7 @@ import numpy as np
 
 from strider_plan.footholds.filter import FilterParams, FootholdFilter
 from strider_plan.footholds.sampler import SamplerRanges, sample_footholds
+from strider_plan.planning.step_model import StepModel
 from strider_plan.robots import RobotConfig
 from strider_plan.scenario import TerrainSpec
 from strider_plan.terrain.terrain import Terrain
@@ -39,6 +40,8 @@ KINDS = ("stand", "walk", "step", "carry", "upper")
 #: Generated courses of the step kind, from the easiest.
 COURSES = ("stairs_up", "stairs_down", "stones", "gap", "slope", "rough")
 _CLIPS = ("bullet_dodge", "wave", "reach_return")
+#: Draws of one sampled flat step before the episode keeps one outside the step model's reach.
+_REDRAWS = 20
 
 
 @dataclass(frozen=True)
@@ -105,17 +108,23 @@ def _walk(rng: np.random.Generator, c: CurriculumConfig, level: float, clip: str
 
 
 def _flat_steps(rng: np.random.Generator, c: CurriculumConfig, cfg: RobotConfig, level: float) -> dict:
-    """Footholds drawn by the 12-candidate sampler, each relative to the stance foot it follows."""
+    """Footholds drawn by the 12-candidate sampler, each relative to the stance foot it follows and
+    inside the step model's reach (a draw outside it, possible once ``step_forward`` exceeds
+    0.3 m, is drawn again)."""
     terrain = {"resolution": 0.02, "size": [16.0, 16.0], "origin": [-8.0, -8.0], "features": []}
     filt = FootholdFilter(Terrain(TerrainSpec.model_validate(terrain)).heightmap(), FilterParams.from_robot(cfg))
     half = 0.5 * cfg.step_model.lateral_min + 0.04
     feet = {"left": np.array([0.0, half, 0.0]), "right": np.array([0.0, -half, 0.0])}
-    ranges = SamplerRanges(forward=(-0.1, 0.1 + 0.2 * level), lateral=(0.18, 0.22 + 0.08 * level), yaw=(-0.1 - 0.2 * level, 0.1 + 0.2 * level))
+    model = StepModel.from_robot(cfg)
+    ranges = SamplerRanges(forward=(-0.1, 0.1 + (c.step_forward - 0.1) * level), lateral=(0.18, 0.22 + 0.08 * level), yaw=(-0.1 - 0.2 * level, 0.1 + 0.2 * level))
     steps = []
     side = "left" if rng.random() < 0.5 else "right"
     for _ in range(int(rng.integers(6, 12))):
         stance = feet["right" if side == "left" else "left"]
-        s = sample_footholds(filt, rng, stance[None, :2], np.array([stance[2]]), np.zeros(1), np.array([side == "left"]), ranges)
+        for _ in range(_REDRAWS):
+            s = sample_footholds(filt, rng, stance[None, :2], np.array([stance[2]]), np.zeros(1), np.array([side == "left"]), ranges)
+            if not bool(s.found[0]) or bool(model.reach_ok(s.dx, np.abs(s.dy), s.yaw_rel, np.zeros(1))[0]):
+                break
         if not bool(s.found[0]):
             break
         new = np.array([float(s.x[0]), float(s.y[0]), stance[2] + float(s.yaw_rel[0])])
