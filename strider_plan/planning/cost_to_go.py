@@ -49,21 +49,16 @@ _CUT = 1e9
 
 @dataclass(frozen=True)
 class CostToGoParams:
-    #: Cell of the walkability grid (m; a whole multiple of the height map's cell). At 0.04 m the
-    #: Dijkstra pass took 15 ms on a 8.6 × 3 m map, at 0.08 m under 1 ms.
+    #: Cell of the walkability grid (m; a whole multiple of the height map's cell).
     resolution: float = 0.08
     #: Cells within this distance (m) of a walkable cell decide whether a cell rises above them (an
-    #: obstacle); wider than the unsteppable band along a gap's rims, so a gap is not one (0.08 m
-    #: made stairs_box's landing gap a wall).
+    #: obstacle).
     obstacle_reach: float = 0.24
     #: Cells closer than this to an obstacle cell (m, centre to centre) are cut from the grid: no
     #: sole fits there.
     foot_clearance: float = 0.06
     #: Within this distance of an obstacle (m) the grid's edges cost up to `wall_factor` times
-    #: more (linearly), so the walk keeps off walls where it can: hugging a wall's end, the feet's
-    #: swings met the wall expansion after expansion (a wall course: 161 expansions with a hard
-    #: 0.08 m clearance only, 91 with 0.20 m; a hard 0.20 m clearance cut the feet's way round
-    #: a U's end and the search stalled there).
+    #: more (linearly), so the walk keeps off walls where it can.
     wall_soft: float = 0.25
     wall_factor: float = 1.0
     #: Cells up the shortest-path tree toward which the walking direction points.

@@ -19,10 +19,7 @@ import numpy as np
 from .search import BodyPath
 from .terrain_model import TerrainModel
 
-#: OMPL planners by CLI name; the anytime ones refine until their budget runs out.
-#: PRM / PRM* are left out on purpose: they grow their roadmap in a second thread that calls the
-#: Python validity checker while `solve` holds the GIL, so under the nanobind bindings they
-#: deadlock (measured: a PRM* plan never returns).
+#: OMPL planners by CLI name: (OMPL class, anytime); the anytime ones refine until their budget runs out.
 PLANNERS = {
     "rrtconnect": ("RRTConnect", False),
     "rrtstar": ("RRTstar", True),
@@ -55,34 +52,23 @@ def seed_ompl(seed: int) -> None:
 class BodyPlanParams:
     #: Wall-clock budget for the body path (s); non-anytime planners stop at the first solution.
     time_budget: float = 0.05
-    #: Anytime planners also stop after this many state-validity checks, so their result does not
-    #: depend on the machine's speed (a deterministic, seeded budget).
+    #: Anytime planners also stop after this many state-validity checks (a deterministic, seeded budget).
     anytime_checks: int = 4000
-    #: Goal tolerance in OMPL's SE(2) distance (m + weighted rad). The path only guides the step
-    #: search (which places the exact goal footholds), so it may end this close to the goal;
-    #: a tight tolerance starves RRT*'s first solution.
+    #: Goal tolerance in OMPL's SE(2) distance (m + weighted rad): the body path may end this close to the goal.
     goal_tolerance: float = 0.25
     #: Spacing of the returned, interpolated path (m).
     spacing: float = 0.05
     #: Motion check resolution as a fraction of the validity grid cell: 1 checks every cell a
-    #: motion crosses along its length (a path only guides the step search, whose every foothold
-    #: is checked in full); 0.5 doubled the state checks for the same plans on the bench suite.
+    #: motion crosses along its length.
     check_fraction: float = 1.0
-    #: Shortcutting of a non-anytime planner's path: "max" (OMPL's simplifyMax: every
-    #: simplification to convergence), "reduce" (one reduceVertices pass: random vertex-pair
-    #: shortcuts), "rope" (ropeShortcutPath) or "none". Rope (default): on the bench suite the
-    #: same path lengths as "max" (within 1 %) for a quarter of its state checks.
+    #: Shortcutting of a non-anytime planner's path: "max" (OMPL's simplifyMax), "reduce" (one
+    #: reduceVertices pass), "rope" (ropeShortcutPath) or "none".
     simplify: str = "rope"
     #: Try the straight body path first (start to goal, yaw turning evenly, checked every
-    #: `check_fraction` cell like OMPL's motions): where it is valid it is the shortest path,
-    #: which RRTConnect's shortcut and the anytime planners converge to, and OMPL is not run
-    #: (its Python validity callbacks cost 5-30 ms a plan on the bench's open courses).
+    #: `check_fraction` cell like OMPL's motions); where it is valid OMPL is not run.
     straight_first: bool = True
     #: B-spline smoothing passes after the shortcut (OMPL's smoothBSpline, each change checked
-    #: for validity; 0: none). Round a maze's or a dead end's corners the shortcut path turns
-    #: sharply, its lanes fold and the step search floods them: on six maze, dead-end and wall
-    #: courses (three plans each) 5 passes left 1 time-out against 4 without, and the solved
-    #: plans took 0.5x the CPU (about 1 ms of extra state checks a plan).
+    #: for validity; 0: none).
     smooth: int = 5
 
 

@@ -74,23 +74,17 @@ class PlannerParams:
     #: for benchmarks on a shared machine, where wall time depends on the neighbours' load).
     clock: Literal["wall", "cpu"] = "wall"
     #: Patch samples per axis with which the planner runs the foothold filter (3, 5 or 7; None:
-    #: the robot config's `filter.samples`, the paper's 3). A 3×3 patch samples the sole at its
-    #: heel, centre and toe only, so it misses a narrow pit under the sole: on stepping_stones it
-    #: accepted a left foot at x = 0.57 whose sole spanned ground, 5 cm of pit and stone 1's rim
-    #: (C2 planar read heel 0, centre 0, toe 0.04 as a slope); the MuJoCo expert landed 29 mm high
-    #: there and fell. With 5×5 such footholds fail C1 and C2; plans stay accepted by the 3×3 filter.
+    #: the robot config's `filter.samples`, the paper's 3).
     filter_samples: int | None = 5
     #: Share of the time left that the guided step search may use before the unguided lattice
     #: search takes over (OMPL planners only).
     guided_share: float = 0.5
-    #: Heading error (rad) between the stance and the way the cost-to-go walks from it beyond
-    #: which the plan first turns the feet on the spot (`FootstepPlanner._turn_round`; None: never),
-    #: when the goal is farther than `turn_round_distance` (m).
+    #: Heading error (rad) of the stance from the way the cost-to-go walks from it beyond which the plan first
+    #: turns the feet on the spot (`FootstepPlanner._turn_round`; None: never), when the goal is farther than `turn_round_distance` (m).
     turn_round: float | None = 1.2
     turn_round_distance: float = 1.0
-    #: Anytime: after the first solution, a lattice search of weight `improve_weight` may run for
-    #: this many times the first solution's time (never past `time_limit`; 0: off), and its plan
-    #: replaces the first where it has fewer steps.
+    #: Anytime: after the first solution a lattice search of weight `improve_weight` may run this many times its
+    #: time (never past `time_limit`; 0: off); its plan replaces the first where it has fewer steps.
     improve: float = 0.0
     improve_weight: float = 2.0
 

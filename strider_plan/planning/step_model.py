@@ -84,42 +84,25 @@ class StepModel:
     #: Vertical margin by which the swing sole clears the height map above an obstacle (m).
     swing_margin: float = 0.03
     #: Highest swing apex the step model allows; a step needing more is a swing collision (m).
-    #: Eq. 11's parabola reaches a riser's height only part-way through the swing, so stepping
-    #: up the largest allowed rise (step_up 0.25 m) from near its base needs an apex well above
-    #: step_up + swing_margin: 0.40 m leaves that room.
     max_swing_height: float = 0.40
-    #: Shape of the horizontal reach limit (see `reach_ok`): "box" (dx and the lateral offset
-    #: each within their bounds) or "ellipse" (the box with its outer corners rounded off, so a
-    #: long step cannot also be a wide one).
+    #: Shape of the horizontal reach limit (see `reach_ok`): "box" (dx and the lateral offset each
+    #: within their bounds) or "ellipse" (the box with its outer corners rounded off).
     reach_shape: str = "box"
     #: Forward reach at the largest rise / drop (|dz| = step_up / step_down) (m): the forward
-    #: limit falls linearly from max_forward at dz = 0 to this (None: no fall-off). A long step up
-    #: must also clear the riser with the swing leg and lift the body over a stance knee bent
-    #: far behind it; a long step down lands the body's whole drop on an extended leg. The MuJoCo
-    #: step expert fell on 0.365 m step-ups of 0.12 m (stairs_box), as planned by the box reach.
+    #: limit falls linearly from max_forward at dz = 0 to this (None: no fall-off).
     forward_at_max_rise: float | None = None
     #: Forward step length beyond which the search charges its comfort cost (m,
-    #: `SearchParams.w_long`; None: no comfort length). Not a limit: longer steps stay legal where
-    #: the terrain needs them (a 0.14 m gap takes ~0.37 m).
+    #: `SearchParams.w_long`; None: no comfort length); not a limit.
     comfort_forward: float | None = None
     #: Largest rise / drop of the swing foot's own path, lift-off to touch-down (m; None: no
-    #: limit). The stance-relative limits above let a foot swing from the floor over a stance
-    #: foot on the first 0.12 m tread onto the second (+0.24 m over 0.60 m); the MuJoCo step
-    #: expert landed that swing 66 mm long and fell. 0.16 m makes stairs of risers above 0.08 m
-    #: step-to (each foot onto every tread) and keeps single steps up to 0.16 m (the bench's
-    #: stairs rise ≤ 0.15 m per tread). Rejected with reason "reach".
+    #: limit). Rejected with reason "reach".
     max_swing_rise: float | None = None
     #: Steps whose swing foot rises or drops at least `high_step_rise` (m) take
     #: `high_step_duration` (s) instead of `step_duration` (None: all steps take step_duration).
-    #: The step expert climbs 0.12 m stairs step-to at 1.2-1.6 s per step and falls at 1.0 s
-    #: (the trailing step up saturates the stance knee, strider_plan/experts/README.md).
     high_step_rise: float = 0.08
     high_step_duration: float | None = None
     #: Largest horizontal travel of a swing whose foot rises or drops at least `high_step_rise`
-    #: (m, lift-off to touch-down; None: no limit). On stairs_box's 0.12 m stairs the plan went
-    #: from the second tread past the foot on the third onto the landing (0.64 m, +0.12 m) and the
-    #: step expert fell there (29.8 s); with 0.45 m that foot joins the other on the third tread
-    #: first. Rejected with reason "reach".
+    #: (m, lift-off to touch-down; None: no limit). Rejected with reason "reach".
     max_high_stride: float | None = None
 
     def __post_init__(self) -> None:

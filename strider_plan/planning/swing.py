@@ -36,22 +36,14 @@ def swing_horizontal(s: np.ndarray | float) -> np.ndarray:
 # --------------------------------------------------------------------------- clearance over the map
 
 #: Swing samples (interior values of s) and sole points per sample used by the collision check.
-#: Alone, 24 let a swing round a wall's end cut the wall's corner between two samples (a 0.42 m
-#: swing turning 0.6 rad: 0.08 m apex accepted where 48 samples need 0.87 m); `TALL_OBSTACLE`
-#: closes that. 48 (tried) also found stair swings a little higher, left a bench stairs course
-#: unsolved by A* and cost about 1.4x the CPU.
 SWING_SAMPLES = 24
 #: Terrain this much above both ends of a swing (m) is read by the planner's check as the
-#: highest cell within one cell of each sole point (`FlatSwings.tall`), so a wall's corner
-#: passed between two samples is still seen; risers and stones (lower) keep the exact read.
+#: highest cell within one cell of each sole point (`FlatSwings.tall`).
 TALL_OBSTACLE = 0.2
 #: Terrain under a sole point counts as an obstacle when it rises above the straight blend of
-#: the heights under that point at lift-off and touch-down by more than this (m): 1 cm, half the
-#: filter's ε, so a plain slope or an accepted foothold's own unevenness is not an obstacle.
+#: the heights under that point at lift-off and touch-down by more than this (m).
 OBSTACLE_TOLERANCE = 0.01
-#: Over its own lift-off / touch-down footprint the sole may dip this far below the sampled map
-#: (m): the unevenness an accepted foothold may have under its sole (the filter's default ε), and
-#: the conservative target height sits up to that much below the exact cells near an edge.
+#: Over its own lift-off / touch-down footprint the sole may dip this far below the sampled map (m).
 FOOTPRINT_SLACK = 0.02
 
 

@@ -45,21 +45,16 @@ class TerrainModelParams:
     #: Foot yaws (world) at which steppability is evaluated, evenly over 2π; also the body-yaw bins.
     yaw_bins: int = 8
     #: How far along / across the body heading a foot may land from its nominal place for the body
-    #: pose to count as valid (m). Along: half a stride (feet alternate, so the pelvis is at most
-    #: about half a stride from each foot's nearest foothold); across: a narrow band that keeps the
-    #: body corridor honest in narrow passages.
+    #: pose to count as valid (m).
     foot_reach_along: float = 0.30
     foot_reach_across: float = 0.06
     #: Blocks of the reachability relaxation, in steppability cells per side.
     block: int = 2
     #: Dilation (blocks, 0.08 m each at the defaults) of the region the pelvis may cross
-    #: (`TerrainModel.region`): 2 bridges the unsteppable band round a crossable gap (the gap plus
-    #: about a sole each side, ≈ 0.3 m) and the space between stepping stones, and keeps the
-    #: pelvis off a gap floor 0.2 m beside a corridor.
+    #: (`TerrainModel.region`).
     region_dilate: int = 2
     #: Clearance of the pelvis from obstacles (`cost_to_go`: a wall, a ledge's face) beyond half
-    #: the nominal stance width (m): so the feet laid beside the body path, and the swinging
-    #: legs, keep off the wall and the path never hugs a wall's end (README, "Footstep planning").
+    #: the nominal stance width (m).
     body_clearance: float = 0.12
     #: The cost-to-go grid (walls and dead ends priced in the heuristics).
     cost_to_go: CostToGoParams = CostToGoParams()
