@@ -33,3 +33,8 @@ def test_robustness_names_a_bad_policy(capsys: pytest.CaptureFixture[str]) -> No
     assert cli.main(["bench", "robustness", "--scenarios", "flat_walk", "--seeds", "1", "--lower", "no_such_policy"]) == 2
     err = capsys.readouterr().err
     assert "--lower" in err and "no_such_policy" in err and "expert" in err
+
+
+def test_robustness_refuses_a_negative_target_noise(capsys: pytest.CaptureFixture[str]) -> None:
+    assert cli.main(["bench", "robustness", "--scenarios", "flat_walk", "--seeds", "1", "--target-noise", "-0.01"]) == 2
+    assert "--target-noise" in capsys.readouterr().err

@@ -128,6 +128,22 @@ def test_reset_noise_is_seeded():
     assert not np.allclose(start(3, 1.0), start(4, 1.0))
 
 
+def test_target_noise_is_seeded_and_off_by_default():
+    """--target-noise perturbs the lower policy's targets from the seed's own stream: the same seed
+    repeats, another differs, 0 leaves the run as it was; a negative σ is refused."""
+    scen = parse_scenario({"name": "n", "terrain": {"size": [3.0, 2.0], "origin": [-1.0, -1.0]}, "tasks": [{"type": "stand", "duration": 0.3}]})
+
+    def path(seed: int, sigma: float) -> np.ndarray:
+        return run(scen, RunOptions(lower="hold", seed=seed, target_noise=sigma, duration=0.2, progress=False)).pelvis
+
+    quiet = path(3, 0.0)
+    assert np.array_equal(quiet, path(4, 0.0))
+    assert np.array_equal(path(3, 0.05), path(3, 0.05))
+    assert not np.allclose(path(3, 0.05), quiet) and not np.allclose(path(3, 0.05), path(4, 0.05))
+    with pytest.raises(ValueError, match="target_noise"):
+        RunOptions(target_noise=-0.1)
+
+
 def test_the_seed_seeds_ompl(monkeypatch):
     """The run's seed also seeds OMPL (the body path under the footstep plan), before it plans."""
     import strider_plan.sim.runner as runner

@@ -17,10 +17,14 @@ import json
 import time
 from dataclasses import asdict, dataclass
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from strider_plan.jobs import JobResult, PoolConfig, run_jobs
+
+if TYPE_CHECKING:
+    from strider_plan.sim.runner import RunOptions
 
 __all__ = ["SeedJob", "SeedResult", "run_job", "run_sweep", "summarize", "format_table", "add_arguments", "run_from_args"]
 
@@ -48,6 +52,13 @@ class SeedJob:
     duration: float | None = None  #: stop after this many seconds (None: when the command stream is done)
     lower: str = "expert"  #: lower policy: a name (strider_plan.sim.registry) or a policy folder
     upper: str = "expert"  #: upper policy: a name or a policy folder
+    target_noise: float = 0.0  #: σ (rad) of the runner's per-tick noise on the lower policy's joint targets
+
+    def run_options(self) -> RunOptions:
+        """The runner's options of this job (no progress bar, no files)."""
+        from strider_plan.sim.runner import RunOptions
+
+        return RunOptions(lower=self.lower, upper=self.upper, seed=self.seed, reset_noise=self.reset_noise, target_noise=self.target_noise, progress=False, duration=self.duration)
 
 
 @dataclass
@@ -85,11 +96,11 @@ def _scenario_path(job: SeedJob) -> Path:
 def run_job(job: SeedJob) -> SeedResult:
     """One run of the job's policies (in a worker process); the experts' CPU per tick where they run."""
     from strider_plan.experts import policy as expert_policy
-    from strider_plan.sim.runner import RunOptions, run
+    from strider_plan.sim.runner import run
 
     t0 = time.perf_counter()
     n0 = len(expert_policy.LIVE)
-    res = run(_scenario_path(job), RunOptions(lower=job.lower, upper=job.upper, seed=job.seed, reset_noise=job.reset_noise, progress=False, duration=job.duration))
+    res = run(_scenario_path(job), job.run_options())
     created = expert_policy.LIVE[n0:]
     ticks = max((p.ticks for p in created), default=0)
     cpu = {role: sum(p.cpu_s for p in created if p.role == role) for role in ("lower", "upper")}
@@ -114,11 +125,20 @@ def run_job(job: SeedJob) -> SeedResult:
 PRELOAD = ("strider_plan.sim.runner", "strider_plan.experts.policy")
 
 
-def run_sweep(scenarios: list[str], seeds: list[int], reset_noise: float, workers: int = 1, scenario_dir: str = "scenarios", lower: str = "expert", upper: str = "expert") -> list[SeedResult]:
+def run_sweep(
+    scenarios: list[str],
+    seeds: list[int],
+    reset_noise: float,
+    workers: int = 1,
+    scenario_dir: str = "scenarios",
+    lower: str = "expert",
+    upper: str = "expert",
+    target_noise: float = 0.0,
+) -> list[SeedResult]:
     """All ``(scenario, seed)`` jobs through :func:`strider_plan.jobs.run_jobs`, each in a fresh
     process (OMPL takes the run's seed only in a process that has not drawn from it yet:
     reproducible). A job that raises is a failed ``SeedResult`` with its ``error``; the sweep goes on."""
-    jobs = [SeedJob(s, k, reset_noise, scenario_dir, lower=lower, upper=upper) for s in scenarios for k in seeds]
+    jobs = [SeedJob(s, k, reset_noise, scenario_dir, lower=lower, upper=upper, target_noise=target_noise) for s in scenarios for k in seeds]
     from strider_plan.scenario import load_scenario
 
     names = {j.scenario: load_scenario(_scenario_path(j)).name for j in jobs}  # fail before starting any worker
@@ -156,14 +176,14 @@ def summarize(results: list[SeedResult]) -> dict[str, dict]:
     return out
 
 
-def format_table(summary: dict[str, dict], reset_noise: float, results: list[SeedResult] | None = None) -> str:
+def format_table(summary: dict[str, dict], reset_noise: float, results: list[SeedResult] | None = None, target_noise: float = 0.0) -> str:
     """The per-scenario table; with ``results``, one line per failed run and its reason."""
 
     def f(v: float | None, fmt: str) -> str:
         return "-" if v is None else format(v, fmt)
 
     lines = [
-        f"reset noise x{reset_noise:g}; figures: mean over all runs | over the runs that did not fall",
+        f"reset noise x{reset_noise:g}{f'; target noise σ {target_noise:g} rad' if target_noise else ''}; figures: mean over all runs | over the runs that did not fall",
         f"{'scenario':<18} {'falls':>7} {'steps':>11} {'e2d_mm':>11} {'e3d_mm':>11} {'wrist_cm':>11} {'vel_err':>11} {'posture h/r/p/y':>19} {'cpu_lo_ms':>9} {'cpu_up_ms':>9}  fall seeds",
     ]
     for name, r in summary.items():
@@ -188,6 +208,7 @@ def add_arguments(ap: argparse.ArgumentParser) -> None:
     ap.add_argument("--seeds", type=int, default=10, help="seeds 0 .. N-1")
     ap.add_argument("--seed0", type=int, default=0, help="first seed")
     ap.add_argument("--reset-noise", type=float, default=1.0, help="scale of the runner's reset noise (0 = deterministic reset)")
+    ap.add_argument("--target-noise", type=float, default=0.0, metavar="SIGMA", help="σ (rad) of Gaussian noise on each of the lower policy's joint targets every tick (0 = none)")
     ap.add_argument("--workers", type=int, default=1, help="worker processes")
     ap.add_argument("--lower", default="expert", help="lower policy: a name (expert, hold, replay, ...) or a policy folder (default expert)")
     ap.add_argument("--upper", default="expert", help="upper policy: a name or a policy folder (default expert)")
@@ -199,7 +220,7 @@ def run_from_args(args: argparse.Namespace) -> int:
     if args.table is not None:
         d = json.loads(args.table.read_text())
         runs = [SeedResult(**r) for r in d["runs"]]
-        print(format_table(summarize(runs), d["reset_noise"], runs))
+        print(format_table(summarize(runs), d["reset_noise"], runs, d.get("target_noise", 0.0)))
         return 0
     scenarios = [s.strip() for s in args.scenarios.split(",") if s.strip()]
     if not scenarios:
@@ -215,22 +236,35 @@ def run_from_args(args: argparse.Namespace) -> int:
             check_policy(getattr(args, role))
         except CardError as e:
             raise UserError(f"bench robustness: --{role}: {e}") from None
+    if not args.target_noise >= 0.0:
+        raise UserError(f"bench robustness: --target-noise must be >= 0 (rad), got {args.target_noise}")
     seeds = list(range(args.seed0, args.seed0 + args.seeds))
     t0 = time.perf_counter()
     try:
-        results = run_sweep(scenarios, seeds, args.reset_noise, args.workers, lower=args.lower, upper=args.upper)
+        results = run_sweep(scenarios, seeds, args.reset_noise, args.workers, lower=args.lower, upper=args.upper, target_noise=args.target_noise)
     except FileNotFoundError as e:
         from strider_plan.errors import UserError
 
         raise UserError(str(e)) from None
     summary = summarize(results)
     print(f"lower {args.lower}, upper {args.upper}")
-    print(format_table(summary, args.reset_noise, results))
+    print(format_table(summary, args.reset_noise, results, args.target_noise))
     print(f"{len(results)} runs ({sum(r.error is not None for r in results)} failed) in {time.perf_counter() - t0:.0f} s wall, {args.workers} worker(s)")
     if args.json:
         args.json.parent.mkdir(parents=True, exist_ok=True)
         args.json.write_text(
-            json.dumps({"lower": args.lower, "upper": args.upper, "reset_noise": args.reset_noise, "seeds": seeds, "summary": summary, "runs": [asdict(r) for r in results]}, indent=1)
+            json.dumps(
+                {
+                    "lower": args.lower,
+                    "upper": args.upper,
+                    "reset_noise": args.reset_noise,
+                    "target_noise": args.target_noise,
+                    "seeds": seeds,
+                    "summary": summary,
+                    "runs": [asdict(r) for r in results],
+                },
+                indent=1,
+            )
         )
         print(f"json: {args.json}")
     return 0

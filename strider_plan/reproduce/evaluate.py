@@ -67,6 +67,8 @@ def job_key(job: SeedJob) -> str:
     """A name for the job's cached result: readable, plus a hash of the job (repository paths
     relative to it) and of its input files."""
     d = asdict(job) | {"scenario": _portable(job.scenario), "lower": _portable(job.lower), "upper": _portable(job.upper)}
+    if not d["target_noise"]:
+        del d["target_noise"]  # the key of a run without it as before the field existed (the cache stays valid)
     h = hashlib.sha256(json.dumps(d, sort_keys=True).encode())
     for f in [Path(job.scenario), *_policy_files(job.lower), *_policy_files(job.upper)]:
         h.update(f.read_bytes())
@@ -76,9 +78,9 @@ def job_key(job: SeedJob) -> str:
 
 def run_report(job: SeedJob) -> dict:
     """One run (in a worker process): the kept part of its metrics document."""
-    from strider_plan.sim.runner import RunOptions, run
+    from strider_plan.sim.runner import run
 
-    res = run(Path(job.scenario), RunOptions(lower=job.lower, upper=job.upper, seed=job.seed, reset_noise=job.reset_noise, progress=False, duration=job.duration))
+    res = run(Path(job.scenario), job.run_options())
     return {k: res.report.get(k) for k in KEPT}
 
 

@@ -17,6 +17,8 @@ def _run(args: argparse.Namespace) -> int:
     from strider_plan.sim.runner import RunOptions, run
     from strider_plan.sim.sources import SourceError
 
+    if not args.target_noise >= 0.0:
+        raise UserError(f"run: --target-noise must be >= 0 (rad), got {args.target_noise}")
     opts = RunOptions(
         lower=args.lower,
         upper=args.upper,
@@ -30,6 +32,7 @@ def _run(args: argparse.Namespace) -> int:
         commands=args.commands,
         progress=not args.no_progress,
         reset_noise=args.reset_noise,
+        target_noise=args.target_noise,
         trace=args.trace,
     )
     try:
@@ -105,6 +108,7 @@ def register(commands: argparse._SubParsersAction, bench: argparse._SubParsersAc
     p.add_argument("--upper", default="hold", help="upper policy: expert | hold | replay | NAME | PATH")
     p.add_argument("--seed", type=int, default=0, help="draws the reset noise and seeds OMPL (the footstep plan's body path): the same seed, the same run")
     p.add_argument("--reset-noise", type=float, default=0.0, metavar="K", help="reset noise scale (0: deterministic; 1: joints 0.02 rad, 0.05 rad/s, base 0.02 m, 0.05 rad, 0.05 m/s; drawn by --seed)")
+    p.add_argument("--target-noise", type=float, default=0.0, metavar="SIGMA", help="σ (rad) of Gaussian noise on each of the lower policy's joint targets every tick (drawn by --seed)")
     p.add_argument("--json", type=Path, help="write the metrics JSON here")
     p.add_argument(
         "--trace",

@@ -60,6 +60,17 @@ class RunOptions:
     #: Reset noise scale: 0 = deterministic reset; 1 = ``RunOptions.noise`` as given (the seed draws it).
     reset_noise: float = 0.0
     noise: ResetNoise = field(default_factory=lambda: ResetNoise(joint_pos=0.02, joint_vel=0.05, base_xy=0.02, base_yaw=0.05, base_lin_vel=0.05))
+    #: σ (rad) of independent Gaussian noise added to each of the lower policy's joint targets every
+    #: tick (0: none), drawn from its own stream of ``seed``.
+    target_noise: float = 0.0
+
+    def __post_init__(self) -> None:
+        if not self.target_noise >= 0.0:
+            raise ValueError(f"target_noise must be >= 0 (rad), got {self.target_noise}")
+
+
+#: Second key of the target noise's random stream (the first is the run's seed).
+TARGET_NOISE_STREAM = 0x7A26
 
 
 @dataclass
@@ -119,6 +130,7 @@ def run(scenario: str | Path | Scenario, opts: RunOptions = RunOptions()) -> Run
         b = pol.bound
         env.set_gains(b.kp[b.idx], b.kd[b.idx], b.joints)
     state = env.reset(seed=opts.seed)
+    target_rng = np.random.default_rng([opts.seed, TARGET_NOISE_STREAM]) if opts.target_noise > 0.0 else None
     kinematic = lower.card.mode == "kinematic"
     needs_posture = kinematic or "replay" in (lower.card.name, upper.card.name)
     source = make_source(scen, env, opts.commands, needs_posture, kinematic)
@@ -158,7 +170,7 @@ def run(scenario: str | Path | Scenario, opts: RunOptions = RunOptions()) -> Run
         ctrl = state.ctrl.copy()
         ctrl[idx] = q
         idx, q = lower_ctl.act(replace(state, ctrl=ctrl), cmd)
-        target[idx] = q
+        target[idx] = q if target_rng is None else q + target_rng.normal(0.0, opts.target_noise, len(idx))
         env.hold_as(cmd.attach)
         if kinematic:
             assert cmd.posture is not None
@@ -193,6 +205,7 @@ def run(scenario: str | Path | Scenario, opts: RunOptions = RunOptions()) -> Run
             "lower": opts.lower,
             "upper": opts.upper,
             "seed": opts.seed,
+            "target_noise": opts.target_noise,
             "fall_reason": env.fall_reason or None,
             "sim_time_s": state.t,
             "timestep": env.dt,
