@@ -2,7 +2,8 @@
 # 155: the shipped student) resumed with this config in its run folder: stage 2's config with flat
 # step episodes sampled up to the step model's 0.40 m stride (stage 2 sampled at most 0.30 m while
 # the planner lays 0.375-0.40 m steps over stones and gaps), a larger share of stepping episodes,
-# and the expert acting in 15 % of the segments so the episodes reach their later steps.
+# and the expert acting in 15 % of the segments so the episodes reach their later steps. Not
+# shipped: on selection seeds it was level or worse on every course (TRAINING.md, "Stage 4").
 # policies/student_g1/TRAINING.md gives the commands.
 role: student
 variant: ldppo
