@@ -17,7 +17,9 @@ tasks:
   - {type: walk, to: [0.7, 0.2, 0.0], speed: 0.3}
   - {type: reach, object: trash, grasp: right, posture: {height: 0.58, pitch: 0.45}}
   - {type: carry, object: trash}
-  - {type: walk, to: [2.4, -0.15, 0.0], speed: 0.3}   # the pedal step below within the step model (0.40 m ahead, 0.16-0.40 m beside at most)
+  # stop short of the pedal (a walking toe does not see it: stopped at x 2.4, a toe landed on its edge in 6/8
+  # noisy runs); the pedal step below within the step model (0.40 m ahead, 0.16-0.40 m beside at most)
+  - {type: walk, to: [2.3, -0.15, 0.0], speed: 0.3}
   - type: footsteps
     steps:
       - {side: right, xy: [2.67, -0.35], yaw: 0.0}   # the sole on the pedal, toes short of the bin

@@ -274,6 +274,20 @@ def test_stairs_box_scenario_expert():
     assert s["e3d_mm_mean"] <= 15.0
 
 
+@pytest.mark.slow
+def test_trash_pedal_scenario_expert():
+    """trash_pedal: pick the bottle up, walk to the bin, step onto the pedal (a walk stopped at
+    x 2.4 put a toe on the pedal's edge and that step landed 23 cm off), put it in; no fall."""
+    from strider_plan.sim.runner import RunOptions, run
+
+    res = run(SCENARIOS / "trash_pedal.yaml", RunOptions(lower="expert", upper="expert", progress=False))
+    s = res.report["summary"]
+    print("trash_pedal summary", s, "fell", res.report["fell"])
+    assert not res.report["fell"], res.report["fall_reason"]
+    assert s["steps_touched"] == s["steps_commanded"] >= 3
+    assert s["e3d_mm_mean"] <= 15.0
+
+
 def test_external_load_estimate(flat_model):
     """A carried weight (foot forces short of m g) is estimated and applied at the holding hands;
     a steady horizontal force only while standing."""
