@@ -85,9 +85,26 @@ def _with(tmp: Path, name: str, config: Path, **update) -> Path:
     return p
 
 
+def _at_robot_gains(tmp: Path, name: str) -> Path:
+    """A copy of a shipped policy folder whose card's PD gains are the robot config's."""
+    import shutil
+
+    import yaml
+
+    from strider_plan.robots import load_robot_config
+
+    folder = shutil.copytree(ROOT / "policies" / name, tmp / f"{name}_at_robot_gains")
+    card = yaml.safe_load((folder / "policy.yaml").read_text())
+    cfg = load_robot_config("g1")
+    card["pd"] = {j: {"kp": float(cfg.kp[cfg.joints.index(j)]), "kd": float(cfg.kd[cfg.joints.index(j)])} for j in card["pd"]}
+    (folder / "policy.yaml").write_text(yaml.safe_dump(card, sort_keys=False))
+    return folder
+
+
 def test_init_warm_starts_the_actor_from_a_shipped_policy_and_checks_it_fits(tmp_path: Path) -> None:
     shipped = ROOT / "configs" / "train" / "student_g1.yaml"
-    t = Trainer.create(_with(tmp_path, "ft.yaml", shipped, init="student_g1"), tmp_path / "ft", "local", resume=False)
+    same_gains = _at_robot_gains(tmp_path, "student_g1")
+    t = Trainer.create(_with(tmp_path, "ft.yaml", shipped, init=str(same_gains)), tmp_path / "ft", "local", resume=False)
     obs = torch.randn(4, t.n_obs)
     ref = torch.jit.load(str(ROOT / "policies" / "student_g1" / "policy.pt"))(obs)
     torch.testing.assert_close(t.actor(obs, sample=False)[0], ref, rtol=0, atol=1e-6)
@@ -95,12 +112,16 @@ def test_init_warm_starts_the_actor_from_a_shipped_policy_and_checks_it_fits(tmp
         "upper_g1": r"upper policy of another joint set",  # another role
         str(tmp_path): r"no exported policy folder",  # no policy.pt there
     }
+    from strider_plan.sim.card import load_card
+
+    if load_card(ROOT / "policies" / "student_g1" / "policy.yaml").pd != load_card(same_gains / "policy.yaml").pd:
+        cases["student_g1"] = r"PD gains differ"  # learned at other gains than the robot config's
     for i, (spec, match) in enumerate(cases.items()):
         with pytest.raises(TrainConfigError, match=match) as e:
             Trainer.create(_with(tmp_path, f"bad{i}.yaml", shipped, init=spec), tmp_path / f"bad{i}", "local", resume=False)
         assert f"bad{i}.yaml: init:" in str(e.value)
     with pytest.raises(TrainConfigError, match=r"does not fit this run's network"):  # another network shape
-        Trainer.create(_with(tmp_path, "small.yaml", TINY, init="student_g1"), tmp_path / "small", "local", resume=False)
+        Trainer.create(_with(tmp_path, "small.yaml", TINY, init=str(same_gains)), tmp_path / "small", "local", resume=False)
     assert not (tmp_path / "small" / "config.yaml").exists()  # a refused run leaves no folder behind
 
 

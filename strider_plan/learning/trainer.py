@@ -167,6 +167,13 @@ class Trainer:
         mine, theirs = bind_card(self.card, self.cfg), bind_card(card, self.cfg, str(folder / CARD_FILE))
         if card.role != self.card.role or list(theirs.joints) != list(mine.joints) or card.observation != self.card.observation:
             raise TrainConfigError(f"{where}: init: {folder} is the {card.role} policy of another joint set or observation layout than this run's {self.card.role} card")
+        i, j = mine.idx, theirs.idx
+        if not (np.array_equal(theirs.kp[j], mine.kp[i]) and np.array_equal(theirs.kd[j], mine.kd[i])):
+            differ = [n for n, a, b, c, d in zip(mine.joints, theirs.kp[j], mine.kp[i], theirs.kd[j], mine.kd[i]) if a != b or c != d]
+            raise TrainConfigError(
+                f"{where}: init: {folder}'s PD gains differ from this run's (the robot config's) on {differ[:4]}{' ...' if len(differ) > 4 else ''}: "
+                "a joint target means another torque at other gains, so its actions cannot be fine-tuned here"
+            )
         sd = torch.jit.load(str(folder / "policy.pt")).state_dict()
         weights = {k.removeprefix("actor."): v for k, v in sd.items() if k.startswith("actor.")}
         try:
