@@ -70,14 +70,13 @@ def test_sweep_unknown_scenario_is_a_clear_error():
 
 
 @pytest.mark.slow
-@pytest.mark.xfail(strict=True, reason="the expert keeps to the command's phase clock (PhaseParams.max_lift_delay 0): the closing step's transfer needed the lift-off gate (falls at 16.56 s)")
 def test_bullet_dodge_noisy_seed6_closing_step():
     """bullet_dodge from seed 6 (reset noise ×1.0) fell at 16.8 s in the plan's closing step: the
     double support's DCM transfer onto the front foot stalled sideways and the rear foot lifted
-    with a 0.1 m lateral error. With the transfer timed by the soles' CoP range
-    (``DcmParams.ds_time_factor``) a lift-off gate (``PhaseParams.max_lift_delay`` 0.3) held that
-    lift-off until the transfer was done; without the gate it falls again.
-    Run in a fresh process (``run_sweep``) so that OMPL takes the seed."""
+    with a 0.1 m lateral error. A lift-off gate (``PhaseParams.max_lift_delay`` 0.3) held that
+    lift-off until the transfer was done; without the gate (the command's phase clock) it fell at
+    16.56 s, and with the softer leg and waist gains and orientation weights of Session 15 it
+    passes on the clock. Run in a fresh process (``run_sweep``) so that OMPL takes the seed."""
     from strider_plan.experts.sweep import run_sweep
 
     (r,) = run_sweep(["bullet_dodge"], [6], 1.0, workers=1, scenario_dir=str(SCENARIOS))

@@ -34,7 +34,10 @@ def flat_env():
 
 
 def hold_run(env: MujocoEnv, seconds: float):
-    ctl = Controller(HoldPolicy(env.cfg, "whole"), env.hm)
+    pol = HoldPolicy(env.cfg, "whole")
+    b = pol.bound
+    env.set_gains(b.kp[b.idx], b.kd[b.idx], b.joints)  # the card's gains, as the runner sets them
+    ctl = Controller(pol, env.hm)
     s = env.reset()
     ctl.reset(s.t)
     start = s

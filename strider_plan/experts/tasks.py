@@ -39,8 +39,8 @@ class TaskWeights:
     com_xy: float = 30.0  #: horizontal CoM acceleration (through the contact forces)
     com_xy_step_down: float = 60.0  #: the same while a discrete step goes down by TaskParams.step_down_drop or more (current or next swing)
     pelvis_z: float = 10.0  #: pelvis height
-    pelvis_rot: float = 5.0  #: pelvis orientation (level, heading)
-    torso_rot: float = 5.0  #: torso orientation (roll, pitch, yaw commands)
+    pelvis_rot: float = 2.0  #: pelvis orientation (level, heading)
+    torso_rot: float = 2.0  #: torso orientation (roll, pitch, yaw commands)
     swing: float = 50.0  #: swing foot 6-D pose
     posture_legs: float = 0.05  #: legs toward the nominal posture
     posture_waist: float = 0.2  #: waist toward the nominal posture

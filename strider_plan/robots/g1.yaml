@@ -110,12 +110,13 @@ q0:
 # Pelvis-origin height above the (flat) soles at q0 with a level pelvis; FK-checked in tests.
 pelvis_height: 0.7567
 
-# PD gains (placeholders to be tuned). Keys: a group (legs, waist, arms), a joint name or a
+# PD gains of the joints: the experts run at them and new training runs learn at them (a policy card
+# may carry its own; experts README, Session 15). Keys: a group (legs, waist, arms), a joint name or a
 # glob over joint names; later entries override earlier ones.
 pd:
-  legs: {kp: 300.0, kd: 6.0}
+  legs: {kp: 100.0, kd: 4.0}
   "*_ankle_*": {kp: 150.0, kd: 3.0}
-  waist: {kp: 300.0, kd: 6.0}
+  waist: {kp: 150.0, kd: 4.0}
   arms: {kp: 60.0, kd: 1.5}
 
 # Reflected rotor inertia (kg m^2) of Unitree's actuators (7520-14, 7520-22, 5020, 4010;

@@ -1,7 +1,7 @@
 """The two trivial policies, by name: ``hold`` and ``replay``.
 
 ``hold``: holds the posture the robot was reset to (``SimState.q_nominal``: q0 on flat ground,
-q0 with the ankles matched to the ground on an incline) with standing PD, plus the model's
+q0 with the ankles matched to the ground on an incline) with standing PD (its own gains, ``HOLD_PD``), plus the model's
 gravity-compensation torque divided by kp: ``q_target = q_n + τ_g(q_n) / kp``, where τ_g are the
 static double-support torques (``robots.static_stance_torques``, Pinocchio). Pure PD on q0 would
 sag by τ_g/kp; with the offset the joints settle on q_n at moderate gains.
@@ -22,6 +22,7 @@ from typing import Literal
 import numpy as np
 
 from strider_plan.robots import RobotConfig
+from strider_plan.robots.config import Gains
 from strider_plan.sim.card import BoundCard, CardError, ModelCard, ObsSection, bind_card
 from strider_plan.sim.observations import PAPER_ACTOR_TERMS, PAPER_HISTORY, PAPER_UPPER_TERMS
 from strider_plan.sim.policy import Privileged
@@ -31,7 +32,12 @@ __all__ = ["HoldPolicy", "ReplayPolicy", "builtin_card", "BUILTIN"]
 Role = Literal["lower", "upper", "whole"]
 
 
-def builtin_card(name: str, role: Role, mode: Literal["dynamic", "kinematic"] = "dynamic") -> ModelCard:
+#: ``hold``'s own PD gains (robot-config key rules): stiff standing gains, since a pure PD hold
+#: buckles at the robot config's softer leg and waist gains (torso tilt past 57° within 10 s).
+HOLD_PD: dict[str, Gains] = {"legs": Gains(kp=300.0, kd=6.0), "*_ankle_*": Gains(kp=150.0, kd=3.0), "waist": Gains(kp=300.0, kd=6.0)}
+
+
+def builtin_card(name: str, role: Role, mode: Literal["dynamic", "kinematic"] = "dynamic", pd: dict[str, Gains] | None = None) -> ModelCard:
     terms = PAPER_UPPER_TERMS if role == "upper" else PAPER_ACTOR_TERMS
     return ModelCard(
         name=name,
@@ -40,13 +46,14 @@ def builtin_card(name: str, role: Role, mode: Literal["dynamic", "kinematic"] = 
         joints="all" if role == "whole" else role,
         observation=ObsSection.from_specs(terms, PAPER_HISTORY),
         mode=mode,
+        pd=pd or {},
     )
 
 
 class HoldPolicy:
     def __init__(self, cfg: RobotConfig, role: Role) -> None:
         self.cfg = cfg
-        self.bound: BoundCard = bind_card(builtin_card("hold", role), cfg)
+        self.bound: BoundCard = bind_card(builtin_card("hold", role, pd=HOLD_PD), cfg)
         self._pin = None
         self._action: np.ndarray | None = None
 
