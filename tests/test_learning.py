@@ -112,10 +112,7 @@ def test_init_warm_starts_the_actor_from_a_shipped_policy_and_checks_it_fits(tmp
         "upper_g1": r"upper policy of another joint set",  # another role
         str(tmp_path): r"no exported policy folder",  # no policy.pt there
     }
-    from strider_plan.sim.card import load_card
-
-    if load_card(ROOT / "policies" / "student_g1" / "policy.yaml").pd != load_card(same_gains / "policy.yaml").pd:
-        cases["student_g1"] = r"PD gains differ"  # learned at other gains than the robot config's
+    cases["student_g1"] = r"PD gains differ"  # the shipped student learned at legs kp 300, the robot config's are softer
     for i, (spec, match) in enumerate(cases.items()):
         with pytest.raises(TrainConfigError, match=match) as e:
             Trainer.create(_with(tmp_path, f"bad{i}.yaml", shipped, init=spec), tmp_path / f"bad{i}", "local", resume=False)

@@ -26,7 +26,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from strider_plan.footholds.filter import FilterParams, FootholdFilter
-from strider_plan.footholds.sampler import SamplerRanges, sample_footholds
+from strider_plan.footholds.sampler import SampledFootholds, SamplerRanges, sample_footholds
 from strider_plan.planning.step_model import StepModel
 from strider_plan.robots import RobotConfig
 from strider_plan.scenario import TerrainSpec
@@ -40,7 +40,7 @@ KINDS = ("stand", "walk", "step", "carry", "upper")
 #: Generated courses of the step kind, from the easiest.
 COURSES = ("stairs_up", "stairs_down", "stones", "gap", "slope", "rough")
 _CLIPS = ("bullet_dodge", "wave", "reach_return")
-#: Draws of one sampled flat step before the episode keeps one outside the step model's reach.
+#: Draws of one sampled flat step inside the step model's reach before the episode's steps end.
 _REDRAWS = 20
 
 
@@ -107,10 +107,22 @@ def _walk(rng: np.random.Generator, c: CurriculumConfig, level: float, clip: str
     return {"name": "train_walk", "terrain": _flat(pts.min(0), pts.max(0)), "tasks": tasks}
 
 
+def _sample_in_reach(filt: FootholdFilter, model: StepModel, rng: np.random.Generator, stance: np.ndarray, left: bool, ranges: SamplerRanges) -> SampledFootholds | None:
+    """One sampled foothold from ``stance`` (x, y, yaw) inside the step model's reach, drawn again
+    while it lies outside (possible once ``step_forward`` exceeds 0.3 m); None when the sampler
+    finds none or ``_REDRAWS`` draws all lie outside."""
+    for _ in range(_REDRAWS):
+        s = sample_footholds(filt, rng, stance[None, :2], np.array([stance[2]]), np.zeros(1), np.array([left]), ranges)
+        if not bool(s.found[0]):
+            return None
+        if bool(model.reach_ok(s.dx, np.abs(s.dy), s.yaw_rel, np.zeros(1))[0]):
+            return s
+    return None
+
+
 def _flat_steps(rng: np.random.Generator, c: CurriculumConfig, cfg: RobotConfig, level: float) -> dict:
     """Footholds drawn by the 12-candidate sampler, each relative to the stance foot it follows and
-    inside the step model's reach (a draw outside it, possible once ``step_forward`` exceeds
-    0.3 m, is drawn again)."""
+    inside the step model's reach (`_sample_in_reach`); the steps end where none is found."""
     terrain = {"resolution": 0.02, "size": [16.0, 16.0], "origin": [-8.0, -8.0], "features": []}
     filt = FootholdFilter(Terrain(TerrainSpec.model_validate(terrain)).heightmap(), FilterParams.from_robot(cfg))
     half = 0.5 * cfg.step_model.lateral_min + 0.04
@@ -121,11 +133,8 @@ def _flat_steps(rng: np.random.Generator, c: CurriculumConfig, cfg: RobotConfig,
     side = "left" if rng.random() < 0.5 else "right"
     for _ in range(int(rng.integers(6, 12))):
         stance = feet["right" if side == "left" else "left"]
-        for _ in range(_REDRAWS):
-            s = sample_footholds(filt, rng, stance[None, :2], np.array([stance[2]]), np.zeros(1), np.array([side == "left"]), ranges)
-            if not bool(s.found[0]) or bool(model.reach_ok(s.dx, np.abs(s.dy), s.yaw_rel, np.zeros(1))[0]):
-                break
-        if not bool(s.found[0]):
+        s = _sample_in_reach(filt, model, rng, stance, side == "left", ranges)
+        if s is None:
             break
         new = np.array([float(s.x[0]), float(s.y[0]), stance[2] + float(s.yaw_rel[0])])
         feet[side] = new
