@@ -1,11 +1,12 @@
 """Parameters of the model-based experts: one typed group per stage of the 50 Hz tick, each field
-documented where it is defined (``phase``, ``swing``, ``dcm``, ``load``, ``tasks``, ``wbc``). The
+documented where it is defined (``capture``, ``phase``, ``swing``, ``dcm``, ``load``, ``tasks``, ``wbc``). The
 history of what was tried lives in ``experts/README.md``."""
 
 from __future__ import annotations
 
 from dataclasses import dataclass, field
 
+from .capture import CaptureParams
 from .dcm import DcmParams
 from .load import LoadParams
 from .phase import PhaseParams
@@ -13,13 +14,14 @@ from .swing import SwingParams
 from .tasks import PD, TaskParams, TaskWeights
 from .wbc import QpParams
 
-__all__ = ["ExpertParams", "WALK_TRACKING", "PhaseParams", "SwingParams", "DcmParams", "LoadParams", "TaskParams", "TaskWeights", "PD", "QpParams"]
+__all__ = ["ExpertParams", "WALK_TRACKING", "CaptureParams", "PhaseParams", "SwingParams", "DcmParams", "LoadParams", "TaskParams", "TaskWeights", "PD", "QpParams"]
 
 
 @dataclass(frozen=True)
 class ExpertParams:
     """Every parameter of the lower expert, by stage."""
 
+    capture: CaptureParams = field(default_factory=CaptureParams)  #: the standing capture step
     phase: PhaseParams = field(default_factory=PhaseParams)  #: contact and phase state machine
     swing: SwingParams = field(default_factory=SwingParams)  #: footholds and swing paths
     dcm: DcmParams = field(default_factory=DcmParams)  #: ZMP plan, DCM feedback, step adaptation

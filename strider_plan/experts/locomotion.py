@@ -3,6 +3,7 @@
 One 50 Hz tick (:meth:`LocomotionExpert.act_state`) runs these stages in order, each a module with
 its own typed parameters (:class:`~.config.ExpertParams`):
 
+0. capture step (:mod:`.capture`): standing, a DCM outside the soles turns the input into a step;
 1. contact and phase state machine (:mod:`.phase`): lift-off crossings, the step-mode gate, touch-down;
 2. swing planner (:mod:`.swing`): footholds, the swing's path window and reference;
 3. DCM planner and step adaptation (:mod:`.dcm`): ZMP plan → ξ_ref, the ZMP command;
@@ -22,6 +23,7 @@ import numpy as np
 from strider_plan.frames import yaw_of_mat
 from strider_plan.robots.config import SIDES, RobotConfig
 
+from .capture import CaptureStep
 from .command import ExpertInput, H, Mode, infer_mode
 from .config import ExpertParams
 from .dcm import DcmPlanner, lipm_omega, zmp_command
@@ -74,12 +76,13 @@ class LocomotionExpert:
         self.dcm = DcmPlanner(params.dcm, self.phase, self.swing_planner, cfg.feet.sole, cfg.step_model)
         self.load = LoadObserver(params.load, self.qp.mass, self.qp.gravity)
         self.tasks = TaskBuilder(params.tasks, self.qp, self.geo, self.phase, self.dcm, params.policy_dt, weight)
+        self.capture = CaptureStep(params.capture, cfg.feet.sole, cfg.step_model, params.policy_dt)
         self._tick_sites = (*(f"{s}_foot" for s in SIDES), TORSO_SITE)
         self.reset()
 
     def reset(self) -> None:
         """Forget contacts, swings and timing (call at an episode start)."""
-        for stage in (self.phase, self.swing_planner, self.dcm, self.load, self.tasks):
+        for stage in (self.capture, self.phase, self.swing_planner, self.dcm, self.load, self.tasks):
             stage.reset()
         self.last_dxi = np.zeros(2)  #: ξ − ξ_ref of the previous tick (the lift-off gate reads it)
         self.debug: ExpertDebug | None = None
@@ -152,6 +155,13 @@ class LocomotionExpert:
             for side in self.holding:
                 hs = qp.site(f"{side}_hand")
                 qp.add_point_mass(hs.J[:3], hs.dJqd[:3], self.payload_mass / len(self.holding))
+        com, comv = qp.com()
+        h_cmd = max(float(inp.command[H]), self.p.tasks.min_height)
+        omega = lipm_omega(self.gravity, max(h_cmd - self.geo.pelvis_com_offset, 0.3))
+        xi = com[:2] + comv[:2] / omega
+
+        # 0. the capture step
+        inp = self.capture.input(inp, infer_mode(inp), xi, omega, ph.feet, ph.swing is not None)
         mode = infer_mode(inp)
         measured = self.measured_feet()
 
@@ -162,10 +172,6 @@ class LocomotionExpert:
         stance = ph.stance()
 
         # 3. ZMP plan and DCM
-        com, comv = qp.com()
-        h_cmd = max(float(inp.command[H]), self.p.tasks.min_height)
-        omega = lipm_omega(self.gravity, max(h_cmd - self.geo.pelvis_com_offset, 0.3))
-        xi = com[:2] + comv[:2] / omega
         xi_ref, _, p_ref = self.dcm.reference(mode, inp, t, period, omega, xi, qp.support_points_world)
         # 4. external load
         known = self.payload_mass is not None and self.payload_mass > 0.0  # in the dynamics already
