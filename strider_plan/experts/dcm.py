@@ -48,7 +48,7 @@ class DcmParams:
     adapt_until: float = 0.7  #: walking footholds follow the DCM error until this swing progress
     adapt_predict_steps: int = 8  #: sub-steps of the LIPM prediction of the touch-down DCM error under the clipped ankle law
     cop_margin: float = 0.015  #: ... the ankle's CoP is clipped this far inside the stance sole
-    max_adapt: float = 0.15  #: largest DCM step adaptation
+    max_adapt: float = 0.25  #: largest DCM step adaptation (the step model's lateral reach and the no-crossing rule still bound the foothold)
     walk_zmp_inward: float = 0.0  #: walking: the single-support ZMP reference this far inside the sole centre, toward the other foot (less lateral sway)
     walk_zmp_roll: float = 0.0  #: walking: the single-support ZMP reference travels heel to toe by this × v_x,cmd × the swing time (1: at the commanded speed)
     walk_zmp_roll_max: float = 0.14  #: ... at most this far in all (centred on the sole centre)
