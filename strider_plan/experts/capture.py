@@ -5,7 +5,8 @@ the rectangle that bounds both soles (in the feet's mid frame), ankle torque alo
 bring it back: the expert takes one step of its own. The tick's input is rewritten into a step
 command (the foothold in the stance-foot frame, the stepping leg's phase running from just below
 lift-off at ``0.4 / swing_time`` per second), so every later stage runs unchanged in step mode; when
-the step's phase reaches 1 the command's stand returns. Another step follows if ξ is still out.
+the step's phase reaches 1 the command's stand returns. Another step follows if ξ is still out. A capture step under way is
+finished before the command is followed again, whatever it says by then.
 
 The stepping leg is the one on the side ξ leaves toward when it leaves sideways, else the one whose
 foot is farther from ξ (the trailing foot). Its foothold puts the sole centre on the DCM predicted
