@@ -170,10 +170,11 @@ def test_warmup_trains_the_teacher_alone_and_the_loss_is_the_paper_sum() -> None
     assert float(loss) == pytest.approx(0.5 * (parts["rec_teacher"] + parts["rec_student"]) + 0.3 * parts["align"], rel=1e-5)
 
 
-def test_training_config_defaults_validate() -> None:
-    for name in ("student_g1.yaml", "upper_g1.yaml", "tiny.yaml"):
-        tc = load_train_config(ROOT / "configs" / "train" / name)
-        assert isinstance(tc, TrainConfig)
+def test_every_bundled_training_config_validates() -> None:
+    paths = sorted((ROOT / "configs" / "train").glob("*.yaml"))
+    assert {"student_g1.yaml", "upper_g1.yaml", "tiny.yaml"} <= {p.name for p in paths}
+    for path in paths:
+        assert isinstance(load_train_config(path), TrainConfig), path.name
 
 
 @pytest.mark.slow
