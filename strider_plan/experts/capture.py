@@ -27,7 +27,7 @@ from strider_plan.planning.swing import LIFT_OFF, TOUCH_DOWN
 from strider_plan.robots.config import SIDES, SoleConfig, StepModelConfig
 
 from .command import ExpertInput, Mode
-from .geometry import LAT_SIGN, OTHER, FootState, clip, mid_yaw
+from .geometry import LAT_SIGN, OTHER, FootState, clip, mid_yaw, to_frame_xy, to_world_xy
 
 __all__ = ["CaptureParams", "CaptureStep"]
 
@@ -65,30 +65,18 @@ class CaptureStep:
         """Signed distance of ξ outside the soles' bounding rectangle in the feet's mid frame (m;
         negative inside), whether it is nearest a lateral edge, and the lateral side of ξ (+1 left,
         −1 right)."""
+        sole = self.sole
         yaw = mid_yaw(feet["left"].yaw, feet["right"].yaw)
-        c, s = math.cos(yaw), math.sin(yaw)
         o = 0.5 * (feet["left"].pos[:2] + feet["right"].pos[:2])
-        lo, hi = [math.inf, math.inf], [-math.inf, -math.inf]
-        for f in feet.values():
-            fc, fs = math.cos(f.yaw - yaw), math.sin(f.yaw - yaw)
-            dx, dy = f.pos[0] - o[0], f.pos[1] - o[1]
-            fx, fy = c * dx + s * dy, -s * dx + c * dy
-            for x in (-self.sole.l_r, self.sole.l_f):
-                for y in (-self.sole.w, self.sole.w):
-                    px, py = fx + fc * x - fs * y, fy + fs * x + fc * y
-                    lo = [min(lo[0], px), min(lo[1], py)]
-                    hi = [max(hi[0], px), max(hi[1], py)]
-        ex, ey = xi[0] - o[0], xi[1] - o[1]
-        x, y = c * ex + s * ey, -s * ex + c * ey
-        out_x, out_y = max(x - hi[0], lo[0] - x), max(y - hi[1], lo[1] - y)
+        xs, ys = zip(*(to_frame_xy(to_world_xy(x, y, f.pos, f.yaw), o, yaw) for f in feet.values() for x in (-sole.l_r, sole.l_f) for y in (-sole.w, sole.w)))
+        x, y = to_frame_xy(xi, o, yaw)
+        out_x, out_y = max(x - max(xs), min(xs) - x), max(y - max(ys), min(ys) - y)
         return max(out_x, out_y), out_y >= out_x, 1.0 if y >= 0.0 else -1.0
 
     def foothold(self, side: str, stance: FootState, xi: np.ndarray, omega: float, t_touchdown: float) -> np.ndarray:
         """(x, y, z, ψ) of ``side``'s capture foothold in the stance-foot frame (module docstring)."""
         sole, sm = self.sole, self.sm
-        c, s = math.cos(stance.yaw), math.sin(stance.yaw)
-        ex, ey = xi[0] - stance.pos[0], xi[1] - stance.pos[1]
-        x, y = c * ex + s * ey, -s * ex + c * ey
+        x, y = to_frame_xy(xi, stance.pos, stance.yaw)
         centre = 0.5 * (sole.l_f - sole.l_r)  # the sole centre ahead of the foot frame: the stance CoP
         grow = math.exp(omega * t_touchdown)
         tx, ty = centre + (x - centre) * grow, y * grow

@@ -11,7 +11,7 @@ import numpy as np
 from strider_plan.frames import wrap_angle
 from strider_plan.robots.config import RobotConfig
 
-__all__ = ["OTHER", "LAT_SIGN", "FootState", "RobotGeometry", "to_world_xy", "norm", "as_index", "clip", "yaw_rotation", "mid_yaw", "mat_quat", "rotation_error", "rotation_errors"]
+__all__ = ["OTHER", "LAT_SIGN", "FootState", "RobotGeometry", "to_world_xy", "to_frame_xy", "norm", "as_index", "clip", "yaw_rotation", "mid_yaw", "mat_quat", "rotation_error", "rotation_errors"]
 
 OTHER = {"left": "right", "right": "left"}
 #: +1 for the left foot, −1 for the right: the side of the stance foot a foothold lies on.
@@ -30,6 +30,14 @@ def to_world_xy(x: float, y: float, origin: np.ndarray, yaw: float) -> np.ndarra
     """Scalar :func:`strider_plan.frames.frame_to_world_xy` (hot path: no array broadcasting)."""
     c, s = math.cos(yaw), math.sin(yaw)
     return np.array([origin[0] + c * x - s * y, origin[1] + s * x + c * y])
+
+
+def to_frame_xy(p: np.ndarray, origin: np.ndarray, yaw: float) -> tuple[float, float]:
+    """Scalar :func:`strider_plan.frames.world_to_frame_xy`: the planar point ``p[:2]`` in the frame
+    at ``origin[:2]`` turned by ``yaw`` (hot path: no array broadcasting)."""
+    c, s = math.cos(yaw), math.sin(yaw)
+    dx, dy = p[0] - origin[0], p[1] - origin[1]
+    return c * dx + s * dy, -s * dx + c * dy
 
 
 def norm(v: np.ndarray) -> float:
