@@ -224,3 +224,30 @@ def test_batch_matches_single_envs():
 def test_step_rejects_a_wrong_size(flat_env):
     with pytest.raises(SimError, match=r"shape \(29,\)"):
         flat_env.step(np.zeros(15))
+
+
+#: Rough ground under the feet, its lattice (0.15 m) much coarser than the map's 0.01 m samples.
+ROUGH = [{"type": "rough", "min": [-1.0, -1.0], "max": [1.0, 1.0], "amplitude": 0.03, "seed": 3, "cell": 0.15}]
+
+
+def test_soles_on_rough_ground_keep_every_contact():
+    env = MujocoEnv(scenario(ROUGH))
+    _, end = hold_run(env, 1.0)
+    assert env.contact_cap_ticks == 0
+    assert end.contact.all()
+    weight = env.model.body_subtreemass[env.base_body] * 9.81
+    assert end.foot_force[:, 2].sum() == pytest.approx(weight, rel=0.1)
+
+
+def test_contact_cap_is_counted(monkeypatch):
+    """Without the sole's height-field spacing (the map's 0.01 m samples) a sole pair reaches
+    MuJoCo's per-pair cap, and the env counts it."""
+    from strider_plan.sim import scene
+    from strider_plan.terrain.mujoco_scene import TerrainStyle
+
+    monkeypatch.setattr(scene, "sole_terrain_style", lambda sole: TerrainStyle())
+    env = MujocoEnv(scenario(ROUGH))
+    hold_run(env, 1.0)
+    assert env.contact_cap_ticks > 0
+    env.reset()
+    assert env.contact_cap_ticks == 0

@@ -120,3 +120,16 @@ def test_heightfield_feature(tmp_path):
     data = mujoco.MjData(model)
     mujoco.mj_forward(model, data)
     assert _ray_heights(model, data, [1.0], [0.55])[0] == pytest.approx(0.055, abs=1e-3)
+
+
+def test_hfield_spacing_keeps_a_sole_below_the_contact_cap():
+    from strider_plan.terrain.mujoco_scene import MAX_CONTACTS_PER_PAIR, TerrainStyle, _hfield_spacing, hfield_spacing_for_box
+
+    s = hfield_spacing_for_box(0.18, 0.07)  # the G1 sole
+    assert s == pytest.approx(0.04)
+    assert 2 * (0.18 / s + 1) * (0.07 / s + 1) <= 0.7 * MAX_CONTACTS_PER_PAIR
+    style = TerrainStyle(hfield_min_spacing=s)
+    assert _hfield_spacing(0.01, style, 0.15) == pytest.approx(0.05)  # a rough lattice: cell / 3
+    assert _hfield_spacing(0.01, style, 0.05) == pytest.approx(0.05)  # exactly the cell
+    assert _hfield_spacing(0.01, style, 0.01) == pytest.approx(0.04)  # a heightfield: 4 of its samples
+    assert _hfield_spacing(0.06, style, 0.06) == 0.06  # coarse already

@@ -27,9 +27,9 @@ def build_world(cfg: RobotConfig, terrain=None, timestep: float | None = None) -
     """Robot on a floor (``terrain is None``) or on a :class:`~strider_plan.terrain.Terrain`."""
     spec = build_mjspec(cfg, add_floor=terrain is None)
     if terrain is not None:
-        from strider_plan.terrain.mujoco_scene import add_terrain
+        from strider_plan.terrain.mujoco_scene import add_terrain, sole_terrain_style
 
-        add_terrain(spec, terrain)
+        add_terrain(spec, terrain, style=sole_terrain_style(cfg.feet.sole))
     if timestep is not None:
         spec.option.timestep = timestep
     return spec.compile()

@@ -42,6 +42,8 @@ def _run(args: argparse.Namespace) -> int:
     rep = res.report
     print(f"{rep['scenario']}: lower={args.lower} upper={args.upper} seed={args.seed}  sim {rep['sim_time_s']:.2f} s in {rep['wall_time_s']:.1f} s wall")
     print(f"fell: {rep['fell']}" + (f" at {rep['fall_time_s']:.2f} s ({rep['fall_reason']})" if rep["fell"] else ""))
+    if rep["contact_cap_ticks"]:
+        print(f"warning: on {rep['contact_cap_ticks']} policy steps a geom pair reached MuJoCo's contact cap and lost contacts (a height field finer than the sole?)")
     for k, v in rep["summary"].items():
         print(f"  {k:20s} {'null' if v is None else (f'{v:.3f}' if isinstance(v, float) else v)}")
     for what, p in res.files.items():

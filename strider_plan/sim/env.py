@@ -38,6 +38,7 @@ from strider_plan.scenario import Scenario
 from strider_plan.sim.config import DomainRandomization, SimConfig
 from strider_plan.sim.scene import build_scene, carry_weld_name
 from strider_plan.sim.state import EXT_FORCE_BODIES, SimState
+from strider_plan.terrain.mujoco_scene import MAX_CONTACTS_PER_PAIR
 from strider_plan.terrain.terrain import Terrain
 
 __all__ = ["MujocoEnv", "SimError"]
@@ -109,6 +110,7 @@ class MujocoEnv:
         self.fallen = False
         self.fall_reason = ""
         self.fall_time: float | None = None
+        self.contact_cap_ticks = 0  #: policy steps that ended with a geom pair at MuJoCo's contact cap (contacts dropped)
         self.reset()
 
     # ------------------------------------------------------------------ gains and randomisation
@@ -257,6 +259,7 @@ class MujocoEnv:
         self._substep = 0
         self.kinematic = False
         self.fallen, self.fall_reason, self.fall_time = False, "", None
+        self.contact_cap_ticks = 0
         mujoco.mj_forward(m, d)
         self._fresh = True
         return self.state()
@@ -285,6 +288,7 @@ class MujocoEnv:
             self._pending.append((self._substep + self.latency_steps, q_target.copy()))
             for _ in range(self.decimation):
                 self._substep_once()
+        self._check_contact_cap()
         self._check_fall()
 
     def _substep_once(self) -> None:
@@ -461,6 +465,16 @@ class MujocoEnv:
     def _ground(self, p: np.ndarray) -> float:
         """Terrain height under a point (analytic terrain; 0 off the mapped area)."""
         return float(self.terrain.height(np.array(p[0]), np.array(p[1])))
+
+    def _check_contact_cap(self) -> None:
+        """Count a policy step whose last physics step had a geom pair at ``MAX_CONTACTS_PER_PAIR``:
+        MuJoCo dropped that pair's further contacts (a sole over a too-fine height field)."""
+        d = self.data
+        if d.ncon < MAX_CONTACTS_PER_PAIR:
+            return
+        _, n = np.unique(d.contact.geom[: d.ncon], axis=0, return_counts=True)
+        if n.max() >= MAX_CONTACTS_PER_PAIR:
+            self.contact_cap_ticks += 1
 
     def _check_fall(self) -> None:
         if not self.fallen:

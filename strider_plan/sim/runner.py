@@ -207,6 +207,7 @@ def run(scenario: str | Path | Scenario, opts: RunOptions = RunOptions()) -> Run
             "seed": opts.seed,
             "target_noise": opts.target_noise,
             "fall_reason": env.fall_reason or None,
+            "contact_cap_ticks": env.contact_cap_ticks,
             "sim_time_s": state.t,
             "timestep": env.dt,
             "policy_dt": env.policy_dt,

@@ -18,7 +18,7 @@ from strider_plan.robots import SIDES, RobotConfig, build_mjspec
 from strider_plan.robots.mujoco_model import STAND_KEY
 from strider_plan.scenario import Scenario
 from strider_plan.terrain.heightmap import HeightMap
-from strider_plan.terrain.mujoco_scene import add_terrain
+from strider_plan.terrain.mujoco_scene import add_terrain, sole_terrain_style
 from strider_plan.terrain.terrain import Terrain
 
 __all__ = ["SceneInfo", "build_scene", "carry_weld_name", "OBJECT_RGBA"]
@@ -56,7 +56,7 @@ def build_scene(cfg: RobotConfig, scen: Scenario, terrain: Terrain, hm: HeightMa
     spec.delete(spec.key(STAND_KEY))  # its qpos no longer fits once objects have free joints
     if timestep is not None:
         spec.option.timestep = float(timestep)
-    add_terrain(spec, terrain, hm)
+    add_terrain(spec, terrain, hm, sole_terrain_style(cfg.feet.sole))
     for g in spec.geoms:
         if g.name.startswith("terrain/"):
             g.group = SCENE_GROUP

@@ -9,6 +9,13 @@ MuJoCo cannot subtract geometry. Gaps are the one lowering feature built in: the
 rectangle from the ground, and they must be axis-aligned (yaw a multiple of 90°) for that. Any
 other case where a later feature lowers an earlier one is refused by `check_union`, which compares
 the union of solids with the terrain's own height at every map cell away from edges.
+
+Height fields and the contact cap: MuJoCo keeps at most `MAX_CONTACTS_PER_PAIR` contacts per geom
+pair and drops the rest without a warning. A box sole over a height field gets about one contact
+per triangle it presses on, so over cells much finer than the sole it loses part of its support
+(on `scenarios/rough.yaml` at 0.01 m cells a sole pair sat at the cap on 122 of the 283 ticks
+before the fall, at 0.02 m on 93 of 819; where contacts are dropped the sole sinks, rocks and spins). `hfield_spacing_for_box` gives the finest spacing at
+which a sole stays well below the cap, and `TerrainStyle.hfield_min_spacing` applies it.
 """
 
 from __future__ import annotations
@@ -32,6 +39,20 @@ from .features import footprint, heightfield_extent
 from .heightmap import HeightMap
 from .terrain import Terrain
 
+#: MuJoCo's mjMAXCONPAIR: the most contacts one geom pair produces in one collision pass.
+MAX_CONTACTS_PER_PAIR = 50
+
+
+def hfield_spacing_for_box(length: float, width: float, budget: float = 0.7 * MAX_CONTACTS_PER_PAIR) -> float:
+    """Finest height-field spacing (m, a multiple of 5 mm) at which a box footprint of ``length`` ×
+    ``width`` (m) flat on the field covers at most ``budget`` triangles, 2 (length/s + 1)(width/s + 1):
+    one contact each, below MuJoCo's per-pair cap (measured: a 0.18 × 0.07 m sole at 0.04 m
+    reached 35 contacts on rough ground)."""
+    s = 0.005
+    while 2.0 * (length / s + 1.0) * (width / s + 1.0) > budget:
+        s += 0.005
+    return round(s, 3)
+
 
 class TerrainSceneError(ValueError):
     """The terrain cannot be built as MuJoCo solids; the message names the feature."""
@@ -50,6 +71,26 @@ class TerrainStyle:
     depth: float = 0.1
     #: Margin (m) the ground extends past the mapped rectangle.
     ground_margin: float = 2.0
+    #: Height-field samples at least this far apart (m; `hfield_spacing_for_box` of the robot's sole).
+    hfield_min_spacing: float = 0.0
+
+
+def sole_terrain_style(sole: object) -> TerrainStyle:
+    """The default style with the height-field spacing a robot's sole needs (``sole``: a robot
+    config's ``feet.sole``; a box collision spans its rectangle, spheres need no coarsening)."""
+    if sole.collision.shape != "box":  # type: ignore[attr-defined]
+        return TerrainStyle()
+    return TerrainStyle(hfield_min_spacing=hfield_spacing_for_box(sole.l_r + sole.l_f, 2.0 * sole.w))  # type: ignore[attr-defined]
+
+
+def _hfield_spacing(fine: float, style: TerrainStyle, period: float) -> float:
+    """``fine`` (m), or where that is finer than ``style.hfield_min_spacing`` the spacing nearest
+    above it that keeps the nodes of the surface's lattice (``period``: a rough feature's cell, a
+    heightfield's resolution) on the field's nodes: period / k or period · k, k whole."""
+    m = style.hfield_min_spacing
+    if fine >= m:
+        return fine
+    return period / np.floor(period / m + 1e-9) if period >= m else period * np.ceil(m / period - 1e-9)
 
 
 def _quat_yaw(yaw: float) -> list[float]:
@@ -228,10 +269,10 @@ def add_terrain(spec: mujoco.MjSpec, terrain: Terrain, hm: HeightMap | None = No
                 conaffinity=style.conaffinity,
             )
         elif isinstance(f, RoughFeature):
-            _add_hfield(spec, name, terrain, (*f.min, *f.max), hm.resolution / 2, bottom, style.rgba, style)
+            _add_hfield(spec, name, terrain, (*f.min, *f.max), _hfield_spacing(hm.resolution / 2, style, f.cell), bottom, style.rgba, style)
         elif isinstance(f, HeightfieldFeature):
             ext = heightfield_extent(f, terrain.heightfields[id(f)])
-            _add_hfield(spec, name, terrain, ext, f.resolution, bottom, style.feature_rgba, style)
+            _add_hfield(spec, name, terrain, ext, _hfield_spacing(f.resolution, style, f.resolution), bottom, style.feature_rgba, style)
 
 
 def terrain_spec(terrain: Terrain, hm: HeightMap | None = None) -> mujoco.MjSpec:
