@@ -345,3 +345,21 @@ def test_unlabelled_ticks_advance_the_same_state(flat_model):
     _steps(r, [("left", 0.25, 0.22, 0.0, 0.0), ("right", 0.25, -0.22, 0.0, 0.0)])
     assert not r.fallen and len(r.touchdowns) == 2
     assert all(labelled) and len(labelled) == 110
+
+
+def test_swing_orientation_starts_at_the_lift_off_tilt_and_levels_by_touch_down():
+    from strider_plan.experts.swing import ActiveSwing, SwingParams, SwingPlanner
+
+    cfg = load_robot_config("g1")
+    planner = SwingPlanner(SwingParams(), cfg.step_model, 0.02, 0.18)
+    plan = SwingPlan("left", np.array([0.0, 0.1, 0.0]), 0.0, np.array([0.3, 0.1, 0.0]), 0.0, 0.08)
+    tilt = np.array([0.05, -0.12, 0.0])
+    sw = ActiveSwing(plan, 0.0, 0.4, "step", start_tilt=tilt)
+    a, mid, b = planner.reference(sw, 0.0), planner.reference(sw, 0.5), planner.reference(sw, 1.0)
+    np.testing.assert_allclose(a.tilt, tilt)
+    np.testing.assert_allclose(a.tilt_rate, 0.0)
+    np.testing.assert_allclose(mid.tilt, 0.5 * tilt)
+    np.testing.assert_allclose(mid.tilt_rate, -1.5 / 0.4 * tilt)  # d/dt of (1 − w(s)) at s = 0.5
+    np.testing.assert_allclose(b.tilt, 0.0, atol=1e-12)
+    flat = planner.reference(ActiveSwing(plan, 0.0, 0.4, "step"), 0.0)
+    np.testing.assert_allclose(flat.tilt, 0.0)  # no lift-off tilt known: level from the start

@@ -84,3 +84,26 @@ def test_backends_agree(qp: WholeBodyQP) -> None:
     np.testing.assert_allclose(x[qp.nv :].reshape(2, -1, 3).sum(axis=1), ref.forces.sum(axis=1), atol=5.0)  # OSQP at 1e-6 tolerances
     with pytest.raises(ValueError, match=r"QpParams\.solver"):
         QpParams(solver="cplex")
+
+
+def test_joint_limit_bounds_stop_the_motion_but_never_force_a_return(qp: WholeBodyQP) -> None:
+    """A swing leg that lifts with a joint inside the limit margin: the q̈ bound asks at most
+    that the motion toward the limit stops within the horizon."""
+    j = CFG.joints.index("left_ankle_pitch_joint")
+    idx = np.array([j])
+    adr, dof = qp.qadr[j], qp.dof[j]
+    qpos0, qvel0 = qp.data.qpos.copy(), qp.data.qvel.copy()
+    Th = qp.p.limit_horizon
+    try:
+        for qd, expected in ((0.0, 0.0), (-0.5, 0.5 / Th)):
+            qp.data.qpos[adr] = qp.q_lo[j] - 0.02  # 2 cm inside the margin, at rest or moving on
+            qp.data.qvel[dof] = qd
+            lb, ub = qp._bounds({"left": True, "right": True}, idx)
+            assert lb[dof] == pytest.approx(expected)
+            assert ub[dof] > 100.0
+        qp.data.qpos[adr] = 0.5 * (qp.q_lo[j] + qp.q_hi[j])  # mid-range: far from either bound
+        qp.data.qvel[dof] = 0.0
+        lb, ub = qp._bounds({"left": True, "right": True}, idx)
+        assert lb[dof] < -100.0 < 100.0 < ub[dof]
+    finally:
+        qp.data.qpos[:], qp.data.qvel[:] = qpos0, qvel0

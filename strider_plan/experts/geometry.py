@@ -76,6 +76,16 @@ def mat_quat(R: np.ndarray) -> np.ndarray:
     return out
 
 
+def rotation_from_vector(v: np.ndarray) -> np.ndarray:
+    """Rotation matrix of the rotation vector ``v`` (exp map, Rodrigues)."""
+    theta = float(np.linalg.norm(v))
+    if theta < 1e-12:
+        return np.eye(3)
+    k = v / theta
+    K = np.array([[0.0, -k[2], k[1]], [k[2], 0.0, -k[0]], [-k[1], k[0], 0.0]])
+    return np.eye(3) + np.sin(theta) * K + (1.0 - np.cos(theta)) * (K @ K)
+
+
 def rotation_error(R_des: np.ndarray, R: np.ndarray) -> np.ndarray:
     """World-frame rotation vector taking ``R`` to ``R_des`` (log map of ``R_des Rᵀ``), through
     MuJoCo's ``mju_mat2Quat`` / ``mju_subQuat`` (wxyz order)."""

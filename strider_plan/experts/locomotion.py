@@ -27,7 +27,7 @@ from .capture import CaptureStep
 from .command import ExpertInput, H, Mode, infer_mode
 from .config import ExpertParams
 from .dcm import DcmPlanner, lipm_omega, zmp_command
-from .geometry import FootState, RobotGeometry, mid_yaw, rotation_error
+from .geometry import FootState, RobotGeometry, mid_yaw, rotation_error, yaw_rotation
 from .load import LoadObserver
 from .phase import ContactPhase
 from .predictive_pd import predictive_pd_target
@@ -170,6 +170,9 @@ class LocomotionExpert:
         if ph.update(inp, mode, t, period, measured, sole_force, self.swing_planner, self.dcm.ds_lift, self.last_dxi):
             self.dcm.on_touchdown()
         stance = ph.stance()
+        if ph.swing is not None and ph.swing.start_tilt is None:  # the first swing tick: the sole as it lifts
+            sw = ph.swing
+            sw.start_tilt = rotation_error(qp.site(f"{sw.plan.side}_foot").rot, yaw_rotation(sw.plan.start_yaw))
 
         # 3. ZMP plan and DCM
         xi_ref, _, p_ref = self.dcm.reference(mode, inp, t, period, omega, xi, qp.support_points_world)

@@ -4,7 +4,7 @@ eq. 11 height profile along a smoothstep-timed path."""
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 
@@ -42,11 +42,16 @@ class SwingParams:
 
 @dataclass
 class SwingRef:
+    """The swing foot's reference: position, velocity, acceleration (world), yaw and its rate, and
+    the sole's remaining lift-off tilt (world rotation vector, applied before the yaw) and its rate."""
+
     pos: np.ndarray
     vel: np.ndarray
     acc: np.ndarray
     yaw: float
     yaw_rate: float
+    tilt: np.ndarray = field(default_factory=lambda: np.zeros(3))
+    tilt_rate: np.ndarray = field(default_factory=lambda: np.zeros(3))
 
 
 @dataclass
@@ -131,6 +136,9 @@ class ActiveSwing:
     duration: float  #: planned swing duration (s)
     mode: Mode
     nominal: FootState | None = None  #: target before DCM step adaptation (plans use it)
+    #: the sole's roll and pitch at lift-off (world rotation vector from the level start yaw; set on
+    #: the first swing tick): the orientation reference starts there and levels out by touch-down
+    start_tilt: np.ndarray | None = None
 
     def __post_init__(self) -> None:
         if self.nominal is None:
@@ -207,4 +215,8 @@ class SwingPlanner:
         if s > 1.0:  # late: keep descending until contact
             ref.pos[2] -= g.descend_speed * (s - 1.0) * sw.duration
             ref.vel[2] = -g.descend_speed
+        if sw.start_tilt is not None:  # unwound on the height profile's smoothstep: level at touch-down
+            sc = float(clip(s, 0.0, 1.0))
+            ref.tilt = (1.0 - float(swing_horizontal(sc))) * sw.start_tilt
+            ref.tilt_rate = (-6.0 * sc * (1.0 - sc) / sw.duration) * sw.start_tilt
         return ref

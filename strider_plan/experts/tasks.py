@@ -14,7 +14,7 @@ from strider_plan.robots.config import SIDES
 
 from .command import PITCH, ROLL, YAW, ExpertInput, H, Mode
 from .dcm import DcmPlanner
-from .geometry import OTHER, FootState, RobotGeometry, clip, mid_yaw, rotation_error, yaw_rotation
+from .geometry import OTHER, FootState, RobotGeometry, clip, mid_yaw, rotation_error, rotation_from_vector, yaw_rotation
 from .phase import ContactPhase
 from .swing import SwingRef
 from .wbc import Task, WholeBodyQP
@@ -181,8 +181,9 @@ class TaskBuilder:
         if swing_ref is not None:
             fs = qp.site(f"{ph.swing.plan.side}_foot")
             a_lin = swing_ref.acc + tp.swing.kp * (swing_ref.pos - fs.pos) + tp.swing.kd * (swing_ref.vel - fs.vel[:3])
-            e = rotation_error(yaw_rotation(swing_ref.yaw), fs.rot)
-            a_ang = tp.swing.kp * e + tp.swing.kd * (np.array([0.0, 0.0, swing_ref.yaw_rate]) - fs.vel[3:])
+            e = rotation_error(rotation_from_vector(swing_ref.tilt) @ yaw_rotation(swing_ref.yaw), fs.rot)
+            w_ref = swing_ref.tilt_rate + np.array([0.0, 0.0, swing_ref.yaw_rate])
+            a_ang = tp.swing.kp * e + tp.swing.kd * (w_ref - fs.vel[3:])
             tasks.append(qp.qdd_task("swing", fs.J, fs.dJqd, np.concatenate([a_lin, a_ang]), w.swing))
         tasks.extend(self._posture(mode, arm_target))
         return tasks

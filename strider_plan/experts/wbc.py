@@ -397,6 +397,10 @@ class WholeBodyQP:
             lo = 2.0 * (self.q_lo[limit_joints] - q - qd * Th) / Th**2
             hi = 2.0 * (self.q_hi[limit_joints] - q - qd * Th) / Th**2
             lo, hi = np.minimum(lo, hi), np.maximum(lo, hi)  # outside the range: allow the way back
+            # inside the margin (a stance leg that has just lifted): stop the motion toward the
+            # limit within the horizon, no harder return (the posture task brings it back)
+            lo = np.minimum(lo, np.maximum(-qd / Th, 0.0))
+            hi = np.maximum(hi, np.minimum(-qd / Th, 0.0))
             lb[dof[limit_joints]], ub[dof[limit_joints]] = lo, hi
         for i, side in enumerate(SIDES):
             if not stance[side]:
