@@ -69,3 +69,16 @@ def test_a_failed_seed_run_is_reported_not_counted() -> None:
     assert (s["runs"], s["failed"], s["failed_seeds"], s["falls"], s["e2d_mm"]) == (1, 1, [1], 0, 1.0)
     text = format_table(summarize([ok, bad]), 1.0, [ok, bad])
     assert "failed: flat_walk seed 1: RuntimeError: planner: no_plan" in text
+
+
+def test_a_run_that_reached_the_contact_cap_is_named() -> None:
+    from dataclasses import replace
+
+    from strider_plan.experts.sweep import METRICS, SeedResult, format_table, summarize
+
+    ok = SeedResult("rough", 0, False, None, None, 4.0, 1.0, 3, 3, dict.fromkeys(METRICS, 1.0), None, 200)
+    capped = replace(ok, seed=1, contact_cap_ticks=12)
+    s = summarize([ok, capped])["rough"]
+    assert s["contact_cap_seeds"] == [1] and s["falls"] == 0
+    assert "contact cap reached (contacts dropped): seeds [1]" in format_table(summarize([ok, capped]), 1.0, [ok, capped])
+    assert "contact cap" not in format_table(summarize([ok]), 1.0, [ok])

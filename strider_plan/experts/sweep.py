@@ -76,6 +76,7 @@ class SeedResult:
     expert_cpu_ms_per_tick: dict[str, float] | None  #: per role (lower, upper)
     ticks: int
     error: str | None = None  #: why the run failed (the job raised: a planner error, a simulator error); None when it ran
+    contact_cap_ticks: int = 0  #: policy steps that ended with a geom pair at MuJoCo's contact cap (contacts dropped: docs/metrics.md)
 
     @staticmethod
     def failed(scenario: str, job: SeedJob, r: JobResult) -> SeedResult:
@@ -118,6 +119,7 @@ def run_job(job: SeedJob) -> SeedResult:
         metrics={k: summ.get(k) for k in METRICS},
         expert_cpu_ms_per_tick={role: 1e3 * c / ticks for role, c in cpu.items()} if ticks else None,
         ticks=ticks,
+        contact_cap_ticks=int(rep.get("contact_cap_ticks") or 0),
     )
 
 
@@ -165,6 +167,7 @@ def summarize(results: list[SeedResult]) -> dict[str, dict]:
             "fall_seeds": [r.seed for r in rs if r.fell],
             "steps_touched": _mean([r.steps_touched for r in rs]),
             "steps_commanded": _mean([r.steps_commanded for r in rs]),
+            "contact_cap_seeds": [r.seed for r in rs if r.contact_cap_ticks],
         }
         ok = [r for r in rs if not r.fell]
         for k, col in METRICS.items():
@@ -197,6 +200,7 @@ def format_table(summary: dict[str, dict], reset_noise: float, results: list[See
             f"{name:<18} {r['falls']:>3}/{r['runs']:<3} {steps:>11} {both('e2d_mm', '.1f'):>11} {both('e3d_mm', '.1f'):>11} "
             f"{both('wrist_cm', '.2f'):>11} {both('vel_err', '.3f'):>11} {posture:>19} {f(r['cpu_ms_lower'], '.2f'):>9} {f(r['cpu_ms_upper'], '.2f'):>9}  {r['fall_seeds'] or ''}"
             + (f"  failed runs (not counted): seeds {r['failed_seeds']}" if r.get("failed") else "")
+            + (f"  contact cap reached (contacts dropped): seeds {r['contact_cap_seeds']}" if r.get("contact_cap_seeds") else "")
         )
     failures = [r for r in results if r.error is not None] if results is not None else []
     lines += [f"failed: {r.scenario} seed {r.seed}: {r.error}" for r in failures]
