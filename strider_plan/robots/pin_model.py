@@ -51,9 +51,20 @@ def build_pinocchio(cfg: RobotConfig) -> pin.Model:
     return model
 
 
+#: ``pin_joint_q_idx`` per model: id(model) -> (model, cfg, index); the pair is kept so an id is never reused.
+_Q_IDX: dict[int, tuple[pin.Model, RobotConfig, np.ndarray]] = {}
+
+
 def pin_joint_q_idx(cfg: RobotConfig, model: pin.Model) -> np.ndarray:
-    """Index into Pinocchio ``q`` of each config joint, in ``cfg.joints`` order."""
-    return np.array([model.joints[model.getJointId(j)].idx_q for j in cfg.joints], dtype=int)
+    """Index into Pinocchio ``q`` of each config joint, in ``cfg.joints`` order (read-only, cached
+    per model and config: ``pin_q`` runs every tick)."""
+    hit = _Q_IDX.get(id(model))
+    if hit is not None and hit[0] is model and hit[1] is cfg:
+        return hit[2]
+    idx = np.array([model.joints[model.getJointId(j)].idx_q for j in cfg.joints], dtype=int)
+    idx.flags.writeable = False
+    _Q_IDX[id(model)] = (model, cfg, idx)
+    return idx
 
 
 def pin_joint_v_idx(cfg: RobotConfig, model: pin.Model) -> np.ndarray:
