@@ -399,8 +399,8 @@ class WholeBodyQP:
             lo, hi = np.minimum(lo, hi), np.maximum(lo, hi)  # outside the range: allow the way back
             # inside the margin (a stance leg that has just lifted): stop the motion toward the
             # limit within the horizon, no harder return (the posture task brings it back)
-            lo = np.minimum(lo, np.maximum(-qd / Th, 0.0))
-            hi = np.maximum(hi, np.minimum(-qd / Th, 0.0))
+            stop = -qd / Th  # the q̈ that ends the motion within the horizon
+            lo, hi = np.minimum(lo, np.maximum(stop, 0.0)), np.maximum(hi, np.minimum(stop, 0.0))
             lb[dof[limit_joints]], ub[dof[limit_joints]] = lo, hi
         for i, side in enumerate(SIDES):
             if not stance[side]:

@@ -14,14 +14,16 @@ Height fields and the contact cap: MuJoCo keeps at most `MAX_CONTACTS_PER_PAIR` 
 pair and drops the rest without a warning. A box sole over a height field gets about one contact
 per triangle it presses on, so over cells much finer than the sole it loses part of its support
 (on `scenarios/rough.yaml` at 0.01 m cells a sole pair sat at the cap on 122 of the 283 ticks
-before the fall, at 0.02 m on 93 of 819; where contacts are dropped the sole sinks, rocks and spins). `hfield_spacing_for_box` gives the finest spacing at
-which a sole stays well below the cap, and `TerrainStyle.hfield_min_spacing` applies it.
+before the fall, at 0.02 m on 93 of 819; where contacts are dropped the sole sinks, rocks and
+spins). `hfield_spacing_for_box` gives the finest spacing at which a sole stays well below the
+cap, and `TerrainStyle.hfield_min_spacing` applies it.
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass
 from itertools import pairwise
+from typing import TYPE_CHECKING
 
 import mujoco
 import numpy as np
@@ -38,6 +40,9 @@ from ..scenario import (
 from .features import footprint, heightfield_extent
 from .heightmap import HeightMap
 from .terrain import Terrain
+
+if TYPE_CHECKING:
+    from ..robots.config import SoleConfig
 
 #: MuJoCo's mjMAXCONPAIR: the most contacts one geom pair produces in one collision pass.
 MAX_CONTACTS_PER_PAIR = 50
@@ -75,12 +80,12 @@ class TerrainStyle:
     hfield_min_spacing: float = 0.0
 
 
-def sole_terrain_style(sole: object) -> TerrainStyle:
+def sole_terrain_style(sole: SoleConfig) -> TerrainStyle:
     """The default style with the height-field spacing a robot's sole needs (``sole``: a robot
     config's ``feet.sole``; a box collision spans its rectangle, spheres need no coarsening)."""
-    if sole.collision.shape != "box":  # type: ignore[attr-defined]
+    if sole.collision.shape != "box":
         return TerrainStyle()
-    return TerrainStyle(hfield_min_spacing=hfield_spacing_for_box(sole.l_r + sole.l_f, 2.0 * sole.w))  # type: ignore[attr-defined]
+    return TerrainStyle(hfield_min_spacing=hfield_spacing_for_box(sole.l_r + sole.l_f, 2.0 * sole.w))
 
 
 def _hfield_spacing(fine: float, style: TerrainStyle, period: float) -> float:
