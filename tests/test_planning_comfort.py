@@ -1,6 +1,8 @@
 """Steps a humanoid walks comfortably: forward reach shrinking with the rise, a comfort cost on
 long steps, yaw only where needed, and the 0.14 m gaps still crossed in one straight step."""
 
+from pathlib import Path
+
 import numpy as np
 import pytest
 
@@ -165,3 +167,48 @@ def test_high_swing_travel_is_reach(box_checker, side):
     assert bool(box_checker.check(stance, frm, sgn, np.array([0.45]), np.array([y]), np.array([0.0])).accepted[0])  # step-to: 0.40 m
     level, frm_level = np.array([-0.40, -sgn * 0.12, 0.0, 0.0]), np.array([-0.80, sgn * 0.12, 0.0, 0.0])
     assert bool(box_checker.check(level, frm_level, sgn, np.array([-0.10]), np.array([y]), np.array([0.0])).accepted[0])  # 0.70 m level
+
+
+_STRADDLE = (
+    "known: the paper's conservative lookup (the 3x3 minimum near an edge) lets a sole overhang a riser by up "
+    "to a cell; A*'s plan puts a heel 5 mm into the first tread's riser and the next swing's dense re-check fails"
+)
+
+
+@pytest.mark.parametrize("planner", ["rrtconnect", pytest.param("astar", marks=pytest.mark.xfail(strict=True, reason=_STRADDLE))])
+def test_long_step_down_is_reach_and_stairs_down_start_at_the_edge(planner):
+    """A swing dropping high_step_rise or more travels at most max_down_stride (the heel of a long
+    step down passes the edge low): from 0.20 m behind a 0.12 m edge onto the tread below is "reach",
+    the same swing from the edge is fine, and a flight of stairs down is descended step-to with
+    every step down starting at its edge (stairs_up_down's first step down caught the nosing)."""
+    assert MODEL.max_down_stride == CFG.step_model.max_down_stride == 0.35 and MODEL.max_high_stride == 0.45
+    down = [
+        {"type": "box", "center": [-0.5, 0.0], "size": [1.0, 3.0], "height": 0.36, "yaw": 0.0},  # platform, edge x = 0.0
+        {"type": "stairs", "start": [0.9, 0.0], "yaw": np.pi, "width": 3.0, "steps": 3, "tread": 0.30, "riser": 0.12},  # tops 0.36 / 0.24 / 0.12
+    ]
+    hm = make_terrain(down, size=(5.0, 3.0), origin=(-1.0, -1.5), resolution=0.02).heightmap()
+    chk = StepChecker(hm, FPARAMS, MODEL)
+    stance = np.array([0.15, -0.12, 0.36, 0.0])  # right foot on the top tread (x 0.0-0.3), toe 5 cm from its edge (x = 0.3)
+    y = np.array([0.13])
+    far = chk.check(stance, np.array([0.0, 0.12, 0.36, 0.0]), 1.0, np.array([0.42]), y, np.array([0.0]))  # 0.42 m, -0.12 m
+    assert far.dz[0] == pytest.approx(-0.12) and reason_names(int(far.reasons[0])) == ["reach"]
+    near = chk.check(stance, np.array([0.15, 0.12, 0.36, 0.0]), 1.0, np.array([0.42]), y, np.array([0.0]))  # 0.27 m
+    assert near.accepted[0]
+    up = StepChecker(hm, FPARAMS, StepModel.from_robot(CFG, max_down_stride=0.45))  # the stride limit alone rejected it
+    assert up.check(stance, np.array([0.0, 0.12, 0.36, 0.0]), 1.0, np.array([0.42]), y, np.array([0.0])).accepted[0]
+    from strider_plan.scenario import load_scenario
+
+    scen = load_scenario(Path(__file__).resolve().parents[1] / "scenarios" / "stairs_up_down.yaml")
+    pl = FootstepPlanner.from_scenario(scen, PlannerParams(planner=planner, time_limit=TL))
+    plan = pl.plan(scen.start, (3.8, 0.0, 0.0))
+    assert plan.status == "solved", plan.message
+    recheck(pl, plan)
+    feet = {"left": plan.start.left, "right": plan.start.right}
+    drops = 0
+    for s in plan.steps:
+        prev = feet[s.side]
+        if prev.z - s.z >= MODEL.high_step_rise - 1e-9:
+            drops += 1
+            assert np.hypot(s.x - prev.x, s.y - prev.y) <= MODEL.max_down_stride + 1e-9
+        feet[s.side] = s
+    assert drops >= 3

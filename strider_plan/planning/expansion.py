@@ -321,11 +321,11 @@ class _LatticeReach:
         #: Rise bounds of each row: it passes the box and ellipse tests iff low ≤ dz ≤ high.
         self.high = _largest_passing(passes, float(model.step_up), dx.size)  # type: ignore[attr-defined]
         self.low = -_largest_passing(lambda t: passes(-t), float(model.step_down), dx.size)  # type: ignore[attr-defined]
-        m = model
+        m, stride = model, model.stride_limits  # type: ignore[attr-defined]
         #: `kernels.lattice_reach`'s swing limits: the swing rise (its limit, with its 1e-9) and the high stride.
         self._limits = (
             m.max_swing_rise is not None, m.max_swing_rise + 1e-9 if m.max_swing_rise is not None else 0.0,  # type: ignore[attr-defined]
-            m.max_high_stride is not None, m.high_step_rise - 1e-9, m.max_high_stride + 1e-9 if m.max_high_stride is not None else 0.0,  # type: ignore[attr-defined]
+            stride is not None, m.high_step_rise - 1e-9, stride[0] + 1e-9 if stride else 0.0, stride[1] + 1e-9 if stride else 0.0,  # type: ignore[attr-defined]
         )  # fmt: skip
 
     def screen(self, rows: np.ndarray, z: np.ndarray, stance_z: float, swing_from: np.ndarray, x: np.ndarray, y: np.ndarray) -> np.ndarray:

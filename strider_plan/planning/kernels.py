@@ -346,12 +346,13 @@ def best_first(f, goal_row, first, block):  # type: ignore[no-untyped-def]
     return head, tail
 
 
-@njit("b1[:](i8[:], f8[:], f8[:], f8[:], f8, f8, f8, f8, b1, f8, b1, f8, f8, f8[:], f8[:])", cache=True)
-def lattice_reach(rows, z, high, low, stance_z, swing_x, swing_y, swing_z, with_rise, rise_limit, with_stride, stride_rise, stride_limit, x, y):  # type: ignore[no-untyped-def]
+@njit("b1[:](i8[:], f8[:], f8[:], f8[:], f8, f8, f8, f8, b1, f8, b1, f8, f8, f8, f8[:], f8[:])", cache=True)
+def lattice_reach(rows, z, high, low, stance_z, swing_x, swing_y, swing_z, with_rise, rise_limit, with_stride, stride_rise, stride_up, stride_down, x, y):  # type: ignore[no-untyped-def]
     """`expansion._LatticeReach.screen`: lattice rows `rows` at map heights `z` (theirs) pass
     where low ≤ z − stance_z ≤ high (the row's rise bounds) and (`with_rise`) |z − swing_z| ≤
     `rise_limit`, and (`with_stride`) where that rise is ≥ `stride_rise`, the travel from the
-    swing foot to (x, y)[row] is ≤ `stride_limit`; a NaN height passes."""
+    swing foot to (x, y)[row] is ≤ `stride_up` (rising) or `stride_down` (dropping); a NaN
+    height passes."""
     ok = np.empty(rows.size, np.bool_)
     for k in range(rows.size):
         zk, r = z[k], rows[k]
@@ -364,7 +365,7 @@ def lattice_reach(rows, z, high, low, stance_z, swing_x, swing_y, swing_z, with_
         if with_rise:
             v = v and rise <= rise_limit
         if with_stride and v and rise >= stride_rise:
-            v = np.hypot(x[r] - swing_x, y[r] - swing_y) <= stride_limit
+            v = np.hypot(x[r] - swing_x, y[r] - swing_y) <= (stride_down if zk < swing_z else stride_up)
         ok[k] = v
     return ok
 

@@ -104,6 +104,9 @@ class StepModel:
     #: Largest horizontal travel of a swing whose foot rises or drops at least `high_step_rise`
     #: (m, lift-off to touch-down; None: no limit). Rejected with reason "reach".
     max_high_stride: float | None = None
+    #: Largest horizontal travel of a swing whose foot drops at least `high_step_rise` (m; None:
+    #: `max_high_stride`): a long step down passes the edge with its heel low. Reason "reach".
+    max_down_stride: float | None = None
 
     def __post_init__(self) -> None:
         for f in fields(self):
@@ -144,6 +147,7 @@ class StepModel:
             high_step_rise=s.high_step_rise,
             high_step_duration=s.high_step_duration,
             max_high_stride=s.max_high_stride,
+            max_down_stride=s.max_down_stride,
         )
         return replace(base, **{k: v for k, v in overrides.items() if v is not None})
 
@@ -174,13 +178,25 @@ class StepModel:
         out = np.maximum(dy_side - self.nominal_width, 0.0) / (self.lateral_max - self.nominal_width)
         return (dx / ax) ** 2 + out**2
 
+    @property
+    def stride_limits(self) -> tuple[float, float] | None:
+        """(up, down): the largest travel of a swing rising / dropping `high_step_rise` or more
+        (inf: no limit); None when neither is limited."""
+        down = self.max_down_stride if self.max_down_stride is not None else self.max_high_stride
+        if self.max_high_stride is None and down is None:
+            return None
+        return (np.inf if self.max_high_stride is None else self.max_high_stride, np.inf if down is None else down)
+
     def swing_rise_ok(self, swing_rise: np.ndarray, travel: np.ndarray | None = None) -> np.ndarray:
         """`max_swing_rise` on the swing foot's own height change (lift-off to touch-down) and,
-        with its horizontal `travel` given, `max_high_stride` on high swings."""
-        rise = np.abs(np.asarray(swing_rise, dtype=float))
+        with its horizontal `travel` given, `max_high_stride` / `max_down_stride` on high swings."""
+        signed = np.asarray(swing_rise, dtype=float)
+        rise = np.abs(signed)
         ok = np.ones(rise.shape, dtype=bool) if self.max_swing_rise is None else rise <= self.max_swing_rise + 1e-9
-        if self.max_high_stride is not None and travel is not None:
-            ok &= (rise < self.high_step_rise - 1e-9) | (np.asarray(travel, dtype=float) <= self.max_high_stride + 1e-9)
+        limits = self.stride_limits
+        if limits is not None and travel is not None:
+            limit = np.where(signed < 0.0, limits[1], limits[0])
+            ok &= (rise < self.high_step_rise - 1e-9) | (np.asarray(travel, dtype=float) <= limit + 1e-9)
         return ok
 
     def duration(self, swing_rise: float, base: float | None = None) -> float:
@@ -332,7 +348,7 @@ class StepChecker:
         """The step model's verdict (reach box / ellipse at the rise, swing foot's own rise and, for
         a high swing, its travel from `swing_from` to (x, y)); NaN heights (off the map, which the
         filter rejects) count as level."""
-        travel = np.hypot(x - float(swing_from[0]), y - float(swing_from[1])) if self.model.max_high_stride is not None else None
+        travel = np.hypot(x - float(swing_from[0]), y - float(swing_from[1])) if self.model.stride_limits is not None else None
         return self.model.reach_ok(dx, sign * dy, dyaw, nan_to_zero(dz)) & self.model.swing_rise_ok(nan_to_zero(z - float(swing_from[2])), travel)
 
     def reach_screen(

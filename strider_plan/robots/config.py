@@ -242,6 +242,11 @@ class StepModelConfig(_Model):
         description="largest horizontal travel (m) of a swing whose foot rises / drops >= high_step_rise "
         "(lift-off to touch-down): such steps go step-to instead of past the other foot; None: no limit",
     )
+    max_down_stride: float | None = Field(
+        None,
+        gt=0.0,
+        description="largest horizontal travel (m) of a swing whose foot drops >= high_step_rise: a long step down passes the edge with its heel low; None: max_high_stride",
+    )
 
     @model_validator(mode="after")
     def _lateral_order(self) -> StepModelConfig:

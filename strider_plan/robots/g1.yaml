@@ -171,6 +171,10 @@ step_model:
   high_step_rise: 0.11
   high_step_duration: 1.6
   max_high_stride: 0.45
+  # Steps down by 0.11 m or more travel at most 0.35 m, so a trailing foot that stands well back
+  # from an edge first steps up to it (step-to) before stepping down: a 0.45 m swing from 0.20 m
+  # behind a stair's edge caught the nosing with its heel (stairs_up_down, Session 19).
+  max_down_stride: 0.35
 
 mujoco:
   timestep: 0.002
