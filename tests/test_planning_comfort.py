@@ -169,13 +169,7 @@ def test_high_swing_travel_is_reach(box_checker, side):
     assert bool(box_checker.check(level, frm_level, sgn, np.array([-0.10]), np.array([y]), np.array([0.0])).accepted[0])  # 0.70 m level
 
 
-_STRADDLE = (
-    "known: the paper's conservative lookup (the 3x3 minimum near an edge) lets a sole overhang a riser by up "
-    "to a cell; A*'s plan puts a heel 5 mm into the first tread's riser and the next swing's dense re-check fails"
-)
-
-
-@pytest.mark.parametrize("planner", ["rrtconnect", pytest.param("astar", marks=pytest.mark.xfail(strict=True, reason=_STRADDLE))])
+@pytest.mark.parametrize("planner", ["rrtconnect", "astar"])
 def test_long_step_down_is_reach_and_stairs_down_start_at_the_edge(planner):
     """A swing dropping high_step_rise or more travels at most max_down_stride (the heel of a long
     step down passes the edge low): from 0.20 m behind a 0.12 m edge onto the tread below is "reach",
@@ -212,3 +206,23 @@ def test_long_step_down_is_reach_and_stairs_down_start_at_the_edge(planner):
             assert np.hypot(s.x - prev.x, s.y - prev.y) <= MODEL.max_down_stride + 1e-9
         feet[s.side] = s
     assert drops >= 3
+
+
+def test_a_sole_inside_a_riser_is_a_sole_collision():
+    """The conservative lookup's edge minimum reads a riser's foot cell as the lower tread, so the
+    filter accepts a foot whose heel is 5 mm inside the riser; the step check rejects it with
+    "sole_collision" (the exact map rises 0.12 m under the heel), and accepts it 2 cm further on,
+    on a plain slope and on the upper tread."""
+    hm = make_terrain([{"type": "box", "center": [-0.5, 0.0], "size": [1.0, 3.0], "height": 0.12, "yaw": 0.0}], size=(3.0, 3.0), origin=(-1.0, -1.5), resolution=0.02).heightmap()
+    chk = StepChecker(hm, FPARAMS, MODEL)
+    sole = CFG.feet.sole
+    stance = np.array([0.10, -0.12, 0.0, 0.0])
+    frm = np.array([0.10, 0.12, 0.0, 0.0])
+    x = np.array([sole.l_r - 0.005, sole.l_r + 0.015])  # heel 5 mm inside the riser (x < 0), then 15 mm clear of it
+    assert chk.filter.evaluate(x, np.full(2, 0.13)).accepted.all()  # the filter alone takes both
+    res = chk.check(stance, frm, 1.0, x, np.full(2, 0.13), np.zeros(2))
+    assert reason_names(int(res.reasons[0])) == ["sole_collision"] and res.accepted[1]
+    top = np.array([-0.3, -0.12, 0.12, 0.0])
+    assert chk.check(top, np.array([-0.3, 0.12, 0.12, 0.0]), 1.0, np.array([-0.2]), np.array([0.13]), np.zeros(1)).accepted[0]  # on top of the box
+    slope = make_terrain([{"type": "slope", "start": [-0.5, 0.0], "length": 2.0, "width": 3.0, "angle_deg": 15, "yaw": 0.0}], size=(3.0, 3.0), origin=(-1.0, -1.5), resolution=0.02).heightmap()
+    assert StepChecker(slope, FPARAMS, MODEL).sole_clear(np.array([0.5]), np.array([0.13]), np.zeros(1)).all()

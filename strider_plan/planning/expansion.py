@@ -211,6 +211,12 @@ class Expansion:
                 ok = ok_f.nonzero()[0]
                 if ok.size < sub.size:
                     _count(rej, reasons)
+                if ok.size:  # the sole check (`StepChecker.sole_clear`): no rise off level ground is hidden under the sole
+                    rows = sub[ok]
+                    clear = checker.sole_clear(x[rows], y[rows], yaw[rows])
+                    if not clear.all():
+                        rej["sole_collision"] += int(clear.size - np.count_nonzero(clear))
+                        ok = ok[clear]
             batch = first_batch = max(want - n_got, p.swing_first_batch)  # type: ignore[attr-defined]
             while ok.size and n_got < want:
                 # The swing check (the dearest part) runs on as many accepted candidates as are

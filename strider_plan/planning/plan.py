@@ -64,7 +64,7 @@ class FootstepPlan:
     status: Status
     planning_time_s: float
     planner: str = ""
-    #: Pruned candidates by reason: c1, c2, c3, reach, swing_collision, ...
+    #: Pruned candidates by reason: c1, c2, c3, reach, swing_collision, sole_collision, ...
     rejections: dict[str, int] = field(default_factory=dict)
     #: Why there is no plan (status no_plan / timeout).
     message: str = ""

@@ -7,8 +7,10 @@ with the rise or drop; legs never cross, yaw change, step up/down, the swing foo
 (2) the three-criterion filter accepts it against the stance
 foot ((C1 ∨ C2) ∧ C3, `strider_plan.footholds.filter`), and (3) its swing, with eq. 11's clearance
 raised to clear the height map (`swing.required_clearance`), stays below the highest allowed
-apex. Every rejection names its reasons as bits, the filter's plus `REASON_REACH` and
-`REASON_SWING`.
+apex, and (4) no point of its sole stands where the conservative lookup hides a rise (the edge
+minimum lets a sole straddle a riser by up to a map cell: `StepChecker.sole_clear`). Every
+rejection names its reasons as bits, the filter's plus `REASON_REACH`, `REASON_SWING` and
+`REASON_SOLE`.
 """
 
 from __future__ import annotations
@@ -31,9 +33,15 @@ if TYPE_CHECKING:
 #: Reason bits beyond the filter's (c1 = 1, c2 = 2, c3 = 4, off_map = 8).
 REASON_REACH = 16
 REASON_SWING = 32
+REASON_SOLE = 64
+#: A sole point whose exact map height exceeds the conservative one by more than this (m) stands
+#: on a rise the edge minimum hides: the sole would be inside a riser (`StepChecker.sole_clear`).
+#: Accepted footholds on the bundled courses read at most 1 mm there; a heel 5 mm into a 0.12 m
+#: riser reads 0.12 m.
+SOLE_HIDDEN_RISE = 0.02
 #: Shapes of the horizontal reach limit (`StepModel.reach_shape`).
 REACH_SHAPES = ("box", "ellipse")
-REASON_NAMES: dict[int, str] = {**FILTER_REASON_NAMES, REASON_REACH: "reach", REASON_SWING: "swing_collision"}
+REASON_NAMES: dict[int, str] = {**FILTER_REASON_NAMES, REASON_REACH: "reach", REASON_SWING: "swing_collision", REASON_SOLE: "sole_collision"}
 
 _NOMINAL_WIDTH_CACHE: dict[str, float] = {}
 
@@ -293,6 +301,7 @@ class StepChecker:
         self._toe: dict[tuple[float, ...], object] = {}
         self._flat: FlatSwings | None = None  # see precompute_flat_swings
         self._flat_areas: dict[tuple, FlatArea] = {}
+        self._near_hidden: np.ndarray | None = None  # see sole_clear
 
     def toe_rise(self, ahead: tuple[float, ...]) -> ToeRise:
         """The map's `planning.toe.ToeRise` for these shifts, built once per checker."""
@@ -330,10 +339,34 @@ class StepChecker:
             reach = self._reach(dx, dy, dyaw, dz, res.z, swing_from, sign, x, y)
             reasons = res.reasons.astype(np.uint8) | np.where(reach, 0, REASON_REACH).astype(np.uint8)
             accepted = res.accepted & reach
+        if accepted.any():
+            idx = np.flatnonzero(accepted)
+            bad = idx[~self.sole_clear(x[idx], y[idx], yaw[idx])]
+            reasons[bad] |= REASON_SOLE
+            accepted[bad] = False
         h = np.full(x.shape, np.nan)
         out = StepCheck(accepted, reasons, res.z, dx, dy, dz, dyaw, h)
         if with_swing and accepted.any():
             self.swing(out, swing_from, x, y, yaw, np.flatnonzero(accepted))
+        return out
+
+    def sole_clear(self, x: np.ndarray, y: np.ndarray, yaw: np.ndarray) -> np.ndarray:
+        """(M,) False where a point of the sole (its 3×3 points, not inflated) at world (x, y, yaw)
+        stands on a rise the conservative lookup hides by more than `SOLE_HIDDEN_RISE`."""
+        hm, pts = self.hm, _sole_points(self.filter.params.sole)
+        if self._near_hidden is None:  # cells within a sole's reach of a hidden rise, once per map
+            from scipy import ndimage
+
+            n = int(np.ceil(float(np.max(np.hypot(*pts.T))) / hm.resolution)) + 1
+            hidden = (hm.hidden_rise[:-1] > SOLE_HIDDEN_RISE).reshape(hm.shape)
+            self._near_hidden = np.append(ndimage.maximum_filter(hidden, size=2 * n + 1, mode="constant", cval=False).ravel(), False)
+        out = np.ones(x.shape, dtype=bool)
+        near = np.flatnonzero(self._near_hidden[hm.flat_index(x, y)])
+        if near.size:
+            c, s = np.cos(yaw[near])[:, None], np.sin(yaw[near])[:, None]
+            px = x[near, None] + c * pts[:, 0] - s * pts[:, 1]
+            py = y[near, None] + s * pts[:, 0] + c * pts[:, 1]
+            out[near] = np.logical_and.reduce(hm.hidden_rise[hm.flat_index(px, py)] <= SOLE_HIDDEN_RISE, axis=1)
         return out
 
     @staticmethod

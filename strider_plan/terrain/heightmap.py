@@ -103,6 +103,12 @@ class HeightMap:
         built once per map."""
         return np.where(np.isnan(self._flat_exact), -np.inf, self._flat_exact)
 
+    @cached_property
+    def hidden_rise(self) -> np.ndarray:
+        """Flattened (trailing off-map cell: 0) exact minus conservative height: how far the edge
+        minimum lowers each cell, i.e. the rise the conservative lookup hides there (0 off edges)."""
+        return np.nan_to_num(self._flat_exact - self._flat, nan=0.0)
+
     def inside(self, x: np.ndarray, y: np.ndarray) -> np.ndarray:
         x0, y0, x1, y1 = self.extent
         x, y = np.asarray(x), np.asarray(y)

@@ -10,7 +10,9 @@ planner would place it):
   ``c3``, ``off_map``);
 * the swing: eq. 11 from the swing foot's current pose with the apex raised to clear the map
   (`planning.swing.required_clearance`); more than the step model's highest apex is a
-  ``swing_collision``.
+  ``swing_collision``;
+* the sole: none of its points stands inside a riser the conservative lookup hides
+  (``sole_collision``, `StepChecker.sole_clear`).
 
 The start stance is the planner's nominal stance under the scenario's start pose.
 """
@@ -217,6 +219,8 @@ class FootstepSession:
             details += reach_details(self.model, rel, side)
         if collision:
             details.append(f"swing_collision: needs {h:.3f} m apex > {self.model.max_swing_height} m")
+        if "sole_collision" in reason_names(bits):
+            details.append("sole_collision: a point of the sole stands inside a riser (the exact map rises there)")
         swing = SwingPreview(swing_curve(swing_foot, target, shown, self.params.swing_samples), shown, collision)
         return Verdict(side, x, y, yaw, bool(chk.accepted[0]), c1, c2, c3, z, reason_names(bits), details, rel, swing)
 
