@@ -58,3 +58,15 @@ def test_shipped_student_stands_then_walks_two_metres() -> None:
     res = run(_flat(tasks), RunOptions(lower=str(POLICIES / "student_g1"), upper=str(POLICIES / "upper_g1"), progress=False))
     assert not res.report["fell"], res.report["fall_reason"]
     assert res.pelvis[-1][0] - res.pelvis[0][0] > 1.8, f"walked {res.pelvis[-1][0] - res.pelvis[0][0]:.2f} m of 2"
+
+
+def test_bench_policies_times_the_pair_beside_the_experts_and_alone() -> None:
+    """`strider-plan bench policies`: every figure is measured (a few ticks), interleaved with the
+    experts and replayed alone on the same observations."""
+    from strider_plan.learning.bench import run_bench
+
+    ms = run_bench(str(ROOT / "scenarios" / "flat_walk.yaml"), "student_g1", "upper_g1", 5)
+    assert ms["ticks"] == 5.0
+    for key in ("student_act", "upper_act", "student_alone", "upper_alone", "expert_lower", "expert_upper", "observations"):
+        assert ms[key] > 0.0, key
+    assert ms["learned_alone_ms"] == pytest.approx(ms["student_alone"] + ms["upper_alone"])

@@ -5,7 +5,9 @@ observations from the same state and command and act (their actions are not appl
 are timed on identical inputs in one process. Printed: CPU ms per tick of the student's and the
 upper policy's network call (``act``, one torch thread), of their observation building, and of the
 experts' ``act``, and the ratio; and of a second lower expert's ``advance`` on the same inputs (the
-unlabelled tick of subset labelling, ``dagger.label_every``: its state moves, no QP).
+unlabelled tick of subset labelling, ``dagger.label_every``: its state moves, no QP). The
+interleaved calls run with caches the experts have just used; the recorded observations are then
+replayed through the learned pair alone (``alone``: as deployed, no expert between ticks).
 """
 
 from __future__ import annotations
@@ -39,6 +41,7 @@ def run_bench(scenario: str, lower: str, upper: str, ticks: int) -> dict[str, fl
         c.reset(state.t)
     cpu = {"expert_lower": 0.0, "expert_upper": 0.0, "student_act": 0.0, "upper_act": 0.0, "observations": 0.0, "expert_lower_advance": 0.0}
     n = 0
+    recorded: list[dict] = []
     for _ in range(ticks):
         if source.done or state.fallen:
             break
@@ -52,6 +55,7 @@ def run_bench(scenario: str, lower: str, upper: str, ticks: int) -> dict[str, fl
         q_l = experts["lower"].bound.targets(experts["lower"].act(None, Privileged(s_l, cmd)))
         c2 = time.process_time()
         obs = {r: ctl[r].bound.obs.observe(ctl[r].context(s_l, cmd)) for r in ctl}
+        recorded.append(obs)
         c3 = time.process_time()
         learned["lower"].act(obs["lower"], None)
         c4 = time.process_time()
@@ -65,9 +69,20 @@ def run_bench(scenario: str, lower: str, upper: str, ticks: int) -> dict[str, fl
         target[experts["upper"].bound.idx], target[experts["lower"].bound.idx] = q_u, q_l
         state = env.step(target)
         n += 1
+    alone = {"student_alone": 0.0, "upper_alone": 0.0}
+    for obs in recorded:  # the same observations, the learned pair alone
+        c0 = time.process_time()
+        learned["lower"].act(obs["lower"], None)
+        c1 = time.process_time()
+        learned["upper"].act(obs["upper"], None)
+        c2 = time.process_time()
+        alone["student_alone"] += c1 - c0
+        alone["upper_alone"] += c2 - c1
+    cpu.update(alone)
     ms = {k: 1e3 * v / max(n, 1) for k, v in cpu.items()}
     ms["ticks"] = float(n)
     ms["learned_ms"] = ms["student_act"] + ms["upper_act"]
+    ms["learned_alone_ms"] = ms["student_alone"] + ms["upper_alone"]
     ms["experts_ms"] = ms["expert_lower"] + ms["expert_upper"]
     ms["ratio_experts_over_learned"] = ms["experts_ms"] / max(ms["learned_ms"], 1e-9)
     return ms
@@ -89,6 +104,7 @@ def run_from_args(args: argparse.Namespace) -> int:
     print(f"student act           : {ms['student_act']:.3f} ms/tick")
     print(f"upper act             : {ms['upper_act']:.3f} ms/tick")
     print(f"learned, together     : {ms['learned_ms']:.3f} ms/tick   (+ {ms['observations']:.3f} ms building both observations)")
+    print(f"learned, alone        : {ms['learned_alone_ms']:.3f} ms/tick   (student {ms['student_alone']:.3f}, upper {ms['upper_alone']:.3f}: replayed, no expert between ticks)")
     print(f"experts, together     : {ms['experts_ms']:.3f} ms/tick   (lower {ms['expert_lower']:.3f}, upper {ms['expert_upper']:.3f})")
     print(f"ratio experts/learned : {ms['ratio_experts_over_learned']:.1f} x")
     print(f"lower expert, no QP   : {ms['expert_lower_advance']:.3f} ms/tick   (advance: an unlabelled tick; {ms['expert_lower_advance'] / max(ms['expert_lower'], 1e-9):.2f} x its act)")
