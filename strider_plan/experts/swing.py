@@ -36,7 +36,7 @@ class SwingParams:
     drop_clearance_max: float = 0.15  #: ... the highest apex that rule may ask for
     rise_clearance_gain: float = 0.5  #: apex = swing clearance + this × (target height above the stance sole)⁺
     touchdown_depth: float = 0.003  #: the reference ends this far below the target (the sole is loaded on time)
-    descend_speed: float = 0.3  #: a late swing's reference keeps descending at this speed (m/s) until contact
+    descend_speed: float = 0.6  #: a late swing's reference keeps descending at this speed (m/s) until contact
     walk_lateral_carry: bool = False  #: walking sideways: the lateral move the inner step loses to ``lateral_min`` is added to the outer step (the feet still move v_y × period per gait cycle)
 
 
