@@ -363,3 +363,33 @@ def test_swing_orientation_starts_at_the_lift_off_tilt_and_levels_by_touch_down(
     np.testing.assert_allclose(b.tilt, 0.0, atol=1e-12)
     flat = planner.reference(ActiveSwing(plan, 0.0, 0.4, "step"), 0.0)
     np.testing.assert_allclose(flat.tilt, 0.0)  # no lift-off tilt known: level from the start
+
+
+def test_walking_com_task_outweighs_the_orientations_while_the_zmp_command_is_off_the_soles(flat_model):
+    """The hip strategy: walking, a commanded ZMP outside the stance soles by more than the margin
+    multiplies the CoM task's weight; inside, or in another mode, it keeps its weight."""
+    from strider_plan.experts.locomotion import LocomotionExpert
+
+    ex = LocomotionExpert(CFG, flat_model)
+    d = mujoco.MjData(flat_model)
+    mujoco.mj_forward(flat_model, d)
+    cmd = np.zeros(15)
+    cmd[3] = H
+    inp = ExpertInput(cmd, np.zeros(2))
+    ex.act(inp, d)  # the feet and the height reference from a standing tick
+    tp = ex.p.tasks
+    both = {"left": True, "right": True}
+    mid = 0.5 * (ex.feet["left"].pos[:2] + ex.feet["right"].pos[:2])
+    assert ex.tasks.zmp_outside("walk", mid, both) == 0.0
+    far = mid + np.array([0.0, 0.5])
+    assert ex.tasks.zmp_outside("walk", far, both) > 0.3
+    assert ex.tasks.zmp_outside("step", far, both) == 0.0
+
+    def com_weight(mode, outside):
+        tasks = ex.tasks.build(inp, mode, np.zeros(2), 0.0, None, None, None, outside)
+        return next(t.weight for t in tasks if t.name == "com_xy")
+
+    w = tp.weights.com_xy
+    assert com_weight("walk", 0.0) == w
+    assert com_weight("walk", tp.zmp_outside_margin + 0.01) == w * tp.weights.com_xy_outside_gain
+    assert com_weight("stand", 1.0) == w

@@ -35,6 +35,18 @@ def test_lateral_push_while_walking(fy):
     assert vel[:, 0].mean() > 0.2
 
 
+@pytest.mark.parametrize("t_push, deg", [(2.0, 270), (2.2, 90)])
+def test_hard_lateral_push_while_walking(t_push, deg):
+    """Walking at 0.4 m/s, the 80 N × 0.1 s pushes that fell before the hip strategy (the CoM task's
+    weight raised while the commanded ZMP is outside the soles): no fall."""
+    u = np.array([np.cos(np.radians(deg)), np.sin(np.radians(deg)), 0.0])
+    b = BenchRunner(CFG, build_world(CFG), ExpertParams())
+    b.stand(10)
+    b.walk(np.array([0.4, 0.0, 0.0]), t_push + 3.0, push=(t_push, 80.0 * u))
+    b.stand(25)
+    assert not b.r.fallen
+
+
 @pytest.mark.slow
 def test_recovery_from_target_noise():
     """0.3 s of σ 0.05 rad noise on every lower joint target from mid-gait (noise seed 2), then the

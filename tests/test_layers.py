@@ -14,7 +14,7 @@ PACKAGE = Path(__file__).resolve().parents[1] / "strider_plan"
 
 #: The layers, bottom first: a module belongs to the longest prefix that names it.
 LAYERS: tuple[tuple[str, tuple[str, ...]], ...] = (
-    ("base", ("strider_plan.frames", "strider_plan.validation", "strider_plan.errors", "strider_plan.jobs", "strider_plan.commands.layout")),
+    ("base", ("strider_plan.frames", "strider_plan.polygon", "strider_plan.validation", "strider_plan.errors", "strider_plan.jobs", "strider_plan.commands.layout")),
     ("data", ("strider_plan.robots", "strider_plan.scenario", "strider_plan.terrain")),
     ("draw", ("strider_plan.draw",)),
     ("footholds", ("strider_plan.footholds",)),

@@ -184,7 +184,10 @@ def test_toe_rise_matches_its_numpy_form(hm):
     tx, ty = x - 0.1, y + 0.2
     tx[:50], ty[:50] = 0.0, 0.0
     x[:50], y[:50] = 0.1, -0.2
-    assert same(kernels.travel_directions(x, y, yaw, 0.1, -0.2), np.where(np.hypot(x - 0.1, y + 0.2) < 1e-6, yaw, np.arctan2(y + 0.2, x - 0.1)))
+    got, want = kernels.travel_directions(x, y, yaw, 0.1, -0.2), np.where(np.hypot(x - 0.1, y + 0.2) < 1e-6, yaw, np.arctan2(y + 0.2, x - 0.1))
+    assert same(got[:50], want[:50])  # turned in place: the heading itself
+    # atan2: the kernel's libm and numpy's vectorised loop may differ in the last bit (1 ulp on AMD EPYC)
+    assert np.all(np.abs(got - want) <= 2 * np.spacing(np.abs(want)))
 
 
 def _random_swings(hm, rng, m, shared):

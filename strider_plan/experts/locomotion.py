@@ -195,7 +195,7 @@ class LocomotionExpert:
         a_xy = omega**2 * (com[:2] - p_cmd)
 
         # 5-6. tasks and the QP
-        tasks = self.tasks.build(inp, mode, a_xy, z_sup, swing_ref, self.arm_target, f_xy)
+        tasks = self.tasks.build(inp, mode, a_xy, z_sup, swing_ref, self.arm_target, f_xy, self.tasks.zmp_outside(mode, p_cmd, stance))
         if not solve:
             self.last_dxi = xi - xi_ref
             ph.end_tick(inp, t)

@@ -10,6 +10,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from strider_plan.frames import mat_from_rpy
+from strider_plan.polygon import convex_hull, outside_distance
 from strider_plan.robots.config import SIDES
 
 from .command import PITCH, ROLL, YAW, ExpertInput, H, Mode
@@ -37,6 +38,7 @@ class TaskWeights:
     """Weights of the QP's least-squares tasks (rows in m/s² or rad/s²)."""
 
     com_xy: float = 30.0  #: horizontal CoM acceleration (through the contact forces)
+    com_xy_outside_gain: float = 10.0  #: walking: com_xy × this while the commanded ZMP is outside the stance soles by > TaskParams.zmp_outside_margin (hip strategy: it outweighs the orientations)
     com_xy_step_down: float = 60.0  #: the same while a discrete step goes down by TaskParams.step_down_drop or more (current or next swing)
     pelvis_z: float = 10.0  #: pelvis height
     pelvis_rot: float = 2.0  #: pelvis orientation (level, heading)
@@ -68,6 +70,7 @@ class TaskParams:
     walk_pelvis_z_rate_down: float = 0.25  #: the same while walking (the reach cap's drop at a touch-down took the vertical force out of the short double support)
     walk_crouch: float = 0.06  #: walking: the pelvis height reference is this far below the command (bent knees: the reach cap stays inactive, a knee-torque error moves the vertical force less)
     pelvis_z_acc: tuple[float, float] = (-4.0, 4.0)  #: bounds of the pelvis-height task's acceleration while a foot swings and throughout walking (m/s²)
+    zmp_outside_margin: float = 0.02  #: ... (m)
     step_down_drop: float = 0.10  #: a swing ending this much lower than it starts uses TaskWeights.com_xy_step_down
     unload_time: float = 0.08  #: the foot about to lift is unloaded over this time
     load_time: float = 0.04  #: a landed foot takes up load over this time
@@ -129,6 +132,16 @@ class TaskBuilder:
         lam = float(clip(np.dot(p_ref - cl, d) / max(np.dot(d, d), 1e-9), 0.0, 1.0))
         return float((1.0 - lam) * f["left"].pos[2] + lam * f["right"].pos[2])
 
+    def zmp_outside(self, mode: Mode, p_cmd: np.ndarray, stance: dict[str, bool]) -> float:
+        """Walking: how far (m) the commanded ZMP lies outside the convex hull of the stance soles'
+        contact points (0 in the other modes, where no task reads it)."""
+        if mode != "walk" or not any(stance.values()):
+            return 0.0
+        pts = self.qp.support_points_world()
+        n = self.qp.npts
+        sel = np.concatenate([pts[i * n : (i + 1) * n, :2] for i, side in enumerate(SIDES) if stance[side]])
+        return outside_distance(convex_hull(sel), p_cmd)
+
     def _stepping_down(self, mode: Mode) -> bool:
         """A discrete step down (by ``step_down_drop`` or more) is under way or next."""
         if mode != "step":
@@ -142,11 +155,17 @@ class TaskBuilder:
 
     # ---------------------------------------------------------------- tasks
 
-    def build(self, inp: ExpertInput, mode: Mode, a_xy: np.ndarray, z_sup: float, swing_ref: SwingRef | None, arm_target: np.ndarray | None, f_xy: np.ndarray | None = None) -> list[Task]:
-        """This tick's tasks."""
+    def build(
+        self, inp: ExpertInput, mode: Mode, a_xy: np.ndarray, z_sup: float, swing_ref: SwingRef | None, arm_target: np.ndarray | None, f_xy: np.ndarray | None = None, zmp_outside: float = 0.0
+    ) -> list[Task]:
+        """This tick's tasks; ``zmp_outside``: how far (m) the commanded ZMP lies outside the stance
+        support polygon (:meth:`zmp_outside`)."""
         qp, tp, ph = self.qp, self.p, self.phase
         w = tp.weights
-        tasks = [qp.com_xy_task(a_xy, w.com_xy_step_down if self._stepping_down(mode) else w.com_xy, f_xy)]
+        w_com = w.com_xy_step_down if self._stepping_down(mode) else w.com_xy
+        if mode == "walk" and zmp_outside > tp.zmp_outside_margin:
+            w_com *= w.com_xy_outside_gain
+        tasks = [qp.com_xy_task(a_xy, w_com, f_xy)]
         # pelvis height above the support, capped by leg reach
         pel = qp.body_frame(self.geo.base_link)
         walking = mode == "walk"

@@ -41,6 +41,7 @@ import numpy as np
 import placo
 
 from ..frames import geodesic_angle, mat_from_rpy, rot_z, rpy_from_mat, wrap_angle, yaw_of_mat
+from ..polygon import convex_hull
 from ..robots import SIDES, RobotConfig, pin_joint_q_idx, pin_q0
 from ..robots.urdf import UrdfInfo, cached_urdf_path, urdf_tree_with_frames
 
@@ -264,35 +265,13 @@ class IKResult:
 # --------------------------------------------------------------------------- geometry helpers
 
 
-def _hull(points: np.ndarray) -> np.ndarray:
-    """Convex hull (counter-clockwise) of planar points, Andrew's monotone chain."""
-    pts = sorted(map(tuple, np.round(points, 12)))
-    if len(pts) <= 2:
-        return np.array(pts)
-
-    def cross(o, a, b):
-        return (a[0] - o[0]) * (b[1] - o[1]) - (a[1] - o[1]) * (b[0] - o[0])
-
-    lower: list = []
-    for p in pts:
-        while len(lower) >= 2 and cross(lower[-2], lower[-1], p) <= 0:
-            lower.pop()
-        lower.append(p)
-    upper: list = []
-    for p in reversed(pts):
-        while len(upper) >= 2 and cross(upper[-2], upper[-1], p) <= 0:
-            upper.pop()
-        upper.append(p)
-    return np.array(lower[:-1] + upper[:-1])
-
-
 def support_polygon(cfg: RobotConfig, feet: dict[str, np.ndarray], support: Support) -> np.ndarray:
     """Counter-clockwise convex hull (k, 2) of the sole rectangles of the supporting feet."""
     s = cfg.feet.sole
     corners = np.array([[-s.l_r, -s.w, 0], [s.l_f, -s.w, 0], [s.l_f, s.w, 0], [-s.l_r, s.w, 0]])
     sides = SIDES if support == "both" else (support,)
     pts = np.concatenate([(feet[sd][:3, :3] @ corners.T).T[:, :2] + feet[sd][:2, 3] for sd in sides])
-    return _hull(pts)
+    return convex_hull(pts)
 
 
 def support_centroid(cfg: RobotConfig, feet: dict[str, np.ndarray], support: Support) -> np.ndarray:
