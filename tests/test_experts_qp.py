@@ -107,3 +107,18 @@ def test_joint_limit_bounds_stop_the_motion_but_never_force_a_return(qp: WholeBo
         assert lb[dof] < -100.0 < 100.0 < ub[dof]
     finally:
         qp.data.qpos[:], qp.data.qvel[:] = qpos0, qvel0
+
+
+@pytest.mark.parametrize("stance", [{"left": True, "right": True}, {"left": True, "right": False}])
+def test_total_vertical_force_cap(qp: WholeBodyQP, stance: dict[str, bool]) -> None:
+    """``fz_total_max`` bounds the stance feet's summed world-z force: a pelvis task asking for
+    a 10 m/s² rise gets about 2 body weights uncapped, at most the cap with it."""
+    qp.com()
+    pel = qp.body_frame(CFG.base.link)
+    tasks = [qp.qdd_task("pelvis_z", pel.J[2:3], pel.dJqd[2:3], np.array([10.0]), 100.0), qp.joint_task("posture", np.arange(CFG.nj), -0.5 * qp.qd, 0.05)]
+    weight = qp.mass * float(np.linalg.norm(qp.gravity))
+    free = qp.solve(stance, tasks).forces[..., 2].sum()
+    capped = qp.solve(stance, tasks, fz_total_max=1.3 * weight).forces[..., 2].sum()
+    assert free > 1.6 * weight
+    assert capped <= 1.3 * weight + 1e-6
+    assert capped > 1.2 * weight  # the cap binds, it does not zero the support

@@ -203,7 +203,7 @@ class LocomotionExpert:
         qfrc_ext = LoadObserver.generalized_force(qp, self.holding, f_hand, f_xy)
         try:
             free = [self.idx_waist, self.idx_arms] + [self.geo.leg_idx[s] for s in SIDES if not stance[s]]
-            sol = qp.solve(stance, tasks, np.concatenate(free), self.tasks.load_caps(t, stance), qfrc_ext)
+            sol = qp.solve(stance, tasks, np.concatenate(free), self.tasks.load_caps(t, stance), qfrc_ext, self.tasks.total_load_cap(mode))
         except QPFailure:
             # No feasible solution (e.g. a fallen robot): hold the current posture, counted.
             self.qp_failures += 1

@@ -74,6 +74,7 @@ class TaskParams:
     step_down_drop: float = 0.10  #: a swing ending this much lower than it starts uses TaskWeights.com_xy_step_down
     unload_time: float = 0.08  #: the foot about to lift is unloaded over this time
     load_time: float = 0.04  #: a landed foot takes up load over this time
+    walk_fz_total_max: float = 1.5  #: walking: the stance feet's total vertical force is at most this × body weight (0: no cap)
     weights: TaskWeights = field(default_factory=TaskWeights)
 
 
@@ -232,6 +233,11 @@ class TaskBuilder:
         qdd_ref[legs] = scale * tp.posture.kp * (q_ref - q)[legs] - kd * qd[legs]
         groups = ((legs, w.posture_legs, "posture_legs"), (geo.idx_waist, w.posture_waist, "posture_waist"), (geo.idx_arms, w.posture_arms, "posture_arms"))
         return [qp.joint_task(name, idx, qdd_ref[idx], wt) for idx, wt, name in groups]
+
+    def total_load_cap(self, mode: Mode) -> float | None:
+        """Cap (N) on the stance feet's total vertical force: walking only (``walk_fz_total_max``)."""
+        k = self.p.walk_fz_total_max
+        return k * self.weight if mode == "walk" and k > 0.0 else None
 
     def load_caps(self, t: float, stance: dict[str, bool]) -> dict[str, float]:
         """Normal-force caps (N) on a foot about to lift (ramping to zero at lift-off) and on a

@@ -301,13 +301,15 @@ class WholeBodyQP:
         limit_joints: np.ndarray | None = None,
         fz_max: dict[str, float] | None = None,
         qfrc_ext: np.ndarray | None = None,
+        fz_total_max: float | None = None,
     ) -> WbcSolution:
         """Solve the QP for the given stance feet and tasks; :class:`QPFailure` if it fails.
 
         ``limit_joints`` (``cfg.joints`` indices) get q̈ bounds that keep them inside their range
         (less a margin) over ``limit_horizon``; pass only joints no contact constrains (swing leg,
         waist, arms), so the bounds never contradict the contact equalities. ``fz_max`` caps the
-        total normal force (N) of a stance foot (load ramps at lift-off and touch-down).
+        total normal force (N) of a stance foot (load ramps at lift-off and touch-down);
+        ``fz_total_max`` caps the vertical force (N, world z) of all stance feet together.
         ``qfrc_ext`` (nv): known generalized external force (``Jᵀ F`` of a carried load or a push).
         """
         nv, npts = self.nv, self.npts
@@ -321,7 +323,7 @@ class WholeBodyQP:
         np.negative(Jc[:, self._dof_ix].T, out=T[:, nv:])
         t0 = -rhs[self._dof_ix]
         A_eq, b_eq = self._equalities(stance, feet, Jc, rhs)
-        G, h = self._inequalities(stance, R, T, t0, fz_max)
+        G, h = self._inequalities(stance, R, T, t0, fz_max, fz_total_max)
         lb, ub = self._bounds(stance, limit_joints)
         P, q = self._cost(tasks, T, t0)
         problem = qpsolvers.Problem(P, q, G, h, A_eq, b_eq, lb, ub)
@@ -359,13 +361,15 @@ class WholeBodyQP:
             b.append(-fs.dJqd - self.p.contact_kd * fs.vel)
         return A, np.concatenate(b)
 
-    def _inequalities(self, stance: dict[str, bool], R: np.ndarray, T: np.ndarray, t0: np.ndarray, fz_max: dict[str, float] | None) -> tuple[np.ndarray, np.ndarray]:
+    def _inequalities(self, stance: dict[str, bool], R: np.ndarray, T: np.ndarray, t0: np.ndarray, fz_max: dict[str, float] | None, fz_total_max: float | None = None) -> tuple[np.ndarray, np.ndarray]:
         """Upper bounds ``G x ≤ h``: two-sided torque rows on T x, then per stance foot its friction
-        pyramids and minimum normal force per contact point, and its load cap."""
+        pyramids and minimum normal force per contact point, and its load cap; last, the cap on the
+        stance feet's total vertical force."""
         p, nv, nj, npts = self.p, self.nv, self.nj, self.npts
         sides = [i for i, side in enumerate(SIDES) if stance[side]]
         capped = [fz_max is not None and SIDES[i] in fz_max for i in sides]
-        G = np.zeros((2 * nj + 5 * npts * len(sides) + sum(capped), self.nx))
+        total = fz_total_max is not None and bool(sides)
+        G = np.zeros((2 * nj + 5 * npts * len(sides) + sum(capped) + int(total), self.nx))
         G[:nj] = T
         np.negative(T, out=G[nj : 2 * nj])
         h = [self.tau_max - t0, self.tau_max + t0]
@@ -384,6 +388,10 @@ class WholeBodyQP:
                 G[row, k0 : k0 + 3 * npts].reshape(npts, 3)[:] = n[i]
                 h.append(np.array([max(float(fz_max[SIDES[i]]), npts * p.fz_min)]))
                 row += 1
+        if total:
+            for i in sides:
+                G[row, nv + 3 * npts * i + 2 : nv + 3 * npts * (i + 1) : 3] = 1.0  # the world-z components
+            h.append(np.array([max(float(fz_total_max), len(sides) * npts * p.fz_min)]))
         return G, np.concatenate(h)
 
     def _bounds(self, stance: dict[str, bool], limit_joints: np.ndarray | None) -> tuple[np.ndarray, np.ndarray]:
