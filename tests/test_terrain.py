@@ -133,3 +133,46 @@ def test_hfield_spacing_keeps_a_sole_below_the_contact_cap():
     assert _hfield_spacing(0.01, style, 0.05) == pytest.approx(0.05)  # exactly the cell
     assert _hfield_spacing(0.01, style, 0.01) == pytest.approx(0.04)  # a heightfield: 4 of its samples
     assert _hfield_spacing(0.06, style, 0.06) == 0.06  # coarse already
+
+
+#: A G1 sole's collision box (half sizes) pressed into a stone's top (0.2 m radius, top 0.09 m,
+#: centred at the origin), its far end 2 cm past the edge: the pose from an expert run on
+#: stepping_stones (seed 14400, σ 0.025 rad target noise, t 8.94 s) where the cylinder's contact
+#: came out along the sole's length with 16 cm of penetration.
+SOLE_HALF = [0.09, 0.035, 0.01]
+SOLE_POS = [-0.1249, -0.0392, 0.0869]
+SOLE_MAT = [0.8371, -0.5463, 0.0285, 0.5398, 0.8334, 0.1182, -0.0884, -0.0836, 0.9926]
+
+
+def _sole_on_stone(style) -> tuple[np.ndarray, np.ndarray]:
+    """Contact normals and distances of that sole on one stone built with ``style``."""
+    from strider_plan.terrain.mujoco_scene import add_terrain
+
+    t = make_terrain([{"type": "stones", "radius": 0.2, "centers": [[0.0, 0.0, 0.09]]}])
+    spec = mujoco.MjSpec()
+    add_terrain(spec, t, style=style)
+    body = spec.worldbody.add_body(name="sole")
+    body.add_freejoint()
+    body.add_geom(type=mujoco.mjtGeom.mjGEOM_BOX, size=SOLE_HALF)
+    model = spec.compile()
+    data = mujoco.MjData(model)
+    data.qpos[:3] = SOLE_POS
+    q = np.zeros(4)
+    mujoco.mju_mat2Quat(q, np.array(SOLE_MAT, float))
+    data.qpos[3:7] = q
+    mujoco.mj_forward(model, data)
+    return np.array([data.contact[i].frame[:3] for i in range(data.ncon)]), np.array([data.contact[i].dist for i in range(data.ncon)])
+
+
+def test_stones_are_turned_boxes_of_the_circles_area_with_sound_contacts():
+    """A stone is n turned boxes (a 4n-gon of the circle's area): the sole gets contacts that push
+    straight up where MuJoCo's box-cylinder collision pushes it sideways with a deep false penetration."""
+    from strider_plan.terrain.mujoco_scene import TerrainStyle, stone_box_half_size
+
+    a, k = stone_box_half_size(0.2, 3), 12
+    assert k * a**2 * np.tan(np.pi / k) == pytest.approx(np.pi * 0.2**2)
+    assert 0.2 * 0.98 < a < 0.2 < a / np.cos(np.pi / k) < 0.2 * 1.03
+    n, dist = _sole_on_stone(TerrainStyle())
+    assert len(n) >= 4 and np.all(n[:, 2] > 0.99) and dist.min() > -0.03
+    n_cyl, dist_cyl = _sole_on_stone(TerrainStyle(stone_boxes=0))  # the cylinder: what the boxes avoid
+    assert np.all(np.abs(n_cyl[:, 2]) < 0.2) and dist_cyl.min() < -0.1

@@ -1,7 +1,8 @@
 """The terrain's features as MuJoCo geoms, added to an `MjSpec`.
 
-Exact solids where a feature has one (boxes for stairs, boxes, the ground; cylinders for stones;
-a convex wedge mesh for slopes) and height fields where the surface is sampled (rough,
+Exact solids where a feature has one (boxes for stairs, boxes, the ground; a convex wedge mesh
+for slopes), a close polygon where MuJoCo's contact with the exact solid is not sound (stones:
+see `stone_box_half_size`) and height fields where the surface is sampled (rough,
 heightfield). Every solid reaches down to a common bottom below the lowest surface, so the scene
 is the union of solids over a ground at z = 0 that gaps cut out.
 
@@ -78,6 +79,9 @@ class TerrainStyle:
     ground_margin: float = 2.0
     #: Height-field samples at least this far apart (m; `hfield_spacing_for_box` of the robot's sole).
     hfield_min_spacing: float = 0.0
+    #: Each cylindrical stone is built as this many square boxes turned by 90°/n from one another (a
+    #: regular 4n-gon of the circle's area; `stone_box_half_size`); 0 builds a MuJoCo cylinder.
+    stone_boxes: int = 3
 
 
 def sole_terrain_style(sole: SoleConfig) -> TerrainStyle:
@@ -86,6 +90,21 @@ def sole_terrain_style(sole: SoleConfig) -> TerrainStyle:
     if sole.collision.shape != "box":
         return TerrainStyle()
     return TerrainStyle(hfield_min_spacing=hfield_spacing_for_box(sole.l_r + sole.l_f, 2.0 * sole.w))
+
+
+def stone_box_half_size(radius: float, n: int) -> float:
+    """Half side of the ``n`` turned square boxes whose union, a regular 4n-gon, has the area of a
+    stone of ``radius``: its edges lie within (1 − a/r) and its corners within (a/(r cos(π/4n)) − 1)
+    of the circle (n = 3: 1.1 % inside, 2.4 % outside).
+
+    Why not the cylinder: MuJoCo collides a box with a cylinder by general convex collision, and a
+    sole pressed flat on the stone's top now and then gets contacts with a horizontal normal (the
+    cylinder's side) carrying hundreds of newtons, which shove the stance foot. On
+    ``scenarios/stepping_stones.yaml`` under σ 0.025 rad of joint-target noise the model-based
+    expert fell in 10 of 10 runs on cylinders, 4 of 10 on boxes (2 of 10 with the stones at ground
+    height over the pit, against 10 of 10 on cylinders); box–box contact is analytic."""
+    k = 4 * n
+    return radius * float(np.sqrt(np.pi / (k * np.tan(np.pi / k))))
 
 
 def _hfield_spacing(fine: float, style: TerrainStyle, period: float) -> float:
@@ -247,6 +266,11 @@ def add_terrain(spec: mujoco.MjSpec, terrain: Terrain, hm: HeightMap | None = No
                 _add_box(spec, f"{name}_{n}", f.start[0] + c * u, f.start[1] + s * u, f.tread / 2, f.width / 2, n * f.riser, bottom, f.yaw, style.feature_rgba, style)
         elif isinstance(f, StonesFeature):
             for n, (cx, cy, top) in enumerate(f.centers):
+                if style.stone_boxes > 0:
+                    a = stone_box_half_size(f.radius, style.stone_boxes)
+                    for k in range(style.stone_boxes):
+                        _add_box(spec, f"{name}_{n}_{k}", cx, cy, a, a, top, bottom, k * np.pi / (2 * style.stone_boxes), style.feature_rgba, style)
+                    continue
                 spec.worldbody.add_geom(
                     name=f"{name}_{n}",
                     type=mujoco.mjtGeom.mjGEOM_CYLINDER,
