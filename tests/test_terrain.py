@@ -164,15 +164,16 @@ def _sole_on_stone(style) -> tuple[np.ndarray, np.ndarray]:
     return np.array([data.contact[i].frame[:3] for i in range(data.ncon)]), np.array([data.contact[i].dist for i in range(data.ncon)])
 
 
-def test_stones_are_turned_boxes_of_the_circles_area_with_sound_contacts():
-    """A stone is n turned boxes (a 4n-gon of the circle's area): the sole gets contacts that push
-    straight up where MuJoCo's box-cylinder collision pushes it sideways with a deep false penetration."""
-    from strider_plan.terrain.mujoco_scene import TerrainStyle, stone_box_half_size
+def test_stones_are_polygon_prisms_of_the_circles_area_with_sound_contacts():
+    """A stone is a convex prism on a 24-gon of the circle's area: the sole gets contacts that push
+    straight up where MuJoCo's box-cylinder collision pushes it along its length with a deep false
+    penetration."""
+    from strider_plan.terrain.mujoco_scene import TerrainStyle, stone_polygon_radius
 
-    a, k = stone_box_half_size(0.2, 3), 12
-    assert k * a**2 * np.tan(np.pi / k) == pytest.approx(np.pi * 0.2**2)
-    assert 0.2 * 0.98 < a < 0.2 < a / np.cos(np.pi / k) < 0.2 * 1.03
+    R, k = stone_polygon_radius(0.2, 24), 24
+    assert 0.5 * k * R**2 * np.sin(2 * np.pi / k) == pytest.approx(np.pi * 0.2**2)
+    assert 0.2 * 0.996 < R * np.cos(np.pi / k) < 0.2 < R < 0.2 * 1.007
     n, dist = _sole_on_stone(TerrainStyle())
-    assert len(n) >= 4 and np.all(n[:, 2] > 0.99) and dist.min() > -0.03
-    n_cyl, dist_cyl = _sole_on_stone(TerrainStyle(stone_boxes=0))  # the cylinder: what the boxes avoid
+    assert len(n) >= 2 and np.all(np.abs(n[:, 2]) > 0.99) and dist.min() > -0.03
+    n_cyl, dist_cyl = _sole_on_stone(TerrainStyle(stone_sides=0))  # the cylinder: what the prism avoids
     assert np.all(np.abs(n_cyl[:, 2]) < 0.2) and dist_cyl.min() < -0.1

@@ -2,7 +2,7 @@
 
 Exact solids where a feature has one (boxes for stairs, boxes, the ground; a convex wedge mesh
 for slopes), a close polygon where MuJoCo's contact with the exact solid is not sound (stones:
-see `stone_box_half_size`) and height fields where the surface is sampled (rough,
+see `stone_polygon_radius`) and height fields where the surface is sampled (rough,
 heightfield). Every solid reaches down to a common bottom below the lowest surface, so the scene
 is the union of solids over a ground at z = 0 that gaps cut out.
 
@@ -79,9 +79,9 @@ class TerrainStyle:
     ground_margin: float = 2.0
     #: Height-field samples at least this far apart (m; `hfield_spacing_for_box` of the robot's sole).
     hfield_min_spacing: float = 0.0
-    #: Each cylindrical stone is built as this many square boxes turned by 90°/n from one another (a
-    #: regular 4n-gon of the circle's area; `stone_box_half_size`); 0 builds a MuJoCo cylinder.
-    stone_boxes: int = 3
+    #: Each cylindrical stone is built as a convex mesh prism on a regular polygon of this many sides
+    #: and the circle's area (`stone_polygon_radius`); 0 builds a MuJoCo cylinder.
+    stone_sides: int = 24
 
 
 def sole_terrain_style(sole: SoleConfig) -> TerrainStyle:
@@ -92,19 +92,19 @@ def sole_terrain_style(sole: SoleConfig) -> TerrainStyle:
     return TerrainStyle(hfield_min_spacing=hfield_spacing_for_box(sole.l_r + sole.l_f, 2.0 * sole.w))
 
 
-def stone_box_half_size(radius: float, n: int) -> float:
-    """Half side of the ``n`` turned square boxes whose union, a regular 4n-gon, has the area of a
-    stone of ``radius``: its edges lie within (1 − a/r) and its corners within (a/(r cos(π/4n)) − 1)
-    of the circle (n = 3: 1.1 % inside, 2.4 % outside).
+def stone_polygon_radius(radius: float, sides: int) -> float:
+    """Circumradius of the regular polygon of ``sides`` sides with the area of a stone of
+    ``radius`` (24 sides: corners 0.6 % outside the circle, edge midpoints 0.3 % inside).
 
     Why not the cylinder: MuJoCo collides a box with a cylinder by general convex collision, and a
-    sole pressed flat on the stone's top now and then gets contacts with a horizontal normal (the
-    cylinder's side) carrying hundreds of newtons, which shove the stance foot. On
-    ``scenarios/stepping_stones.yaml`` under σ 0.025 rad of joint-target noise the model-based
-    expert fell in 10 of 10 runs on cylinders, 4 of 10 on boxes (2 of 10 with the stones at ground
-    height over the pit, against 10 of 10 on cylinders); box–box contact is analytic."""
-    k = 4 * n
-    return radius * float(np.sqrt(np.pi / (k * np.tan(np.pi / k))))
+    sole pressed on a stone's top near its edge now and then gets contacts along the sole's length
+    with a false penetration of centimetres, carrying hundreds of newtons that shove the stance foot.
+    With σ 0.025 rad of joint-target noise the model-based expert fell on
+    ``scenarios/stepping_stones.yaml`` in 19 of 20 runs on cylinders and 8 of 20 on this prism
+    (seeds 14400–14419; three turned boxes, whose overlapping contacts triple the contact stiffness:
+    10 of 20, and more reset-noise falls). The prism's contacts with a sole come out vertical."""
+    k = float(sides)
+    return radius * float(np.sqrt(2.0 * np.pi / (k * np.sin(2.0 * np.pi / k))))
 
 
 def _hfield_spacing(fine: float, style: TerrainStyle, period: float) -> float:
@@ -266,10 +266,21 @@ def add_terrain(spec: mujoco.MjSpec, terrain: Terrain, hm: HeightMap | None = No
                 _add_box(spec, f"{name}_{n}", f.start[0] + c * u, f.start[1] + s * u, f.tread / 2, f.width / 2, n * f.riser, bottom, f.yaw, style.feature_rgba, style)
         elif isinstance(f, StonesFeature):
             for n, (cx, cy, top) in enumerate(f.centers):
-                if style.stone_boxes > 0:
-                    a = stone_box_half_size(f.radius, style.stone_boxes)
-                    for k in range(style.stone_boxes):
-                        _add_box(spec, f"{name}_{n}_{k}", cx, cy, a, a, top, bottom, k * np.pi / (2 * style.stone_boxes), style.feature_rgba, style)
+                if style.stone_sides > 0:
+                    R = stone_polygon_radius(f.radius, style.stone_sides)
+                    ang = np.arange(style.stone_sides) * (2.0 * np.pi / style.stone_sides)
+                    verts = [(R * np.cos(a), R * np.sin(a), z) for a in ang for z in (bottom - top, 0.0)]  # the top at the geom's origin
+                    spec.add_mesh(name=f"{name}_{n}", uservert=np.asarray(verts, float).ravel().tolist())
+                    spec.worldbody.add_geom(
+                        name=f"{name}_{n}",
+                        type=mujoco.mjtGeom.mjGEOM_MESH,
+                        meshname=f"{name}_{n}",
+                        pos=[cx, cy, top],
+                        rgba=list(style.feature_rgba),
+                        friction=[style.friction, 0.005, 0.0001],
+                        contype=style.contype,
+                        conaffinity=style.conaffinity,
+                    )
                     continue
                 spec.worldbody.add_geom(
                     name=f"{name}_{n}",
