@@ -38,3 +38,18 @@ def test_robustness_names_a_bad_policy(capsys: pytest.CaptureFixture[str]) -> No
 def test_robustness_refuses_a_negative_target_noise(capsys: pytest.CaptureFixture[str]) -> None:
     assert cli.main(["bench", "robustness", "--scenarios", "flat_walk", "--seeds", "1", "--target-noise", "-0.01"]) == 2
     assert "--target-noise" in capsys.readouterr().err
+
+
+def test_robustness_noise_burst_is_checked_and_drawn_per_seed(capsys: pytest.CaptureFixture[str]) -> None:
+    """--noise-burst D,T0,T1 needs three numbers and a target noise; each seed draws its own window in
+    [T0, T1], the same one every time."""
+    from strider_plan.experts.sweep import SeedJob
+
+    for bad in (["--noise-burst", "0.3,2"], ["--noise-burst", "0.3,5,2"], ["--noise-burst", "0.3,2,5", "--target-noise", "0"]):
+        assert cli.main(["bench", "robustness", "--scenarios", "flat_walk", "--seeds", "1", "--target-noise", "0.1", *bad]) == 2
+        assert "--noise-burst" in capsys.readouterr().err
+    windows = [SeedJob("flat_walk", k, 1.0, target_noise=0.1, noise_burst=(0.3, 2.0, 5.0)).noise_window() for k in range(6)]
+    assert all(2.0 <= a <= 5.0 and b == pytest.approx(a + 0.3) for a, b in windows)
+    assert len({a for a, _ in windows}) == 6
+    assert SeedJob("flat_walk", 4, 1.0, target_noise=0.1, noise_burst=(0.3, 2.0, 5.0)).noise_window() == windows[4]
+    assert SeedJob("flat_walk", 4, 1.0).noise_window() is None

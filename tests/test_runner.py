@@ -153,3 +153,22 @@ def test_the_seed_seeds_ompl(monkeypatch):
     scen = parse_scenario({"name": "n", "terrain": {"size": [3.0, 2.0], "origin": [-1.0, -1.0]}, "tasks": [{"type": "stand", "duration": 0.05}]})
     run(scen, RunOptions(seed=7, duration=0.02, progress=False))
     assert seen == [7]
+
+
+def test_target_noise_window_limits_the_noise_to_a_burst():
+    """With ``noise_window`` the target noise acts only inside it: the run is the quiet one up to
+    the window's start and differs after it; a bad window is refused."""
+    scen = parse_scenario({"name": "n", "terrain": {"size": [3.0, 2.0], "origin": [-1.0, -1.0]}, "tasks": [{"type": "stand", "duration": 0.5}]})
+
+    def path(window) -> np.ndarray:
+        return run(scen, RunOptions(lower="hold", seed=3, target_noise=0.05, noise_window=window, duration=0.3, progress=False)).pelvis
+
+    quiet = run(scen, RunOptions(lower="hold", seed=3, duration=0.3, progress=False)).pelvis
+    burst = path((0.1, 0.2))
+    k = 5  # policy ticks of 0.02 s before the window opens at 0.1 s
+    assert np.array_equal(burst[:k], quiet[:k])
+    assert not np.allclose(burst, quiet)
+    assert np.array_equal(burst, path((0.1, 0.2)))
+    for bad in ((0.2, 0.1), (-0.1, 0.1)):
+        with pytest.raises(ValueError, match="noise_window"):
+            RunOptions(target_noise=0.05, noise_window=bad)

@@ -53,12 +53,35 @@ class SeedJob:
     lower: str = "expert"  #: lower policy: a name (strider_plan.sim.registry) or a policy folder
     upper: str = "expert"  #: upper policy: a name or a policy folder
     target_noise: float = 0.0  #: σ (rad) of the runner's per-tick noise on the lower policy's joint targets
+    noise_burst: tuple[float, float, float] | None = None  #: (duration, earliest, latest start) s: the target noise only in one burst, its start drawn by the seed (None: the whole run)
+
+    def noise_window(self) -> tuple[float, float] | None:
+        """The sim-time window of this job's noise burst: its start uniform in [earliest, latest],
+        from the seed's own stream (the same seed, the same window)."""
+        if self.noise_burst is None:
+            return None
+        d, lo, hi = self.noise_burst
+        t0 = float(np.random.default_rng([self.seed, NOISE_BURST_STREAM]).uniform(lo, hi))
+        return (t0, t0 + d)
 
     def run_options(self) -> RunOptions:
         """The runner's options of this job (no progress bar, no files)."""
         from strider_plan.sim.runner import RunOptions
 
-        return RunOptions(lower=self.lower, upper=self.upper, seed=self.seed, reset_noise=self.reset_noise, target_noise=self.target_noise, progress=False, duration=self.duration)
+        return RunOptions(
+            lower=self.lower,
+            upper=self.upper,
+            seed=self.seed,
+            reset_noise=self.reset_noise,
+            target_noise=self.target_noise,
+            noise_window=self.noise_window(),
+            progress=False,
+            duration=self.duration,
+        )
+
+
+#: Second key of the random stream that places a job's noise burst (the first is the job's seed).
+NOISE_BURST_STREAM = 0xB0257
 
 
 @dataclass
@@ -136,11 +159,12 @@ def run_sweep(
     lower: str = "expert",
     upper: str = "expert",
     target_noise: float = 0.0,
+    noise_burst: tuple[float, float, float] | None = None,
 ) -> list[SeedResult]:
     """All ``(scenario, seed)`` jobs through :func:`strider_plan.jobs.run_jobs`, each in a fresh
     process (OMPL takes the run's seed only in a process that has not drawn from it yet:
     reproducible). A job that raises is a failed ``SeedResult`` with its ``error``; the sweep goes on."""
-    jobs = [SeedJob(s, k, reset_noise, scenario_dir, lower=lower, upper=upper, target_noise=target_noise) for s in scenarios for k in seeds]
+    jobs = [SeedJob(s, k, reset_noise, scenario_dir, lower=lower, upper=upper, target_noise=target_noise, noise_burst=noise_burst) for s in scenarios for k in seeds]
     from strider_plan.scenario import load_scenario
 
     names = {j.scenario: load_scenario(_scenario_path(j)).name for j in jobs}  # fail before starting any worker
@@ -179,14 +203,20 @@ def summarize(results: list[SeedResult]) -> dict[str, dict]:
     return out
 
 
-def format_table(summary: dict[str, dict], reset_noise: float, results: list[SeedResult] | None = None, target_noise: float = 0.0) -> str:
+def _burst_text(burst: tuple[float, float, float] | list[float] | None) -> str:
+    return "" if burst is None else f" in one {burst[0]:g} s burst starting at {burst[1]:g}-{burst[2]:g} s (per seed)"
+
+
+def format_table(
+    summary: dict[str, dict], reset_noise: float, results: list[SeedResult] | None = None, target_noise: float = 0.0, noise_burst: tuple[float, float, float] | list[float] | None = None
+) -> str:
     """The per-scenario table; with ``results``, one line per failed run and its reason."""
 
     def f(v: float | None, fmt: str) -> str:
         return "-" if v is None else format(v, fmt)
 
     lines = [
-        f"reset noise x{reset_noise:g}{f'; target noise σ {target_noise:g} rad' if target_noise else ''}; figures: mean over all runs | over the runs that did not fall",
+        f"reset noise x{reset_noise:g}{f'; target noise σ {target_noise:g} rad' if target_noise else ''}{_burst_text(noise_burst)}; figures: mean over all runs | over the runs that did not fall",
         f"{'scenario':<18} {'falls':>7} {'steps':>11} {'e2d_mm':>11} {'e3d_mm':>11} {'wrist_cm':>11} {'vel_err':>11} {'posture h/r/p/y':>19} {'cpu_lo_ms':>9} {'cpu_up_ms':>9}  fall seeds",
     ]
     for name, r in summary.items():
@@ -213,6 +243,11 @@ def add_arguments(ap: argparse.ArgumentParser) -> None:
     ap.add_argument("--seed0", type=int, default=0, help="first seed")
     ap.add_argument("--reset-noise", type=float, default=1.0, help="scale of the runner's reset noise (0 = deterministic reset)")
     ap.add_argument("--target-noise", type=float, default=0.0, metavar="SIGMA", help="σ (rad) of Gaussian noise on each of the lower policy's joint targets every tick (0 = none)")
+    ap.add_argument(
+        "--noise-burst",
+        metavar="D,T0,T1",
+        help="with --target-noise: the noise only in one burst of D s, starting at a time each seed draws in [T0, T1] s (recovery from a perturbed mid-course state)",
+    )
     ap.add_argument("--workers", type=int, default=1, help="worker processes")
     ap.add_argument("--lower", default="expert", help="lower policy: a name (expert, hold, replay, ...) or a policy folder (default expert)")
     ap.add_argument("--upper", default="expert", help="upper policy: a name or a policy folder (default expert)")
@@ -220,11 +255,28 @@ def add_arguments(ap: argparse.ArgumentParser) -> None:
     ap.add_argument("--table", type=Path, metavar="JSON", help="only print the table of an earlier --json file (runs nothing)")
 
 
+def parse_noise_burst(spec: str | None, target_noise: float) -> tuple[float, float, float] | None:
+    """``--noise-burst D,T0,T1`` as (duration, earliest, latest start); a clear error otherwise."""
+    from strider_plan.errors import UserError
+
+    if spec is None:
+        return None
+    try:
+        d, lo, hi = (float(v) for v in spec.split(","))
+    except ValueError:
+        raise UserError(f"bench robustness: --noise-burst: expected D,T0,T1 (three numbers, seconds), got {spec!r}") from None
+    if not (d > 0.0 and 0.0 <= lo <= hi):
+        raise UserError(f"bench robustness: --noise-burst: expected D > 0 and 0 <= T0 <= T1, got {spec!r}")
+    if not target_noise > 0.0:
+        raise UserError("bench robustness: --noise-burst needs --target-noise SIGMA > 0")
+    return (d, lo, hi)
+
+
 def run_from_args(args: argparse.Namespace) -> int:
     if args.table is not None:
         d = json.loads(args.table.read_text())
         runs = [SeedResult(**r) for r in d["runs"]]
-        print(format_table(summarize(runs), d["reset_noise"], runs, d.get("target_noise", 0.0)))
+        print(format_table(summarize(runs), d["reset_noise"], runs, d.get("target_noise", 0.0), d.get("noise_burst")))
         return 0
     scenarios = [s.strip() for s in args.scenarios.split(",") if s.strip()]
     if not scenarios:
@@ -242,17 +294,18 @@ def run_from_args(args: argparse.Namespace) -> int:
             raise UserError(f"bench robustness: --{role}: {e}") from None
     if not args.target_noise >= 0.0:
         raise UserError(f"bench robustness: --target-noise must be >= 0 (rad), got {args.target_noise}")
+    burst = parse_noise_burst(args.noise_burst, args.target_noise)
     seeds = list(range(args.seed0, args.seed0 + args.seeds))
     t0 = time.perf_counter()
     try:
-        results = run_sweep(scenarios, seeds, args.reset_noise, args.workers, lower=args.lower, upper=args.upper, target_noise=args.target_noise)
+        results = run_sweep(scenarios, seeds, args.reset_noise, args.workers, lower=args.lower, upper=args.upper, target_noise=args.target_noise, noise_burst=burst)
     except FileNotFoundError as e:
         from strider_plan.errors import UserError
 
         raise UserError(str(e)) from None
     summary = summarize(results)
     print(f"lower {args.lower}, upper {args.upper}")
-    print(format_table(summary, args.reset_noise, results, args.target_noise))
+    print(format_table(summary, args.reset_noise, results, args.target_noise, burst))
     print(f"{len(results)} runs ({sum(r.error is not None for r in results)} failed) in {time.perf_counter() - t0:.0f} s wall, {args.workers} worker(s)")
     if args.json:
         args.json.parent.mkdir(parents=True, exist_ok=True)
@@ -263,6 +316,7 @@ def run_from_args(args: argparse.Namespace) -> int:
                     "upper": args.upper,
                     "reset_noise": args.reset_noise,
                     "target_noise": args.target_noise,
+                    "noise_burst": list(burst) if burst is not None else None,
                     "seeds": seeds,
                     "summary": summary,
                     "runs": [asdict(r) for r in results],

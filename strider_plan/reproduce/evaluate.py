@@ -69,6 +69,8 @@ def job_key(job: SeedJob) -> str:
     d = asdict(job) | {"scenario": _portable(job.scenario), "lower": _portable(job.lower), "upper": _portable(job.upper)}
     if not d["target_noise"]:
         del d["target_noise"]  # the key of a run without it as before the field existed (the cache stays valid)
+    if d["noise_burst"] is None:
+        del d["noise_burst"]  # likewise
     h = hashlib.sha256(json.dumps(d, sort_keys=True).encode())
     for f in [Path(job.scenario), *_policy_files(job.lower), *_policy_files(job.upper)]:
         h.update(f.read_bytes())

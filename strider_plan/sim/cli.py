@@ -19,6 +19,16 @@ def _run(args: argparse.Namespace) -> int:
 
     if not args.target_noise >= 0.0:
         raise UserError(f"run: --target-noise must be >= 0 (rad), got {args.target_noise}")
+    window = None
+    if args.noise_window is not None:
+        try:
+            window = tuple(float(v) for v in args.noise_window.split(","))
+        except ValueError:
+            raise UserError(f"run: --noise-window: expected T0,T1 (seconds), got {args.noise_window!r}") from None
+        if not (len(window) == 2 and 0.0 <= window[0] < window[1]):
+            raise UserError(f"run: --noise-window: expected T0,T1 with 0 <= T0 < T1 (s), got {args.noise_window!r}")
+        if not args.target_noise > 0.0:
+            raise UserError("run: --noise-window needs --target-noise SIGMA > 0")
     opts = RunOptions(
         lower=args.lower,
         upper=args.upper,
@@ -33,6 +43,7 @@ def _run(args: argparse.Namespace) -> int:
         progress=not args.no_progress,
         reset_noise=args.reset_noise,
         target_noise=args.target_noise,
+        noise_window=window,
         trace=args.trace,
     )
     try:
@@ -111,6 +122,7 @@ def register(commands: argparse._SubParsersAction, bench: argparse._SubParsersAc
     p.add_argument("--seed", type=int, default=0, help="draws the reset noise and seeds OMPL (the footstep plan's body path): the same seed, the same run")
     p.add_argument("--reset-noise", type=float, default=0.0, metavar="K", help="reset noise scale (0: deterministic; 1: joints 0.02 rad, 0.05 rad/s, base 0.02 m, 0.05 rad, 0.05 m/s; drawn by --seed)")
     p.add_argument("--target-noise", type=float, default=0.0, metavar="SIGMA", help="σ (rad) of Gaussian noise on each of the lower policy's joint targets every tick (drawn by --seed)")
+    p.add_argument("--noise-window", metavar="T0,T1", help="with --target-noise: the noise only at sim times in [T0, T1) s (a burst to recover from)")
     p.add_argument("--json", type=Path, help="write the metrics JSON here")
     p.add_argument(
         "--trace",

@@ -63,10 +63,15 @@ class RunOptions:
     #: σ (rad) of independent Gaussian noise added to each of the lower policy's joint targets every
     #: tick (0: none), drawn from its own stream of ``seed``.
     target_noise: float = 0.0
+    #: The target noise acts only at sim times in [t0, t1) (None: the whole run): a burst that
+    #: perturbs the gait, after which the policy must recover.
+    noise_window: tuple[float, float] | None = None
 
     def __post_init__(self) -> None:
         if not self.target_noise >= 0.0:
             raise ValueError(f"target_noise must be >= 0 (rad), got {self.target_noise}")
+        if self.noise_window is not None and not (len(self.noise_window) == 2 and 0.0 <= self.noise_window[0] < self.noise_window[1]):
+            raise ValueError(f"noise_window must be (t0, t1) with 0 <= t0 < t1 (s), got {self.noise_window}")
 
 
 #: Second key of the target noise's random stream (the first is the run's seed).
@@ -170,7 +175,8 @@ def run(scenario: str | Path | Scenario, opts: RunOptions = RunOptions()) -> Run
         ctrl = state.ctrl.copy()
         ctrl[idx] = q
         idx, q = lower_ctl.act(replace(state, ctrl=ctrl), cmd)
-        target[idx] = q if target_rng is None else q + target_rng.normal(0.0, opts.target_noise, len(idx))
+        noisy = target_rng is not None and (opts.noise_window is None or opts.noise_window[0] <= state.t < opts.noise_window[1])
+        target[idx] = q + target_rng.normal(0.0, opts.target_noise, len(idx)) if noisy else q
         env.hold_as(cmd.attach)
         if kinematic:
             assert cmd.posture is not None
@@ -206,6 +212,7 @@ def run(scenario: str | Path | Scenario, opts: RunOptions = RunOptions()) -> Run
             "upper": opts.upper,
             "seed": opts.seed,
             "target_noise": opts.target_noise,
+            "noise_window": list(opts.noise_window) if opts.noise_window is not None else None,
             "fall_reason": env.fall_reason or None,
             "contact_cap_ticks": env.contact_cap_ticks,
             "sim_time_s": state.t,
