@@ -25,27 +25,28 @@ def _run(args: argparse.Namespace) -> int:
             window = tuple(float(v) for v in args.noise_window.split(","))
         except ValueError:
             raise UserError(f"run: --noise-window: expected T0,T1 (seconds), got {args.noise_window!r}") from None
-        if not (len(window) == 2 and 0.0 <= window[0] < window[1]):
-            raise UserError(f"run: --noise-window: expected T0,T1 with 0 <= T0 < T1 (s), got {args.noise_window!r}")
         if not args.target_noise > 0.0:
             raise UserError("run: --noise-window needs --target-noise SIGMA > 0")
-    opts = RunOptions(
-        lower=args.lower,
-        upper=args.upper,
-        seed=args.seed,
-        json=args.json,
-        video=args.video,
-        plot=args.plot,
-        viewer=args.viewer,
-        duration=args.duration,
-        max_time=args.max_time,
-        commands=args.commands,
-        progress=not args.no_progress,
-        reset_noise=args.reset_noise,
-        target_noise=args.target_noise,
-        noise_window=window,
-        trace=args.trace,
-    )
+    try:
+        opts = RunOptions(
+            lower=args.lower,
+            upper=args.upper,
+            seed=args.seed,
+            json=args.json,
+            video=args.video,
+            plot=args.plot,
+            viewer=args.viewer,
+            duration=args.duration,
+            max_time=args.max_time,
+            commands=args.commands,
+            progress=not args.no_progress,
+            reset_noise=args.reset_noise,
+            target_noise=args.target_noise,
+            noise_window=window,
+            trace=args.trace,
+        )
+    except ValueError as e:  # RunOptions checks the window's range (the target noise is checked above)
+        raise UserError(f"run: --noise-window: {e}") from None
     try:
         res = run(args.scenario, opts)
     except (CardError, SourceError) as e:

@@ -107,6 +107,11 @@ def stone_polygon_radius(radius: float, sides: int) -> float:
     return radius * float(np.sqrt(2.0 * np.pi / (k * np.sin(2.0 * np.pi / k))))
 
 
+def _surface(style: TerrainStyle, rgba) -> dict:
+    """The keywords every terrain geom takes: its colour, the style's friction and collision bits."""
+    return {"rgba": list(rgba), "friction": [style.friction, 0.005, 0.0001], "contype": style.contype, "conaffinity": style.conaffinity}
+
+
 def _hfield_spacing(fine: float, style: TerrainStyle, period: float) -> float:
     """``fine`` (m), or where that is finer than ``style.hfield_min_spacing`` the spacing nearest
     above it that keeps the nodes of the surface's lattice (``period``: a rough feature's cell, a
@@ -166,10 +171,7 @@ def _add_box(spec: mujoco.MjSpec, name: str, cx: float, cy: float, hx: float, hy
         size=[hx, hy, (top - bottom) / 2],
         pos=[cx, cy, (top + bottom) / 2],
         quat=_quat_yaw(yaw),
-        rgba=list(rgba),
-        friction=[style.friction, 0.005, 0.0001],
-        contype=style.contype,
-        conaffinity=style.conaffinity,
+        **_surface(style, rgba),
     )
 
 
@@ -193,10 +195,7 @@ def _add_hfield(spec: mujoco.MjSpec, name: str, terrain: Terrain, rect: tuple[fl
         type=mujoco.mjtGeom.mjGEOM_HFIELD,
         hfieldname=name,
         pos=[(x0 + x1) / 2, (y0 + y1) / 2, zmin],
-        rgba=list(rgba),
-        friction=[style.friction, 0.005, 0.0001],
-        contype=style.contype,
-        conaffinity=style.conaffinity,
+        **_surface(style, rgba),
     )
 
 
@@ -265,21 +264,19 @@ def add_terrain(spec: mujoco.MjSpec, terrain: Terrain, hm: HeightMap | None = No
                 u = (n - 0.5) * f.tread
                 _add_box(spec, f"{name}_{n}", f.start[0] + c * u, f.start[1] + s * u, f.tread / 2, f.width / 2, n * f.riser, bottom, f.yaw, style.feature_rgba, style)
         elif isinstance(f, StonesFeature):
+            if style.stone_sides > 0:  # the polygon's corners (x, y), the same for every stone of the feature
+                ang = np.arange(style.stone_sides) * (2.0 * np.pi / style.stone_sides)
+                corners = stone_polygon_radius(f.radius, style.stone_sides) * np.stack([np.cos(ang), np.sin(ang)], axis=1)
             for n, (cx, cy, top) in enumerate(f.centers):
                 if style.stone_sides > 0:
-                    R = stone_polygon_radius(f.radius, style.stone_sides)
-                    ang = np.arange(style.stone_sides) * (2.0 * np.pi / style.stone_sides)
-                    verts = [(R * np.cos(a), R * np.sin(a), z) for a in ang for z in (bottom - top, 0.0)]  # the top at the geom's origin
+                    verts = [(x, y, z) for x, y in corners for z in (bottom - top, 0.0)]  # the top at the geom's origin
                     spec.add_mesh(name=f"{name}_{n}", uservert=np.asarray(verts, float).ravel().tolist())
                     spec.worldbody.add_geom(
                         name=f"{name}_{n}",
                         type=mujoco.mjtGeom.mjGEOM_MESH,
                         meshname=f"{name}_{n}",
                         pos=[cx, cy, top],
-                        rgba=list(style.feature_rgba),
-                        friction=[style.friction, 0.005, 0.0001],
-                        contype=style.contype,
-                        conaffinity=style.conaffinity,
+                        **_surface(style, style.feature_rgba),
                     )
                     continue
                 spec.worldbody.add_geom(
@@ -287,10 +284,7 @@ def add_terrain(spec: mujoco.MjSpec, terrain: Terrain, hm: HeightMap | None = No
                     type=mujoco.mjtGeom.mjGEOM_CYLINDER,
                     size=[f.radius, (top - bottom) / 2, 0],
                     pos=[cx, cy, (top + bottom) / 2],
-                    rgba=list(style.feature_rgba),
-                    friction=[style.friction, 0.005, 0.0001],
-                    contype=style.contype,
-                    conaffinity=style.conaffinity,
+                    **_surface(style, style.feature_rgba),
                 )
         elif isinstance(f, SlopeFeature):
             top = f.length * np.tan(np.radians(f.angle_deg))
@@ -303,10 +297,7 @@ def add_terrain(spec: mujoco.MjSpec, terrain: Terrain, hm: HeightMap | None = No
                 meshname=name,
                 pos=[f.start[0], f.start[1], 0.0],
                 quat=_quat_yaw(f.yaw),
-                rgba=list(style.feature_rgba),
-                friction=[style.friction, 0.005, 0.0001],
-                contype=style.contype,
-                conaffinity=style.conaffinity,
+                **_surface(style, style.feature_rgba),
             )
         elif isinstance(f, RoughFeature):
             _add_hfield(spec, name, terrain, (*f.min, *f.max), _hfield_spacing(hm.resolution / 2, style, f.cell), bottom, style.rgba, style)
